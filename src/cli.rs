@@ -1,0 +1,90 @@
+//! The command line: `aniso all | run | status | clean | …`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+
+use crate::config;
+use crate::pipeline::runner::Pipeline;
+
+#[derive(Parser, Debug)]
+#[command(name = "aniso", version, about = "Rebuilds the figures and statistics of the Loihi trajectory paper (Michaelis, Lehr & Tetzlaff 2020) without the chip.")]
+pub struct Cli {
+    /// The pipeline configuration.
+    #[arg(long, global = true, default_value = "pipeline.toml")]
+    pub config: PathBuf,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    pub jobs: Option<usize>,
+    /// Print only warnings and errors.
+    #[arg(long, global = true)]
+    pub quiet: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Build every stage (the whole paper).
+    All,
+    /// Build the named stages and what they depend on, e.g. `run connectivity[random] spikes`.
+    Run {
+        #[arg(required = true)]
+        stages: Vec<String>,
+    },
+    /// Show every stage as fresh, stale or missing, and why.
+    Status,
+    /// Delete the cache (`--stale`: only artifacts the current config no longer uses).
+    Clean {
+        #[arg(long)]
+        stale: bool,
+    },
+}
+
+pub fn main_with(cli: Cli) -> Result<()> {
+    if let Some(n) = cli.jobs {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build_global()
+            .context("cannot configure the thread pool")?;
+    }
+    let loaded = config::load(&cli.config)?;
+    match cli.command {
+        Command::All => {
+            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let all = p.stage_ids();
+            finish(&p, p.run(&all)?);
+        }
+        Command::Run { stages } => {
+            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let ids = p.select(&stages)?;
+            finish(&p, p.run(&ids)?);
+        }
+        Command::Status => {
+            let p = Pipeline::new(&loaded, cli.quiet)?;
+            for (id, state, why) in p.status()? {
+                println!("{:<34} {:<8} {}", id.to_string(), state, why.join("; "));
+            }
+        }
+        Command::Clean { stale } => {
+            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let removed = p.clean(stale)?;
+            if !cli.quiet {
+                println!("removed {removed} cached artifact(s) from {}", loaded.cache_dir().display());
+            }
+        }
+    }
+    Ok(())
+}
+
+fn finish(p: &Pipeline, reports: Vec<crate::pipeline::runner::StageReport>) {
+    use crate::pipeline::runner::Outcome;
+    let computed = reports.iter().filter(|r| r.outcome == Outcome::Computed).count();
+    let msg = if computed == 0 {
+        format!("all {} stages cached, nothing to do", reports.len())
+    } else {
+        format!("{computed} of {} stages computed", reports.len())
+    };
+    p.progress.line(&msg);
+}

@@ -1,0 +1,265 @@
+//! The sections of `pipeline.toml`. Field names are the keys; `pipeline.toml` documents each one.
+//! Every struct denies unknown fields, so a typo is an error rather than a silently ignored key.
+
+use serde::{Deserialize, Serialize};
+
+use super::Net;
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub paths: Paths,
+    pub seeds: Seeds,
+    pub network: NetworkSection,
+    pub loihi: PerNet<LoihiNeuron>,
+    pub protocol: ProtocolSection,
+    pub pooling: PoolingSection,
+    pub nest: NestSection,
+    pub readout: ReadoutSection,
+    pub stats: StatsSection,
+    pub figures: FiguresSection,
+    pub ensemble: EnsembleSection,
+}
+
+/// A section with one table per reservoir, e.g. `[loihi.anisotropic]` and `[loihi.random]`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PerNet<T> {
+    pub anisotropic: T,
+    pub random: T,
+}
+
+impl<T> PerNet<T> {
+    pub fn get(&self, net: Net) -> &T {
+        match net {
+            Net::Anisotropic => &self.anisotropic,
+            Net::Random => &self.random,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Paths {
+    pub data_dir: String,
+    pub figures_dir: String,
+    pub report_path: String,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Seeds {
+    pub network_anisotropic: u64,
+    pub network_random: u64,
+    pub nest_comparison: u64,
+    pub ensemble_first: u64,
+}
+
+impl Seeds {
+    pub fn network(&self, net: Net) -> u64 {
+        match net {
+            Net::Anisotropic => self.network_anisotropic,
+            Net::Random => self.network_random,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Generator {
+    Pelenet,
+    Native,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkSection {
+    pub generator: Generator,
+    pub anisotropic: AnisotropicNetwork,
+    pub random: RandomNetwork,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AnisotropicNetwork {
+    pub exc_side: u32,
+    pub inh_side: u32,
+    pub p_conn: f64,
+    pub sigma_exc_grid_units: f64,
+    pub sigma_inh_grid_units: f64,
+    pub shift_grid_units: u32,
+    pub perlin_cells_per_side: u32,
+    pub weight_exc_mant: i32,
+    pub weight_inh_mant: i32,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RandomNetwork {
+    pub exc_side: u32,
+    pub inh_side: u32,
+    pub p_conn: f64,
+    pub weight_exc_mant: i32,
+    pub weight_inh_mant: i32,
+}
+
+/// Loihi compartment parameters (NxSDK conventions, loihi.md §2).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LoihiNeuron {
+    pub decay_u_4096: u32,
+    pub decay_v_4096: u32,
+    pub vth_mant: i64,
+    pub refractory_delay_steps: u32,
+    pub bias_mant: i64,
+    pub bias_exp: u32,
+    pub weight_exp: i32,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PatchPosition {
+    pub patch_row: u32,
+    pub patch_col: u32,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolSection {
+    pub trials: u32,
+    pub reset_steps: u32,
+    pub input_step: u32,
+    pub record_start_step: u32,
+    pub record_steps: u32,
+    pub gens_per_neuron: u32,
+    pub input_weight_mant: i32,
+    pub patch_size: u32,
+    pub omitted_per_trial: u32,
+    pub anisotropic: PatchPosition,
+    pub random: PatchPosition,
+}
+
+impl ProtocolSection {
+    pub fn patch(&self, net: Net) -> &PatchPosition {
+        match net {
+            Net::Anisotropic => &self.anisotropic,
+            Net::Random => &self.random,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PoolWeight {
+    pub weight_mant: i32,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PoolingSection {
+    pub window_grid_units: u32,
+    pub anisotropic: PoolWeight,
+    pub random: PoolWeight,
+}
+
+impl PoolingSection {
+    pub fn weight(&self, net: Net) -> i32 {
+        match net {
+            Net::Anisotropic => self.anisotropic.weight_mant,
+            Net::Random => self.random.weight_mant,
+        }
+    }
+}
+
+/// NEST iaf_psc_alpha and the Fig. 3 comparison; NEST's own parameter names.
+#[allow(non_snake_case)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NestSection {
+    pub C_m_pF: f64,
+    pub tau_m_ms: f64,
+    pub E_L_mV: f64,
+    pub V_th_mV: f64,
+    pub V_reset_mV: f64,
+    pub t_ref_ms: f64,
+    pub tau_syn_ex_ms: f64,
+    pub tau_syn_in_ms: f64,
+    pub I_e_pA: f64,
+    pub dt_ms: f64,
+    pub delay_ms: f64,
+    pub sim_time_ms: f64,
+    pub weight_exc_pA: f64,
+    pub weight_inh_pA: f64,
+    pub input_spikes: u32,
+    pub input_sdev_ms: f64,
+    pub input_time_ms: f64,
+    pub input_weight_pA: f64,
+    pub loihi_steps: u32,
+    pub rate_start_step: u32,
+    pub runs: u32,
+    pub ks_run: u32,
+    pub group_grid_units: u32,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ReservoirFit {
+    Lstsq,
+    ElasticNet,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReadoutSection {
+    pub bin_steps: u32,
+    pub n_bins: u32,
+    pub trajectories: Vec<String>,
+    pub sample_rate_hz: f64,
+    pub test_trial: u32,
+    pub generalisation_train_trials: u32,
+    pub reservoir_representation: ReservoirFit,
+    pub lstsq_rcond: f64,
+    pub elastic_net_alpha: f64,
+    pub elastic_net_l1_wt: f64,
+    pub elastic_net_maxiter: u32,
+    pub elastic_net_cnvrg_tol: f64,
+    pub elastic_net_zero_tol: f64,
+    pub savgol_window: u32,
+    pub savgol_polyorder: u32,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Convention {
+    Paper,
+    Modern,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StatsSection {
+    pub convention: Convention,
+    pub levene_steps: Vec<u32>,
+    pub trial_diff_window_steps: u32,
+    pub pca_bin_steps: u32,
+    pub pca_components: u32,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FiguresSection {
+    pub width_px: u32,
+    pub height_px: u32,
+    pub raster_trials: Vec<u32>,
+    pub raster_steps: u32,
+    pub stream_decay_u_4096: u32,
+    pub stream_decay_v_4096: u32,
+    pub stream_steps: u32,
+    pub stream_bin_steps: u32,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EnsembleSection {
+    pub seeds: u32,
+}

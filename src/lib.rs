@@ -1,0 +1,20 @@
+//! # aniso — the Loihi trajectory paper, rebuilt without the chip
+//!
+//! One config file (`pipeline.toml`) drives a staged, content-addressed pipeline that rebuilds
+//! every figure and statistic of Michaelis, Lehr & Tetzlaff (2020). Modules follow the data:
+//!
+//! * [`config`] — `pipeline.toml` → typed, validated [`config::Config`] (errors name key and line)
+//! * [`network`] — the anisotropic and random reservoirs (native and the authors' exact generator)
+//! * [`pipeline`] — the stage DAG: keys, verified Parquet artifacts, atomic commits, lock, progress
+//! * [`table`] — flat typed tables and their Parquet form
+//! * [`rng`] — seeded ChaCha8 streams, one per purpose
+//!
+//! A stage is a pure function from its config slice and its inputs' artifacts to its own
+//! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.
+
+pub mod cli;
+pub mod config;
+pub mod network;
+pub mod pipeline;
+pub mod rng;
+pub mod table;

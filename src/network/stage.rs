@@ -1,0 +1,140 @@
+//! Stage `connectivity[net]`: draws one reservoir and writes it as three tables.
+//!
+//! | file | columns |
+//! |---|---|
+//! | `neurons.parquet` | `neuron_id: u32`, `population: str` (E/I), `row: u32`, `col: u32`, `direction: u8?` |
+//! | `edges.parquet` | `source: u32`, `target: u32`, `block: str` (EE/EI/IE/II), `weight_mantissa: i16` |
+//! | `degrees.parquet` | `block`, `nnz: u64`, `{out,in}_degree_{min,max}: u32`, `{out,in}_degree_mean: f64` |
+
+use anyhow::{bail, Result};
+use serde_json::json;
+
+use super::degrees::block_degrees;
+use super::{generate, Edge, Network};
+use crate::config::{Generator, Loaded, Net};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::table::{Column, Table};
+
+pub struct ConnectivityStage {
+    pub net: Net,
+    /// `Some(seed)`: an ensemble member, always drawn with the native generator.
+    pub ensemble_seed: Option<u64>,
+}
+
+impl ConnectivityStage {
+    fn generator_and_seed(&self, cfg: &Loaded) -> (Generator, u64) {
+        match self.ensemble_seed {
+            Some(s) => (Generator::Native, s),
+            None => (cfg.config.network.generator, cfg.config.seeds.network(self.net)),
+        }
+    }
+}
+
+impl Stage for ConnectivityStage {
+    fn id(&self) -> StageId {
+        StageId::for_net(StageKind::Connectivity, self.net).with_seed(self.ensemble_seed)
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn inputs(&self) -> Vec<StageId> {
+        vec![]
+    }
+    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
+        let (generator, seed) = self.generator_and_seed(cfg);
+        let n = &cfg.config.network;
+        let params = match self.net {
+            Net::Anisotropic => serde_json::to_value(&n.anisotropic)?,
+            Net::Random => serde_json::to_value(&n.random)?,
+        };
+        Ok(json!({ "generator": generator, "seed": seed, "network": params }))
+    }
+    fn run(&self, ctx: &mut Ctx) -> Result<()> {
+        let (generator, seed) = self.generator_and_seed(ctx.cfg);
+        let net = generate(self.net, generator, &ctx.config().network, seed)?;
+        check_invariants(&net)?;
+        ctx.write("neurons.parquet", &neurons_table(&net))?;
+        ctx.write("edges.parquet", &edges_table(&net))?;
+        ctx.write("degrees.parquet", &degrees_table(&net))?;
+        ctx.note("synapses", crate::pipeline::runner::group_digits(net.edges.len() as u64));
+        Ok(())
+    }
+}
+
+/// Guards the contract every later stage relies on.
+fn check_invariants(net: &Network) -> Result<()> {
+    let n = net.n_neurons() as u32;
+    for w in net.edges.windows(2) {
+        if (w[0].source, w[0].target) >= (w[1].source, w[1].target) {
+            bail!("internal: edges are not unique and sorted at {:?}", w[1]);
+        }
+    }
+    if let Some(e) = net.edges.iter().find(|e| e.source >= n || e.target >= n || e.source == e.target) {
+        bail!("internal: invalid edge {e:?} (self-connection or id out of range)");
+    }
+    Ok(())
+}
+
+pub fn neurons_table(net: &Network) -> Table {
+    let n = net.n_neurons();
+    let ids: Vec<u32> = (0..n as u32).collect();
+    let (rows, cols): (Vec<u32>, Vec<u32>) = ids.iter().map(|&i| {
+        let (r, c) = net.grid_pos(i);
+        (r as u32, c as u32)
+    }).unzip();
+    let population = ids.iter().map(|&i| if net.is_exc(i) { "E" } else { "I" }.to_string()).collect();
+    let mut direction = net.direction.clone();
+    direction.resize(n, None);
+    Table::new()
+        .with("neuron_id", Column::U32(ids))
+        .with("population", Column::Str(population))
+        .with("row", Column::U32(rows))
+        .with("col", Column::U32(cols))
+        .with("direction", Column::OptU8(direction))
+}
+
+pub fn edges_table(net: &Network) -> Table {
+    Table::new()
+        .with("source", Column::U32(net.edges.iter().map(|e| e.source).collect()))
+        .with("target", Column::U32(net.edges.iter().map(|e| e.target).collect()))
+        .with("block", Column::Str(net.edges.iter().map(|e| net.block_of(e).label().to_string()).collect()))
+        .with("weight_mantissa", Column::I16(net.edges.iter().map(|e| e.weight_mantissa).collect()))
+}
+
+fn degrees_table(net: &Network) -> Table {
+    let d = block_degrees(net);
+    Table::new()
+        .with("block", Column::Str(d.iter().map(|b| b.block.label().to_string()).collect()))
+        .with("nnz", Column::U64(d.iter().map(|b| b.nnz).collect()))
+        .with("out_degree_min", Column::U32(d.iter().map(|b| b.out_degree.min).collect()))
+        .with("out_degree_mean", Column::F64(d.iter().map(|b| b.out_degree.mean).collect()))
+        .with("out_degree_max", Column::U32(d.iter().map(|b| b.out_degree.max).collect()))
+        .with("in_degree_min", Column::U32(d.iter().map(|b| b.in_degree.min).collect()))
+        .with("in_degree_mean", Column::F64(d.iter().map(|b| b.in_degree.mean).collect()))
+        .with("in_degree_max", Column::U32(d.iter().map(|b| b.in_degree.max).collect()))
+}
+
+/// Rebuilds a [`Network`] from the two tables (what downstream stages read).
+pub fn network_from_tables(neurons: &Table, edges: &Table) -> Result<Network> {
+    let pop = neurons.strs("population")?;
+    let n_exc = pop.iter().filter(|p| *p == "E").count();
+    let n_inh = pop.len() - n_exc;
+    let side = |n: usize| (n as f64).sqrt().round() as usize;
+    let (exc_side, inh_side) = (side(n_exc), side(n_inh));
+    if exc_side * exc_side != n_exc || inh_side * inh_side != n_inh {
+        bail!("neurons table: populations of {n_exc} E and {n_inh} I are not square grids");
+    }
+    let direction = match neurons.column("direction")? {
+        Column::OptU8(d) => d[..n_exc].to_vec(),
+        _ => bail!("neurons table: column `direction` must be nullable u8"),
+    };
+    let (s, t) = (edges.u32s("source")?, edges.u32s("target")?);
+    let w = edges.ints("weight_mantissa")?;
+    let edges = s
+        .iter()
+        .zip(&t)
+        .zip(&w)
+        .map(|((&source, &target), &w)| Edge { source, target, weight_mantissa: w as i16 })
+        .collect();
+    Ok(Network { n_exc, n_inh, exc_side, inh_side, direction, edges })
+}

@@ -9,6 +9,13 @@ pub struct KeyLocator {
 }
 
 impl KeyLocator {
+    /// The dotted key defined on 1-based `line`, if any.
+    pub fn key_at(&self, line: usize) -> Option<&str> {
+        self.lines.iter().find(|(_, &l)| l == line).map(|(k, _)| k.as_str())
+    }
+}
+
+impl KeyLocator {
     pub fn new(text: &str) -> Self {
         let mut lines = HashMap::new();
         let mut table = String::new();

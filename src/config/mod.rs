@@ -120,8 +120,10 @@ fn format_toml_error(e: &toml::de::Error, text: &str) -> String {
     match e.span() {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            let snippet = text.lines().nth(line - 1).unwrap_or("").trim();
-            format!("line {line}: {msg} (at `{snippet}`)")
+            match KeyLocator::new(text).key_at(line) {
+                Some(key) => format!("line {line}: `{key}`: {msg}"),
+                None => format!("line {line}: {msg}"),
+            }
         }
         None => msg,
     }

@@ -120,13 +120,13 @@ impl Config {
 
     fn check_pooling(&self, c: &mut Checker) {
         let w = self.pooling.window_grid_units;
+        let sides: std::collections::BTreeSet<u32> = Net::ALL.iter().map(|&n| self.exc_side(n)).collect();
+        c.require(
+            w >= 2 && w % 2 == 0 && sides.iter().all(|s| s % w == 0),
+            "pooling.window_grid_units",
+            format!("{w} must be even and divide the E grid side ({})", sides.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")),
+        );
         for net in Net::ALL {
-            let side = self.exc_side(net);
-            c.require(
-                w >= 2 && w % 2 == 0 && side % w == 0,
-                "pooling.window_grid_units",
-                format!("{w} must be even and divide the {} network's E grid side {side}", net.as_str()),
-            );
             c.range(&format!("pooling.{}.weight_mant", net.as_str()), self.pooling.weight(net), 0, 255, "excitatory 8-bit weight mantissa");
         }
     }

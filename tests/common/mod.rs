@@ -1,0 +1,109 @@
+//! Shared set-up for the integration tests: a private copy of `pipeline.toml` in a temporary
+//! directory (so each test has its own cache), and a way to run the `aniso` binary on it.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub struct Workspace {
+    pub dir: tempfile::TempDir,
+}
+
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn vectors_dir() -> PathBuf {
+    repo_root().join("../shared/vectors")
+}
+
+impl Workspace {
+    /// A copy of the repository's `pipeline.toml`, edited by `edit` (pairs of exact line prefix →
+    /// replacement line), with the trajectories directory linked in.
+    pub fn new(edit: &[(&str, &str)]) -> Workspace {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let text = std::fs::read_to_string(repo_root().join("pipeline.toml")).expect("pipeline.toml");
+        let ws = Workspace { dir };
+        ws.write_config(&edit_config(&text, edit));
+        let traj = repo_root().join("data/trajectories");
+        if traj.exists() {
+            std::fs::create_dir_all(ws.path().join("data")).unwrap();
+            std::os::unix::fs::symlink(&traj, ws.path().join("data/trajectories")).unwrap();
+        }
+        ws
+    }
+
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    pub fn config(&self) -> PathBuf {
+        self.path().join("pipeline.toml")
+    }
+
+    pub fn write_config(&self, text: &str) {
+        std::fs::write(self.config(), text).unwrap();
+    }
+
+    pub fn edit(&self, edit: &[(&str, &str)]) {
+        let text = std::fs::read_to_string(self.config()).unwrap();
+        self.write_config(&edit_config(&text, edit));
+    }
+
+    pub fn aniso(&self, args: &[&str]) -> Output {
+        self.aniso_env(args, &[])
+    }
+
+    pub fn aniso_env(&self, args: &[&str], env: &[(&str, &str)]) -> Output {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_aniso"));
+        cmd.arg("--config").arg(self.config()).args(args).current_dir(self.path());
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        cmd.output().expect("run aniso")
+    }
+
+    pub fn cache(&self) -> PathBuf {
+        self.path().join("data/cache")
+    }
+}
+
+/// Replaces each line starting with one of the prefixes by its replacement; panics if a prefix
+/// matches no line (a test that edits nothing would test nothing).
+pub fn edit_config(text: &str, edit: &[(&str, &str)]) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    for (prefix, repl) in edit {
+        let i = lines
+            .iter()
+            .position(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("no config line starts with {prefix:?}"));
+        lines[i] = repl.to_string();
+    }
+    lines.join("\n") + "\n"
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Every file under `dir`, relative path → bytes.
+pub fn all_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    fn walk(base: &Path, d: &Path, out: &mut std::collections::BTreeMap<String, Vec<u8>>) {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(base, &p, out);
+            } else {
+                out.insert(p.strip_prefix(base).unwrap().display().to_string(), std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    walk(dir, dir, &mut out);
+    out
+}

@@ -17,9 +17,10 @@ use arrow_array::{
 };
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use parquet::arrow::ArrowWriter;
-use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
+use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::properties::WriterProperties;
 
 /// One column's values.
@@ -201,13 +202,18 @@ pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) 
     }
     let schema = Arc::new(Schema::new(fields));
     let batch = RecordBatch::try_new(schema.clone(), arrays)?;
+    // Metadata goes into the Parquet key–value list (a Vec: deterministic order). The embedded
+    // `ARROW:schema` is skipped: it would carry its own, HashMap-ordered copy of the metadata
+    // (different bytes on every run), and pyarrow then shows the key–value list as the schema
+    // metadata. The Parquet logical types already give readers the exact Arrow types.
     let kv = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
         .set_key_value_metadata(Some(kv))
         .build();
+    let options = ArrowWriterOptions::new().with_properties(props).with_skip_arrow_metadata(true);
     let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
-    let mut w = ArrowWriter::try_new(file, schema, Some(props))?;
+    let mut w = ArrowWriter::try_new_with_options(file, schema, options)?;
     w.write(&batch)?;
     w.close()?;
     Ok(())

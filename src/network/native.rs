@@ -124,3 +124,40 @@ pub fn random(p: &RandomNetwork, seed: u64) -> Network {
     edges.par_sort_unstable_by_key(|e| (e.source, e.target));
     Network { n_exc, n_inh, exc_side: es, inh_side: is, direction: vec![None; n_exc], edges }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// P(1 + |N(0, σ)| ≤ r).
+    fn shifted_half_normal_cdf(r: f64, sigma: f64) -> f64 {
+        if r <= 1.0 {
+            0.0
+        } else {
+            libm::erf((r - 1.0) / (sigma * std::f64::consts::SQRT_2))
+        }
+    }
+
+    #[test]
+    fn target_distance_follows_one_plus_half_normal() {
+        let (side, sigma, n) = (60usize, 12.0, 200_000usize);
+        let mut rng = stream(9, "test/distances", 0);
+        let draws = gauss_targets(&mut rng, 0, 0, side, side, n, sigma);
+        let wrap = |d: usize| if d > side / 2 { d as f64 - side as f64 } else { d as f64 };
+        let dist: Vec<f64> = draws.iter().map(|&(r, c)| wrap(r).hypot(wrap(c))).collect();
+        // Rounding moves a target by at most √2/2; the torus folds back draws beyond side/2.
+        let slack = std::f64::consts::FRAC_1_SQRT_2;
+        let folded = 1.0 - shifted_half_normal_cdf(side as f64 / 2.0 - slack, sigma);
+        for r in [2.0, 4.0, 7.0, 10.0, 15.0, 20.0] {
+            let emp = dist.iter().filter(|&&d| d <= r).count() as f64 / n as f64;
+            let se = (emp * (1.0 - emp) / n as f64).sqrt().max(1e-4);
+            let lo = shifted_half_normal_cdf(r - slack, sigma) - 4.0 * se;
+            let hi = shifted_half_normal_cdf(r + slack, sigma) + folded + 4.0 * se;
+            assert!(emp >= lo && emp <= hi, "P(dist <= {r}) = {emp:.4}, expected in [{lo:.4}, {hi:.4}]");
+        }
+        // The push-away keeps continuous distances >= 1: the source cell itself is rare
+        // (only reachable through rounding of distances in [1, 1.5)).
+        let at_source = draws.iter().filter(|&&(r, c)| r == 0 && c == 0).count() as f64 / n as f64;
+        assert!(at_source < shifted_half_normal_cdf(1.0 + slack, sigma));
+    }
+}

@@ -1,16 +1,27 @@
 //! Reservoir networks: the shared [`Network`] type, the generators and the `connectivity` stage.
 //!
 //! * [`native`] — our generator on seeded ChaCha8 streams (seed ensembles)
-//! * [`pelenet`] — the authors' exact generator (numpy-legacy MT19937 + float32 `pnoise2`)
+//! * [`pelenet`] — the authors' exact generator on [`mt19937`] (numpy-legacy) and [`pnoise`]
+//!   (float32 `noise.pnoise2`)
+//! * [`spectral`] — the spectral radius of W/255, a check value
 //! * [`landscape`] — the native periodic Perlin field and its direction mapping
 //! * [`degrees`] — per-block degree statistics
 //! * [`stage`] — the `connectivity` stage and its Parquet artifacts
 
 pub mod degrees;
 pub mod landscape;
+pub mod mt19937;
 pub mod native;
+pub mod pelenet;
+pub mod pnoise;
+pub mod spectral;
 pub mod stage;
 mod types;
+
+#[cfg(test)]
+mod pelenet_tests;
+#[cfg(test)]
+mod test_json;
 
 pub use types::*;
 
@@ -23,8 +34,36 @@ pub fn generate(net: Net, generator: Generator, cfg: &NetworkSection, seed: u64)
     match (generator, net) {
         (Generator::Native, Net::Anisotropic) => Ok(native::anisotropic(&cfg.anisotropic, seed)),
         (Generator::Native, Net::Random) => Ok(native::random(&cfg.random, seed)),
-        (Generator::Pelenet, _) => anyhow::bail!(
-            "generator \"pelenet\" is not available in this build yet; set `network.generator = \"native\"`"
-        ),
+        (Generator::Pelenet, Net::Anisotropic) => {
+            let a = &cfg.anisotropic;
+            pelenet::generate_anisotropic(&pelenet::PelenetAnisoParams {
+                seed: numpy_seed(seed)?,
+                exc_side: a.exc_side as usize,
+                inh_side: a.inh_side as usize,
+                p_conn: a.p_conn,
+                sigma_exc_grid_units: a.sigma_exc_grid_units,
+                sigma_inh_grid_units: a.sigma_inh_grid_units,
+                shift: a.shift_grid_units as i64,
+                perlin_size: a.perlin_cells_per_side as f64,
+                weight_exc_mant: a.weight_exc_mant as i16,
+                weight_inh_mant: a.weight_inh_mant as i16,
+            })
+        }
+        (Generator::Pelenet, Net::Random) => {
+            let r = &cfg.random;
+            pelenet::generate_random(&pelenet::PelenetRandomParams {
+                seed: numpy_seed(seed)?,
+                n_exc: (r.exc_side * r.exc_side) as usize,
+                n_inh: (r.inh_side * r.inh_side) as usize,
+                p_conn: r.p_conn,
+                weight_exc_mant: r.weight_exc_mant as i16,
+                weight_inh_mant: r.weight_inh_mant as i16,
+            })
+        }
     }
+}
+
+/// numpy's `RandomState(seed)` takes a 32-bit integer seed.
+fn numpy_seed(seed: u64) -> Result<u32> {
+    u32::try_from(seed).map_err(|_| anyhow::anyhow!("the pelenet generator needs a seed below 2^32 (numpy RandomState), got {seed}"))
 }

@@ -1,0 +1,453 @@
+//! The authors' (PeleNet, branch `neurorobotics`) reservoir generators, reproduced draw for draw.
+//!
+//! Spec: `shared/reference/model.md` §1 (anisotropic network) and §2 (random control). With the
+//! paper's parameters and seed 2 these regenerate the exact masks the paper ran on Loihi. The
+//! quirks of the original (un-normalised Perlin index, fractional source row, id-space wraps,
+//! draws with replacement collapsed to a 0/1 mask, RNG order) are kept on purpose; each is
+//! commented where it happens.
+
+use std::f64::consts::PI;
+
+use anyhow::{bail, ensure, Result};
+
+use crate::network::mt19937::Mt19937;
+use crate::network::pnoise::pnoise2;
+use crate::network::types::{Edge, Network};
+
+/// Parameters of `drawSparseAnisotropicMaskMatrix`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PelenetAnisoParams {
+    /// `np.random.seed` value, set once before all draws.
+    pub seed: u32,
+    /// Side of the square E grid; N_E = side².
+    pub exc_side: usize,
+    /// Side of the square I grid; N_I = side².
+    pub inh_side: usize,
+    /// Draws per source = int(p_conn · N_target), with replacement.
+    pub p_conn: f64,
+    /// σ of the radius for E targets, in E-grid units (used by E→E and I→E).
+    pub sigma_exc_grid_units: f64,
+    /// σ of the radius for I targets, in I-grid units (used by E→I and I→I).
+    pub sigma_inh_grid_units: f64,
+    /// Multiplier of the id offset of the E→E shift (`anisoShift`).
+    pub shift: i64,
+    /// Perlin scale κ: the grid spans [0, κ] and the noise repeats every κ.
+    pub perlin_size: f64,
+    /// Mantissa of every synapse from an E source.
+    pub weight_exc_mant: i16,
+    /// Mantissa of every synapse from an I source (negative: inhibitory).
+    pub weight_inh_mant: i16,
+}
+
+impl PelenetAnisoParams {
+    /// The paper's `ReadoutExperiment` (model.md §0 and §1).
+    pub fn paper() -> Self {
+        PelenetAnisoParams {
+            seed: 2,
+            exc_side: 60,
+            inh_side: 30,
+            p_conn: 0.05,
+            sigma_exc_grid_units: 12.0,
+            sigma_inh_grid_units: 9.0,
+            shift: 1,
+            perlin_size: 4.0,
+            weight_exc_mant: 12,
+            weight_inh_mant: -48,
+        }
+    }
+}
+
+/// Parameters of `drawSparseMaskMatrix(avoidSelf=True)` over all neurons.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PelenetRandomParams {
+    pub seed: u32,
+    pub n_exc: usize,
+    pub n_inh: usize,
+    /// Bernoulli probability of each (target, source) entry off the diagonal.
+    pub p_conn: f64,
+    pub weight_exc_mant: i16,
+    pub weight_inh_mant: i16,
+}
+
+impl PelenetRandomParams {
+    /// The paper's `ReadoutRandomExperiment` (model.md §2).
+    pub fn paper() -> Self {
+        PelenetRandomParams {
+            seed: 2,
+            n_exc: 3600,
+            n_inh: 900,
+            p_conn: 0.035,
+            weight_exc_mant: 12,
+            weight_inh_mant: -48,
+        }
+    }
+}
+
+/// The direction index L wraps onto these 8 id offsets: E, SE, S, SW, W, NW, N, NE.
+pub fn move_table(exc_side: usize) -> [i64; 8] {
+    let n = exc_side as i64;
+    [1, n + 1, n, n - 1, -1, -n - 1, -n, -n + 1]
+}
+
+/// numpy `linspace(start, stop, num)` with the endpoint: `i·step + start`, last = `stop`.
+pub fn linspace(start: f64, stop: f64, num: usize) -> Vec<f64> {
+    if num == 1 {
+        return vec![start];
+    }
+    let div = num.saturating_sub(1) as f64;
+    let step = (stop - start) / div;
+    let mut g: Vec<f64> = (0..num).map(|i| i as f64 * step + start).collect();
+    if let Some(last) = g.last_mut() {
+        *last = stop;
+    }
+    g
+}
+
+/// The raw direction index L (0..=10 for the paper) of every E neuron, id order.
+///
+/// L[r·side + c] = round_half_even(7·(n − min n)) with n = pnoise2(g[r], g[c]); the row is the
+/// first noise argument and, as in the original, there is no division by the range.
+pub fn landscape_index(p: &PelenetAnisoParams) -> Vec<u8> {
+    let side = p.exc_side;
+    let g = linspace(0.0, p.perlin_size, side);
+    let mut n = Vec::with_capacity(side * side);
+    for &x in &g {
+        for &y in &g {
+            n.push(pnoise2(x, y, p.perlin_size, p.perlin_size, 0));
+        }
+    }
+    let min = n.iter().copied().fold(f64::INFINITY, f64::min);
+    // `as u8` saturates; the noise is bounded by about ±1, so L stays below 15.
+    n.iter()
+        .map(|&v| ((v - min) * 7.0).round_ties_even() as u8)
+        .collect()
+}
+
+/// Python/numpy float `%`: the result has the sign of the divisor.
+fn py_mod(a: f64, b: f64) -> f64 {
+    let m = a % b;
+    if m != 0.0 {
+        if (b < 0.0) != (m < 0.0) {
+            m + b
+        } else {
+            m
+        }
+    } else {
+        0.0_f64.copysign(b)
+    }
+}
+
+/// A square population grid: `rows` × `cols`, ids row-major.
+#[derive(Clone, Copy)]
+pub(crate) struct Grid {
+    pub(crate) rows: usize,
+    pub(crate) cols: usize,
+}
+
+/// One block's call of `lcrn_gauss_targets`: grids, draws per source and σ (target units).
+#[derive(Clone, Copy)]
+pub(crate) struct Projection {
+    pub(crate) src: Grid,
+    pub(crate) tgt: Grid,
+    pub(crate) ncon: usize,
+    pub(crate) sigma: f64,
+}
+
+/// The shared RNG stream plus a scratch buffer for the angles.
+pub(crate) struct TargetDrawer {
+    pub(crate) rng: Mt19937,
+    phi: Vec<f64>,
+}
+
+impl TargetDrawer {
+    pub(crate) fn new(seed: u32) -> Self {
+        TargetDrawer {
+            rng: Mt19937::new(seed),
+            phi: Vec::new(),
+        }
+    }
+
+    /// `lcrn_gauss_targets`: `ncon` target ids (with replacement) of source `s`, in draw order.
+    pub(crate) fn draw(&mut self, proj: &Projection, s: usize, out: &mut Vec<i64>) {
+        let (src, tgt) = (proj.src, proj.tgt);
+        let grid_scale = tgt.rows as f64 / src.rows as f64;
+        let x0 = (s % src.cols) as f64 * grid_scale;
+        // Python 3 true division: the source row is fractional (row + col/cols), a py2→py3
+        // artefact that the paper's run had.
+        let y0 = (s as f64 / src.cols as f64) * grid_scale;
+
+        // All angles first (one `uniform` call), then all radii (one `randn` call).
+        let rng = &mut self.rng;
+        self.phi.clear();
+        self.phi
+            .extend((0..proj.ncon).map(|_| rng.uniform(-PI, PI)));
+        out.clear();
+        let n_target = (tgt.rows * tgt.cols) as f64;
+        for &angle in &self.phi {
+            let mut radius = proj.sigma * rng.standard_normal();
+            // Pushed one grid unit away from the source (an exact 0 stays 0, as in the original).
+            if radius > 0.0 {
+                radius += 1.0;
+            } else if radius < 0.0 {
+                radius -= 1.0;
+            }
+            let tx = py_mod(radius * angle.cos() + x0, tgt.cols as f64);
+            let ty = py_mod(radius * angle.sin() + y0, tgt.rows as f64);
+            // round(tx) may equal `cols`: it spills into the next row (a wrap in id space).
+            let id = tgt.cols as f64 * ty.round_ties_even() + tx.round_ties_even();
+            out.push(py_mod(id, n_target) as i64);
+        }
+    }
+}
+
+fn check_side(name: &str, side: usize) -> Result<()> {
+    ensure!(
+        (1..=30_000).contains(&side),
+        "{name} = {side}: expected a grid side in 1..=30000 (ids must fit in u32)"
+    );
+    Ok(())
+}
+
+fn check_probability(name: &str, p: f64) -> Result<()> {
+    ensure!(
+        (0.0..=1.0).contains(&p),
+        "{name} = {p}: expected a probability in [0, 1]"
+    );
+    Ok(())
+}
+
+fn validate_aniso(p: &PelenetAnisoParams) -> Result<()> {
+    check_side("exc_side", p.exc_side)?;
+    check_side("inh_side", p.inh_side)?;
+    ensure!(
+        p.exc_side >= 2,
+        "exc_side = {}: the Perlin grid needs at least 2 points",
+        p.exc_side
+    );
+    check_probability("p_conn", p.p_conn)?;
+    for (name, s) in [
+        ("sigma_exc_grid_units", p.sigma_exc_grid_units),
+        ("sigma_inh_grid_units", p.sigma_inh_grid_units),
+    ] {
+        ensure!(
+            s.is_finite() && s >= 0.0,
+            "{name} = {s}: expected a finite σ ≥ 0"
+        );
+    }
+    ensure!(
+        p.perlin_size.is_finite() && p.perlin_size > 0.0 && p.perlin_size <= 256.0,
+        "perlin_size = {}: expected 0 < κ ≤ 256 (the permutation table has 256 cells)",
+        p.perlin_size
+    );
+    ensure!(
+        p.shift.unsigned_abs() <= 1 << 20,
+        "shift = {}: expected |shift| ≤ 2^20",
+        p.shift
+    );
+    let n_all = p.exc_side * p.exc_side + p.inh_side * p.inh_side;
+    ensure!(
+        n_all <= u32::MAX as usize,
+        "{n_all} neurons do not fit in u32 ids"
+    );
+    Ok(())
+}
+
+/// The anisotropic E→E shift: `(t + offset) mod n_exc`, numpy's floor-mod on ids.
+pub(crate) fn shift_targets(targets: &mut [i64], offset: i64, n_exc: usize) {
+    for t in targets.iter_mut() {
+        *t = (*t + offset).rem_euclid(n_exc as i64);
+    }
+}
+
+/// Draws per source, Python's `int(p · N_target)` (truncation).
+pub(crate) fn draws_per_source(p_conn: f64, n_target: usize) -> usize {
+    (p_conn * n_target as f64) as usize
+}
+
+/// Sorts and deduplicates the targets of one source (the 0/1 mask collapses repeats) and appends
+/// them as edges with global target ids `offset + t`.
+fn push_unique(
+    edges: &mut Vec<Edge>,
+    source: usize,
+    targets: &mut Vec<i64>,
+    offset: usize,
+    mant: i16,
+) {
+    targets.sort_unstable();
+    targets.dedup();
+    edges.extend(targets.iter().map(|&t| Edge {
+        source: source as u32,
+        target: (offset as i64 + t) as u32,
+        weight_mantissa: mant,
+    }));
+}
+
+/// The anisotropic (Perlin-landscape) reservoir of model.md §1, in the original RNG order:
+/// for every E source E→E then E→I, then for every I source I→E then I→I.
+pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
+    validate_aniso(p)?;
+    let e_grid = Grid {
+        rows: p.exc_side,
+        cols: p.exc_side,
+    };
+    let i_grid = Grid {
+        rows: p.inh_side,
+        cols: p.inh_side,
+    };
+    let n_exc = p.exc_side * p.exc_side;
+    let n_inh = p.inh_side * p.inh_side;
+    let ncon_e = draws_per_source(p.p_conn, n_exc);
+    let ncon_i = draws_per_source(p.p_conn, n_inh);
+
+    let landscape = landscape_index(p);
+    let moves = move_table(p.exc_side);
+    let direction: Vec<Option<u8>> = landscape
+        .iter()
+        .map(|&l| if l == 0 { None } else { Some(l % 8) })
+        .collect();
+
+    let (sig_e, sig_i) = (p.sigma_exc_grid_units, p.sigma_inh_grid_units);
+    let to_e = |src| Projection {
+        src,
+        tgt: e_grid,
+        ncon: ncon_e,
+        sigma: sig_e,
+    };
+    let to_i = |src| Projection {
+        src,
+        tgt: i_grid,
+        ncon: ncon_i,
+        sigma: sig_i,
+    };
+    let (ee, ei, ie, ii) = (to_e(e_grid), to_i(e_grid), to_e(i_grid), to_i(i_grid));
+
+    let mut drawer = TargetDrawer::new(p.seed);
+    let mut edges = Vec::with_capacity((n_exc + n_inh) * (ncon_e + ncon_i));
+    let mut targets = Vec::new();
+    for (s, dir) in direction.iter().enumerate() {
+        drawer.draw(&ee, s, &mut targets);
+        // L = 0 means "no shift" in the original (`if landscape[idx] != 0`); the shift is in id
+        // space, so a column-edge target moves into the neighbouring row.
+        if let Some(k) = *dir {
+            shift_targets(&mut targets, p.shift * moves[k as usize], n_exc);
+        }
+        targets.retain(|&t| t != s as i64);
+        push_unique(&mut edges, s, &mut targets, 0, p.weight_exc_mant);
+
+        drawer.draw(&ei, s, &mut targets);
+        push_unique(&mut edges, s, &mut targets, n_exc, p.weight_exc_mant);
+    }
+    for i in 0..n_inh {
+        let source = n_exc + i;
+        drawer.draw(&ie, i, &mut targets);
+        push_unique(&mut edges, source, &mut targets, 0, p.weight_inh_mant);
+
+        drawer.draw(&ii, i, &mut targets);
+        targets.retain(|&t| t != i as i64);
+        push_unique(&mut edges, source, &mut targets, n_exc, p.weight_inh_mant);
+    }
+
+    Ok(Network {
+        n_exc,
+        n_inh,
+        exc_side: p.exc_side,
+        inh_side: p.inh_side,
+        direction,
+        edges,
+    })
+}
+
+/// Side of a square grid holding `n` neurons, if `n` is a perfect square.
+fn square_side(n: usize) -> Option<usize> {
+    let s = (n as f64).sqrt().round() as usize;
+    (s * s == n).then_some(s)
+}
+
+/// The random control of model.md §2: for each target row i, a Bernoulli(p) vector of length
+/// N − 1 from legacy `choice([0, 1])`, with a 0 inserted at the diagonal.
+pub fn generate_random(p: &PelenetRandomParams) -> Result<Network> {
+    check_probability("p_conn", p.p_conn)?;
+    let n = p.n_exc + p.n_inh;
+    ensure!(n >= 1, "n_exc + n_inh = 0: expected at least one neuron");
+    ensure!(
+        n <= 1 << 20,
+        "{n} neurons: the dense row draw is meant for at most 2^20 neurons"
+    );
+    let (Some(exc_side), Some(inh_side)) = (square_side(p.n_exc), square_side(p.n_inh)) else {
+        bail!(
+            "n_exc = {}, n_inh = {}: expected perfect squares (the Network type places both \
+             populations on square grids)",
+            p.n_exc,
+            p.n_inh
+        );
+    };
+
+    let mut rng = Mt19937::new(p.seed);
+    // The draw is per target row, the output is sorted by source: collect (source, target).
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    for target in 0..n {
+        let row = rng.choice01(p.p_conn, n - 1)?;
+        for (j, &bit) in row.iter().enumerate() {
+            if bit == 1 {
+                // np.insert(row, target, 0): entries at j ≥ target move one column right.
+                let source = if j < target { j } else { j + 1 };
+                pairs.push((source as u32, target as u32));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    let edges = pairs
+        .into_iter()
+        .map(|(source, target)| Edge {
+            source,
+            target,
+            weight_mantissa: if (source as usize) < p.n_exc {
+                p.weight_exc_mant
+            } else {
+                p.weight_inh_mant
+            },
+        })
+        .collect();
+
+    Ok(Network {
+        n_exc: p.n_exc,
+        n_inh: p.n_inh,
+        exc_side,
+        inh_side,
+        direction: vec![None; p.n_exc],
+        edges,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn py_mod_takes_the_sign_of_the_divisor() {
+        assert_eq!(py_mod(7.5, 60.0), 7.5);
+        assert_eq!(py_mod(-0.5, 60.0), 59.5);
+        assert_eq!(py_mod(61.0, 60.0), 1.0);
+        assert_eq!(py_mod(0.5, -60.0), -59.5);
+        assert!(py_mod(-0.0, 60.0).is_sign_positive());
+        assert!(py_mod(120.0, -60.0).is_sign_negative());
+        // A tiny negative wraps to exactly the divisor (then round() spills into the next row).
+        assert_eq!(py_mod(-1e-20, 60.0), 60.0);
+    }
+
+    #[test]
+    fn shift_wraps_in_id_space() {
+        let mut t = vec![59, 0, 3599];
+        shift_targets(&mut t, 1, 3600);
+        assert_eq!(t, vec![60, 1, 0]);
+        shift_targets(&mut t, -61, 3600);
+        assert_eq!(t, vec![3599, 3540, 3539]);
+    }
+
+    #[test]
+    fn draws_per_source_truncates_like_python_int() {
+        assert_eq!(draws_per_source(0.05, 3600), 180);
+        assert_eq!(draws_per_source(0.05, 900), 45);
+        assert_eq!(draws_per_source(0.035, 100), 3);
+    }
+}

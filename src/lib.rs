@@ -17,4 +17,5 @@ pub mod config;
 pub mod network;
 pub mod pipeline;
 pub mod rng;
+pub mod sim;
 pub mod table;

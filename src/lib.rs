@@ -12,8 +12,10 @@
 //! A stage is a pure function from its config slice and its inputs' artifacts to its own
 //! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.
 
+pub mod analysis;
 pub mod cli;
 pub mod config;
+pub mod figures;
 pub mod network;
 pub mod pipeline;
 pub mod rng;

@@ -1,0 +1,4 @@
+//! Analyses of the simulated spikes.
+//!
+//! * [`trajectories`] — the seven target trajectories: synthetic stand-ins and loaders for recordings
+pub mod trajectories;

@@ -1,0 +1,272 @@
+use super::*;
+use crate::analysis::trajectories::{
+    load_trajectory, LoadOptions, BIN_RATE_HZ, N_SAMPLES, TRAJECTORY_NAMES,
+};
+
+fn table() -> ViaPointTable {
+    builtin_via_points().unwrap()
+}
+
+#[test]
+fn builtin_table_is_valid_and_in_paper_order() {
+    let table = table();
+    assert_eq!(table.n_samples, N_SAMPLES);
+    assert_eq!(table.sample_rate_hz, BIN_RATE_HZ);
+    let names: Vec<&str> = table.trajectories.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, TRAJECTORY_NAMES);
+}
+
+#[test]
+fn synthesis_is_deterministic_and_shaped() {
+    let a = synthesize_all();
+    let b = synthesize_all();
+    assert_eq!(a.len(), 7);
+    for (ta, tb) in a.iter().zip(&b) {
+        assert_eq!(ta.len(), N_SAMPLES);
+        assert_eq!(
+            ta.t_s.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            tb.t_s.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        for d in 0..3 {
+            assert_eq!(ta.xyz_m[d].len(), N_SAMPLES);
+            let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&ta.xyz_m[d]),
+                bits(&tb.xyz_m[d]),
+                "{} axis {d}",
+                ta.name
+            );
+            assert!(ta.xyz_m[d].iter().all(|v| v.is_finite()));
+        }
+        for (i, t) in ta.t_s.iter().enumerate() {
+            assert_eq!(*t, i as f64 / 100.0);
+        }
+    }
+}
+
+#[test]
+fn knots_inside_the_window_are_hit_exactly() {
+    let table = table();
+    let trajs = synthesize_table(&table);
+    let mut checked = 0;
+    for (spec, traj) in table.trajectories.iter().zip(&trajs) {
+        for d in 0..3 {
+            for knot in spec.knots(d) {
+                if (0..N_SAMPLES as i64).contains(&knot.step) {
+                    assert_eq!(
+                        traj.xyz_m[d][knot.step as usize], knot.value_m,
+                        "{} axis {d} step {}",
+                        spec.name, knot.step
+                    );
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 21, "only {checked} knots inside the window");
+}
+
+#[test]
+fn held_before_first_and_after_last_knot() {
+    let knots = [
+        Knot {
+            step: 10,
+            value_m: 0.5,
+        },
+        Knot {
+            step: 20,
+            value_m: -0.25,
+        },
+    ];
+    assert_eq!(axis_position_m(&knots, 0.0), 0.5);
+    assert_eq!(axis_position_m(&knots, 10.0), 0.5);
+    assert_eq!(axis_position_m(&knots, 20.0), -0.25);
+    assert_eq!(axis_position_m(&knots, 199.0), -0.25);
+    // Midpoint of a minimum-jerk segment: s(1/2) = 1/2 exactly.
+    assert_eq!(axis_position_m(&knots, 15.0), 0.125);
+    // A constant segment stays exactly constant.
+    let hold = [
+        Knot {
+            step: 0,
+            value_m: 0.6198,
+        },
+        Knot {
+            step: 7,
+            value_m: 0.6198,
+        },
+    ];
+    for i in 0..=7 {
+        assert_eq!(axis_position_m(&hold, i as f64), 0.6198);
+    }
+}
+
+#[test]
+fn blend_matches_closed_form_polynomial() {
+    for k in 0..=100 {
+        let tau = k as f64 / 100.0;
+        let expected = 10.0 * tau.powi(3) - 15.0 * tau.powi(4) + 6.0 * tau.powi(5);
+        // both evaluations round to within a few ulps of the sum of the terms' magnitudes
+        let scale = 10.0 * tau.powi(3) + 15.0 * tau.powi(4) + 6.0 * tau.powi(5);
+        assert!(
+            (min_jerk_blend(tau) - expected).abs() <= 8.0 * f64::EPSILON * scale,
+            "tau {tau}"
+        );
+    }
+    assert_eq!(min_jerk_blend(0.0), 0.0);
+    assert_eq!(min_jerk_blend(1.0), 1.0);
+}
+
+/// At both ends of every segment velocity and acceleration vanish. With p(a + h) − p(a) = Δ·s(h/T) and
+/// s(τ) ≤ 10τ³, s(2τ) − 2s(τ) ≤ 60τ³, one-sided differences at step size h are bounded by
+/// |v| ≤ 10|Δ|h²/T³ and |a| ≤ 60|Δ|h/T³ (per step, per step²), so they go to zero as h → 0, whereas
+/// mid-segment the speed is 1.875|Δ|/T (a linear blend would give |Δ|/T at the ends and fail).
+#[test]
+fn segments_start_and_end_at_rest() {
+    let table = table();
+    let mut segments = 0;
+    for spec in &table.trajectories {
+        for d in 0..3 {
+            let knots = spec.knots(d);
+            for w in knots.windows(2) {
+                let (a, b) = (w[0].step as f64, w[1].step as f64);
+                let (big_t, delta) = (b - a, w[1].value_m - w[0].value_m);
+                let p = |s: f64| axis_position_m(knots, s);
+                for h in [0.1, 0.01] {
+                    // rounding of positions ~1e-16 m, amplified by 1/h and 1/h²
+                    let v_tol = 10.0 * delta.abs() * h * h / big_t.powi(3) + 4e-16 / h;
+                    let a_tol = 60.0 * delta.abs() * h / big_t.powi(3) + 8e-16 / (h * h);
+                    let v_start = (p(a + h) - p(a)) / h;
+                    let v_end = (p(b) - p(b - h)) / h;
+                    let acc_start = (p(a + 2.0 * h) - 2.0 * p(a + h) + p(a)) / (h * h);
+                    let acc_end = (p(b) - 2.0 * p(b - h) + p(b - 2.0 * h)) / (h * h);
+                    let what = format!("{} axis {d} segment {a}..{b} h {h}", spec.name);
+                    assert!(
+                        v_start.abs() <= v_tol && v_end.abs() <= v_tol,
+                        "{what}: v {v_start} {v_end} > {v_tol}"
+                    );
+                    assert!(
+                        acc_start.abs() <= a_tol && acc_end.abs() <= a_tol,
+                        "{what}: a {acc_start} {acc_end}"
+                    );
+                }
+                // Peak speed at the midpoint: 1.875 Δ / T (central difference, error O(h²)).
+                let (m, h) = ((a + b) / 2.0, 1e-3);
+                let v_mid = (p(m + h) - p(m - h)) / (2.0 * h);
+                let v_peak = 1.875 * delta / big_t;
+                assert!(
+                    (v_mid - v_peak).abs() <= 1e-6 * delta.abs().max(1e-3),
+                    "{}: {v_mid} vs {v_peak}",
+                    spec.name
+                );
+                segments += 1;
+            }
+        }
+    }
+    assert!(segments >= 40);
+}
+
+#[test]
+fn every_trajectory_stays_inside_its_picture_range() {
+    let table = table();
+    for (spec, traj) in table.trajectories.iter().zip(synthesize_table(&table)) {
+        for d in 0..3 {
+            let [lo, hi] = spec.plot_range_m.axis(d);
+            let (min, max) = traj.xyz_m[d]
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+            assert!(
+                lo <= min && max <= hi,
+                "{} axis {d}: samples [{min}, {max}] outside [{lo}, {hi}]",
+                spec.name
+            );
+        }
+    }
+}
+
+/// The committed CSVs under data/trajectories/ are exactly what the generator writes now.
+#[test]
+fn committed_csvs_match_the_generator() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/trajectories");
+    for (index, traj) in synthesize_all().iter().enumerate() {
+        let path = dir.join(csv_file_name(index, &traj.name));
+        let loaded = load_trajectory(&path, &LoadOptions::default()).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&loaded.t_s), bits(&traj.t_s), "{}", path.display());
+        for d in 0..3 {
+            assert_eq!(
+                bits(&loaded.xyz_m[d]),
+                bits(&traj.xyz_m[d]),
+                "{} axis {d}",
+                path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn write_synthetic_csvs_names_files_by_index_and_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = write_synthetic_csvs(dir.path()).unwrap();
+    let names: Vec<String> = paths
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    let expected: Vec<String> = TRAJECTORY_NAMES
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("{i}_{n}.csv"))
+        .collect();
+    assert_eq!(names, expected);
+}
+
+fn spec_text(body: &str) -> String {
+    format!(
+        "n_samples = 200\nsample_rate_hz = 100.0\n[[trajectory]]\nindex = 0\nname = \"a\"\n\
+         plot_range_m = {{ x = [0, 1], y = [0, 1], z = [0, 1] }}\n{body}"
+    )
+}
+
+#[test]
+fn bad_tables_are_rejected_with_reasons() {
+    let ok = spec_text("x = [[0, 0.1]]\ny = [[0, 0.2]]\nz = [[0, 0.3], [10, 0.4]]\n");
+    assert!(parse_via_points(&ok, "t.toml").is_ok());
+    let cases = [
+        (
+            spec_text("x = [[0, 0.1], [0, 0.2]]\ny = [[0, 0.2]]\nz = [[0, 0.3]]\n"),
+            "strictly increasing",
+        ),
+        (
+            spec_text("x = []\ny = [[0, 0.2]]\nz = [[0, 0.3]]\n"),
+            "no knots",
+        ),
+        (
+            spec_text("x = [[0, nan]]\ny = [[0, 0.2]]\nz = [[0, 0.3]]\n"),
+            "finite",
+        ),
+        (
+            spec_text("y = [[0, 0.2]]\nz = [[0, 0.3]]\n"),
+            "not a valid via-point table",
+        ),
+        (
+            spec_text("x = [[0, 0.1]]\ny = [[0, 0.2]]\nz = [[0, 0.3]]\nw = 1\n"),
+            "not a valid via-point table",
+        ),
+        (
+            spec_text("x = [[0, 0.1]]\ny = [[0, 0.2]]\nz = [[0, 0.3]]\n")
+                .replace("index = 0", "index = 3"),
+            "index = 3",
+        ),
+        (
+            spec_text("x = [[0, 0.1]]\ny = [[0, 0.2]]\nz = [[0, 0.3]]\n")
+                .replace("x = [0, 1]", "x = [1, 0]"),
+            "lo < hi",
+        ),
+    ];
+    for (text, needle) in cases {
+        let err = format!("{:#}", parse_via_points(&text, "t.toml").unwrap_err());
+        assert!(
+            err.contains("t.toml") && err.contains(needle),
+            "expected '{needle}' in: {err}"
+        );
+    }
+}

@@ -1,0 +1,56 @@
+//! Figures: every figure is drawn once per backend (PNG and SVG) from the same code.
+//!
+//! A figure implements [`Figure`]; [`save`] renders it into the stage's artifact directory as
+//! `<stem>.png` and `<stem>.svg` and publishes both to `figures/`. Text uses the bundled DejaVu
+//! Sans (plotters' `ab_glyph` backend has no system fonts), so output does not depend on the
+//! machine. Spike rasters are drawn as bitmaps ([`raster`]): exact pixels in the PNG, an embedded
+//! PNG image in the SVG rather than hundreds of thousands of `<rect>` elements.
+
+pub mod raster;
+pub mod style;
+
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::pipeline::Ctx;
+
+/// One figure, drawable on any plotters backend.
+pub trait Figure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Renders `fig` as `<stem>.png` and `<stem>.svg` of `size` pixels, records both as artifacts of
+/// the running stage and publishes them under the configured figures directory.
+pub fn save(ctx: &mut Ctx, stem: &str, size: (u32, u32), fig: &impl Figure) -> Result<()> {
+    style::register_fonts()?;
+    let png = format!("{stem}.png");
+    {
+        let path = ctx.output_path(&png);
+        let root = BitMapBackend::new(&path, size).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        fig.draw(&root)?;
+        root.present().map_err(plot_err)?;
+    }
+    ctx.record_written(&png)?;
+    let svg = format!("{stem}.svg");
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        fig.draw(&root)?;
+        root.present().map_err(plot_err)?;
+    }
+    ctx.write_bytes(&svg, text.as_bytes())?;
+    let dir = ctx.config().paths.figures_dir.trim_end_matches('/').to_string();
+    ctx.publish(&png, &format!("{dir}/{png}"));
+    ctx.publish(&svg, &format!("{dir}/{svg}"));
+    Ok(())
+}
+
+/// plotters' errors carry the backend's error type; turn them into anyhow errors.
+pub fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing failed: {e:?}")
+}

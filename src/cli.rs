@@ -40,6 +40,21 @@ pub enum Command {
         #[arg(long)]
         stale: bool,
     },
+    /// Target trajectories: `synth` writes the seven synthetic stand-ins.
+    Trajectories {
+        #[command(subcommand)]
+        action: TrajectoriesCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum TrajectoriesCommand {
+    /// Regenerate the seven synthetic trajectories (minimum-jerk segments through via-points).
+    Synth {
+        /// Output directory.
+        #[arg(long, default_value = "data/trajectories")]
+        out: PathBuf,
+    },
 }
 
 pub fn main_with(cli: Cli) -> Result<()> {
@@ -48,6 +63,14 @@ pub fn main_with(cli: Cli) -> Result<()> {
             .num_threads(n.max(1))
             .build_global()
             .context("cannot configure the thread pool")?;
+    }
+    if let Command::Trajectories { action: TrajectoriesCommand::Synth { out } } = &cli.command {
+        for p in crate::analysis::trajectories::write_synthetic_csvs(out)? {
+            if !cli.quiet {
+                println!("wrote {}", p.display());
+            }
+        }
+        return Ok(());
     }
     let loaded = config::load(&cli.config)?;
     match cli.command {
@@ -74,6 +97,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
                 println!("removed {removed} cached artifact(s) from {}", loaded.cache_dir().display());
             }
         }
+        Command::Trajectories { .. } => unreachable!("handled above"),
     }
     Ok(())
 }

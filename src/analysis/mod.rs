@@ -2,3 +2,4 @@
 //!
 //! * [`trajectories`] — the seven target trajectories: synthetic stand-ins and loaders for recordings
 pub mod trajectories;
+pub mod trajectories_stage;

@@ -4,6 +4,7 @@ use anyhow::Result;
 
 use super::Stage;
 use crate::config::{Loaded, Net};
+use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
 
 pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
@@ -16,5 +17,6 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
             out.push(Box::new(ConnectivityStage { net, ensemble_seed: seed }));
         }
     }
+    out.push(Box::new(TrajectoriesStage));
     Ok(out)
 }

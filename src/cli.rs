@@ -40,6 +40,8 @@ pub enum Command {
         #[arg(long)]
         stale: bool,
     },
+    /// Simulate a user-supplied network with the Loihi or the NEST backend (see README).
+    Simulate(crate::sim::simulate_cli::SimulateArgs),
     /// Target trajectories: `synth` writes the seven synthetic stand-ins.
     Trajectories {
         #[command(subcommand)]
@@ -63,6 +65,9 @@ pub fn main_with(cli: Cli) -> Result<()> {
             .num_threads(n.max(1))
             .build_global()
             .context("cannot configure the thread pool")?;
+    }
+    if let Command::Simulate(args) = &cli.command {
+        return crate::sim::simulate_cli::run(args);
     }
     if let Command::Trajectories { action: TrajectoriesCommand::Synth { out } } = &cli.command {
         for p in crate::analysis::trajectories::write_synthetic_csvs(out)? {
@@ -97,7 +102,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
                 println!("removed {removed} cached artifact(s) from {}", loaded.cache_dir().display());
             }
         }
-        Command::Trajectories { .. } => unreachable!("handled above"),
+        Command::Trajectories { .. } | Command::Simulate(_) => unreachable!("handled above"),
     }
     Ok(())
 }

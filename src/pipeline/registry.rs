@@ -6,6 +6,7 @@ use super::Stage;
 use crate::config::{Loaded, Net};
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
+use crate::sim::stage::SpikesStage;
 
 pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
     let mut out: Vec<Box<dyn Stage>> = Vec::new();
@@ -15,6 +16,7 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
     for &seed in &seeds {
         for net in Net::ALL {
             out.push(Box::new(ConnectivityStage { net, ensemble_seed: seed }));
+            out.push(Box::new(SpikesStage { net, ensemble_seed: seed }));
         }
     }
     out.push(Box::new(TrajectoriesStage));

@@ -1,4 +1,19 @@
-//! Simulators.
+//! Simulators and the `spikes` stage.
 //!
+//! * [`loihi`] — the bit-accurate Loihi-1 compartment step (`reference/loihi.md` §2) over a CSR
+//!   synapse store, plus [`loihi::simulate`] for user networks
+//! * [`pooling`] — the 72-neuron pooling layer's E→pool edges (`reference/model.md` §5)
+//! * [`protocol`] — the 25-trial reset / input / record protocol (`reference/model.md` §4); trials
+//!   run in parallel with bit-identical output for any thread count
 //! * [`nest`] — NEST's grid-based exact integration of `iaf_psc_alpha` (the reference of Fig. 3)
+//! * [`stage`] — the `spikes` stage: the protocol on each reservoir, as Parquet
+
+pub mod loihi;
 pub mod nest;
+pub mod pooling;
+pub mod protocol;
+pub mod simulate_cli;
+pub mod stage;
+
+#[cfg(test)]
+mod loihi_vectors;

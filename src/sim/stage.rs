@@ -1,0 +1,146 @@
+//! Stage `spikes[net]`: the 25-trial protocol with the pooling layer on one reservoir.
+//!
+//! | file | columns |
+//! |---|---|
+//! | `spikes_exc.parquet` | `trial: u16`, `step: u32` (0..record_steps, block step − record_start_step), `neuron: u32` (E id) |
+//! | `spikes_pool.parquet` | `trial`, `step`, `neuron` (pool neuron 0..72) |
+//! | `rates.parquet` | `trial`, `step`, `population` (`E`/`pool`), `rate_per_step: f64` (spikes / population size) |
+
+use anyhow::Result;
+use serde_json::json;
+
+use super::loihi::CompartmentParams;
+use super::pooling::PoolParams;
+use super::protocol::{run_protocol, ProtocolOutput, ProtocolParams, Reservoir};
+use crate::config::{Config, Loaded, LoihiNeuron, Net};
+use crate::network::stage::network_from_tables;
+use crate::network::Network;
+use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::table::{Column, Table};
+
+pub struct SpikesStage {
+    pub net: Net,
+    pub ensemble_seed: Option<u64>,
+}
+
+/// The config's compartment section as simulator parameters (ranges were validated on load).
+pub fn compartment(n: &LoihiNeuron) -> CompartmentParams {
+    CompartmentParams {
+        decay_u_4096: n.decay_u_4096 as u16,
+        decay_v_4096: n.decay_v_4096 as u16,
+        vth_mant: n.vth_mant as i32,
+        refractory_delay: n.refractory_delay_steps as u8,
+        bias_mant: n.bias_mant as i32,
+        bias_exp: n.bias_exp as u8,
+        weight_exp: n.weight_exp as i8,
+    }
+}
+
+pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
+    let p = &cfg.protocol;
+    let pos = p.patch(net);
+    ProtocolParams {
+        trials: p.trials as u16,
+        reset_steps: p.reset_steps,
+        input_step: p.input_step,
+        record_start_step: p.record_start_step,
+        record_steps: p.record_steps,
+        gens_per_neuron: p.gens_per_neuron,
+        input_weight_mant: p.input_weight_mant as i16,
+        patch_row: pos.patch_row,
+        patch_col: pos.patch_col,
+        patch_size: p.patch_size,
+        omitted_per_trial: p.omitted_per_trial,
+    }
+}
+
+pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
+    PoolParams { grid_side: cfg.exc_side(net), window: cfg.pooling.window_grid_units, weight_mant: cfg.pooling.weight(net) as i16 }
+}
+
+/// Runs the protocol of `cfg` on `network` (what the stage does, also used by benchmarks).
+pub fn simulate_protocol(cfg: &Config, net: Net, network: &Network) -> Result<ProtocolOutput> {
+    let edges: Vec<(u32, u32, i16)> = network.edges.iter().map(|e| (e.source, e.target, e.weight_mantissa)).collect();
+    let reservoir = Reservoir { edges: &edges, n_neurons: network.n_neurons() as u32, n_exc: network.n_exc as u32 };
+    run_protocol(&reservoir, &compartment(cfg.loihi.get(net)), Some(&pool_params(cfg, net)), &protocol_params(cfg, net))
+}
+
+fn spike_table(spikes: &[(u16, u32, u32)]) -> Table {
+    Table::new()
+        .with("trial", Column::U16(spikes.iter().map(|s| s.0).collect()))
+        .with("step", Column::U32(spikes.iter().map(|s| s.1).collect()))
+        .with("neuron", Column::U32(spikes.iter().map(|s| s.2).collect()))
+}
+
+/// (trial, step, neuron) triples back from a spike table.
+pub fn spikes_from_table(t: &Table) -> Result<Vec<(u16, u32, u32)>> {
+    let trial = t.u32s("trial")?;
+    let step = t.u32s("step")?;
+    let neuron = t.u32s("neuron")?;
+    Ok(trial.iter().zip(&step).zip(&neuron).map(|((&a, &b), &c)| (a as u16, b, c)).collect())
+}
+
+impl SpikesStage {
+    fn connectivity(&self) -> StageId {
+        StageId::for_net(StageKind::Connectivity, self.net).with_seed(self.ensemble_seed)
+    }
+}
+
+impl Stage for SpikesStage {
+    fn id(&self) -> StageId {
+        StageId::for_net(StageKind::Spikes, self.net).with_seed(self.ensemble_seed)
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn inputs(&self) -> Vec<StageId> {
+        vec![self.connectivity()]
+    }
+    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
+        let c = &cfg.config;
+        let p = &c.protocol;
+        Ok(json!({
+            "loihi": c.loihi.get(self.net),
+            "protocol": {
+                "trials": p.trials, "reset_steps": p.reset_steps, "input_step": p.input_step,
+                "record_start_step": p.record_start_step, "record_steps": p.record_steps,
+                "gens_per_neuron": p.gens_per_neuron, "input_weight_mant": p.input_weight_mant,
+                "patch_size": p.patch_size, "omitted_per_trial": p.omitted_per_trial,
+                "patch": p.patch(self.net),
+            },
+            "pooling": { "window_grid_units": c.pooling.window_grid_units, "weight_mant": c.pooling.weight(self.net) },
+        }))
+    }
+    fn run(&self, ctx: &mut Ctx) -> Result<()> {
+        let conn = self.connectivity();
+        let network = network_from_tables(&ctx.read(&conn, "neurons.parquet")?, &ctx.read(&conn, "edges.parquet")?)?;
+        let out = simulate_protocol(ctx.config(), self.net, &network)?;
+        ctx.write("spikes_exc.parquet", &spike_table(&out.exc_spikes))?;
+        ctx.write("spikes_pool.parquet", &spike_table(&out.pool_spikes))?;
+        let mut rates = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (trial, r) in out.rates.iter().enumerate() {
+            for (pop, series) in [("E", &r.exc), ("pool", &r.pool)] {
+                for (step, &v) in series.iter().enumerate() {
+                    rates.0.push(trial as u16);
+                    rates.1.push(step as u32);
+                    rates.2.push(pop.to_string());
+                    rates.3.push(v);
+                }
+            }
+        }
+        ctx.write(
+            "rates.parquet",
+            &Table::new()
+                .with("trial", Column::U16(rates.0))
+                .with("step", Column::U32(rates.1))
+                .with("population", Column::Str(rates.2))
+                .with("rate_per_step", Column::F64(rates.3)),
+        )?;
+        let n = (out.rates.len() * out.rates.first().map_or(0, |r| r.exc.len())).max(1) as f64;
+        let mean_e = out.rates.iter().flat_map(|r| r.exc.iter()).sum::<f64>() / n;
+        let mean_p = out.rates.iter().flat_map(|r| r.pool.iter()).sum::<f64>() / n;
+        ctx.note("E rate", format!("{mean_e:.4}"));
+        ctx.note("pool rate", format!("{mean_p:.4}"));
+        Ok(())
+    }
+}

@@ -42,6 +42,13 @@ pub enum Command {
     },
     /// Simulate a user-supplied network with the Loihi or the NEST backend (see README).
     Simulate(crate::sim::simulate_cli::SimulateArgs),
+    /// Compute every statistics case of a cases file (schema of ../shared/vectors/stats/cases.json)
+    /// and write the results JSON; unknown kinds are reported and skipped.
+    StatsCases {
+        cases: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Target trajectories: `synth` writes the seven synthetic stand-ins.
     Trajectories {
         #[command(subcommand)]
@@ -65,6 +72,9 @@ pub fn main_with(cli: Cli) -> Result<()> {
             .num_threads(n.max(1))
             .build_global()
             .context("cannot configure the thread pool")?;
+    }
+    if let Command::StatsCases { cases, out } = &cli.command {
+        return stats_cases(cases, out, cli.quiet);
     }
     if let Command::Simulate(args) = &cli.command {
         return crate::sim::simulate_cli::run(args);
@@ -102,7 +112,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
                 println!("removed {removed} cached artifact(s) from {}", loaded.cache_dir().display());
             }
         }
-        Command::Trajectories { .. } | Command::Simulate(_) => unreachable!("handled above"),
+        Command::Trajectories { .. } | Command::Simulate(_) | Command::StatsCases { .. } => unreachable!("handled above"),
     }
     Ok(())
 }
@@ -116,4 +126,19 @@ fn finish(p: &Pipeline, reports: Vec<crate::pipeline::runner::StageReport>) {
         format!("{computed} of {} stages computed", reports.len())
     };
     p.progress.line(&msg);
+}
+
+fn stats_cases(cases: &std::path::Path, out: &std::path::Path, quiet: bool) -> Result<()> {
+    let text = std::fs::read_to_string(cases).with_context(|| format!("cannot read {}", cases.display()))?;
+    let doc: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{} is not valid JSON", cases.display()))?;
+    let report = crate::stats::cases::run_cases(&doc).with_context(|| format!("{}", cases.display()))?;
+    for s in &report.skipped {
+        eprintln!("skipped case {} (kind `{}`): {}", s.id, s.kind, s.reason);
+    }
+    crate::pipeline::cache::write_atomic(out, serde_json::to_string_pretty(&report)?.as_bytes())?;
+    if !quiet {
+        println!("{} results, {} skipped → {}", report.results.len(), report.skipped.len(), out.display());
+    }
+    Ok(())
 }

@@ -20,4 +20,5 @@ pub mod network;
 pub mod pipeline;
 pub mod rng;
 pub mod sim;
+pub mod stats;
 pub mod table;

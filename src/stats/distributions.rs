@@ -1,0 +1,211 @@
+//! Survival functions used by the tests, each evaluated directly in the tail (never `1 − cdf`
+//! where the tail is small), with scipy's conventions for NaN and infinite arguments.
+//!
+//! * F and Student t: the regularised incomplete beta of statrs (`beta_reg`), called with the
+//!   tail argument computed without cancellation. Relative accuracy is about
+//!   `eps · lnΓ(a + b)` (statrs forms the prefactor from lnΓ differences): ~5e-13 at the paper's
+//!   Levene p = 3e-75, and still below 1e-10 for degrees of freedom up to ~1e5.
+//! * Normal: `ndtr` exactly as cephes/xsf computes it, on `libm::erf`/`libm::erfc` (≤ 1 ulp);
+//!   statrs' normal tail is only ~5e-11 relative.
+//! * Kolmogorov limit distribution (`scipy.special.kolmogorov`): van Mulbregt's two series with
+//!   the same cut-over (0.82) as xsf.
+
+use statrs::function::beta::beta_reg;
+
+/// Regularised incomplete beta I_x(a, b), NaN outside its domain instead of a panic.
+fn beta_reg_or_nan(a: f64, b: f64, x: f64) -> f64 {
+    if !(a > 0.0 && b > 0.0 && (0.0..=1.0).contains(&x)) || a.is_infinite() || b.is_infinite() {
+        return f64::NAN;
+    }
+    beta_reg(a, b, x)
+}
+
+/// Survival function of the F distribution, `scipy.special.fdtrc(dfn, dfd, x)` = P(F > x).
+/// NaN for NaN input or non-positive degrees of freedom (scipy gives NaN there too).
+pub fn f_sf(x: f64, dfn: f64, dfd: f64) -> f64 {
+    if x.is_nan() || dfn.is_nan() || dfd.is_nan() || dfn <= 0.0 || dfd <= 0.0 {
+        return f64::NAN;
+    }
+    if x <= 0.0 {
+        return 1.0;
+    }
+    if x.is_infinite() {
+        return 0.0;
+    }
+    // P(F > x) = I_{dfd/(dfd + dfn·x)}(dfd/2, dfn/2); this argument has no cancellation for large x.
+    beta_reg_or_nan(dfd / 2.0, dfn / 2.0, dfd / (dfd + dfn * x))
+}
+
+/// Survival function of Student's t with `df` degrees of freedom (non-integer allowed),
+/// P(T > t) = `scipy.special.stdtr(df, -t)`.
+pub fn t_sf(t: f64, df: f64) -> f64 {
+    if t.is_nan() || df.is_nan() || df <= 0.0 {
+        return f64::NAN;
+    }
+    if t == f64::INFINITY {
+        return 0.0;
+    }
+    if t == f64::NEG_INFINITY {
+        return 1.0;
+    }
+    // Half the two-sided tail: P(|T| > |t|) = I_{df/(df+t²)}(df/2, 1/2).
+    let tail = 0.5 * beta_reg_or_nan(df / 2.0, 0.5, df / (df + t * t));
+    if t > 0.0 {
+        tail
+    } else {
+        1.0 - tail
+    }
+}
+
+/// Cumulative distribution function of Student's t, `scipy.special.stdtr(df, t)`.
+pub fn t_cdf(t: f64, df: f64) -> f64 {
+    t_sf(-t, df)
+}
+
+/// Standard normal CDF Φ(a), computed as cephes/xsf `ndtr` does: `0.5 + 0.5·erf(a/√2)` for
+/// |a| < 1, otherwise `0.5·erfc(|a|/√2)` (reflected for a > 0). The lower tail therefore keeps
+/// full relative precision down to ~1e-308.
+pub fn ndtr(a: f64) -> f64 {
+    if a.is_nan() {
+        return f64::NAN;
+    }
+    let x = a * std::f64::consts::FRAC_1_SQRT_2;
+    let z = x.abs();
+    if z < std::f64::consts::FRAC_1_SQRT_2 {
+        0.5 + 0.5 * libm::erf(x)
+    } else {
+        let y = 0.5 * libm::erfc(z);
+        if x > 0.0 {
+            1.0 - y
+        } else {
+            y
+        }
+    }
+}
+
+/// Standard normal survival function, `scipy.stats.norm.sf(z)` = `ndtr(-z)`.
+pub fn norm_sf(z: f64) -> f64 {
+    ndtr(-z)
+}
+
+/// Survival function of the Kolmogorov limit distribution, `scipy.special.kolmogorov(x)`
+/// = P(K > x) = 2 Σ_{k≥1} (−1)^{k−1} exp(−2k²x²).
+///
+/// For x ≤ 0.82 (about the median) the CDF is summed with the theta-function form
+/// √(2π)/x · Σ_{k≥1} exp(−(2k−1)²π²/(8x²)) and the complement is taken; above it the tail
+/// series is summed directly. Whichever branch runs computes the smaller of tail and body, so
+/// the complement costs no cancellation.
+pub fn kolmogorov_sf(x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
+    // Below π/√(8·746) every term of the theta series underflows: the CDF is 0.
+    let underflow_x = std::f64::consts::PI / (8.0_f64 * 746.0).sqrt();
+    if x <= underflow_x {
+        return 1.0;
+    }
+    if x <= 0.82 {
+        // u = exp(−π²/(8x²)); CDF = w·u·(1 + u⁸ + u²⁴ + u⁴⁸ + …), exponents (2k−1)² − 1.
+        let w = (2.0 * std::f64::consts::PI).sqrt() / x;
+        let u = (-std::f64::consts::PI * std::f64::consts::PI / (8.0 * x * x)).exp();
+        let u8 = u.powi(8);
+        // In powers of u⁸ the exponents are 0, 1, 3, 6, 10 (triangular numbers). Horner:
+        // 1 + u⁸(1 + u¹⁶(1 + u²⁴(1 + u³²))). At x = 0.82, u⁸ ≈ 4e-7, so the next term (u¹²⁰) is far
+        // below 1e-17.
+        let mut s = 1.0;
+        for step in [4, 3, 2, 1] {
+            s = 1.0 + u8.powi(step) * s;
+        }
+        let cdf = (w * u * s).clamp(0.0, 1.0);
+        (1.0 - cdf).clamp(0.0, 1.0)
+    } else {
+        // v = exp(−2x²); SF = 2(v − v⁴ + v⁹ − v¹⁶ + …) = 2v(1 − v³(1 − v⁵(1 − v⁷(1 − …)))).
+        // At x > 0.82, v < 0.27: the first omitted term v³⁶ is < 1e-20 relative to v.
+        let v = (-2.0 * x * x).exp();
+        let mut p = 1.0;
+        for odd in [9, 7, 5, 3] {
+            p = 1.0 - v.powi(odd) * p;
+        }
+        (2.0 * v * p).clamp(0.0, 1.0)
+    }
+}
+
+/// Binomial coefficient C(n, k) as f64 (product form, ≤ ~k ulps); +inf on overflow.
+pub fn binom(n: u64, k: u64) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    let k = k.min(n - k);
+    // Exact integer arithmetic while it fits (correctly rounded result), then floats.
+    let mut exact: u128 = 1;
+    for i in 1..=k {
+        match exact.checked_mul((n - k + i) as u128) {
+            Some(v) => exact = v / i as u128,
+            None => {
+                let mut r = exact as f64;
+                for j in i..=k {
+                    r = r * (n - k + j) as f64 / j as f64;
+                }
+                return r;
+            }
+        }
+    }
+    exact as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ndtr_symmetry_and_known_values() {
+        // Φ(0) = 1/2 exactly; Φ(−a) + Φ(a) = 1.
+        assert_eq!(ndtr(0.0), 0.5);
+        for a in [0.3, 1.0, 1.7, 3.2] {
+            assert!((ndtr(-a) + ndtr(a) - 1.0).abs() < 1e-16);
+        }
+        // Mills-ratio asymptotics at z = 30: Φ(−z) ≈ φ(z)/z·(1 − 1/z² + 3/z⁴ − 15/z⁶).
+        let z: f64 = 30.0;
+        let phi = (-z * z / 2.0).exp() / (2.0 * std::f64::consts::PI).sqrt();
+        let approx = phi / z * (1.0 - 1.0 / z.powi(2) + 3.0 / z.powi(4) - 15.0 / z.powi(6));
+        assert!(((norm_sf(z) - approx) / approx).abs() < 1e-9);
+    }
+
+    #[test]
+    fn kolmogorov_branches_agree_at_cutover() {
+        // Both series are exact; evaluate the tail series explicitly on the low side of 0.82.
+        for x in [0.6, 0.7, 0.8, 0.82, 0.83, 1.0] {
+            let direct: f64 = (1..200)
+                .map(|k| {
+                    let k = k as f64;
+                    2.0 * (if k as i64 % 2 == 1 { 1.0 } else { -1.0 }) * (-2.0 * k * k * x * x).exp()
+                })
+                .sum();
+            assert!((kolmogorov_sf(x) - direct).abs() < 1e-15, "x = {x}");
+        }
+        assert_eq!(kolmogorov_sf(0.0), 1.0);
+    }
+
+    #[test]
+    fn t_and_f_tails_relations() {
+        // t² with df is F(1, df): P(|T| > t) = P(F > t²).
+        for (t, df) in [(2.5, 7.0), (4.24, 40.0), (0.3, 22.02)] {
+            let two_sided = 2.0 * t_sf(t, df);
+            assert!(((two_sided - f_sf(t * t, 1.0, df)) / two_sided).abs() < 1e-13);
+        }
+        // df = 1 is Cauchy: P(T > t) = 1/2 − atan(t)/π.
+        let t: f64 = 3.0;
+        assert!((t_sf(t, 1.0) - (0.5 - t.atan() / std::f64::consts::PI)).abs() < 1e-15);
+        assert!(f_sf(f64::NAN, 1.0, 2.0).is_nan());
+        assert!(f_sf(1.0, 1.0, 0.0).is_nan());
+    }
+
+    #[test]
+    fn binom_exact_and_large() {
+        assert_eq!(binom(10, 3), 120.0);
+        assert_eq!(binom(60, 30), 118264581564861424.0);
+        let big = binom(1000, 500);
+        // lnC(1000,500) = 689.4672... (Stirling with corrections); check the magnitude only.
+        assert!((big.ln() - 689.467_2).abs() < 1e-3);
+    }
+}

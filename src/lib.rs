@@ -17,6 +17,7 @@ pub mod cli;
 pub mod config;
 pub mod figures;
 pub mod network;
+pub mod numbers;
 pub mod pipeline;
 pub mod rng;
 pub mod sim;

@@ -34,20 +34,26 @@ pub enum StageKind {
     Connectivity,
     Spikes,
     Stability,
+    /// Between-network stability tests and Figs. 5, S2 (both networks).
+    StabilitySummary,
     Trajectories,
     Readout,
+    /// Read-out figures 6, S1 and cross-network read-out tests (both networks).
+    ReadoutSummary,
     NestComparison,
     FiguresStatic,
     Report,
 }
 
 impl StageKind {
-    pub const ALL: [StageKind; 8] = [
+    pub const ALL: [StageKind; 10] = [
         StageKind::Connectivity,
         StageKind::Spikes,
         StageKind::Stability,
+        StageKind::StabilitySummary,
         StageKind::Trajectories,
         StageKind::Readout,
+        StageKind::ReadoutSummary,
         StageKind::NestComparison,
         StageKind::FiguresStatic,
         StageKind::Report,
@@ -58,8 +64,10 @@ impl StageKind {
             StageKind::Connectivity => "connectivity",
             StageKind::Spikes => "spikes",
             StageKind::Stability => "stability",
+            StageKind::StabilitySummary => "stability_summary",
             StageKind::Trajectories => "trajectories",
             StageKind::Readout => "readout",
+            StageKind::ReadoutSummary => "readout_summary",
             StageKind::NestComparison => "nest_comparison",
             StageKind::FiguresStatic => "figures_static",
             StageKind::Report => "report",

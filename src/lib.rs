@@ -19,6 +19,7 @@ pub mod figures;
 pub mod network;
 pub mod numbers;
 pub mod pipeline;
+pub mod report;
 pub mod rng;
 pub mod sim;
 pub mod stats;

@@ -1,0 +1,4 @@
+//! REPORT.md: every number of the paper beside ours, with a verdict computed by a stated rule.
+//!
+//! * [`verdict`] — the rule and the parsing of printed values
+pub mod verdict;

@@ -91,7 +91,12 @@ fn same_config_gives_identical_bytes_for_one_and_two_threads() {
     run_ok(&a, &["--jobs", "1", "all"]);
     run_ok(&b, &["--jobs", "2", "all"]);
     let (fa, fb) = (all_files(&a.cache()), all_files(&b.cache()));
-    let parquet: Vec<&String> = fa.keys().filter(|k| k.ends_with(".parquet")).collect();
+    // `timings` holds wall-clock measurements and `report` prints them: the two documented
+    // exceptions to bit-reproducibility (README "Determinism"). Everything else must be identical.
+    let parquet: Vec<&String> = fa
+        .keys()
+        .filter(|k| k.ends_with(".parquet") && !k.starts_with("timings/") && !k.starts_with("report/"))
+        .collect();
     assert!(!parquet.is_empty());
     for k in parquet {
         assert_eq!(fa.get(k), fb.get(k), "{k} differs between 1 and 2 threads");

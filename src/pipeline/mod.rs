@@ -42,11 +42,13 @@ pub enum StageKind {
     ReadoutSummary,
     NestComparison,
     FiguresStatic,
+    /// Wall-clock time per trial (the one non-reproducible artifact).
+    Timings,
     Report,
 }
 
 impl StageKind {
-    pub const ALL: [StageKind; 10] = [
+    pub const ALL: [StageKind; 11] = [
         StageKind::Connectivity,
         StageKind::Spikes,
         StageKind::Stability,
@@ -56,6 +58,7 @@ impl StageKind {
         StageKind::ReadoutSummary,
         StageKind::NestComparison,
         StageKind::FiguresStatic,
+        StageKind::Timings,
         StageKind::Report,
     ];
 
@@ -70,6 +73,7 @@ impl StageKind {
             StageKind::ReadoutSummary => "readout_summary",
             StageKind::NestComparison => "nest_comparison",
             StageKind::FiguresStatic => "figures_static",
+            StageKind::Timings => "timings",
             StageKind::Report => "report",
         }
     }

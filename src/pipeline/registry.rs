@@ -7,6 +7,7 @@ use crate::config::{Loaded, Net};
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
 use crate::sim::stage::SpikesStage;
+use crate::sim::timing_stage::TimingsStage;
 
 pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
     let mut out: Vec<Box<dyn Stage>> = Vec::new();
@@ -20,5 +21,6 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    out.push(Box::new(TimingsStage));
     Ok(out)
 }

@@ -14,6 +14,7 @@ pub mod pooling;
 pub mod protocol;
 pub mod simulate_cli;
 pub mod stage;
+pub mod timing_stage;
 
 #[cfg(test)]
 mod loihi_vectors;

@@ -255,6 +255,28 @@ pub fn run_protocol(
     Ok(out)
 }
 
+/// The protocol bound to one network, for running single trials one at a time (the `timings`
+/// stage measures the wall time of one trial without the network set-up).
+pub struct PreparedProtocol {
+    plan: TrialPlan,
+    sim: LoihiSim,
+}
+
+impl PreparedProtocol {
+    pub fn new(reservoir: &Reservoir, neuron: &CompartmentParams, pool: Option<&PoolParams>, protocol: &ProtocolParams) -> Result<Self> {
+        let plan = TrialPlan::new(reservoir, neuron, pool, protocol)?;
+        let sim = LoihiSim::new(plan.net.clone());
+        Ok(PreparedProtocol { plan, sim })
+    }
+
+    /// Runs trial `k` (its full block, reset included); returns the number of E and pool spikes
+    /// recorded in its window.
+    pub fn run_trial(&mut self, k: usize) -> (usize, usize) {
+        let t = self.plan.run_trial(&mut self.sim, k, |_, _| {});
+        (t.exc.len(), t.pool.len())
+    }
+}
+
 /// What one trial recorded; steps are recorded-window indices.
 struct TrialRecord {
     exc: Vec<(u32, u32)>,

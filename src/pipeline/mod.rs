@@ -44,11 +44,13 @@ pub enum StageKind {
     FiguresStatic,
     /// Wall-clock time per trial (the one non-reproducible artifact).
     Timings,
+    /// Numbers of every native-seed run, and their summary.
+    Ensemble,
     Report,
 }
 
 impl StageKind {
-    pub const ALL: [StageKind; 11] = [
+    pub const ALL: [StageKind; 12] = [
         StageKind::Connectivity,
         StageKind::Spikes,
         StageKind::Stability,
@@ -59,6 +61,7 @@ impl StageKind {
         StageKind::NestComparison,
         StageKind::FiguresStatic,
         StageKind::Timings,
+        StageKind::Ensemble,
         StageKind::Report,
     ];
 
@@ -74,6 +77,7 @@ impl StageKind {
             StageKind::NestComparison => "nest_comparison",
             StageKind::FiguresStatic => "figures_static",
             StageKind::Timings => "timings",
+            StageKind::Ensemble => "ensemble",
             StageKind::Report => "report",
         }
     }

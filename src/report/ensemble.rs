@@ -1,0 +1,128 @@
+//! Stage `ensemble`: the numbers of every native-seed run in one table, and their summary.
+//!
+//! With `[ensemble] seeds = N`, the registry adds, for each seed s = ensemble_first + i, the whole
+//! chain connectivity → spikes → stability / readout for both networks with the native generator
+//! (each cached under its own key). This stage collects their `numbers.parquet`.
+//!
+//! * `ensemble.parquet`: `seed: u64`, `statistic`, `network`, `convention: str`, `value: f64`
+//! * `ensemble_summary.parquet`: `statistic`, `network`, `convention`, `n: u32`, `mean`, `sd` (ddof 1),
+//!   `ci95_low`, `ci95_high: f64` — the 95 % confidence interval of the ensemble mean,
+//!   mean ± t(0.975, n−1)·sd/√n (NaN for n < 2); non-finite values are left out.
+
+use std::collections::BTreeMap;
+
+use anyhow::Result;
+use serde_json::json;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use crate::config::Loaded;
+use crate::numbers::{Numbers, FILE as NUMBERS};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::table::{Column, Table};
+
+pub struct EnsembleStage {
+    /// Every per-seed stage that writes `numbers.parquet`.
+    pub members: Vec<StageId>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub n: usize,
+    pub mean: f64,
+    pub sd: f64,
+    pub ci95: (f64, f64),
+}
+
+pub fn summarise(values: &[f64]) -> Summary {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let n = v.len();
+    let mean = if n > 0 { v.iter().sum::<f64>() / n as f64 } else { f64::NAN };
+    if n < 2 {
+        return Summary { n, mean, sd: f64::NAN, ci95: (f64::NAN, f64::NAN) };
+    }
+    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64).expect("df > 0").inverse_cdf(0.975);
+    let half = t * sd / (n as f64).sqrt();
+    Summary { n, mean, sd, ci95: (mean - half, mean + half) }
+}
+
+impl Stage for EnsembleStage {
+    fn id(&self) -> StageId {
+        StageId::new(StageKind::Ensemble)
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn inputs(&self) -> Vec<StageId> {
+        self.members.clone()
+    }
+    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
+        Ok(json!({ "seeds": cfg.config.ensemble.seeds, "first": cfg.config.seeds.ensemble_first }))
+    }
+    fn run(&self, ctx: &mut Ctx) -> Result<()> {
+        let mut rows = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut groups: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
+        for id in &self.members {
+            let seed = id.seed.expect("ensemble members carry a seed");
+            for r in Numbers::from_table(&ctx.read(id, NUMBERS)?)?.rows {
+                groups.entry((r.statistic.clone(), r.network.clone(), r.convention.clone())).or_default().push(r.value);
+                rows.0.push(seed);
+                rows.1.push(r.statistic);
+                rows.2.push(r.network);
+                rows.3.push(r.convention);
+                rows.4.push(r.value);
+            }
+        }
+        ctx.write(
+            "ensemble.parquet",
+            &Table::new()
+                .with("seed", Column::U64(rows.0))
+                .with("statistic", Column::Str(rows.1))
+                .with("network", Column::Str(rows.2))
+                .with("convention", Column::Str(rows.3))
+                .with("value", Column::F64(rows.4)),
+        )?;
+        let mut s = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for ((stat, net, conv), values) in &groups {
+            let sm = summarise(values);
+            s.0.push(stat.clone());
+            s.1.push(net.clone());
+            s.2.push(conv.clone());
+            s.3.push(sm.n as u32);
+            s.4.push(sm.mean);
+            s.5.push(sm.sd);
+            s.6.push(sm.ci95.0);
+            s.7.push(sm.ci95.1);
+        }
+        ctx.write(
+            "ensemble_summary.parquet",
+            &Table::new()
+                .with("statistic", Column::Str(s.0))
+                .with("network", Column::Str(s.1))
+                .with("convention", Column::Str(s.2))
+                .with("n", Column::U32(s.3))
+                .with("mean", Column::F64(s.4))
+                .with("sd", Column::F64(s.5))
+                .with("ci95_low", Column::F64(s.6))
+                .with("ci95_high", Column::F64(s.7)),
+        )?;
+        ctx.note("seeds", self.members.iter().filter_map(|m| m.seed).collect::<std::collections::BTreeSet<_>>().len());
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_of_known_values() {
+        let s = summarise(&[1.0, 2.0, 3.0, f64::NAN]);
+        assert_eq!(s.n, 3);
+        assert_eq!(s.mean, 2.0);
+        assert!((s.sd - 1.0).abs() < 1e-15);
+        // t(0.975, 2) = 4.302652729911275 (tables); half width = t·1/√3.
+        assert!((s.ci95.1 - (2.0 + 4.302652729911275 / 3f64.sqrt())).abs() < 1e-9);
+        assert!(summarise(&[5.0]).sd.is_nan());
+    }
+}

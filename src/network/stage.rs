@@ -5,6 +5,7 @@
 //! | `neurons.parquet` | `neuron_id: u32`, `population: str` (E/I), `row: u32`, `col: u32`, `direction: u8?` |
 //! | `edges.parquet` | `source: u32`, `target: u32`, `block: str` (EE/EI/IE/II), `weight_mantissa: i16` |
 //! | `degrees.parquet` | `block`, `nnz: u64`, `{out,in}_degree_{min,max}: u32`, `{out,in}_degree_mean: f64` |
+//! | `numbers.parquet` | `out_degree_mean_<block>`, `in_degree_mean_<block>`, `synapses` (see [`crate::numbers`]) |
 
 use anyhow::{bail, Result};
 use serde_json::json;
@@ -35,7 +36,7 @@ impl Stage for ConnectivityStage {
         StageId::for_net(StageKind::Connectivity, self.net).with_seed(self.ensemble_seed)
     }
     fn version(&self) -> u32 {
-        1
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![]
@@ -56,6 +57,13 @@ impl Stage for ConnectivityStage {
         ctx.write("neurons.parquet", &neurons_table(&net))?;
         ctx.write("edges.parquet", &edges_table(&net))?;
         ctx.write("degrees.parquet", &degrees_table(&net))?;
+        let mut numbers = crate::numbers::Numbers::new();
+        for b in block_degrees(&net) {
+            numbers.push(&format!("out_degree_mean_{}", b.block.label()), Some(self.net), "", b.out_degree.mean);
+            numbers.push(&format!("in_degree_mean_{}", b.block.label()), Some(self.net), "", b.in_degree.mean);
+        }
+        numbers.push("synapses", Some(self.net), "", net.edges.len() as f64);
+        ctx.write(crate::numbers::FILE, &numbers.table())?;
         ctx.note("synapses", crate::pipeline::runner::group_digits(net.edges.len() as u64));
         Ok(())
     }

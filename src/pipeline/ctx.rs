@@ -40,6 +40,11 @@ impl<'a> Ctx<'a> {
         Ok(t)
     }
 
+    /// Whether upstream stage `input` produced `file`.
+    pub fn has_file(&self, input: &StageId, file: &str) -> bool {
+        self.inputs.get(input).is_some_and(|(_, m)| m.files.iter().any(|f| f.name == file))
+    }
+
     /// The path of a verified upstream file (for non-Parquet inputs such as a PNG).
     pub fn input_path(&self, input: &StageId, file: &str) -> Result<PathBuf> {
         let (dir, m) = self

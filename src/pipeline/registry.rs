@@ -2,7 +2,9 @@
 
 use anyhow::Result;
 
-use super::Stage;
+use super::{Stage, StageId, StageKind};
+use crate::report::ensemble::EnsembleStage;
+use crate::report::stage::ReportStage;
 use crate::config::{Loaded, Net};
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
@@ -22,5 +24,26 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
     }
     out.push(Box::new(TrajectoriesStage));
     out.push(Box::new(TimingsStage));
+
+    // Every per-seed stage that reports numbers feeds the ensemble; every paper-run stage the report.
+    let members: Vec<StageId> = out.iter().map(|s| s.id()).filter(|id| id.seed.is_some() && REPORTING.contains(&id.kind)).collect();
+    let ensemble = (!members.is_empty()).then(|| StageId::new(StageKind::Ensemble));
+    if ensemble.is_some() {
+        out.push(Box::new(EnsembleStage { members }));
+    }
+    let sources: Vec<StageId> = out.iter().map(|s| s.id()).filter(|id| id.seed.is_none() && REPORTING.contains(&id.kind)).collect();
+    out.push(Box::new(ReportStage { sources, ensemble }));
     Ok(out)
 }
+
+/// Stage kinds that write `numbers.parquet`.
+const REPORTING: [StageKind; 8] = [
+    StageKind::Connectivity,
+    StageKind::Stability,
+    StageKind::StabilitySummary,
+    StageKind::Readout,
+    StageKind::ReadoutSummary,
+    StageKind::NestComparison,
+    StageKind::FiguresStatic,
+    StageKind::Timings,
+];

@@ -1,0 +1,160 @@
+//! `data/paper_values.toml`: every number the paper (or the authors' notebook) states, as data.
+//!
+//! ```toml
+//! [[note]]
+//! id = "ff_binary"            # referenced by rows
+//! text = "..."                # a paper-vs-code difference (model.md §10) or a finding
+//!
+//! [[row]]
+//! section = "Activity and stability (Fig. 5)"
+//! label = "Fano factor, mean over trials"
+//! network = "random"          # "anisotropic", "random" or "" (between networks)
+//! source = "paper"            # "paper" or "notebook" (the authors' printed notebook output)
+//! printed = "0.80"            # exactly as printed: its digits set the precision of "exact"
+//! stage = "stability"         # the stage kind whose numbers.parquet holds our value
+//! statistic = "fano_mean"     # its `statistic`
+//! convention = ""             # its `convention` ("", "paper", "modern")
+//! tol = 0.05                  # "within tolerance": relative (linear) or in decades (log)
+//! scale = "linear"            # or "log" (p-values)
+//! reference = 0.05            # optional: "same direction" means the same side of this value
+//! notes = ["ff_binary"]
+//! ```
+
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context, Result};
+use serde::Deserialize;
+
+use super::verdict::{Printed, Scale};
+use crate::pipeline::StageKind;
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Note {
+    pub id: String,
+    pub text: String,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Row {
+    pub section: String,
+    pub label: String,
+    #[serde(default)]
+    pub network: String,
+    pub source: String,
+    pub printed: String,
+    pub stage: String,
+    pub statistic: String,
+    #[serde(default)]
+    pub convention: String,
+    #[serde(default = "default_tol")]
+    pub tol: f64,
+    #[serde(default = "default_scale")]
+    pub scale: String,
+    pub reference: Option<f64>,
+    #[serde(default)]
+    pub notes: Vec<String>,
+}
+
+fn default_tol() -> f64 {
+    0.1
+}
+fn default_scale() -> String {
+    "linear".into()
+}
+
+/// The chip's wall time per trial (model.md §4.3), for the timing table.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChipTiming {
+    pub network: String,
+    /// `E` (all 3600 E neurons probed) or `pool` (only the 72 pool neurons).
+    pub readout: String,
+    pub seconds_per_trial: f64,
+    pub source: String,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperValues {
+    #[serde(default, rename = "note")]
+    pub notes: Vec<Note>,
+    #[serde(default, rename = "chip_timing")]
+    pub chip_timings: Vec<ChipTiming>,
+    #[serde(rename = "row")]
+    pub rows: Vec<Row>,
+}
+
+impl Row {
+    pub fn printed_value(&self) -> Printed {
+        Printed::parse(&self.printed).expect("validated on load")
+    }
+    pub fn scale(&self) -> Scale {
+        if self.scale == "log" {
+            Scale::Log
+        } else {
+            Scale::Linear
+        }
+    }
+    pub fn stage_kind(&self) -> StageKind {
+        StageKind::ALL.into_iter().find(|k| k.as_str() == self.stage).expect("validated on load")
+    }
+}
+
+impl PaperValues {
+    pub fn load(path: &Path) -> Result<PaperValues> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let pv: PaperValues = toml::from_str(&text).map_err(|e| anyhow!("{}: {}", path.display(), e.to_string().trim()))?;
+        pv.validate().with_context(|| format!("{}", path.display()))?;
+        Ok(pv)
+    }
+
+    fn validate(&self) -> Result<()> {
+        for (i, r) in self.rows.iter().enumerate() {
+            let at = || format!("row {} (`{}`)", i + 1, r.label);
+            Printed::parse(&r.printed).with_context(|| format!("{}: printed", at()))?;
+            if !StageKind::ALL.iter().any(|k| k.as_str() == r.stage) {
+                bail!("{}: unknown stage `{}`", at(), r.stage);
+            }
+            if !["", "anisotropic", "random"].contains(&r.network.as_str()) {
+                bail!("{}: network must be \"anisotropic\", \"random\" or \"\"", at());
+            }
+            if !["paper", "notebook"].contains(&r.source.as_str()) {
+                bail!("{}: source must be \"paper\" or \"notebook\"", at());
+            }
+            if !["", "paper", "modern"].contains(&r.convention.as_str()) {
+                bail!("{}: convention must be \"\", \"paper\" or \"modern\"", at());
+            }
+            if !["linear", "log"].contains(&r.scale.as_str()) || !(r.tol >= 0.0) {
+                bail!("{}: scale must be \"linear\" or \"log\" and tol >= 0", at());
+            }
+            for n in &r.notes {
+                if !self.notes.iter().any(|x| &x.id == n) {
+                    bail!("{}: unknown note `{n}`", at());
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_table_is_valid() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(super::super::stage::PAPER_VALUES);
+        let pv = PaperValues::load(&p).unwrap();
+        assert!(!pv.rows.is_empty());
+    }
+
+    #[test]
+    fn bad_rows_are_named() {
+        let text = "[[row]]\nsection = \"s\"\nlabel = \"L\"\nsource = \"paper\"\nprinted = \"x\"\nstage = \"stability\"\nstatistic = \"a\"\n";
+        let pv: PaperValues = toml::from_str(text).unwrap();
+        let e = format!("{:#}", pv.validate().unwrap_err());
+        assert!(e.contains("row 1 (`L`)") && e.contains("printed"), "{e}");
+    }
+}

@@ -18,7 +18,7 @@ pub struct Cli {
     #[arg(long, global = true)]
     pub jobs: Option<usize>,
     /// Print only warnings and errors.
-    #[arg(long, global = true)]
+    #[arg(short, long, global = true)]
     pub quiet: bool,
     #[command(subcommand)]
     pub command: Command,

@@ -6,7 +6,14 @@
 //! machine. Spike rasters are drawn as bitmaps ([`raster`]): exact pixels in the PNG, an embedded
 //! PNG image in the SVG rather than hundreds of thousands of `<rect>` elements.
 
+pub mod canvas;
+pub mod fig1;
+pub mod fig2;
+pub mod fig4;
+pub mod geometry;
 pub mod raster;
+pub mod static_stage;
+pub mod stream;
 pub mod style;
 
 use anyhow::{anyhow, Result};

@@ -24,7 +24,7 @@ use crate::rng::stream;
 
 /// Targets of one source on a square target grid, as (row, col) after wrap.
 #[allow(clippy::too_many_arguments)]
-fn gauss_targets(
+pub(crate) fn gauss_targets(
     rng: &mut impl rand::Rng,
     src_row: usize,
     src_col: usize,

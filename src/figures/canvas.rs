@@ -37,8 +37,8 @@ pub fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, letter: &str, ti
 where
     DB::ErrorType: 'static,
 {
-    label(area, letter, (8, 6), &bold(super::style::TITLE_PX + 4, BLACK.into(), HPos::Left, VPos::Top))?;
-    label(area, title, (44, 10), &bold(LABEL_PX + 2, BLACK.into(), HPos::Left, VPos::Top))?;
+    label(area, letter, (8, 6), &bold(super::style::TITLE_PX + 4, BLACK, HPos::Left, VPos::Top))?;
+    label(area, title, (44, 10), &bold(LABEL_PX + 2, BLACK, HPos::Left, VPos::Top))?;
     Ok(area.margin(44, 0, 0, 0))
 }
 
@@ -199,12 +199,12 @@ where
         let v = lo + (hi - lo) * i as f64 / n as f64;
         let y = bottom - ((bottom - top) as f64 * i as f64 / n as f64).round() as i32;
         area.draw(&PathElement::new(vec![(x1, y), (x1 + 5, y)], BLACK.stroke_width(1))).map_err(plot_err)?;
-        area.draw_text(&fmt(v), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Center), (x1 + 8, y)).map_err(plot_err)?;
+        area.draw_text(&fmt(v), &text(TICK_PX, BLACK, HPos::Left, VPos::Center), (x1 + 8, y)).map_err(plot_err)?;
     }
     let lines: Vec<&str> = caption.split('\n').collect();
     for (i, l) in lines.iter().enumerate() {
         let y = top - 8 - (lines.len() - 1 - i) as i32 * (TICK_PX as i32 + 2);
-        area.draw_text(l, &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Bottom), (x0 - 4, y)).map_err(plot_err)?;
+        area.draw_text(l, &text(TICK_PX, BLACK, HPos::Left, VPos::Bottom), (x0 - 4, y)).map_err(plot_err)?;
     }
     Ok(())
 }

@@ -41,7 +41,7 @@ impl Figure for Fig1 {
         DB::ErrorType: 'static,
     {
         let (w, _) = root.dim_in_pixel();
-        label(root, "Figure 1 — network architecture", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+        label(root, "Figure 1 — network architecture", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top))?;
         let body = root.margin(44, 0, 0, 0);
         let (left, rest) = body.split_horizontally(w * 35 / 100);
         let (middle, right) = rest.split_horizontally(w * 35 / 100);
@@ -93,24 +93,24 @@ impl Fig1 {
             .draw_series([Text::new(
                 format!("input patch {ps:.0}×{ps:.0}: rows {}–{}, cols {}–{}", self.patch.0, self.patch.0 + self.patch.2 - 1, self.patch.1, self.patch.1 + self.patch.2 - 1),
                 (label_at.0 + 2.0, label_at.1 - 0.8),
-                bold(TICK_PX, BLACK.into(), HPos::Right, VPos::Bottom),
+                bold(TICK_PX, BLACK, HPos::Right, VPos::Bottom),
             )])
             .map_err(plot_err)?;
         let x = 70;
         let row = |i: i32| 8 + 26 * i;
         notes.draw(&Rectangle::new([(x, row(0)), (x + 16, row(0) + 16)], E_FILL.filled())).map_err(plot_err)?;
         notes.draw(&Rectangle::new([(x, row(0)), (x + 16, row(0) + 16)], GREY.stroke_width(1))).map_err(plot_err)?;
-        label(&notes, &format!("E neuron (id = {es}·row + col)"), (x + 24, row(0) + 8), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Center))?;
+        label(&notes, &format!("E neuron (id = {es}·row + col)"), (x + 24, row(0) + 8), &text(TICK_PX, BLACK, HPos::Left, VPos::Center))?;
         notes.draw(&Circle::new((x + 268, row(0) + 8), 4, I_DOT.filled())).map_err(plot_err)?;
-        label(&notes, "I neuron (E rows and cols 0, 2, 4, …)", (x + 280, row(0) + 8), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Center))?;
+        label(&notes, "I neuron (E rows and cols 0, 2, 4, …)", (x + 280, row(0) + 8), &text(TICK_PX, BLACK, HPos::Left, VPos::Center))?;
         notes.draw(&Rectangle::new([(x, row(1)), (x + 16, row(1) + 16)], RED.mix(0.85).filled())).map_err(plot_err)?;
         label(
             &notes,
             &format!("input patch: {} spike generators per neuron, weight {} each", self.gens_per_neuron, self.input_weight_mant),
             (x + 24, row(1) + 8),
-            &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Center),
+            &text(TICK_PX, BLACK, HPos::Left, VPos::Center),
         )?;
-        label(&notes, "edges wrap: row 59 neighbours row 0, column 59 column 0", (x + 24, row(2) + 8), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Center))?;
+        label(&notes, "edges wrap: row 59 neighbours row 0, column 59 column 0", (x + 24, row(2) + 8), &text(TICK_PX, BLACK, HPos::Left, VPos::Center))?;
         Ok(())
     }
 
@@ -145,7 +145,7 @@ impl Fig1 {
         let mut lines_even = std::collections::BTreeSet::new();
         let mut lines_odd = std::collections::BTreeSet::new();
         for w in &self.windows {
-            let set = if w.id % 2 == 0 { &mut lines_even } else { &mut lines_odd };
+            let set = if w.id.is_multiple_of(2) { &mut lines_even } else { &mut lines_odd };
             set.insert(w.origin.0.rem_euclid(n as i64));
             set.insert(w.origin.1.rem_euclid(n as i64));
         }
@@ -167,7 +167,7 @@ impl Fig1 {
         let wf = self.window as f64;
         for w in &self.windows {
             let (r, c) = (w.origin.0 as f64 + wf / 2.0, w.origin.1 as f64 + wf / 2.0);
-            let even = w.id % 2 == 0;
+            let even = w.id.is_multiple_of(2);
             let color = if even { ANISO } else { ODD_TEXT };
             if !even && (r < 1.0 || c < 1.0) {
                 continue;
@@ -183,7 +183,7 @@ impl Fig1 {
         let lines: [(String, RGBColor); 3] = [
             (format!("solid: even ids 0, 2, …, aligned windows (0: rows 0–{0}, cols 0–{0})", self.window - 1), ANISO),
             (format!("dashed: odd ids 1, 3, …, moved by (−{h}, −{h}) with wrap; shaded: 1 (corners), 13"), ODD_TEXT),
-            ("every E neuron feeds exactly 2 pool neurons (one even, one odd)".to_string(), BLACK.into()),
+            ("every E neuron feeds exactly 2 pool neurons (one even, one odd)".to_string(), BLACK),
         ];
         for (i, (l, c)) in lines.iter().enumerate() {
             label(&notes, l, (s.0, s.1 + 26 * i as i32), &text(TICK_PX, *c, HPos::Center, VPos::Top))?;
@@ -208,7 +208,7 @@ impl Fig1 {
         let pos = |id: usize| -> (f64, f64) {
             let k = id / 2;
             let (i, j) = (k / g, k % g);
-            let y0 = if id % 2 == 0 { y_even } else { y_odd };
+            let y0 = if id.is_multiple_of(2) { y_even } else { y_odd };
             (x0 + (j as f64 + 0.5) * cell, y0 + (i as f64 + 0.5) * cell)
         };
         let out_x = w - 70.0;
@@ -223,18 +223,20 @@ impl Fig1 {
         }
         let r = (cell * 0.36).max(2.0) as i32;
         for id in 0..n_pool {
-            let c = if id % 2 == 0 { ANISO } else { RANDOM };
+            let c = if id.is_multiple_of(2) { ANISO } else { RANDOM };
             area.draw(&Circle::new(px(pos(id)), r, c.filled())).map_err(plot_err)?;
         }
         let block_label = |y: f64, s: &str, c: RGBColor| -> Result<()> {
             label(&area, s, (x0 as i32, (y - 8.0) as i32), &bold(TICK_PX, c, HPos::Left, VPos::Bottom))
         };
-        block_label(y_even, &format!("even ids 0, 2, …, {} (aligned grid)", 2 * g * g - 2), ANISO)?;
-        block_label(y_odd, &format!("odd ids 1, 3, …, {} (offset grid)", 2 * g * g - 1), ODD_TEXT)?;
+        block_label(y_even, &format!("even ids 0, 2, …, {}: aligned windows, laid out as in B", 2 * g * g - 2), ANISO)?;
+        block_label(y_odd, &format!("odd ids 1, 3, …, {}: offset windows", 2 * g * g - 1), ODD_TEXT)?;
+        let x_mid = (x0 + g as f64 * cell + out_x) / 2.0;
+        label(&area, "read-out weights", (x_mid as i32 + 20, (outs[0].1 - 3.0 * cell) as i32), &text(TICK_PX, GREY, HPos::Center, VPos::Bottom))?;
         for o in &outs {
             area.draw(&Circle::new(px((o.0, o.1)), 22, WHITE.filled())).map_err(plot_err)?;
             area.draw(&Circle::new(px((o.0, o.1)), 22, BLACK.stroke_width(2))).map_err(plot_err)?;
-            label(&area, o.2, px((o.0, o.1)), &bold(LABEL_PX + 2, BLACK.into(), HPos::Center, VPos::Center))?;
+            label(&area, o.2, px((o.0, o.1)), &bold(LABEL_PX + 2, BLACK, HPos::Center, VPos::Center))?;
         }
         let ww = self.window * self.window;
         let notes = [
@@ -245,9 +247,9 @@ impl Fig1 {
         ];
         let y_notes = h - 110.0;
         for (i, l) in notes.iter().enumerate() {
-            label(&area, l, (20, (y_notes + 24.0 * i as f64) as i32), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Top))?;
+            label(&area, l, (20, (y_notes + 24.0 * i as f64) as i32), &text(TICK_PX, BLACK, HPos::Left, VPos::Top))?;
         }
-        label(&area, "end effector", ((out_x) as i32, (outs[2].1 + 34.0) as i32), &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+        label(&area, "end effector", ((out_x) as i32, (outs[2].1 + 34.0) as i32), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
         Ok(())
     }
 }

@@ -69,7 +69,7 @@ impl Figure for Fig2 {
         DB::ErrorType: 'static,
     {
         let (w, h) = root.dim_in_pixel();
-        label(root, "Figure 2 — anisotropic connectivity and the activity stream", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+        label(root, "Figure 2 — anisotropic connectivity and the activity stream", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top))?;
         let body = root.margin(44, 0, 0, 0);
         let (top, bottom) = body.split_vertically(h * 50 / 100);
         let (a, b) = top.split_horizontally(w * 60 / 100);
@@ -114,7 +114,7 @@ impl Fig2 {
         let panels = maps.split_evenly((2, 2));
         for (i, sub) in panels.iter().take(3).enumerate() {
             let (map_area, bar) = sub.split_horizontally(sub.dim_in_pixel().0 - 84);
-            label(&map_area, &titles[i], (map_area.dim_in_pixel().0 as i32 / 2 + 30, 4), &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+            label(&map_area, &titles[i], (map_area.dim_in_pixel().0 as i32 / 2 + 30, 4), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
             let map_area = map_area.margin(30, 0, 0, 0);
             let y_desc = "Δ row (grid units)";
             let ext = (-hf - 0.5, hf + 0.5);
@@ -159,7 +159,7 @@ impl Fig2 {
             self.profile_note.clone(),
         ];
         for (i, l) in lines.iter().enumerate() {
-            label(&caption, l, (caption.dim_in_pixel().0 as i32 / 2, 4 + 22 * i as i32), &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+            label(&caption, l, (caption.dim_in_pixel().0 as i32 / 2, 4 + 22 * i as i32), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
         }
         Ok(())
     }
@@ -188,7 +188,7 @@ impl Fig2 {
         let (hs, hh) = (hist(&p.symmetric), hist(&p.shifted));
         let ymax = hs.iter().chain(&hh).map(|v| v.1).fold(0.0, f64::max) * 1.1;
         let xr = self.profile_half as f64;
-        label(area, &format!("draws along the shift axis ({})", DIRECTION_NAMES[k]), (area.dim_in_pixel().0 as i32 / 2, 4), &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+        label(area, &format!("draws along the shift axis ({})", DIRECTION_NAMES[k]), (area.dim_in_pixel().0 as i32 / 2, 4), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
         let mut chart = ChartBuilder::on(&area.margin(30, 10, 10, 20))
             .x_label_area_size(50)
             .y_label_area_size(70)
@@ -259,10 +259,9 @@ impl Fig2 {
         chart.draw_series([cell_outline(pr, pc, ps, ps, BLACK.stroke_width(2))]).map_err(plot_err)?;
         // Legend: one swatch per direction with its count, then "no shift".
         let y0 = 40;
-        label(&legend, "direction (count)", (10, y0 - 30), &bold(TICK_PX, BLACK.into(), HPos::Left, VPos::Top))?;
-        for k in 0..9usize {
-            let (d, name) = if k < 8 { (Some(k as u8), DIRECTION_NAMES[k].to_string()) } else { (None, "no shift".to_string()) };
-            let count = if k < 8 { self.direction_counts[1 + k] } else { self.direction_counts[0] };
+        label(&legend, "direction (count)", (10, y0 - 30), &bold(TICK_PX, BLACK, HPos::Left, VPos::Top))?;
+        let entries = DIRECTION_NAMES.iter().enumerate().map(|(k, n)| (Some(k as u8), *n, self.direction_counts[1 + k]));
+        for (k, (d, name, count)) in entries.chain([(None, "no shift", self.direction_counts[0])]).enumerate() {
             let y = y0 + 32 * k as i32;
             legend.draw(&Rectangle::new([(10, y), (36, y + 24)], direction_color(d).filled())).map_err(plot_err)?;
             if let Some(k) = d {
@@ -277,12 +276,12 @@ impl Fig2 {
                     .draw(&PathElement::new(vec![p(x1 - hx - hy, y1 - hy + hx), p(x1, y1), p(x1 - hx + hy, y1 - hy - hx)], BLACK.stroke_width(2)))
                     .map_err(plot_err)?;
             }
-            label(&legend, &format!("{name} ({count})"), (44, y + 12), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Center))?;
+            label(&legend, &format!("{name} ({count})"), (44, y + 12), &text(TICK_PX, BLACK, HPos::Left, VPos::Center))?;
         }
         let y = y0 + 32 * 9 + 16;
         let notes = ["rows grow downwards:", "S = +row, E = +column", "outlined: input patch", "arrows: every 2nd", "neuron per axis"];
         for (i, l) in notes.iter().enumerate() {
-            label(&legend, l, (10, y + 22 * i as i32), &text(TICK_PX - 2, BLACK.into(), HPos::Left, VPos::Top))?;
+            label(&legend, l, (10, y + 22 * i as i32), &text(TICK_PX - 2, BLACK, HPos::Left, VPos::Top))?;
         }
         Ok(())
     }
@@ -313,7 +312,7 @@ impl Fig2 {
         for (i, &b) in self.snapshot_bins.iter().enumerate() {
             let cell = &cells[i];
             let (t0, t1) = (b as u32 * s.bin_steps, (b as u32 + 1) * s.bin_steps);
-            label(cell, &format!("steps {t0}–{}", t1 - 1), (cell.dim_in_pixel().0 as i32 / 2 + 10, 0), &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+            label(cell, &format!("steps {t0}–{}", t1 - 1), (cell.dim_in_pixel().0 as i32 / 2 + 10, 0), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
             let cell = cell.margin(20, 0, 0, 0);
             let (x_desc, y_desc) = (if i >= cols { "column" } else { "" }, if i % cols == 0 { "row" } else { "" });
             let mut chart = grid_chart(&cell, (0.0, n), (0.0, n), x_desc, y_desc, 4)?;
@@ -358,7 +357,7 @@ impl Fig2 {
             .draw_series([Text::new(
                 format!("{}; population rate per window, mean over all {} steps: {:.4} spikes/step", self.trial_note, s.steps, s.mean_rate_per_step),
                 (t_end * 0.99, ymax * 0.97),
-                text(TICK_PX, BLACK.into(), HPos::Right, VPos::Top),
+                text(TICK_PX, BLACK, HPos::Right, VPos::Top),
             )])
             .map_err(plot_err)?;
         Ok(())

@@ -32,7 +32,7 @@ impl Figure for Fig4 {
         DB::ErrorType: 'static,
     {
         let (w, h) = root.dim_in_pixel();
-        label(root, "Figure 4 — trial protocol", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+        label(root, "Figure 4 — trial protocol", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top))?;
         let body = root.margin(44, 0, 10, 30);
         let (a, rest) = body.split_vertically(h * 27 / 100);
         let (b, c) = rest.split_vertically(h * 36 / 100);
@@ -81,8 +81,8 @@ impl Fig4 {
         for (x0, x1, _, l1, l2) in &segments {
             if !l1.is_empty() {
                 let xm = (x0 + x1) / 2.0;
-                chart.draw_series([Text::new(l1.clone(), (xm, 1.15), bold(TICK_PX, BLACK.into(), HPos::Center, VPos::Center))]).map_err(plot_err)?;
-                chart.draw_series([Text::new(l2.to_string(), (xm, 0.78), text(TICK_PX - 2, BLACK.into(), HPos::Center, VPos::Center))]).map_err(plot_err)?;
+                chart.draw_series([Text::new(l1.clone(), (xm, 1.15), bold(TICK_PX, BLACK, HPos::Center, VPos::Center))]).map_err(plot_err)?;
+                chart.draw_series([Text::new(l2.to_string(), (xm, 0.78), text(TICK_PX - 2, BLACK, HPos::Center, VPos::Center))]).map_err(plot_err)?;
             }
         }
         // The input step and the unrecorded relaxation, labelled above the bar.
@@ -160,7 +160,7 @@ impl Fig4 {
             format!("the mean of {} steps", self.bin_steps),
             "(0, 0.1, …, 1 per neuron)".to_string(),
             String::new(),
-            format!("bin i ↔ target sample i:"),
+            "bin i ↔ target sample i:".to_string(),
             format!("{nb} samples of {bs:.0} ms"),
             format!("({:.1} s per trajectory)", nb as f64 * bs / 1000.0),
             String::new(),
@@ -172,7 +172,7 @@ impl Fig4 {
             },
         ];
         for (i, l) in lines.iter().enumerate() {
-            label(&notes, l, (10, 20 + 24 * i as i32), &text(TICK_PX, BLACK.into(), HPos::Left, VPos::Top))?;
+            label(&notes, l, (10, 20 + 24 * i as i32), &text(TICK_PX, BLACK, HPos::Left, VPos::Top))?;
         }
         Ok(())
     }
@@ -186,7 +186,7 @@ impl Fig4 {
         let bs = self.bin_steps as f64;
         let shown = 5u32.min(self.n_bins);
         let x_end = bs + shown as f64 + 1.0;
-        label(area, &format!("zoom: bins 0–{}", shown - 1), (area.dim_in_pixel().0 as i32 / 2, 0), &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top))?;
+        label(area, &format!("zoom: bins 0–{}", shown - 1), (area.dim_in_pixel().0 as i32 / 2, 0), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
         let mut chart = ChartBuilder::on(&area.margin(22, 0, 10, 10))
             .x_label_area_size(50)
             .y_label_area_size(60)
@@ -213,7 +213,7 @@ impl Fig4 {
             let ticks = (0..self.bin_steps).map(|t| PathElement::new(vec![(x0 + t as f64 + 0.5, y - 0.12), (x0 + t as f64 + 0.5, y + 0.12)], ANISO.stroke_width(1)));
             chart.draw_series(ticks).map_err(plot_err)?;
             chart
-                .draw_series([Text::new(format!("t {}–{}", i, i + self.bin_steps - 1), (x0 + bs + 0.3, y), text(TICK_PX - 2, BLACK.into(), HPos::Left, VPos::Center))])
+                .draw_series([Text::new(format!("t {}–{}", i, i + self.bin_steps - 1), (x0 + bs + 0.3, y), text(TICK_PX - 2, BLACK, HPos::Left, VPos::Center))])
                 .map_err(plot_err)?;
         }
         Ok(())
@@ -278,9 +278,9 @@ impl Fig4 {
                     patches.draw(&Rectangle::new([a, b], BLACK.stroke_width(1))).map_err(plot_err)?;
                 }
             }
-            label(&patches, &k.to_string(), (cx, y0 + cell * ps as i32 + 6), &text(TICK_PX - 2, BLACK.into(), HPos::Center, VPos::Top))?;
+            label(&patches, &k.to_string(), (cx, y0 + cell * ps as i32 + 6), &text(TICK_PX - 2, BLACK, HPos::Center, VPos::Top))?;
         }
-        label(&patches, "trial", (strip_x.start + base - 10, 34 + cell * ps as i32 + 6), &text(TICK_PX - 2, BLACK.into(), HPos::Right, VPos::Top))?;
+        label(&patches, "trial", (strip_x.start + base - 10, 34 + cell * ps as i32 + 6), &text(TICK_PX - 2, BLACK, HPos::Right, VPos::Top))?;
         let y = 34 + cell * ps as i32 + 36;
         label(
             &patches,
@@ -292,7 +292,7 @@ impl Fig4 {
                 p.patch_col + p.patch_size - 1
             ),
             (patches.dim_in_pixel().0 as i32 / 2, y),
-            &text(TICK_PX, BLACK.into(), HPos::Center, VPos::Top),
+            &text(TICK_PX, BLACK, HPos::Center, VPos::Top),
         )?;
         Ok(())
     }

@@ -7,6 +7,7 @@ use crate::report::ensemble::EnsembleStage;
 use crate::report::stage::ReportStage;
 use crate::config::{Loaded, Net};
 use crate::analysis::trajectories_stage::TrajectoriesStage;
+use crate::figures::static_stage::FiguresStaticStage;
 use crate::network::stage::ConnectivityStage;
 use crate::sim::stage::SpikesStage;
 use crate::sim::timing_stage::TimingsStage;
@@ -23,6 +24,7 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    out.push(Box::new(FiguresStaticStage));
     out.push(Box::new(TimingsStage));
 
     // Every per-seed stage that reports numbers feeds the ensemble; every paper-run stage the report.

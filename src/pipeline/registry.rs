@@ -4,6 +4,8 @@ use anyhow::Result;
 
 use super::Stage;
 use crate::config::{Loaded, Net};
+use crate::analysis::stability::StabilityStage;
+use crate::analysis::stability_summary::StabilitySummaryStage;
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
 use crate::sim::stage::SpikesStage;
@@ -17,8 +19,11 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         for net in Net::ALL {
             out.push(Box::new(ConnectivityStage { net, ensemble_seed: seed }));
             out.push(Box::new(SpikesStage { net, ensemble_seed: seed }));
+            out.push(Box::new(StabilityStage { net, ensemble_seed: seed }));
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    // The summary compares the paper's two networks; ensemble members keep their per-net stages.
+    out.push(Box::new(StabilitySummaryStage));
     Ok(out)
 }

@@ -1,0 +1,112 @@
+//! The recorded E spikes of one network as a dense binary cube, and the rate numbers the
+//! notebook printed from it (mean rate, trial-0 active count and rate entropy).
+
+use anyhow::{bail, Result};
+
+/// Binary spike trains `x[trial][neuron][step]` (1 = spike in that recorded step).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpikeCube {
+    pub trials: usize,
+    pub neurons: usize,
+    pub steps: usize,
+    data: Vec<u8>,
+}
+
+impl SpikeCube {
+    /// Builds the cube from (trial, step, neuron) triples; a triple outside the cube is an error
+    /// naming it (the spike artifact and the config disagree). Repeated triples stay one spike:
+    /// a train is binary, as on the chip.
+    pub fn from_spikes(spikes: &[(u16, u32, u32)], trials: usize, neurons: usize, steps: usize) -> Result<Self> {
+        let mut data = vec![0u8; trials * neurons * steps];
+        for &(trial, step, neuron) in spikes {
+            let (t, s, n) = (trial as usize, step as usize, neuron as usize);
+            if t >= trials || s >= steps || n >= neurons {
+                bail!(
+                    "spike (trial {trial}, step {step}, neuron {neuron}) lies outside {trials} trials × {steps} \
+                     recorded steps × {neurons} neurons"
+                );
+            }
+            data[(t * neurons + n) * steps + s] = 1;
+        }
+        Ok(SpikeCube { trials, neurons, steps, data })
+    }
+
+    /// The binary train of one neuron in one trial (length `steps`).
+    pub fn train(&self, trial: usize, neuron: usize) -> &[u8] {
+        let start = (trial * self.neurons + neuron) * self.steps;
+        &self.data[start..start + self.steps]
+    }
+
+    /// Spikes in the whole cube.
+    pub fn total_spikes(&self) -> u64 {
+        self.data.iter().map(|&v| v as u64).sum()
+    }
+
+    /// Mean rate in spikes per neuron and step over every trial and recorded step (model.md §7:
+    /// aniso 0.110, rand 0.145).
+    pub fn mean_rate(&self) -> f64 {
+        self.total_spikes() as f64 / self.data.len() as f64
+    }
+
+    /// Spike counts of each neuron of `trial` over steps `0..steps`.
+    pub fn counts(&self, trial: usize, steps: usize) -> Vec<u32> {
+        (0..self.neurons).map(|n| self.train(trial, n)[..steps].iter().map(|&v| v as u32).sum()).collect()
+    }
+}
+
+/// The notebook's rate summary of one trial's first steps: how many E neurons spiked, and the
+/// entropy of their mean rates (`scipy.stats.entropy`, natural log, of the per-neuron mean
+/// rates of the active neurons, which scipy normalises to sum 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RateSummary {
+    pub active: usize,
+    pub entropy: f64,
+}
+
+/// [`RateSummary`] of `trial` over its first `steps` recorded steps. The sums follow numpy's
+/// pairwise summation ([`numpy_sum`]) so that the entropy equals the notebook's print to the
+/// last bit; zero rates are left out before normalising, as the notebook did.
+pub fn rate_summary(cube: &SpikeCube, trial: usize, steps: usize) -> RateSummary {
+    let rates: Vec<f64> =
+        cube.counts(trial, steps).into_iter().filter(|&k| k > 0).map(|k| k as f64 / steps as f64).collect();
+    let total = numpy_sum(&rates);
+    let entr: Vec<f64> = rates
+        .iter()
+        .map(|&r| {
+            let p = r / total;
+            -p * p.ln()
+        })
+        .collect();
+    RateSummary { active: rates.len(), entropy: numpy_sum(&entr) }
+}
+
+/// `np.sum` of a contiguous float64 array: numpy's pairwise summation (blocks of at most 128
+/// values summed with 8 interleaved accumulators, larger arrays split in halves rounded down to a
+/// multiple of 8). The order of additions differs from a left-to-right sum, and so do the last
+/// bits of the result.
+pub fn numpy_sum(a: &[f64]) -> f64 {
+    let n = a.len();
+    if n < 8 {
+        a.iter().fold(0.0, |s, &v| s + v)
+    } else if n <= 128 {
+        let mut r = [0.0f64; 8];
+        r.copy_from_slice(&a[..8]);
+        let full = n - n % 8;
+        let mut i = 8;
+        while i < full {
+            for (j, acc) in r.iter_mut().enumerate() {
+                *acc += a[i + j];
+            }
+            i += 8;
+        }
+        let mut res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for &v in &a[full..] {
+            res += v;
+        }
+        res
+    } else {
+        let mut n2 = n / 2;
+        n2 -= n2 % 8;
+        numpy_sum(&a[..n2]) + numpy_sum(&a[n2..])
+    }
+}

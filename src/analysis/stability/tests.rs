@@ -1,0 +1,1 @@
+//! Unit tests of the stability measures on constructed spike data.

@@ -1,0 +1,157 @@
+//! Stage `stability_summary`: the between-network Mann–Whitney tests of the stability measures
+//! and Figures 5 and S2 (model.md §7).
+//!
+//! Every test is run as `x` = random network, `y` = anisotropic network, in both conventions:
+//! `paper` = scipy < 1.7 called without `alternative` (U = min(U₁, U₂), one-sided asymptotic p;
+//! what the paper printed), `modern` = scipy ≥ 1.7 defaults (U = U₁ of the random network,
+//! two-sided, method auto).
+//!
+//! | file | columns |
+//! |---|---|
+//! | `mann_whitney.parquet` | `quantity: str`, `convention: str`, `U: f64`, `p: f64`, `n_random: u32`, `n_anisotropic: u32` |
+//! | `numbers.parquet` | `mwu_U_<quantity>`, `mwu_p_<quantity>` (network empty), see [`crate::numbers`] |
+//! | `fig5A`, `fig5B`, `fig5C`, `fig5C_common_basis`, `figS2` | PNG + SVG, published to `figures/` |
+
+mod figures;
+
+use anyhow::Result;
+use serde_json::json;
+
+use self::figures::{Fig5Rasters, Fig5TrialDifferences, FigPcaTrajectories, FigS2Rasters, NetSpikes};
+use crate::config::{Loaded, Net};
+use crate::numbers::{self, Numbers};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::sim::stage::{pool_params, spikes_from_table};
+use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
+use crate::stats::{Alternative, TestResult};
+use crate::table::Table;
+
+pub struct StabilitySummaryStage;
+
+fn stability(net: Net) -> StageId {
+    StageId::for_net(StageKind::Stability, net)
+}
+
+fn spikes(net: Net) -> StageId {
+    StageId::for_net(StageKind::Spikes, net)
+}
+
+/// Rows of `t` whose string column `col` equals `value`, as the f64 column `values`.
+fn select(t: &Table, col: &str, value: &str, values: &str) -> Result<Vec<f64>> {
+    let keys = t.strs(col)?;
+    Ok(t.f64s(values)?.into_iter().zip(keys).filter(|(_, k)| *k == value).map(|(v, _)| v).collect())
+}
+
+/// The samples each test compares, per network: (quantity, values).
+fn samples(ctx: &Ctx, net: Net) -> Result<Vec<(String, Vec<f64>)>> {
+    let s = stability(net);
+    let mut out = vec![
+        ("mean_trialdiff".to_string(), ctx.read(&s, "trial_difference_pairs.parquet")?.f64s("mean_difference")?),
+        ("fano".to_string(), ctx.read(&s, "fano.parquet")?.f64s("fano_factor")?),
+    ];
+    let pairs = ctx.read(&s, "pca_pairs.parquet")?;
+    let sds = ctx.read(&s, "pca_pc1_sd.parquet")?;
+    for v in ["per_trial", "common_basis"] {
+        out.push((format!("pca_norm_mse_{v}"), select(&pairs, "variant", v, "norm_mse")?));
+        out.push((format!("pca_pc1_sd_{v}"), select(&sds, "variant", v, "pc1_sd")?));
+    }
+    Ok(out)
+}
+
+/// Both conventions of the Mann–Whitney test; NaN where a sample holds NaN (e.g. trial
+/// differences of a silent network) or every value is tied, where the test is undefined.
+pub fn mann_whitney_both(x: &[f64], y: &[f64]) -> [(&'static str, TestResult); 2] {
+    let nan = TestResult { statistic: f64::NAN, pvalue: f64::NAN };
+    let defined = !x.is_empty() && !y.is_empty() && !x.iter().chain(y).any(|v| v.is_nan());
+    let legacy = if defined { mannwhitneyu_legacy(x, y).unwrap_or(nan) } else { nan };
+    let modern =
+        if defined { mannwhitneyu(x, y, true, Alternative::TwoSided, MwuMethod::Auto).unwrap_or(nan) } else { nan };
+    [("paper", legacy), ("modern", modern)]
+}
+
+impl Stage for StabilitySummaryStage {
+    fn id(&self) -> StageId {
+        StageId::new(StageKind::StabilitySummary)
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn inputs(&self) -> Vec<StageId> {
+        Net::ALL.into_iter().flat_map(|n| [spikes(n), stability(n)]).collect()
+    }
+    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
+        let c = &cfg.config;
+        Ok(json!({
+            "figures": {
+                "width_px": c.figures.width_px, "height_px": c.figures.height_px,
+                "raster_trials": c.figures.raster_trials, "raster_steps": c.figures.raster_steps,
+            },
+            "figures_dir": c.paths.figures_dir,
+            "n_exc": Net::ALL.map(|n| (c.exc_side(n) as usize).pow(2)),
+            "n_pool": Net::ALL.map(|n| pool_params(c, n).n_pool()),
+        }))
+    }
+    fn run(&self, ctx: &mut Ctx) -> Result<()> {
+        let (random, aniso) = (samples(ctx, Net::Random)?, samples(ctx, Net::Anisotropic)?);
+        let mut numbers = Numbers::new();
+        let mut t = (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for ((quantity, x), (_, y)) in random.iter().zip(&aniso) {
+            for (conv, r) in mann_whitney_both(x, y) {
+                numbers.push(&format!("mwu_U_{quantity}"), None, conv, r.statistic);
+                numbers.push(&format!("mwu_p_{quantity}"), None, conv, r.pvalue);
+                t.0.push(quantity.clone());
+                t.1.push(conv.to_string());
+                t.2.push(r.statistic);
+                t.3.push(r.pvalue);
+                t.4.push(x.len() as u32);
+                t.5.push(y.len() as u32);
+            }
+        }
+        use crate::table::Column;
+        ctx.write(
+            "mann_whitney.parquet",
+            &Table::new()
+                .with("quantity", Column::Str(t.0))
+                .with("convention", Column::Str(t.1))
+                .with("U", Column::F64(t.2))
+                .with("p", Column::F64(t.3))
+                .with("n_random", Column::U32(t.4))
+                .with("n_anisotropic", Column::U32(t.5)),
+        )?;
+        ctx.write(numbers::FILE, &numbers.table())?;
+        let p = |q: &str| numbers.get(&format!("mwu_p_{q}"), None, "paper").unwrap_or(f64::NAN);
+        ctx.note("MWU p trial diff", format!("{:.3e}", p("mean_trialdiff")));
+        ctx.note("MWU p FF", format!("{:.3e}", p("fano")));
+        draw_figures(ctx)
+    }
+}
+
+fn draw_figures(ctx: &mut Ctx) -> Result<()> {
+    let f = ctx.config().figures.clone();
+    let size = (f.width_px, f.height_px);
+    let trials: Vec<u16> = f.raster_trials.iter().map(|&t| t as u16).collect();
+    let nets = Net::ALL
+        .into_iter()
+        .map(|net| {
+            let sp = spikes(net);
+            let st = stability(net);
+            Ok(NetSpikes {
+                net,
+                n_exc: (ctx.config().exc_side(net) as u32).pow(2),
+                n_pool: pool_params(ctx.config(), net).n_pool(),
+                exc: spikes_from_table(&ctx.read(&sp, "spikes_exc.parquet")?)?,
+                pool: spikes_from_table(&ctx.read(&sp, "spikes_pool.parquet")?)?,
+                rates: ctx.read(&sp, "rates.parquet")?,
+                summary: ctx.read(&st, "trial_difference_summary.parquet")?,
+                pca: ctx.read(&st, "pca.parquet")?,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let rasters = Fig5Rasters { nets: &nets, trials: &trials, steps: f.raster_steps };
+    crate::figures::save(ctx, "fig5A", size, &rasters)?;
+    crate::figures::save(ctx, "fig5B", size, &Fig5TrialDifferences { nets: &nets, max_step: 200 })?;
+    for (stem, variant) in [("fig5C", "per_trial"), ("fig5C_common_basis", "common_basis")] {
+        crate::figures::save(ctx, stem, size, &FigPcaTrajectories { nets: &nets, variant })?;
+    }
+    crate::figures::save(ctx, "figS2", size, &FigS2Rasters { nets: &nets, trials: &trials, steps: f.raster_steps })
+}

@@ -5,8 +5,10 @@
 //!   tail argument computed without cancellation. Relative accuracy is about
 //!   `eps · lnΓ(a + b)` (statrs forms the prefactor from lnΓ differences): ~5e-13 at the paper's
 //!   Levene p = 3e-75, and still below 1e-10 for degrees of freedom up to ~1e5.
-//! * Normal: `ndtr` exactly as cephes/xsf computes it, on `libm::erf`/`libm::erfc` (≤ 1 ulp);
-//!   statrs' normal tail is only ~5e-11 relative.
+//! * Normal: `ndtr` exactly as cephes/xsf computes it, on cephes' own `erf`/`erfc` rational
+//!   approximations (so tail p-values such as the paper's Mann–Whitney p = 5.274820743446428e-100
+//!   agree with scipy to the last bit; a correctly rounded erfc differs there by ~15 ulp, because
+//!   cephes forms exp(−x²) from the rounded x²). statrs' normal tail is only ~5e-11 relative.
 //! * Kolmogorov limit distribution (`scipy.special.kolmogorov`): van Mulbregt's two series with
 //!   the same cut-over (0.82) as xsf.
 
@@ -72,15 +74,96 @@ pub fn ndtr(a: f64) -> f64 {
     let x = a * std::f64::consts::FRAC_1_SQRT_2;
     let z = x.abs();
     if z < std::f64::consts::FRAC_1_SQRT_2 {
-        0.5 + 0.5 * libm::erf(x)
+        0.5 + 0.5 * cephes_erf(x)
     } else {
-        let y = 0.5 * libm::erfc(z);
+        let y = 0.5 * cephes_erfc(z);
         if x > 0.0 {
             1.0 - y
         } else {
             y
         }
     }
+}
+
+/// cephes `polevl`: c[0]·xᴺ + … + c[N], by Horner's rule.
+fn polevl(x: f64, c: &[f64]) -> f64 {
+    c[1..].iter().fold(c[0], |acc, &ci| acc * x + ci)
+}
+
+/// cephes `p1evl`: the same with an implied leading coefficient 1.
+fn p1evl(x: f64, c: &[f64]) -> f64 {
+    c[1..].iter().fold(x + c[0], |acc, &ci| acc * x + ci)
+}
+
+// Coefficients of cephes' erf/erfc (Moshier), as scipy's cephes and xsf use them.
+const ERFC_P: [f64; 9] = [
+    2.46196981473530512524E-10, 5.64189564831068821977E-1, 7.46321056442269912687E0, 4.86371970985681366614E1,
+    1.96520832956077098242E2, 5.26445194995477358631E2, 9.34528527171957607540E2, 1.02755188689515710272E3,
+    5.57535335369399327526E2,
+];
+const ERFC_Q: [f64; 8] = [
+    1.32281951154744992508E1, 8.67072140885989742329E1, 3.54937778887819891062E2, 9.75708501743205489753E2,
+    1.82390916687909736289E3, 2.24633760818710981792E3, 1.65666309194161350182E3, 5.57535340817727675546E2,
+];
+const ERFC_R: [f64; 6] = [
+    5.64189583547755073984E-1, 1.27536670759978104416E0, 5.01905042251180477414E0, 6.16021097993053585195E0,
+    7.40974269950448939160E0, 2.97886665372100240670E0,
+];
+const ERFC_S: [f64; 6] = [
+    2.26052863220117276590E0, 9.39603524938001434673E0, 1.20489539808096656605E1, 1.70814450747565897222E1,
+    9.60896809063285878198E0, 3.36907645100081516050E0,
+];
+const ERF_T: [f64; 5] = [
+    9.60497373987051638749E0, 9.00260197203842689217E1, 2.23200534594684319226E3, 7.00332514112805075473E3,
+    5.55923013010394962768E4,
+];
+const ERF_U: [f64; 5] = [
+    3.35617141647503099647E1, 5.21357949780152679795E2, 4.59432382970980127987E3, 2.26290000613890934246E4,
+    4.92673942608635921086E4,
+];
+/// cephes MAXLOG = ln(DBL_MAX).
+const MAXLOG: f64 = 7.09782712893383996843E2;
+
+/// cephes `erfc`: 1 − erf for |a| < 1, else exp(−a²)·P(|a|)/Q(|a|) (two ranges, split at 8).
+fn cephes_erfc(a: f64) -> f64 {
+    if a.is_nan() {
+        return f64::NAN;
+    }
+    let x = a.abs();
+    if x < 1.0 {
+        return 1.0 - cephes_erf(a);
+    }
+    let z = -a * a;
+    let under = if a < 0.0 { 2.0 } else { 0.0 };
+    if z < -MAXLOG {
+        return under;
+    }
+    let z = z.exp();
+    let (p, q) = if x < 8.0 { (polevl(x, &ERFC_P), p1evl(x, &ERFC_Q)) } else { (polevl(x, &ERFC_R), p1evl(x, &ERFC_S)) };
+    let mut y = (z * p) / q;
+    if a < 0.0 {
+        y = 2.0 - y;
+    }
+    if y != 0.0 {
+        y
+    } else {
+        under
+    }
+}
+
+/// cephes `erf`: x·T(x²)/U(x²) for |x| ≤ 1, else 1 − erfc(x).
+fn cephes_erf(x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
+    if x < 0.0 {
+        return -cephes_erf(-x);
+    }
+    if x > 1.0 {
+        return 1.0 - cephes_erfc(x);
+    }
+    let z = x * x;
+    x * polevl(z, &ERF_T) / p1evl(z, &ERF_U)
 }
 
 /// Standard normal survival function, `scipy.stats.norm.sf(z)` = `ndtr(-z)`.

@@ -2,11 +2,11 @@
 //! the pairwise trial differences, the PC1–PC2 trajectories, and E vs pool rasters.
 
 use anyhow::Result;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::config::Net;
-use crate::figures::raster::draw_raster;
 use crate::figures::style::{ANISO, FONT, LABEL_PX, RANDOM, TICK_PX, TITLE_PX};
 use crate::figures::{plot_err, Figure};
 use crate::table::Table;
@@ -54,6 +54,72 @@ fn trial_label(trials: &[u16]) -> String {
     trials.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(", ")
 }
 
+/// Share of spiking neurons at which a raster pixel reaches the full network colour.
+const FULL_SHADE_SHARE: f64 = 1.0 / 3.0;
+
+/// A spike raster as a bitmap in which each pixel's shade is the share of the (step, neuron)
+/// cells it covers that hold a spike, reaching full colour at [`FULL_SHADE_SHARE`]. With 3600
+/// neurons on a few hundred pixel rows a black-if-any-spike raster is saturated everywhere;
+/// the shade keeps the structure visible. A neuron (or step) wider than a pixel fills its rows.
+fn draw_density_raster<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    spikes: impl Iterator<Item = (u32, u32)>,
+    n_cols: u32,
+    n_rows: u32,
+    color: RGBColor,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let (w, h) = ((xr.end - xr.start).max(1) as u64, (yr.end - yr.start).max(1) as u64);
+    // Cells per pixel along each axis (at least one: a wide cell gives each pixel one cell).
+    let capacity = (n_cols as f64 / w as f64).max(1.0) * (n_rows as f64 / h as f64).max(1.0);
+    let mut share = vec![0.0f64; (w * h) as usize];
+    let span = |i: u64, n: u64, px: u64| {
+        let start = i * px / n;
+        start..((i + 1) * px / n).max(start + 1).min(px)
+    };
+    for (col, row) in spikes {
+        if col >= n_cols || row >= n_rows {
+            continue;
+        }
+        for x in span(col as u64, n_cols as u64, w) {
+            // Row 0 at the bottom.
+            for y in span((n_rows - 1 - row) as u64, n_rows as u64, h) {
+                share[(y * w + x) as usize] += 1.0 / capacity;
+            }
+        }
+    }
+    let mut buf = Vec::with_capacity(share.len() * 3);
+    for &s in &share {
+        let a = (s / FULL_SHADE_SHARE).min(1.0);
+        for c in [color.0, color.1, color.2] {
+            buf.push((255.0 * (1.0 - a) + c as f64 * a).round() as u8);
+        }
+    }
+    let element = BitMapElement::with_owned_buffer((0.0, n_rows as f64), (w as u32, h as u32), buf)
+        .ok_or_else(|| anyhow::anyhow!("internal: raster buffer size"))?;
+    chart.plotting_area().draw(&element).map_err(plot_err)?;
+    Ok(())
+}
+
+/// Draws a polyline as separate two-point segments: plotters joins thick polylines with mitres,
+/// which shoot far out of the chart at sharp turns of a noisy trajectory.
+fn draw_segments<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: &[(f64, f64)],
+    style: ShapeStyle,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))
+        .map_err(plot_err)?;
+    Ok(())
+}
+
 /// One raster panel of the concatenated trials.
 fn raster_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -77,7 +143,7 @@ where
         .build_cartesian_2d(0f64..width as f64, 0f64..n_neurons as f64)
         .map_err(plot_err)?;
     let pts = spikes.iter().filter_map(|&(t, s, n)| concat_x(trials, steps, t, s).map(|x| (x, n)));
-    draw_raster(&mut chart, pts, width, n_neurons, color)?;
+    draw_density_raster(&mut chart, pts, width, n_neurons, color)?;
     chart
         .configure_mesh()
         .disable_mesh()
@@ -110,7 +176,8 @@ impl Figure for Fig5Rasters<'_> {
         for (net, area) in self.nets.iter().zip(&rows) {
             let h = area.dim_in_pixel().1;
             let (top, bottom) = area.split_vertically(h * 64 / 100);
-            let caption = format!("{} — E spikes, trials {}", title(net.net), trial_label(self.trials));
+            let caption =
+                format!("{} — E spikes, trials {} (shade: share of neurons spiking)", title(net.net), trial_label(self.trials));
             raster_panel(&top, &caption, &net.exc, net.n_exc, self.trials, self.steps, colour(net.net), "")?;
             rate_panel(&bottom, net, self.trials, self.steps)?;
         }
@@ -155,7 +222,7 @@ where
         .draw()
         .map_err(plot_err)?;
     for seg in segments {
-        chart.draw_series(LineSeries::new(seg, colour(net.net).stroke_width(2))).map_err(plot_err)?;
+        draw_segments(&mut chart, &seg, colour(net.net).stroke_width(2))?;
     }
     Ok(())
 }
@@ -192,10 +259,12 @@ impl Figure for Fig5TrialDifferences<'_> {
         chart
             .configure_mesh()
             .x_desc("time step")
-            .y_desc("difference between trials (Σ|bᵢ−bⱼ| / Σ(bᵢ+bⱼ))")
+            .y_desc("difference between trials, Σ|b_i − b_j| / Σ(b_i + b_j)")
             .label_style((FONT, TICK_PX))
             .axis_desc_style((FONT, LABEL_PX))
-            .light_line_style(RGBColor(235, 235, 235))
+            .light_line_style(WHITE)
+            .x_label_formatter(&|x| format!("{:.0}", x))
+            .y_label_formatter(&|y| format!("{:.2}", y))
             .draw()
             .map_err(plot_err)?;
         for (net, rows) in &series {
@@ -261,6 +330,11 @@ fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     lo - pad..hi + pad
 }
 
+/// Decimals that keep about six ticks over `r` distinct.
+fn tick_digits(r: &std::ops::Range<f64>) -> usize {
+    (1.0 - (r.end - r.start).log10().floor()).clamp(0.0, 6.0) as usize
+}
+
 impl Figure for FigPcaTrajectories<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
     where
@@ -291,6 +365,7 @@ impl Figure for FigPcaTrajectories<'_> {
                 .collect();
             let xr = padded_range(xy.iter().flatten().map(|p| p.0));
             let yr = padded_range(xy.iter().flatten().map(|p| p.1));
+            let (xd_digits, yd_digits) = (tick_digits(&xr), tick_digits(&yr));
             let mut chart = ChartBuilder::on(area)
                 .caption(title(net.net), (FONT, LABEL_PX + 2))
                 .margin(16)
@@ -305,14 +380,16 @@ impl Figure for FigPcaTrajectories<'_> {
                 .y_desc(yd)
                 .label_style((FONT, TICK_PX))
                 .axis_desc_style((FONT, LABEL_PX))
-                .light_line_style(RGBColor(235, 235, 235))
+                .light_line_style(WHITE)
                 .x_labels(6)
                 .y_labels(6)
+                .x_label_formatter(&|x| format!("{:.*}", xd_digits, x))
+                .y_label_formatter(&|y| format!("{:.*}", yd_digits, y))
                 .draw()
                 .map_err(plot_err)?;
             let c = colour(net.net);
             for line in &xy {
-                chart.draw_series(LineSeries::new(line.iter().copied(), c.mix(0.55).stroke_width(2))).map_err(plot_err)?;
+                draw_segments(&mut chart, line, c.mix(0.55).stroke_width(2))?;
                 // Start of each trajectory marked, so the direction of time is visible.
                 if let Some(&p) = line.first() {
                     chart.draw_series(std::iter::once(Circle::new(p, 4, BLACK.filled()))).map_err(plot_err)?;

@@ -137,7 +137,7 @@ fn draw_figures(ctx: &mut Ctx) -> Result<()> {
             let st = stability(net);
             Ok(NetSpikes {
                 net,
-                n_exc: (ctx.config().exc_side(net) as u32).pow(2),
+                n_exc: ctx.config().exc_side(net).pow(2),
                 n_pool: pool_params(ctx.config(), net).n_pool(),
                 exc: spikes_from_table(&ctx.read(&sp, "spikes_exc.parquet")?)?,
                 pool: spikes_from_table(&ctx.read(&sp, "spikes_pool.parquet")?)?,

@@ -96,11 +96,11 @@ fn trial_differences_match_the_float_formula_and_the_extremes() {
     let d = trial_differences(&wc);
     assert_eq!(trial_pairs(4), vec![(1, 0), (2, 0), (2, 1), (3, 0), (3, 1), (3, 2)]);
     for (p, &(i, j)) in trial_pairs(4).iter().enumerate() {
-        for t in 0..25 {
+        for (t, &diff) in d[p].iter().enumerate() {
             let b = |trial, n| wc.sliding_mean(trial, t, n, 10);
             let num: f64 = (0..9).map(|n| (b(i, n) - b(j, n)).abs()).sum();
             let den: f64 = (0..9).map(|n| b(i, n) + b(j, n)).sum();
-            assert!((d[p][t] - num / den).abs() < 1e-14);
+            assert!((diff - num / den).abs() < 1e-14);
         }
     }
     // Identical trials differ by 0; trials active on disjoint neurons differ by 1.

@@ -126,8 +126,7 @@ fn raster_panel<DB: DrawingBackend>(
     caption: &str,
     spikes: &[(u16, u32, u32)],
     n_neurons: u32,
-    trials: &[u16],
-    steps: u32,
+    (trials, steps): (&[u16], u32),
     color: RGBColor,
     x_desc: &str,
 ) -> Result<()>
@@ -178,7 +177,7 @@ impl Figure for Fig5Rasters<'_> {
             let (top, bottom) = area.split_vertically(h * 64 / 100);
             let caption =
                 format!("{} — E spikes, trials {} (shade: share of neurons spiking)", title(net.net), trial_label(self.trials));
-            raster_panel(&top, &caption, &net.exc, net.n_exc, self.trials, self.steps, colour(net.net), "")?;
+            raster_panel(&top, &caption, &net.exc, net.n_exc, (self.trials, self.steps), colour(net.net), "")?;
             rate_panel(&bottom, net, self.trials, self.steps)?;
         }
         Ok(())
@@ -417,8 +416,8 @@ impl Figure for FigS2Rasters<'_> {
         for (net, area) in self.nets.iter().zip(&rows) {
             let (left, right) = area.split_horizontally(area.dim_in_pixel().0 / 2);
             let c = colour(net.net);
-            raster_panel(&left, &format!("{} — E neurons", title(net.net)), &net.exc, net.n_exc, self.trials, self.steps, c, &x_desc)?;
-            raster_panel(&right, &format!("{} — pool neurons", title(net.net)), &net.pool, net.n_pool, self.trials, self.steps, c, &x_desc)?;
+            raster_panel(&left, &format!("{} — E neurons", title(net.net)), &net.exc, net.n_exc, (self.trials, self.steps), c, &x_desc)?;
+            raster_panel(&right, &format!("{} — pool neurons", title(net.net)), &net.pool, net.n_pool, (self.trials, self.steps), c, &x_desc)?;
         }
         Ok(())
     }

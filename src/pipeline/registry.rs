@@ -6,6 +6,8 @@ use super::{Stage, StageId, StageKind};
 use crate::report::ensemble::EnsembleStage;
 use crate::report::stage::ReportStage;
 use crate::config::{Loaded, Net};
+use crate::analysis::stability::StabilityStage;
+use crate::analysis::stability_summary::StabilitySummaryStage;
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::figures::static_stage::FiguresStaticStage;
 use crate::network::stage::ConnectivityStage;
@@ -21,9 +23,12 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         for net in Net::ALL {
             out.push(Box::new(ConnectivityStage { net, ensemble_seed: seed }));
             out.push(Box::new(SpikesStage { net, ensemble_seed: seed }));
+            out.push(Box::new(StabilityStage { net, ensemble_seed: seed }));
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    // The summary compares the paper's two networks; ensemble members keep their per-net stages.
+    out.push(Box::new(StabilitySummaryStage));
     out.push(Box::new(FiguresStaticStage));
     out.push(Box::new(TimingsStage));
 

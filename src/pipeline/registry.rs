@@ -4,6 +4,7 @@ use anyhow::Result;
 
 use super::Stage;
 use crate::config::{Loaded, Net};
+use crate::analysis::nest_comparison::NestComparisonStage;
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
 use crate::sim::stage::SpikesStage;
@@ -20,5 +21,6 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    out.push(Box::new(NestComparisonStage));
     Ok(out)
 }

@@ -1,0 +1,118 @@
+//! Stage `nest_comparison` (Fig. 3, model.md §8): the anisotropic connectivity simulated on Loihi
+//! and in NEST, for 15 input locations of one network and for 15 networks at one location.
+//!
+//! | file | columns |
+//! |---|---|
+//! | `runs.parquet` | `case`, `run`, `simulator`, `binning`, `network_seed`, `patch_row`, `patch_col`, `bins`, `origin_ms`, `mean_rate`, `fano`, `marks` |
+//! | `rates.parquet` | `case`, `run`, `simulator`, `binning`, `step`, `rate_per_step` |
+//! | `group_rates.parquet` | `binning`, `simulator`, `group`, `group_row`, `group_col`, `rate_per_step`, `share` (KS run) |
+//! | `ks.parquet` | `binning`, `convention`, `method`, `statistic_D`, `pvalue`, `n_groups` |
+//! | `spikes_ks_run.parquet` | `simulator`, `step`, `neuron` (Loihi steps; NEST in the authors' bins) |
+//! | `nest_spikes_ks_run.parquet` | `time_ms`, `neuron` (the raw NEST E spikes of the KS run) |
+//! | `numbers.parquet` | see [`crate::numbers`]; the statistics are listed in [`stats`] |
+//!
+//! * [`runs`] — which runs, and one run of both simulators
+//! * [`binning`] — the authors' 1 ms binning of NEST spikes and the per-run statistics
+//! * [`groups`] — the Fig. 3B group rates
+//! * [`stats`] — summaries over runs, the KS test and the input analysis (numbers.parquet)
+//! * [`tables`] — the Parquet tables
+//!
+//! Runs are independent and run in parallel (rayon); each run is single-threaded and every
+//! reduction happens after the runs are collected in plan order, so the artifacts are bit-identical
+//! for any thread count.
+
+pub mod binning;
+pub mod groups;
+pub mod runs;
+pub mod stats;
+pub mod tables;
+
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+use serde_json::json;
+
+use crate::config::{Config, Loaded, Net};
+use crate::network::stage::network_from_tables;
+use crate::network::{generate, Network};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use runs::{nest_network, plan, simulate_run, RunOutput, RunPlan};
+
+pub struct NestComparisonStage;
+
+fn connectivity() -> StageId {
+    StageId::for_net(StageKind::Connectivity, Net::Anisotropic)
+}
+
+/// Every run of the plan, in plan order. The network of `seeds.network_anisotropic` is `paper`
+/// (the connectivity stage's), built for NEST once and shared by its runs; the other networks are
+/// generated here.
+pub fn run_all(cfg: &Config, paper: &Network, on_done: impl Fn() + Sync) -> Result<Vec<(RunPlan, RunOutput)>> {
+    let paper_nest = nest_network(cfg, paper)?;
+    plan(cfg)?
+        .into_par_iter()
+        .map(|p| {
+            let out = if p.network_seed == cfg.seeds.network_anisotropic {
+                simulate_run(cfg, paper, &paper_nest, &p)
+            } else {
+                generate(Net::Anisotropic, cfg.network.generator, &cfg.network, p.network_seed)
+                    .and_then(|net| simulate_run(cfg, &net, &nest_network(cfg, &net)?, &p))
+            }
+            .with_context(|| format!("nest_comparison: {} run {}", p.case.as_str(), p.run))?;
+            on_done();
+            Ok((p, out))
+        })
+        .collect()
+}
+
+impl Stage for NestComparisonStage {
+    fn id(&self) -> StageId {
+        StageId::new(StageKind::NestComparison)
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn inputs(&self) -> Vec<StageId> {
+        vec![connectivity()]
+    }
+    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
+        let c = &cfg.config;
+        let p = &c.protocol;
+        Ok(json!({
+            "nest": c.nest,
+            "seeds": { "nest_comparison": c.seeds.nest_comparison, "network_anisotropic": c.seeds.network_anisotropic },
+            "network": { "generator": c.network.generator, "anisotropic": c.network.anisotropic },
+            "loihi": c.loihi.anisotropic,
+            "protocol": {
+                "reset_steps": p.reset_steps, "input_step": p.input_step, "gens_per_neuron": p.gens_per_neuron,
+                "input_weight_mant": p.input_weight_mant, "patch_size": p.patch_size, "patch": p.anisotropic,
+            },
+            "figures": { "width_px": c.figures.width_px, "height_px": c.figures.height_px },
+        }))
+    }
+    fn run(&self, ctx: &mut Ctx) -> Result<()> {
+        let conn = connectivity();
+        let paper = network_from_tables(&ctx.read(&conn, "neurons.parquet")?, &ctx.read(&conn, "edges.parquet")?)?;
+        let cfg = ctx.config().clone();
+        let n_runs = 2 * cfg.nest.runs as u64;
+        let bar = ctx.progress_bar(n_runs, "runs");
+        let results = run_all(&cfg, &paper, || bar.inc(1))?;
+        bar.finish_and_clear();
+
+        let summary = stats::summarise(&cfg, paper.n_exc, paper.exc_side, &results)?;
+        for (file, table) in tables::all(&cfg, &results, &summary)? {
+            ctx.write(file, &table)?;
+        }
+        ctx.write(crate::numbers::FILE, &summary.numbers.table())?;
+        let fig = crate::figures::fig3::Fig3::new(&cfg, &results, &summary, paper.n_exc)?;
+        crate::figures::save(ctx, "fig3", (cfg.figures.width_px, cfg.figures.height_px), &fig)?;
+        for (key, stat) in [("L rate", "rate_mean_locations_loihi"), ("N rate", "rate_mean_locations_nest")] {
+            if let Some(v) = summary.numbers.get(stat, None, "") {
+                ctx.note(key, format!("{v:.4}"));
+            }
+        }
+        if let Some(p) = summary.numbers.get("ks_p", None, "paper") {
+            ctx.note("KS p", format!("{p:.4}"));
+        }
+        Ok(())
+    }
+}

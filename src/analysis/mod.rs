@@ -5,5 +5,7 @@
 //! * [`stability_summary`] — the between-network tests and Figs. 5, S2
 pub mod stability;
 pub mod stability_summary;
+//! * [`nest_comparison`] — the Loihi-vs-NEST comparison of Fig. 3 (stage `nest_comparison`)
+pub mod nest_comparison;
 pub mod trajectories;
 pub mod trajectories_stage;

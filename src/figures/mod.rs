@@ -11,6 +11,7 @@ pub mod fig1;
 pub mod fig2;
 pub mod fig4;
 pub mod geometry;
+pub mod fig3;
 pub mod raster;
 pub mod static_stage;
 pub mod stream;

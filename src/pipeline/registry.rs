@@ -6,6 +6,7 @@ use super::{Stage, StageId, StageKind};
 use crate::report::ensemble::EnsembleStage;
 use crate::report::stage::ReportStage;
 use crate::config::{Loaded, Net};
+use crate::analysis::nest_comparison::NestComparisonStage;
 use crate::analysis::stability::StabilityStage;
 use crate::analysis::stability_summary::StabilitySummaryStage;
 use crate::analysis::trajectories_stage::TrajectoriesStage;
@@ -27,6 +28,7 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    out.push(Box::new(NestComparisonStage));
     // The summary compares the paper's two networks; ensemble members keep their per-net stages.
     out.push(Box::new(StabilitySummaryStage));
     out.push(Box::new(FiguresStaticStage));

@@ -3,9 +3,9 @@
 //! * [`trajectories`] — the seven target trajectories: synthetic stand-ins and loaders for recordings
 //! * [`stability`] — trial-to-trial stability of one network (Fano, trial differences, Levene, PCA)
 //! * [`stability_summary`] — the between-network tests and Figs. 5, S2
-pub mod stability;
-pub mod stability_summary;
 //! * [`nest_comparison`] — the Loihi-vs-NEST comparison of Fig. 3 (stage `nest_comparison`)
 pub mod nest_comparison;
+pub mod stability;
+pub mod stability_summary;
 pub mod trajectories;
 pub mod trajectories_stage;

@@ -11,10 +11,11 @@
 //! 50 sweeps), for `tools/bench_elastic_net_statsmodels.py`. With `--naive`, also runs K sweeps of
 //! the literal O(n·p)-per-coordinate form and reports the difference.
 
-use faer::{Mat, Par};
 use aniso::stats::regression::{
-    elastic_net_gram, elastic_net_naive, fit_regularized, gram_and_xty, lstsq_min_norm, ElasticNetOptions,
+    elastic_net_gram, elastic_net_naive, fit_regularized, gram_and_xty, lstsq_min_norm,
+    ElasticNetOptions,
 };
+use faer::{Mat, Par};
 use rand::{RngExt, SeedableRng};
 use std::io::Write;
 use std::time::Instant;
@@ -40,7 +41,10 @@ fn design(seed: u64) -> (Mat<f64>, Vec<f64>) {
         for t in 0..TRIALS {
             let spikes: Vec<u8> = (0..STEPS)
                 .map(|s| {
-                    let rate = 0.11 * gain * (1.0 + 0.9 * (phase + s as f64 * std::f64::consts::TAU / BINS as f64).sin());
+                    let rate = 0.11
+                        * gain
+                        * (1.0
+                            + 0.9 * (phase + s as f64 * std::f64::consts::TAU / BINS as f64).sin());
                     u8::from(!silent && rng.random::<f64>() < rate)
                 })
                 .collect();
@@ -70,24 +74,49 @@ fn write_f64(path: &std::path::Path, values: impl Iterator<Item = f64>) -> std::
 
 fn max_rel(a: &[f64], e: &[f64]) -> f64 {
     let floor = 1e-14 * e.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    a.iter().zip(e).map(|(a, e)| (a - e).abs() / e.abs().max(floor)).fold(0.0, f64::max)
+    a.iter()
+        .zip(e)
+        .map(|(a, e)| (a - e).abs() / e.abs().max(floor))
+        .fold(0.0, f64::max)
 }
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
-    let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .cloned()
+    };
     let out = std::path::PathBuf::from(arg("--out").unwrap_or_else(|| "/tmp/bench_enet".into()));
-    let check_sweeps: usize = arg("--check-sweeps").map(|s| s.parse()).transpose()?.unwrap_or(2);
+    let check_sweeps: usize = arg("--check-sweeps")
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(2);
     std::fs::create_dir_all(&out)?;
 
     let t0 = Instant::now();
     let (x, y) = design(20201);
-    println!("data: {} × {} generated in {:.2} s", x.nrows(), x.ncols(), t0.elapsed().as_secs_f64());
-    let zero_cols = (0..x.ncols()).filter(|&j| (0..x.nrows()).all(|i| x[(i, j)] == 0.0)).count();
-    let mean_rate: f64 = (1..x.ncols()).map(|j| (0..x.nrows()).map(|i| x[(i, j)]).sum::<f64>()).sum::<f64>()
+    println!(
+        "data: {} × {} generated in {:.2} s",
+        x.nrows(),
+        x.ncols(),
+        t0.elapsed().as_secs_f64()
+    );
+    let zero_cols = (0..x.ncols())
+        .filter(|&j| (0..x.nrows()).all(|i| x[(i, j)] == 0.0))
+        .count();
+    let mean_rate: f64 = (1..x.ncols())
+        .map(|j| (0..x.nrows()).map(|i| x[(i, j)]).sum::<f64>())
+        .sum::<f64>()
         / (x.nrows() * (x.ncols() - 1)) as f64;
     println!("all-zero columns: {zero_cols}; mean bin value (rate): {mean_rate:.4}");
-    write_f64(&out.join("X.f64"), (0..x.nrows()).flat_map(|i| (0..x.ncols()).map(move |j| (i, j))).map(|(i, j)| x[(i, j)]))?;
+    write_f64(
+        &out.join("X.f64"),
+        (0..x.nrows())
+            .flat_map(|i| (0..x.ncols()).map(move |j| (i, j)))
+            .map(|(i, j)| x[(i, j)]),
+    )?;
     write_f64(&out.join("y.f64"), y.iter().copied())?;
 
     let opts = ElasticNetOptions::statsmodels(0.001, 0.05, x.ncols());
@@ -104,9 +133,16 @@ fn main() -> anyhow::Result<()> {
         "elastic net, residual form (default), 50 sweeps: best {:.3} s, median {:.3} s; sweeps {}, converged {:?}",
         times[0], times[1], fit.sweeps, fit.converged
     );
-    println!("non-zero coefficients: {}; coordinate updates: {}", fit.params.iter().filter(|b| **b != 0.0).count(), fit.coordinate_updates);
+    println!(
+        "non-zero coefficients: {}; coordinate updates: {}",
+        fit.params.iter().filter(|b| **b != 0.0).count(),
+        fit.coordinate_updates
+    );
     write_f64(&out.join("beta_50.f64"), fit.params.iter().copied())?;
-    std::fs::write(out.join("updates.txt"), format!("{}\n", fit.coordinate_updates))?;
+    std::fs::write(
+        out.join("updates.txt"),
+        format!("{}\n", fit.coordinate_updates),
+    )?;
 
     let t = Instant::now();
     let _ = gram_and_xty(x.as_ref(), &y, Par::rayon(0));
@@ -123,16 +159,28 @@ fn main() -> anyhow::Result<()> {
     let mut o = opts.clone();
     o.maxiter = check_sweeps;
     let short = fit_regularized(x.as_ref(), &y, &o)?;
-    write_f64(&out.join(format!("beta_{check_sweeps}.f64")), short.params.iter().copied())?;
+    write_f64(
+        &out.join(format!("beta_{check_sweeps}.f64")),
+        short.params.iter().copied(),
+    )?;
     let short_gram = elastic_net_gram(x.as_ref(), &y, &o, Par::rayon(0))?;
-    write_f64(&out.join(format!("beta_gram_{check_sweeps}.f64")), short_gram.params.iter().copied())?;
-    println!("{check_sweeps}-sweep fit: {} coordinate updates", short.coordinate_updates);
+    write_f64(
+        &out.join(format!("beta_gram_{check_sweeps}.f64")),
+        short_gram.params.iter().copied(),
+    )?;
+    println!(
+        "{check_sweeps}-sweep fit: {} coordinate updates",
+        short.coordinate_updates
+    );
 
     if args.iter().any(|a| a == "--naive") {
         let t = Instant::now();
         let naive = elastic_net_naive(x.as_ref(), &y, &o)?;
         let naive_s = t.elapsed().as_secs_f64();
-        write_f64(&out.join(format!("beta_naive_{check_sweeps}.f64")), naive.params.iter().copied())?;
+        write_f64(
+            &out.join(format!("beta_naive_{check_sweeps}.f64")),
+            naive.params.iter().copied(),
+        )?;
         println!(
             "naive partial-residual form, {check_sweeps} sweeps: {naive_s:.1} s; max rel diff: residual form {:.3e}, Gram form {:.3e}",
             max_rel(&short.params, &naive.params),

@@ -8,8 +8,8 @@
 
 use std::time::Instant;
 
-use anyhow::{bail, Result};
 use aniso::sim::nest::{simulate, Edge, IafPscAlphaParams, NestNetwork, NestOutput, RunSpec};
+use anyhow::{bail, Result};
 use rand::{RngExt, SeedableRng};
 
 const N_E: u32 = 3600;

@@ -7,12 +7,23 @@ use aniso::network::generate;
 use aniso::sim::stage::simulate_protocol;
 
 fn main() -> anyhow::Result<()> {
-    let repeats: usize = std::env::args().nth(1).map(|s| s.parse()).transpose()?.unwrap_or(5);
+    let repeats: usize = std::env::args()
+        .nth(1)
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(5);
     let cfg = config::load(std::path::Path::new("pipeline.toml"))?.config;
     for net in Net::ALL {
-        let network = generate(net, Generator::Pelenet, &cfg.network, cfg.seeds.network(net))?;
+        let network = generate(
+            net,
+            Generator::Pelenet,
+            &cfg.network,
+            cfg.seeds.network(net),
+        )?;
         for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()?;
             let mut times = Vec::new();
             let mut out = None;
             for _ in 0..repeats {

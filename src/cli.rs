@@ -9,7 +9,11 @@ use crate::config;
 use crate::pipeline::runner::Pipeline;
 
 #[derive(Parser, Debug)]
-#[command(name = "aniso", version, about = "Rebuilds the figures and statistics of the Loihi trajectory paper (Michaelis, Lehr & Tetzlaff 2020) without the chip.")]
+#[command(
+    name = "aniso",
+    version,
+    about = "Rebuilds the figures and statistics of the Loihi trajectory paper (Michaelis, Lehr & Tetzlaff 2020) without the chip."
+)]
 pub struct Cli {
     /// The pipeline configuration.
     #[arg(long, global = true, default_value = "pipeline.toml")]
@@ -79,7 +83,10 @@ pub fn main_with(cli: Cli) -> Result<()> {
     if let Command::Simulate(args) = &cli.command {
         return crate::sim::simulate_cli::run(args);
     }
-    if let Command::Trajectories { action: TrajectoriesCommand::Synth { out } } = &cli.command {
+    if let Command::Trajectories {
+        action: TrajectoriesCommand::Synth { out },
+    } = &cli.command
+    {
         for p in crate::analysis::trajectories::write_synthetic_csvs(out)? {
             if !cli.quiet {
                 println!("wrote {}", p.display());
@@ -109,17 +116,25 @@ pub fn main_with(cli: Cli) -> Result<()> {
             let p = Pipeline::new(&loaded, cli.quiet)?;
             let removed = p.clean(stale)?;
             if !cli.quiet {
-                println!("removed {removed} cached artifact(s) from {}", loaded.cache_dir().display());
+                println!(
+                    "removed {removed} cached artifact(s) from {}",
+                    loaded.cache_dir().display()
+                );
             }
         }
-        Command::Trajectories { .. } | Command::Simulate(_) | Command::StatsCases { .. } => unreachable!("handled above"),
+        Command::Trajectories { .. } | Command::Simulate(_) | Command::StatsCases { .. } => {
+            unreachable!("handled above")
+        }
     }
     Ok(())
 }
 
 fn finish(p: &Pipeline, reports: Vec<crate::pipeline::runner::StageReport>) {
     use crate::pipeline::runner::Outcome;
-    let computed = reports.iter().filter(|r| r.outcome == Outcome::Computed).count();
+    let computed = reports
+        .iter()
+        .filter(|r| r.outcome == Outcome::Computed)
+        .count();
     let msg = if computed == 0 {
         format!("all {} stages cached, nothing to do", reports.len())
     } else {
@@ -129,16 +144,23 @@ fn finish(p: &Pipeline, reports: Vec<crate::pipeline::runner::StageReport>) {
 }
 
 fn stats_cases(cases: &std::path::Path, out: &std::path::Path, quiet: bool) -> Result<()> {
-    let text = std::fs::read_to_string(cases).with_context(|| format!("cannot read {}", cases.display()))?;
-    let doc: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{} is not valid JSON", cases.display()))?;
-    let report = crate::stats::cases::run_cases(&doc).with_context(|| format!("{}", cases.display()))?;
+    let text = std::fs::read_to_string(cases)
+        .with_context(|| format!("cannot read {}", cases.display()))?;
+    let doc: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not valid JSON", cases.display()))?;
+    let report =
+        crate::stats::cases::run_cases(&doc).with_context(|| format!("{}", cases.display()))?;
     for s in &report.skipped {
         eprintln!("skipped case {} (kind `{}`): {}", s.id, s.kind, s.reason);
     }
     crate::pipeline::cache::write_atomic(out, serde_json::to_string_pretty(&report)?.as_bytes())?;
     if !quiet {
-        println!("{} results, {} skipped → {}", report.results.len(), report.skipped.len(), out.display());
+        println!(
+            "{} results, {} skipped → {}",
+            report.results.len(),
+            report.skipped.len(),
+            out.display()
+        );
     }
     Ok(())
 }

@@ -47,21 +47,42 @@ impl Numbers {
 
     pub fn table(&self) -> Table {
         Table::new()
-            .with("statistic", Column::Str(self.rows.iter().map(|r| r.statistic.clone()).collect()))
-            .with("network", Column::Str(self.rows.iter().map(|r| r.network.clone()).collect()))
-            .with("convention", Column::Str(self.rows.iter().map(|r| r.convention.clone()).collect()))
-            .with("value", Column::F64(self.rows.iter().map(|r| r.value).collect()))
+            .with(
+                "statistic",
+                Column::Str(self.rows.iter().map(|r| r.statistic.clone()).collect()),
+            )
+            .with(
+                "network",
+                Column::Str(self.rows.iter().map(|r| r.network.clone()).collect()),
+            )
+            .with(
+                "convention",
+                Column::Str(self.rows.iter().map(|r| r.convention.clone()).collect()),
+            )
+            .with(
+                "value",
+                Column::F64(self.rows.iter().map(|r| r.value).collect()),
+            )
     }
 
     pub fn from_table(t: &Table) -> Result<Numbers> {
-        let (s, n, c) = (t.strs("statistic")?, t.strs("network")?, t.strs("convention")?);
+        let (s, n, c) = (
+            t.strs("statistic")?,
+            t.strs("network")?,
+            t.strs("convention")?,
+        );
         let v = match t.column("value")? {
             Column::F64(v) => v.clone(),
             _ => anyhow::bail!("numbers table: `value` must be double"),
         };
         Ok(Numbers {
             rows: (0..v.len())
-                .map(|i| NumberRow { statistic: s[i].clone(), network: n[i].clone(), convention: c[i].clone(), value: v[i] })
+                .map(|i| NumberRow {
+                    statistic: s[i].clone(),
+                    network: n[i].clone(),
+                    convention: c[i].clone(),
+                    value: v[i],
+                })
                 .collect(),
         })
     }

@@ -12,15 +12,16 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, bail, Context, Result};
 use arrow_array::{
-    Array, ArrayRef, BooleanArray, Float32Array, Float64Array, Int16Array, Int32Array, Int64Array, Int8Array,
-    RecordBatch, StringArray, UInt16Array, UInt32Array, UInt64Array, UInt8Array, LargeStringArray,
+    Array, ArrayRef, BooleanArray, Float32Array, Float64Array, Int16Array, Int32Array, Int64Array,
+    Int8Array, LargeStringArray, RecordBatch, StringArray, UInt16Array, UInt32Array, UInt64Array,
+    UInt8Array,
 };
 use arrow_schema::{DataType, Field, Schema};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::arrow_writer::ArrowWriterOptions;
 use parquet::arrow::ArrowWriter;
-use parquet::file::metadata::KeyValue;
 use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
 /// One column's values.
@@ -64,18 +65,62 @@ impl Column {
 
     fn to_arrow(&self) -> (DataType, bool, ArrayRef) {
         match self {
-            Column::Bool(v) => (DataType::Boolean, false, Arc::new(BooleanArray::from(v.clone()))),
-            Column::U8(v) => (DataType::UInt8, false, Arc::new(UInt8Array::from(v.clone()))),
+            Column::Bool(v) => (
+                DataType::Boolean,
+                false,
+                Arc::new(BooleanArray::from(v.clone())),
+            ),
+            Column::U8(v) => (
+                DataType::UInt8,
+                false,
+                Arc::new(UInt8Array::from(v.clone())),
+            ),
             Column::OptU8(v) => (DataType::UInt8, true, Arc::new(UInt8Array::from(v.clone()))),
-            Column::U16(v) => (DataType::UInt16, false, Arc::new(UInt16Array::from(v.clone()))),
-            Column::U32(v) => (DataType::UInt32, false, Arc::new(UInt32Array::from(v.clone()))),
-            Column::U64(v) => (DataType::UInt64, false, Arc::new(UInt64Array::from(v.clone()))),
-            Column::I16(v) => (DataType::Int16, false, Arc::new(Int16Array::from(v.clone()))),
-            Column::I32(v) => (DataType::Int32, false, Arc::new(Int32Array::from(v.clone()))),
-            Column::I64(v) => (DataType::Int64, false, Arc::new(Int64Array::from(v.clone()))),
-            Column::F64(v) => (DataType::Float64, false, Arc::new(Float64Array::from(v.clone()))),
-            Column::OptF64(v) => (DataType::Float64, true, Arc::new(Float64Array::from(v.clone()))),
-            Column::Str(v) => (DataType::Utf8, false, Arc::new(StringArray::from(v.clone()))),
+            Column::U16(v) => (
+                DataType::UInt16,
+                false,
+                Arc::new(UInt16Array::from(v.clone())),
+            ),
+            Column::U32(v) => (
+                DataType::UInt32,
+                false,
+                Arc::new(UInt32Array::from(v.clone())),
+            ),
+            Column::U64(v) => (
+                DataType::UInt64,
+                false,
+                Arc::new(UInt64Array::from(v.clone())),
+            ),
+            Column::I16(v) => (
+                DataType::Int16,
+                false,
+                Arc::new(Int16Array::from(v.clone())),
+            ),
+            Column::I32(v) => (
+                DataType::Int32,
+                false,
+                Arc::new(Int32Array::from(v.clone())),
+            ),
+            Column::I64(v) => (
+                DataType::Int64,
+                false,
+                Arc::new(Int64Array::from(v.clone())),
+            ),
+            Column::F64(v) => (
+                DataType::Float64,
+                false,
+                Arc::new(Float64Array::from(v.clone())),
+            ),
+            Column::OptF64(v) => (
+                DataType::Float64,
+                true,
+                Arc::new(Float64Array::from(v.clone())),
+            ),
+            Column::Str(v) => (
+                DataType::Utf8,
+                false,
+                Arc::new(StringArray::from(v.clone())),
+            ),
         }
     }
 }
@@ -108,7 +153,10 @@ impl Table {
             .map(|(_, c)| c)
             .ok_or_else(|| {
                 let have: Vec<&str> = self.columns.iter().map(|(n, _)| n.as_str()).collect();
-                anyhow!("missing column `{name}` (columns present: {})", have.join(", "))
+                anyhow!(
+                    "missing column `{name}` (columns present: {})",
+                    have.join(", ")
+                )
             })
     }
 
@@ -121,7 +169,10 @@ impl Table {
         self.ints(name)?
             .into_iter()
             .enumerate()
-            .map(|(row, v)| u32::try_from(v).map_err(|_| anyhow!("column `{name}` row {row}: {v} is not a valid u32")))
+            .map(|(row, v)| {
+                u32::try_from(v)
+                    .map_err(|_| anyhow!("column `{name}` row {row}: {v} is not a valid u32"))
+            })
             .collect()
     }
 
@@ -135,7 +186,9 @@ impl Table {
             Column::U32(v) => v.iter().map(|&x| x as i64).collect(),
             Column::U64(v) => v
                 .iter()
-                .map(|&x| i64::try_from(x).map_err(|_| anyhow!("column `{name}`: {x} is too large")))
+                .map(|&x| {
+                    i64::try_from(x).map_err(|_| anyhow!("column `{name}`: {x} is too large"))
+                })
                 .collect::<Result<_>>()?,
             Column::I16(v) => v.iter().map(|&x| x as i64).collect(),
             Column::I32(v) => v.iter().map(|&x| x as i64).collect(),
@@ -143,16 +196,22 @@ impl Table {
             Column::OptU8(v) => v
                 .iter()
                 .enumerate()
-                .map(|(row, x)| x.map(|x| x as i64).ok_or_else(|| anyhow!("column `{name}` row {row} is null")))
+                .map(|(row, x)| {
+                    x.map(|x| x as i64)
+                        .ok_or_else(|| anyhow!("column `{name}` row {row} is null"))
+                })
                 .collect::<Result<_>>()?,
-            other => bail!("column `{name}` must hold integers, found {}", type_name(other)),
+            other => bail!(
+                "column `{name}` must hold integers, found {}",
+                type_name(other)
+            ),
         })
     }
 
-    /// Any numeric column as f64; NaN and infinity are rejected (no artifact or input needs them).
+    /// Any numeric column as f64 (NaN allowed: artifacts use it for undefined statistics).
     pub fn f64s(&self, name: &str) -> Result<Vec<f64>> {
         let c = self.column(name)?;
-        let v: Vec<f64> = match c {
+        Ok(match c {
             Column::F64(v) => v.clone(),
             Column::OptF64(v) => v
                 .iter()
@@ -161,7 +220,13 @@ impl Table {
                 .collect::<Result<_>>()?,
             Column::Str(_) => bail!("column `{name}` must hold numbers, found strings"),
             _ => self.ints(name)?.into_iter().map(|x| x as f64).collect(),
-        };
+        })
+    }
+
+    /// Like [`Table::f64s`], but NaN and infinity are errors (for user input, where they are never
+    /// meaningful).
+    pub fn finite_f64s(&self, name: &str) -> Result<Vec<f64>> {
+        let v = self.f64s(name)?;
         if let Some(row) = v.iter().position(|x| !x.is_finite()) {
             bail!("column `{name}` row {row}: {} is not a finite number", v[row]);
         }
@@ -171,7 +236,10 @@ impl Table {
     pub fn strs(&self, name: &str) -> Result<&[String]> {
         match self.column(name)? {
             Column::Str(v) => Ok(v),
-            other => bail!("column `{name}` must hold strings, found {}", type_name(other)),
+            other => bail!(
+                "column `{name}` must hold strings, found {}",
+                type_name(other)
+            ),
         }
     }
 }
@@ -179,7 +247,9 @@ impl Table {
 fn type_name(c: &Column) -> &'static str {
     match c {
         Column::Bool(_) => "booleans",
-        Column::U8(_) | Column::OptU8(_) | Column::U16(_) | Column::U32(_) | Column::U64(_) => "unsigned integers",
+        Column::U8(_) | Column::OptU8(_) | Column::U16(_) | Column::U32(_) | Column::U64(_) => {
+            "unsigned integers"
+        }
         Column::I16(_) | Column::I32(_) | Column::I64(_) => "integers",
         Column::F64(_) | Column::OptF64(_) => "floats",
         Column::Str(_) => "strings",
@@ -194,7 +264,10 @@ pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) 
     let mut arrays = Vec::new();
     for (name, col) in &table.columns {
         if col.len() != n {
-            bail!("internal: column `{name}` has {} rows, expected {n}", col.len());
+            bail!(
+                "internal: column `{name}` has {} rows, expected {n}",
+                col.len()
+            );
         }
         let (dt, nullable, arr) = col.to_arrow();
         fields.push(Field::new(name, dt, nullable));
@@ -206,12 +279,17 @@ pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) 
     // `ARROW:schema` is skipped: it would carry its own, HashMap-ordered copy of the metadata
     // (different bytes on every run), and pyarrow then shows the key–value list as the schema
     // metadata. The Parquet logical types already give readers the exact Arrow types.
-    let kv = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
+    let kv = metadata
+        .iter()
+        .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+        .collect();
     let props = WriterProperties::builder()
         .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
         .set_key_value_metadata(Some(kv))
         .build();
-    let options = ArrowWriterOptions::new().with_properties(props).with_skip_arrow_metadata(true);
+    let options = ArrowWriterOptions::new()
+        .with_properties(props)
+        .with_skip_arrow_metadata(true);
     let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
     let mut w = ArrowWriter::try_new_with_options(file, schema, options)?;
     w.write(&batch)?;
@@ -231,7 +309,11 @@ fn read_inner(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
         .metadata()
         .file_metadata()
         .key_value_metadata()
-        .map(|kv| kv.iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect())
+        .map(|kv| {
+            kv.iter()
+                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                .collect()
+        })
         .unwrap_or_default();
     let schema = builder.schema().clone();
     let mut columns: Vec<(String, Column)> = schema
@@ -269,10 +351,16 @@ fn empty_column(f: &Field) -> Result<Column> {
 
 macro_rules! push_values {
     ($arr:expr, $ty:ty, $out:expr, $conv:expr) => {{
-        let a = $arr.as_any().downcast_ref::<$ty>().ok_or_else(|| anyhow!("unexpected array type"))?;
+        let a = $arr
+            .as_any()
+            .downcast_ref::<$ty>()
+            .ok_or_else(|| anyhow!("unexpected array type"))?;
         for i in 0..a.len() {
             if a.is_null(i) {
-                bail!("row {} is null, which this column does not allow", $out.len());
+                bail!(
+                    "row {} is null, which this column does not allow",
+                    $out.len()
+                );
             }
             $out.push($conv(a.value(i)));
         }
@@ -284,7 +372,10 @@ fn append(col: &mut Column, arr: &dyn Array) -> Result<()> {
         Column::Bool(v) => push_values!(arr, BooleanArray, v, |x| x),
         Column::U8(v) => push_values!(arr, UInt8Array, v, |x| x),
         Column::OptU8(v) => {
-            let a = arr.as_any().downcast_ref::<UInt8Array>().ok_or_else(|| anyhow!("unexpected array type"))?;
+            let a = arr
+                .as_any()
+                .downcast_ref::<UInt8Array>()
+                .ok_or_else(|| anyhow!("unexpected array type"))?;
             v.extend((0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))));
         }
         Column::U16(v) => push_values!(arr, UInt16Array, v, |x| x),
@@ -302,11 +393,17 @@ fn append(col: &mut Column, arr: &dyn Array) -> Result<()> {
         },
         Column::OptF64(v) => match arr.data_type() {
             DataType::Float32 => {
-                let a = arr.as_any().downcast_ref::<Float32Array>().ok_or_else(|| anyhow!("unexpected array type"))?;
+                let a = arr
+                    .as_any()
+                    .downcast_ref::<Float32Array>()
+                    .ok_or_else(|| anyhow!("unexpected array type"))?;
                 v.extend((0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i) as f64)));
             }
             _ => {
-                let a = arr.as_any().downcast_ref::<Float64Array>().ok_or_else(|| anyhow!("unexpected array type"))?;
+                let a = arr
+                    .as_any()
+                    .downcast_ref::<Float64Array>()
+                    .ok_or_else(|| anyhow!("unexpected array type"))?;
                 v.extend((0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))));
             }
         },
@@ -340,7 +437,11 @@ mod tests {
         assert!(m.contains(&meta[0]));
         let bytes1 = std::fs::read(&p).unwrap();
         write_parquet(&p, &t, &meta).unwrap();
-        assert_eq!(bytes1, std::fs::read(&p).unwrap(), "same table must give the same bytes");
+        assert_eq!(
+            bytes1,
+            std::fs::read(&p).unwrap(),
+            "same table must give the same bytes"
+        );
     }
 
     #[test]
@@ -348,6 +449,10 @@ mod tests {
         let t = Table::new().with("n", Column::I64(vec![1, -1]));
         let e = t.u32s("n").unwrap_err().to_string();
         assert!(e.contains("`n`") && e.contains("row 1"), "{e}");
-        assert!(t.u32s("missing").unwrap_err().to_string().contains("missing column `missing`"));
+        assert!(t
+            .u32s("missing")
+            .unwrap_err()
+            .to_string()
+            .contains("missing column `missing`"));
     }
 }

@@ -8,7 +8,9 @@ use aniso::network::landscape::MOVES_ROW_COL;
 use aniso::network::{native, Block, Network};
 
 fn paper_config() -> config::Config {
-    config::load(&common::repo_root().join("pipeline.toml")).unwrap().config
+    config::load(&common::repo_root().join("pipeline.toml"))
+        .unwrap()
+        .config
 }
 
 fn aniso_net() -> Network {
@@ -28,10 +30,12 @@ fn cell_probabilities(fy: f64, fx: f64, sigma: f64, side: usize) -> Vec<f64> {
         let w = (-0.5 * z * z).exp(); // half-normal density up to a constant
         let d = 1.0 + sigma * z;
         for ip in 0..nphi {
-            let phi = -std::f64::consts::PI + (ip as f64 + 0.5) * std::f64::consts::TAU / nphi as f64;
+            let phi =
+                -std::f64::consts::PI + (ip as f64 + 0.5) * std::f64::consts::TAU / nphi as f64;
             let r = (fy + d * phi.sin()).round() as i64;
             let c = (fx + d * phi.cos()).round() as i64;
-            let cell = r.rem_euclid(side as i64) as usize * side + c.rem_euclid(side as i64) as usize;
+            let cell =
+                r.rem_euclid(side as i64) as usize * side + c.rem_euclid(side as i64) as usize;
             p[cell] += w;
             total += w;
         }
@@ -50,7 +54,11 @@ fn expected_unique(p: &[f64], ncon: usize, excluded: Option<usize>) -> f64 {
 }
 
 fn out_degrees(net: &Network, block: Block) -> Vec<f64> {
-    let (off, n) = if matches!(block, Block::EE | Block::EI) { (0, net.n_exc) } else { (net.n_exc, net.n_inh) };
+    let (off, n) = if matches!(block, Block::EE | Block::EI) {
+        (0, net.n_exc)
+    } else {
+        (net.n_exc, net.n_inh)
+    };
     let mut d = vec![0.0; n];
     for e in net.edges.iter().filter(|e| net.block_of(e) == block) {
         d[e.source as usize - off] += 1.0;
@@ -60,7 +68,10 @@ fn out_degrees(net: &Network, block: Block) -> Vec<f64> {
 
 fn mean_sd(v: &[f64]) -> (f64, f64) {
     let m = v.iter().sum::<f64>() / v.len() as f64;
-    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt())
+    (
+        m,
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt(),
+    )
 }
 
 #[test]
@@ -69,8 +80,17 @@ fn no_autapses_and_draw_bounds() {
     assert!(net.edges.iter().all(|e| e.source != e.target));
     let d = block_degrees(&net);
     for b in &d {
-        let bound = if matches!(b.block, Block::EE | Block::IE) { 180 } else { 45 };
-        assert!(b.out_degree.max <= bound, "{:?}: out-degree {} > {bound}", b.block, b.out_degree.max);
+        let bound = if matches!(b.block, Block::EE | Block::IE) {
+            180
+        } else {
+            45
+        };
+        assert!(
+            b.out_degree.max <= bound,
+            "{:?}: out-degree {} > {bound}",
+            b.block,
+            b.out_degree.max
+        );
     }
 }
 
@@ -85,7 +105,8 @@ fn out_degree_means_match_the_expected_number_of_distinct_draws() {
     for dir in net.direction.iter() {
         let (dr, dc) = MOVES_ROW_COL[dir.unwrap() as usize];
         let s = p.shift_grid_units as i64;
-        let self_cell = (-dr * s).rem_euclid(es as i64) as usize * es + (-dc * s).rem_euclid(es as i64) as usize;
+        let self_cell = (-dr * s).rem_euclid(es as i64) as usize * es
+            + (-dc * s).rem_euclid(es as i64) as usize;
         expected_ee += expected_unique(&pe, 180, Some(self_cell));
     }
     expected_ee /= net.n_exc as f64;
@@ -101,7 +122,13 @@ fn out_degree_means_match_the_expected_number_of_distinct_draws() {
             Block::EI,
             [(0.0, 0.0), (0.0, 0.5), (0.5, 0.0), (0.5, 0.5)]
                 .iter()
-                .map(|&(fy, fx)| expected_unique(&cell_probabilities(fy, fx, p.sigma_inh_grid_units, is), 45, None))
+                .map(|&(fy, fx)| {
+                    expected_unique(
+                        &cell_probabilities(fy, fx, p.sigma_inh_grid_units, is),
+                        45,
+                        None,
+                    )
+                })
                 .sum::<f64>()
                 / 4.0,
         ),
@@ -109,7 +136,10 @@ fn out_degree_means_match_the_expected_number_of_distinct_draws() {
     for (block, expected) in cases {
         let (m, sd) = mean_sd(&out_degrees(&net, block));
         let se = sd / (out_degrees(&net, block).len() as f64).sqrt();
-        assert!((m - expected).abs() < 5.0 * se + 0.02, "{block:?}: mean out-degree {m:.3} vs expected {expected:.3} (se {se:.3})");
+        assert!(
+            (m - expected).abs() < 5.0 * se + 0.02,
+            "{block:?}: mean out-degree {m:.3} vs expected {expected:.3} (se {se:.3})"
+        );
     }
 }
 
@@ -132,7 +162,10 @@ fn ee_shift_follows_each_sources_direction() {
         assert!(n[k] > 1000, "direction {k} has too few edges ({})", n[k]);
         let (mr, mc) = (sum[k][0] / n[k] as f64, sum[k][1] / n[k] as f64);
         let (dr, dc) = MOVES_ROW_COL[k];
-        assert!((mr - dr as f64).abs() < 0.2 && (mc - dc as f64).abs() < 0.2, "direction {k}: mean displacement ({mr:.3}, {mc:.3}), expected ({dr}, {dc})");
+        assert!(
+            (mr - dr as f64).abs() < 0.2 && (mc - dc as f64).abs() < 0.2,
+            "direction {k}: mean displacement ({mr:.3}, {mc:.3}), expected ({dr}, {dc})"
+        );
     }
 }
 
@@ -148,13 +181,22 @@ fn random_network_in_degree_mean() {
     let (m, _) = mean_sd(&indeg);
     let expected = cfg.network.random.p_conn * (n - 1) as f64;
     // SE of the mean of 4500 Bin(4499, 0.035) in-degrees is ≈ 0.18.
-    assert!((m - expected).abs() < 1.0, "in-degree mean {m:.3}, expected {expected:.3}");
+    assert!(
+        (m - expected).abs() < 1.0,
+        "in-degree mean {m:.3}, expected {expected:.3}"
+    );
     assert!(net.edges.iter().all(|e| e.source != e.target));
 }
 
 #[test]
 fn same_seed_same_network_other_seed_other_network() {
     let cfg = paper_config();
-    assert_eq!(native::anisotropic(&cfg.network.anisotropic, 5), native::anisotropic(&cfg.network.anisotropic, 5));
-    assert_ne!(native::anisotropic(&cfg.network.anisotropic, 5).edges, native::anisotropic(&cfg.network.anisotropic, 6).edges);
+    assert_eq!(
+        native::anisotropic(&cfg.network.anisotropic, 5),
+        native::anisotropic(&cfg.network.anisotropic, 5)
+    );
+    assert_ne!(
+        native::anisotropic(&cfg.network.anisotropic, 5).edges,
+        native::anisotropic(&cfg.network.anisotropic, 6).edges
+    );
 }

@@ -7,10 +7,14 @@ use common::*;
 use aniso::table::read_parquet;
 
 fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap()).unwrap();
+    let latest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
+    )
+    .unwrap();
     let key = latest["key"].as_str().unwrap();
-    read_parquet(&ws.cache().join(stage_dir).join(key).join(file)).unwrap().0
+    read_parquet(&ws.cache().join(stage_dir).join(key).join(file))
+        .unwrap()
+        .0
 }
 
 #[test]
@@ -18,9 +22,14 @@ fn default_config_builds_the_seed2_networks() {
     let ws = Workspace::new(&[]);
     let out = ws.aniso(&["run", "connectivity"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let checks: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(vectors_dir().join("pelenet/check_values.json")).unwrap()).unwrap();
-    for (stage_dir, name) in [("connectivity-anisotropic", "aniso_seed2"), ("connectivity-random", "random_seed2")] {
+    let checks: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(vectors_dir().join("pelenet/check_values.json")).unwrap(),
+    )
+    .unwrap();
+    for (stage_dir, name) in [
+        ("connectivity-anisotropic", "aniso_seed2"),
+        ("connectivity-random", "random_seed2"),
+    ] {
         let expected = &checks["networks"][name];
         let d = artifact(&ws, stage_dir, "degrees.parquet");
         let blocks = d.strs("block").unwrap();
@@ -38,10 +47,18 @@ fn default_config_builds_the_seed2_networks() {
                 let ed = &e[format!("{dir}_degree")];
                 assert_eq!(min, ed["min"].as_i64().unwrap(), "{name} {label} {dir} min");
                 assert_eq!(max, ed["max"].as_i64().unwrap(), "{name} {label} {dir} max");
-                assert_eq!(mean, ed["mean"].as_f64().unwrap(), "{name} {label} {dir} mean");
+                assert_eq!(
+                    mean,
+                    ed["mean"].as_f64().unwrap(),
+                    "{name} {label} {dir} mean"
+                );
             }
         }
-        assert_eq!(total, expected["total_nnz"].as_i64().unwrap(), "{name} total");
+        assert_eq!(
+            total,
+            expected["total_nnz"].as_i64().unwrap(),
+            "{name} total"
+        );
     }
     // The landscape's realised directions (null = Perlin index 0, no shift).
     let n = artifact(&ws, "connectivity-anisotropic", "neurons.parquet");
@@ -54,6 +71,10 @@ fn default_config_builds_the_seed2_networks() {
     assert_eq!(none as i64, counts["none"].as_i64().unwrap());
     for k in 0..8u8 {
         let c = dirs.iter().filter(|d| **d == Some(k)).count() as i64;
-        assert_eq!(c, counts[format!("k{k}")].as_i64().unwrap(), "direction k{k}");
+        assert_eq!(
+            c,
+            counts[format!("k{k}")].as_i64().unwrap(),
+            "direction k{k}"
+        );
     }
 }

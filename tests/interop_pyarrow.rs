@@ -8,10 +8,15 @@ use common::*;
 fn python_with_pyarrow() -> String {
     let candidates: Vec<String> = std::env::var("ANISO_PYTHON")
         .into_iter()
-        .chain(std::iter::once(repo_root().join(".venv/bin/python").display().to_string()))
+        .chain(std::iter::once(
+            repo_root().join(".venv/bin/python").display().to_string(),
+        ))
         .collect();
     for py in &candidates {
-        let ok = std::process::Command::new(py).args(["-c", "import pyarrow"]).output().map(|o| o.status.success());
+        let ok = std::process::Command::new(py)
+            .args(["-c", "import pyarrow"])
+            .output()
+            .map(|o| o.status.success());
         if ok.unwrap_or(false) {
             return py.clone();
         }
@@ -34,5 +39,10 @@ fn pyarrow_reads_every_artifact_as_documented() {
         .arg(repo_root().join("README.md"))
         .output()
         .unwrap();
-    assert!(check.status.success(), "{}\n{}", stdout(&check), stderr(&check));
+    assert!(
+        check.status.success(),
+        "{}\n{}",
+        stdout(&check),
+        stderr(&check)
+    );
 }

@@ -12,7 +12,12 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap().split(',').map(String::from).collect();
-    (header, lines.map(|l| l.split(',').map(String::from).collect()).collect())
+    (
+        header,
+        lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect(),
+    )
 }
 
 fn column(path: &Path, name: &str) -> Vec<String> {
@@ -33,7 +38,10 @@ fn write(path: &Path, t: Table) {
 }
 
 fn run(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_aniso")).args(args).output().unwrap()
+    std::process::Command::new(env!("CARGO_BIN_EXE_aniso"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 /// Writes the Loihi vector `case` as the CLI's input files in `dir`; returns the params path.
@@ -45,12 +53,27 @@ fn loihi_inputs(case: &str, dir: &Path) {
         Table::new()
             .with("source", Column::U32(u32s(&column(&w, "pre"))))
             .with("target", Column::U32(u32s(&column(&w, "post"))))
-            .with("weight", Column::I32(column(&w, "weight_mantissa").iter().map(|x| x.parse().unwrap()).collect())),
+            .with(
+                "weight",
+                Column::I32(
+                    column(&w, "weight_mantissa")
+                        .iter()
+                        .map(|x| x.parse().unwrap())
+                        .collect(),
+                ),
+            ),
     );
     // One row per generator spike and synapse: the form a user has (rows add).
-    let (gen_step, gen) = (u32s(&column(&v.join("input_spikes.csv"), "step")), u32s(&column(&v.join("input_spikes.csv"), "generator")));
+    let (gen_step, gen) = (
+        u32s(&column(&v.join("input_spikes.csv"), "step")),
+        u32s(&column(&v.join("input_spikes.csv"), "generator")),
+    );
     let iw = v.join("input_weights.csv");
-    let (post, g, wm) = (u32s(&column(&iw, "post")), u32s(&column(&iw, "generator")), column(&iw, "weight_mantissa"));
+    let (post, g, wm) = (
+        u32s(&column(&iw, "post")),
+        u32s(&column(&iw, "generator")),
+        column(&iw, "weight_mantissa"),
+    );
     let (mut s, mut n, mut wt) = (vec![], vec![], vec![]);
     for (k, &gg) in gen.iter().enumerate() {
         for j in 0..g.len() {
@@ -61,8 +84,15 @@ fn loihi_inputs(case: &str, dir: &Path) {
             }
         }
     }
-    write(&dir.join("input.parquet"), Table::new().with("step", Column::U32(s)).with("neuron", Column::U32(n)).with("weight", Column::I32(wt)));
-    let p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(v.join("params.json")).unwrap()).unwrap();
+    write(
+        &dir.join("input.parquet"),
+        Table::new()
+            .with("step", Column::U32(s))
+            .with("neuron", Column::U32(n))
+            .with("weight", Column::I32(wt)),
+    );
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(v.join("params.json")).unwrap()).unwrap();
     std::fs::write(
         dir.join("params.toml"),
         format!(
@@ -81,18 +111,45 @@ fn loihi_backend_reproduces_the_vectors_from_parquet_files() {
         loihi_inputs(case, d);
         let (out, state) = (d.join("spikes.parquet"), d.join("state.parquet"));
         let o = run(&[
-            "simulate", "--backend", "loihi", "--edges", d.join("edges.parquet").to_str().unwrap(),
-            "--params", d.join("params.toml").to_str().unwrap(), "--input", d.join("input.parquet").to_str().unwrap(),
-            "--neurons", "50", "--steps", "100", "--out", out.to_str().unwrap(), "--record-state", state.to_str().unwrap(),
+            "simulate",
+            "--backend",
+            "loihi",
+            "--edges",
+            d.join("edges.parquet").to_str().unwrap(),
+            "--params",
+            d.join("params.toml").to_str().unwrap(),
+            "--input",
+            d.join("input.parquet").to_str().unwrap(),
+            "--neurons",
+            "50",
+            "--steps",
+            "100",
+            "--out",
+            out.to_str().unwrap(),
+            "--record-state",
+            state.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{case}: {}", stderr(&o));
         let v = vectors_dir().join("loihi").join(case);
         let (t, _) = read_parquet(&out).unwrap();
-        assert_eq!(t.u32s("step").unwrap(), u32s(&column(&v.join("spikes.csv"), "step")), "{case} spike steps");
-        assert_eq!(t.u32s("neuron").unwrap(), u32s(&column(&v.join("spikes.csv"), "neuron")), "{case} spike neurons");
+        assert_eq!(
+            t.u32s("step").unwrap(),
+            u32s(&column(&v.join("spikes.csv"), "step")),
+            "{case} spike steps"
+        );
+        assert_eq!(
+            t.u32s("neuron").unwrap(),
+            u32s(&column(&v.join("spikes.csv"), "neuron")),
+            "{case} spike neurons"
+        );
         let (st, _) = read_parquet(&state).unwrap();
         let tr = v.join("trace.csv");
-        let ints = |c: &str| column(&tr, c).iter().map(|x| x.parse::<i64>().unwrap()).collect::<Vec<_>>();
+        let ints = |c: &str| {
+            column(&tr, c)
+                .iter()
+                .map(|x| x.parse::<i64>().unwrap())
+                .collect::<Vec<_>>()
+        };
         assert_eq!(st.ints("u").unwrap(), ints("u"), "{case} u trace");
         assert_eq!(st.ints("v").unwrap(), ints("v"), "{case} v trace");
     }
@@ -125,32 +182,88 @@ fn nest_backend_reproduces_the_vectors_from_parquet_files() {
         let v0 = v.join("v0.csv");
         write(
             &d.join("v0.parquet"),
-            Table::new().with("neuron", Column::U32(u32s(&column(&v0, "neuron")))).with("v0_mV", Column::F64(f64s(&column(&v0, "v0_mV")))),
+            Table::new()
+                .with("neuron", Column::U32(u32s(&column(&v0, "neuron"))))
+                .with("v0_mV", Column::F64(f64s(&column(&v0, "v0_mV")))),
         );
-        let p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(v.join("params.json")).unwrap()).unwrap();
-        let keys = ["C_m_pF", "tau_m_ms", "E_L_mV", "V_th_mV", "V_reset_mV", "t_ref_ms", "tau_syn_ex_ms", "tau_syn_in_ms", "I_e_pA"];
-        let params: String = keys.iter().map(|k| format!("{} = {}\n", k.rsplit_once('_').unwrap().0, p[k])).collect();
+        let p: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(v.join("params.json")).unwrap()).unwrap();
+        let keys = [
+            "C_m_pF",
+            "tau_m_ms",
+            "E_L_mV",
+            "V_th_mV",
+            "V_reset_mV",
+            "t_ref_ms",
+            "tau_syn_ex_ms",
+            "tau_syn_in_ms",
+            "I_e_pA",
+        ];
+        let params: String = keys
+            .iter()
+            .map(|k| format!("{} = {}\n", k.rsplit_once('_').unwrap().0, p[k]))
+            .collect();
         std::fs::write(d.join("params.toml"), params).unwrap();
-        let rec: Vec<String> = p["vm_neurons"].as_array().unwrap().iter().map(|x| x.to_string()).collect();
+        let rec: Vec<String> = p["vm_neurons"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.to_string())
+            .collect();
         let (out, vm) = (d.join("spikes.parquet"), d.join("vm.parquet"));
         let o = run(&[
-            "simulate", "--backend", "nest", "--edges", d.join("edges.parquet").to_str().unwrap(),
-            "--params", d.join("params.toml").to_str().unwrap(), "--input", d.join("input.parquet").to_str().unwrap(),
-            "--v0", d.join("v0.parquet").to_str().unwrap(), "--neurons", "200", "--dt-ms", "0.1", "--t-ms", "500",
-            "--out", out.to_str().unwrap(), "--record-vm", &rec.join(","), "--vm-out", vm.to_str().unwrap(),
+            "simulate",
+            "--backend",
+            "nest",
+            "--edges",
+            d.join("edges.parquet").to_str().unwrap(),
+            "--params",
+            d.join("params.toml").to_str().unwrap(),
+            "--input",
+            d.join("input.parquet").to_str().unwrap(),
+            "--v0",
+            d.join("v0.parquet").to_str().unwrap(),
+            "--neurons",
+            "200",
+            "--dt-ms",
+            "0.1",
+            "--t-ms",
+            "500",
+            "--out",
+            out.to_str().unwrap(),
+            "--record-vm",
+            &rec.join(","),
+            "--vm-out",
+            vm.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{case}: {}", stderr(&o));
         let (t, _) = read_parquet(&out).unwrap();
-        let steps: Vec<i64> = t.f64s("time_ms").unwrap().iter().map(|x| (x / 0.1).round() as i64).collect();
-        let exp: Vec<i64> = f64s(&column(&v.join("spikes.csv"), "time_ms")).iter().map(|x| (x / 0.1).round() as i64).collect();
+        let steps: Vec<i64> = t
+            .f64s("time_ms")
+            .unwrap()
+            .iter()
+            .map(|x| (x / 0.1).round() as i64)
+            .collect();
+        let exp: Vec<i64> = f64s(&column(&v.join("spikes.csv"), "time_ms"))
+            .iter()
+            .map(|x| (x / 0.1).round() as i64)
+            .collect();
         assert_eq!(steps, exp, "{case} spike times");
-        assert_eq!(t.u32s("neuron").unwrap(), u32s(&column(&v.join("spikes.csv"), "neuron")), "{case} spike neurons");
+        assert_eq!(
+            t.u32s("neuron").unwrap(),
+            u32s(&column(&v.join("spikes.csv"), "neuron")),
+            "{case} spike neurons"
+        );
         let (vt, _) = read_parquet(&vm).unwrap();
         let expected_vm = f64s(&column(&v.join("vm.csv"), "v_mV"));
         let ours = vt.f64s("v_mV").unwrap();
         // The reference recorder stops 1 ms early (vectors README); compare the rows it has.
         assert!(ours.len() >= expected_vm.len());
-        let max_err = expected_vm.iter().zip(&ours).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let max_err = expected_vm
+            .iter()
+            .zip(&ours)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(max_err <= 1e-9, "{case}: V_m differs by {max_err} mV");
     }
 }
@@ -162,23 +275,70 @@ fn bad_user_input_gets_clear_errors() {
     loihi_inputs("paper_params", d);
     let args = |edges: &Path, params: &Path, neurons: &str| -> std::process::Output {
         run(&[
-            "simulate", "--backend", "loihi", "--edges", edges.to_str().unwrap(), "--params", params.to_str().unwrap(),
-            "--neurons", neurons, "--steps", "10", "--out", d.join("o.parquet").to_str().unwrap(),
+            "simulate",
+            "--backend",
+            "loihi",
+            "--edges",
+            edges.to_str().unwrap(),
+            "--params",
+            params.to_str().unwrap(),
+            "--neurons",
+            neurons,
+            "--steps",
+            "10",
+            "--out",
+            d.join("o.parquet").to_str().unwrap(),
         ])
     };
     let (edges, params) = (d.join("edges.parquet"), d.join("params.toml"));
     let o = args(&edges, &params, "20");
-    assert!(!o.status.success() && stderr(&o).contains("is not below --neurons 20") && stderr(&o).contains("edges.parquet"), "{}", stderr(&o));
-    write(&d.join("heavy.parquet"), Table::new().with("source", Column::U32(vec![0])).with("target", Column::U32(vec![1])).with("weight", Column::I32(vec![300])));
+    assert!(
+        !o.status.success()
+            && stderr(&o).contains("is not below --neurons 20")
+            && stderr(&o).contains("edges.parquet"),
+        "{}",
+        stderr(&o)
+    );
+    write(
+        &d.join("heavy.parquet"),
+        Table::new()
+            .with("source", Column::U32(vec![0]))
+            .with("target", Column::U32(vec![1]))
+            .with("weight", Column::I32(vec![300])),
+    );
     let o = args(&d.join("heavy.parquet"), &params, "50");
-    assert!(!o.status.success() && stderr(&o).contains("300 is outside the 8-bit mantissa range"), "{}", stderr(&o));
-    std::fs::write(d.join("bad.toml"), "decay_u_4096 = 5000\ndecay_v_4096 = 400\nvth_mant = 1000\n").unwrap();
+    assert!(
+        !o.status.success() && stderr(&o).contains("300 is outside the 8-bit mantissa range"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(
+        d.join("bad.toml"),
+        "decay_u_4096 = 5000\ndecay_v_4096 = 400\nvth_mant = 1000\n",
+    )
+    .unwrap();
     let o = args(&edges, &d.join("bad.toml"), "50");
-    assert!(!o.status.success() && stderr(&o).contains("bad.toml") && stderr(&o).contains("4096"), "{}", stderr(&o));
-    std::fs::write(d.join("typo.toml"), "decay_u_4096 = 380\ndecay_v_4096 = 400\nvth = 1000\n").unwrap();
+    assert!(
+        !o.status.success() && stderr(&o).contains("bad.toml") && stderr(&o).contains("4096"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(
+        d.join("typo.toml"),
+        "decay_u_4096 = 380\ndecay_v_4096 = 400\nvth = 1000\n",
+    )
+    .unwrap();
     let o = args(&edges, &d.join("typo.toml"), "50");
-    assert!(!o.status.success() && stderr(&o).contains("unknown field `vth`"), "{}", stderr(&o));
+    assert!(
+        !o.status.success() && stderr(&o).contains("unknown field `vth`"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!d.join("o.parquet").exists(), "no output after an error");
     let o = args(&d.join("missing.parquet"), &params, "50");
-    assert!(!o.status.success() && stderr(&o).contains("missing.parquet"), "{}", stderr(&o));
+    assert!(
+        !o.status.success() && stderr(&o).contains("missing.parquet"),
+        "{}",
+        stderr(&o)
+    );
 }

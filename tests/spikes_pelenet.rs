@@ -8,13 +8,23 @@ use aniso::sim::stage::spikes_from_table;
 use aniso::table::read_parquet;
 
 fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap()).unwrap();
-    read_parquet(&ws.cache().join(stage_dir).join(latest["key"].as_str().unwrap()).join(file)).unwrap().0
+    let latest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
+    )
+    .unwrap();
+    read_parquet(
+        &ws.cache()
+            .join(stage_dir)
+            .join(latest["key"].as_str().unwrap())
+            .join(file),
+    )
+    .unwrap()
+    .0
 }
 
 fn reference_spikes() -> Vec<(u16, u32, u32)> {
-    let text = std::fs::read_to_string(vectors_dir().join("pelenet/spikes_aniso_trials0-2.csv")).unwrap();
+    let text =
+        std::fs::read_to_string(vectors_dir().join("pelenet/spikes_aniso_trials0-2.csv")).unwrap();
     text.lines()
         .skip(1)
         .map(|l| {
@@ -30,17 +40,29 @@ fn anisotropic_trials_0_to_2_equal_the_reference_spikes() {
     let out = ws.aniso(&["run", "spikes"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let ours: Vec<(u16, u32, u32)> =
-        spikes_from_table(&artifact(&ws, "spikes-anisotropic", "spikes_exc.parquet")).unwrap().into_iter().filter(|s| s.0 < 3).collect();
+        spikes_from_table(&artifact(&ws, "spikes-anisotropic", "spikes_exc.parquet"))
+            .unwrap()
+            .into_iter()
+            .filter(|s| s.0 < 3)
+            .collect();
     let reference = reference_spikes();
     assert_eq!(ours.len(), reference.len(), "spike count of trials 0-2");
     if let Some(i) = ours.iter().zip(&reference).position(|(a, b)| a != b) {
-        panic!("first difference at row {i}: ours {:?}, reference {:?}", ours[i], reference[i]);
+        panic!(
+            "first difference at row {i}: ours {:?}, reference {:?}",
+            ours[i], reference[i]
+        );
     }
 
     // Every E neuron feeds exactly 2 pool neurons, so pool activity exists in both networks, and
     // all recorded steps lie inside the recorded window.
     for net in ["anisotropic", "random"] {
-        let pool = spikes_from_table(&artifact(&ws, &format!("spikes-{net}"), "spikes_pool.parquet")).unwrap();
+        let pool = spikes_from_table(&artifact(
+            &ws,
+            &format!("spikes-{net}"),
+            "spikes_pool.parquet",
+        ))
+        .unwrap();
         assert!(!pool.is_empty(), "{net}: pool is silent");
         assert!(pool.iter().all(|s| s.1 < 210 && s.2 < 72 && s.0 < 25));
         let rates = artifact(&ws, &format!("spikes-{net}"), "rates.parquet");

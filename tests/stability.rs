@@ -21,8 +21,10 @@ use faer::Mat;
 use serde_json::Value;
 
 fn stage_dir(ws: &Workspace, stage: &str) -> PathBuf {
-    let latest: Value =
-        serde_json::from_str(&std::fs::read_to_string(ws.cache().join(stage).join("latest.json")).unwrap()).unwrap();
+    let latest: Value = serde_json::from_str(
+        &std::fs::read_to_string(ws.cache().join(stage).join("latest.json")).unwrap(),
+    )
+    .unwrap();
     ws.cache().join(stage).join(latest["key"].as_str().unwrap())
 }
 
@@ -36,7 +38,12 @@ fn numbers(ws: &Workspace, stage: &str) -> Numbers {
 
 /// Significant digits of a printed number ("0.84454" → 5, "3.364e-75" → 4, "2579" → 4).
 fn significant_digits(printed: &str) -> usize {
-    let mantissa = printed.trim_start_matches('-').split(['e', 'E']).next().unwrap().replace('.', "");
+    let mantissa = printed
+        .trim_start_matches('-')
+        .split(['e', 'E'])
+        .next()
+        .unwrap()
+        .replace('.', "");
     mantissa.trim_start_matches('0').len().max(1)
 }
 
@@ -50,7 +57,11 @@ fn assert_printed(label: &str, ours: f64, printed: &Value) {
         assert_eq!(ours, value, "{label}: ours {ours:e}, printed {text}");
     } else {
         let round = |v: f64| format!("{:.*e}", digits - 1, v);
-        assert_eq!(round(ours), round(value), "{label}: ours {ours:e}, printed {text} ({digits} digits)");
+        assert_eq!(
+            round(ours),
+            round(value),
+            "{label}: ours {ours:e}, printed {text} ({digits} digits)"
+        );
     }
 }
 
@@ -74,7 +85,10 @@ fn our_name(key: &str) -> (&'static str, &'static str) {
 
 /// The last number in a definition text ("… with the max-|loading|-positive sign rule it is 1.63…").
 fn last_number(text: &str) -> f64 {
-    text.split_whitespace().rev().find_map(|w| w.trim_end_matches(['.', ')']).parse::<f64>().ok()).unwrap()
+    text.split_whitespace()
+        .rev()
+        .find_map(|w| w.trim_end_matches(['.', ')']).parse::<f64>().ok())
+        .unwrap()
 }
 
 #[test]
@@ -83,7 +97,8 @@ fn stability_statistics_equal_the_hardware_prints() {
     let out = ws.aniso(&["--jobs", "2", "run", "stability_summary"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let checks: Value = serde_json::from_str(
-        &std::fs::read_to_string(vectors_dir().join("pelenet/check_values.json")).expect("check_values.json"),
+        &std::fs::read_to_string(vectors_dir().join("pelenet/check_values.json"))
+            .expect("check_values.json"),
     )
     .unwrap();
     let hw = &checks["hardware_statistics"];
@@ -93,50 +108,102 @@ fn stability_statistics_equal_the_hardware_prints() {
         let ours = numbers(&ws, &format!("stability-{}", net.as_str()));
         for (stat, entry) in hw[key].as_object().unwrap() {
             let (name, conv) = our_name(stat);
-            let value = ours.get(name, Some(net), conv).unwrap_or_else(|| panic!("{name} missing for {key}"));
+            let value = ours
+                .get(name, Some(net), conv)
+                .unwrap_or_else(|| panic!("{name} missing for {key}"));
             let label = format!("{key}.{stat}");
             let rep = entry["reproducible"].as_str().unwrap();
             if rep.starts_with("exact") {
-                let printed = if entry["printed"].is_null() { &entry["emulation"] } else { &entry["printed"] };
+                let printed = if entry["printed"].is_null() {
+                    &entry["emulation"]
+                } else {
+                    &entry["printed"]
+                };
                 assert_printed(&label, value, printed);
                 compared += 1;
             } else if rep == "float" {
                 let emu = entry["emulation"].as_f64().unwrap();
-                assert!((value - emu).abs() <= 1e-12 * emu.abs(), "{label}: ours {value:e}, emulation {emu:e}");
+                assert!(
+                    (value - emu).abs() <= 1e-12 * emu.abs(),
+                    "{label}: ours {value:e}, emulation {emu:e}"
+                );
                 compared += 1;
             } else {
                 assert_eq!(rep, "no", "{label}: unknown reproducibility {rep}");
-                not_compared.push(format!("{label}: ours {value} (printed {}, LAPACK-sign emulation {})", entry["printed"], entry["emulation"]));
+                not_compared.push(format!(
+                    "{label}: ours {value} (printed {}, LAPACK-sign emulation {})",
+                    entry["printed"], entry["emulation"]
+                ));
                 // The check values also give the number under our sign rule (max |loading| positive).
                 let sign_rule = last_number(entry["definition"].as_str().unwrap());
-                assert!((value - sign_rule).abs() <= 1e-10 * sign_rule, "{label}: ours {value}, sign-rule value {sign_rule}");
+                assert!(
+                    (value - sign_rule).abs() <= 1e-10 * sign_rule,
+                    "{label}: ours {value}, sign-rule value {sign_rule}"
+                );
             }
         }
     }
     let summary = numbers(&ws, "stability_summary");
-    for (key, quantity) in [("mwu_mean_trialdiff", "mean_trialdiff"), ("mwu_fano", "fano"), ("mwu_pca_norm_mse", "pca_norm_mse_per_trial")] {
+    for (key, quantity) in [
+        ("mwu_mean_trialdiff", "mean_trialdiff"),
+        ("mwu_fano", "fano"),
+        ("mwu_pca_norm_mse", "pca_norm_mse_per_trial"),
+    ] {
         let entry = &hw["random_vs_aniso"][key];
-        let u = summary.get(&format!("mwu_U_{quantity}"), None, "paper").unwrap();
-        let p = summary.get(&format!("mwu_p_{quantity}"), None, "paper").unwrap();
+        let u = summary
+            .get(&format!("mwu_U_{quantity}"), None, "paper")
+            .unwrap();
+        let p = summary
+            .get(&format!("mwu_p_{quantity}"), None, "paper")
+            .unwrap();
         if entry["reproducible"] == "exact" {
             assert_printed(&format!("{key}.U"), u, &entry["printed"]["U"]);
             assert_printed(&format!("{key}.p"), p, &entry["printed"]["p"]);
             compared += 2;
         } else {
-            not_compared.push(format!("{key}: ours U = {u}, p = {p:e} (printed {})", entry["printed"]));
+            not_compared.push(format!(
+                "{key}: ours U = {u}, p = {p:e} (printed {})",
+                entry["printed"]
+            ));
         }
     }
-    assert_eq!(compared, 24, "every exact and float check value is compared");
-    eprintln!("not compared (eigenvector signs):\n  {}", not_compared.join("\n  "));
+    assert_eq!(
+        compared, 24,
+        "every exact and float check value is compared"
+    );
+    eprintln!(
+        "not compared (eigenvector signs):\n  {}",
+        not_compared.join("\n  ")
+    );
 
     // Modern scipy is two-sided with U of the random network: twice the legacy p, U or n1n2 − U.
     let mw = table(&ws, "stability_summary", "mann_whitney.parquet");
-    let (q, c, u, p) = (mw.strs("quantity").unwrap(), mw.strs("convention").unwrap(), mw.f64s("U").unwrap(), mw.f64s("p").unwrap());
-    let (n1, n2) = (mw.u32s("n_random").unwrap(), mw.u32s("n_anisotropic").unwrap());
+    let (q, c, u, p) = (
+        mw.strs("quantity").unwrap(),
+        mw.strs("convention").unwrap(),
+        mw.f64s("U").unwrap(),
+        mw.f64s("p").unwrap(),
+    );
+    let (n1, n2) = (
+        mw.u32s("n_random").unwrap(),
+        mw.u32s("n_anisotropic").unwrap(),
+    );
     for i in (0..q.len()).filter(|&i| c[i] == "paper") {
-        let m = (0..q.len()).find(|&k| q[k] == q[i] && c[k] == "modern").unwrap();
-        assert!((p[m] - 2.0 * p[i]).abs() <= 1e-12 * p[m], "{}: modern p {} vs 2 × {}", q[i], p[m], p[i]);
-        assert!(u[m] == u[i] || u[m] == (n1[i] * n2[i]) as f64 - u[i], "{}", q[i]);
+        let m = (0..q.len())
+            .find(|&k| q[k] == q[i] && c[k] == "modern")
+            .unwrap();
+        assert!(
+            (p[m] - 2.0 * p[i]).abs() <= 1e-12 * p[m],
+            "{}: modern p {} vs 2 × {}",
+            q[i],
+            p[m],
+            p[i]
+        );
+        assert!(
+            u[m] == u[i] || u[m] == (n1[i] * n2[i]) as f64 - u[i],
+            "{}",
+            q[i]
+        );
     }
 
     pca_scores_equal_the_thin_svd(&ws);
@@ -158,15 +225,26 @@ fn pca_scores_equal_the_thin_svd(ws: &Workspace) {
         pca_t.f64s("score").unwrap(),
     );
     let stored = |v: &str, t: u32, c: u32, b: u32| {
-        let i = (0..score.len()).find(|&i| variant[i] == v && trial[i] == t && comp[i] == c && bin[i] == b).unwrap();
+        let i = (0..score.len())
+            .find(|&i| variant[i] == v && trial[i] == t && comp[i] == c && bin[i] == b)
+            .unwrap();
         score[i]
     };
     for t in [0usize, 24] {
-        let svd = pca(binned_means(&cube, t, 10).as_ref(), 2, SignRule::MaxAbsLoadingPositive).unwrap();
+        let svd = pca(
+            binned_means(&cube, t, 10).as_ref(),
+            2,
+            SignRule::MaxAbsLoadingPositive,
+        )
+        .unwrap();
         for c in 0..2 {
             for b in 0..21 {
                 let s = stored("per_trial", t as u32, c as u32 + 1, b as u32);
-                assert!((s - svd.scores[c][b]).abs() < 1e-9, "per_trial trial {t} PC{} bin {b}", c + 1);
+                assert!(
+                    (s - svd.scores[c][b]).abs() < 1e-9,
+                    "per_trial trial {t} PC{} bin {b}",
+                    c + 1
+                );
             }
         }
     }
@@ -175,8 +253,17 @@ fn pca_scores_equal_the_thin_svd(ws: &Workspace) {
     let svd = pca(stacked.as_ref(), 2, SignRule::MaxAbsLoadingPositive).unwrap();
     for r in 0..25 * 21 {
         for c in 0..2 {
-            let s = stored("common_basis", (r / 21) as u32, c as u32 + 1, (r % 21) as u32);
-            assert!((s - svd.scores[c][r]).abs() < 1e-9, "common_basis row {r} PC{}", c + 1);
+            let s = stored(
+                "common_basis",
+                (r / 21) as u32,
+                c as u32 + 1,
+                (r % 21) as u32,
+            );
+            assert!(
+                (s - svd.scores[c][r]).abs() < 1e-9,
+                "common_basis row {r} PC{}",
+                c + 1
+            );
         }
     }
 }
@@ -184,15 +271,27 @@ fn pca_scores_equal_the_thin_svd(ws: &Workspace) {
 /// Every reported number, to 10 significant digits (summation-order noise is ~1e-14).
 fn snapshot_every_number(ws: &Workspace) {
     let mut all = BTreeMap::new();
-    for stage in ["stability-anisotropic", "stability-random", "stability_summary"] {
+    for stage in [
+        "stability-anisotropic",
+        "stability-random",
+        "stability_summary",
+    ] {
         for r in numbers(ws, stage).rows {
-            let key = [r.statistic.as_str(), r.network.as_str(), r.convention.as_str()]
-                .iter()
-                .filter(|s| !s.is_empty())
-                .copied()
-                .collect::<Vec<_>>()
-                .join(" | ");
-            assert!(all.insert(key.clone(), format!("{:.9e}", r.value)).is_none(), "duplicate number {key}");
+            let key = [
+                r.statistic.as_str(),
+                r.network.as_str(),
+                r.convention.as_str(),
+            ]
+            .iter()
+            .filter(|s| !s.is_empty())
+            .copied()
+            .collect::<Vec<_>>()
+            .join(" | ");
+            assert!(
+                all.insert(key.clone(), format!("{:.9e}", r.value))
+                    .is_none(),
+                "duplicate number {key}"
+            );
         }
     }
     insta::with_settings!({ snapshot_path => "../snapshots" }, {
@@ -205,12 +304,26 @@ fn same_artifacts_with_one_thread(ws: &Workspace) {
     let other = Workspace::new(&[]);
     let out = other.aniso(&["--jobs", "1", "run", "stability_summary"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    for stage in ["stability-anisotropic", "stability-random", "stability_summary"] {
-        let (a, b) = (all_files(&stage_dir(ws, stage)), all_files(&stage_dir(&other, stage)));
-        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>(), "{stage}");
+    for stage in [
+        "stability-anisotropic",
+        "stability-random",
+        "stability_summary",
+    ] {
+        let (a, b) = (
+            all_files(&stage_dir(ws, stage)),
+            all_files(&stage_dir(&other, stage)),
+        );
+        assert_eq!(
+            a.keys().collect::<Vec<_>>(),
+            b.keys().collect::<Vec<_>>(),
+            "{stage}"
+        );
         // The manifest records compute times; every artifact it lists must be identical.
         for (name, bytes) in a.iter().filter(|(n, _)| n.as_str() != "manifest.json") {
-            assert!(bytes == &b[name], "{stage}/{name} differs between --jobs 2 and --jobs 1");
+            assert!(
+                bytes == &b[name],
+                "{stage}/{name} differs between --jobs 2 and --jobs 1"
+            );
         }
     }
 }
@@ -219,7 +332,10 @@ fn same_artifacts_with_one_thread(ws: &Workspace) {
 fn mann_whitney_is_nan_where_undefined() {
     for (x, y) in [(vec![1.0, f64::NAN], vec![2.0, 3.0]), (vec![], vec![1.0])] {
         for (conv, r) in mann_whitney_both(&x, &y) {
-            assert!(r.statistic.is_nan() && r.pvalue.is_nan(), "{conv} {x:?} {y:?}: {r:?}");
+            assert!(
+                r.statistic.is_nan() && r.pvalue.is_nan(),
+                "{conv} {x:?} {y:?}: {r:?}"
+            );
         }
     }
     // All values tied: old scipy raised, so the paper convention is undefined; modern scipy

@@ -23,7 +23,10 @@ use anyhow::{Context, Result};
 use serde_json::json;
 
 use self::cube::{rate_summary, SpikeCube};
-use self::measures::{difference_summary, levene_at, mean_sd, trial_differences, trial_pairs, trial_variability, WindowCounts};
+use self::measures::{
+    difference_summary, levene_at, mean_sd, trial_differences, trial_pairs, trial_variability,
+    WindowCounts,
+};
 use self::pca::{pair_mses, pc1_sd_per_bin, trial_scores, PcaVariant, TrialScores};
 use crate::config::{Loaded, Net};
 use crate::numbers::{self, Numbers};
@@ -104,15 +107,27 @@ pub fn analyse(cube: &SpikeCube, p: &StabilityParams) -> Result<StabilityResult>
     let differences = trial_differences(&windows);
     let pair_means = differences.iter().map(|d| mean_sd(d).0).collect();
     let levene = vec![
-        ("paper", "mean", levene_at(&differences, &p.levene_steps, LeveneCenter::Mean)?),
-        ("modern", "median", levene_at(&differences, &p.levene_steps, LeveneCenter::Median)?),
+        (
+            "paper",
+            "mean",
+            levene_at(&differences, &p.levene_steps, LeveneCenter::Mean)?,
+        ),
+        (
+            "modern",
+            "median",
+            levene_at(&differences, &p.levene_steps, LeveneCenter::Median)?,
+        ),
     ];
     let pca = PcaVariant::ALL
         .into_iter()
         .map(|v| {
             let scores = trial_scores(cube, p.pca_bin_steps, p.pca_components, v)
                 .with_context(|| format!("PCA ({})", v.as_str()))?;
-            Ok(PcaOutcome { pair_mses: pair_mses(&scores), pc1_sd: pc1_sd_per_bin(&scores), scores })
+            Ok(PcaOutcome {
+                pair_mses: pair_mses(&scores),
+                pc1_sd: pc1_sd_per_bin(&scores),
+                scores,
+            })
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(StabilityResult {
@@ -148,12 +163,25 @@ impl StabilityResult {
             n.push("levene_p", net, conv, r.pvalue);
         }
         n.push("trialdiff_mean", net, "", mean_sd(&self.pair_means).0);
-        let sd150 = self.summary.get(TRIAL_DIFF_SD_STEP).map_or(f64::NAN, |s| s.1);
+        let sd150 = self
+            .summary
+            .get(TRIAL_DIFF_SD_STEP)
+            .map_or(f64::NAN, |s| s.1);
         n.push("trialdiff_sd_t150", net, "", sd150);
         for o in &self.pca {
             let v = o.scores.variant.as_str();
-            n.push(&format!("pca_norm_mse_mean_{v}"), net, "", mean_sd(&o.pair_mses).0);
-            n.push(&format!("pca_pc1_sd_mean_{v}"), net, "", mean_sd(&o.pc1_sd).0);
+            n.push(
+                &format!("pca_norm_mse_mean_{v}"),
+                net,
+                "",
+                mean_sd(&o.pair_mses).0,
+            );
+            n.push(
+                &format!("pca_pc1_sd_mean_{v}"),
+                net,
+                "",
+                mean_sd(&o.pc1_sd).0,
+            );
         }
         n
     }
@@ -170,7 +198,7 @@ impl Stage for StabilityStage {
         StageId::for_net(StageKind::Stability, self.net).with_seed(self.ensemble_seed)
     }
     fn version(&self) -> u32 {
-        1
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes()]
@@ -198,16 +226,28 @@ impl Stage for StabilityStage {
         let numbers = r.numbers(self.net);
         ctx.write(numbers::FILE, &numbers.table())?;
         let get = |s: &str, c: &str| numbers.get(s, Some(self.net), c).unwrap_or(f64::NAN);
-        ctx.note("FF", format!("{:.5} ± {:.5}", get("fano_mean", ""), get("fano_sd", "")));
+        ctx.note(
+            "FF",
+            format!("{:.5} ± {:.5}", get("fano_mean", ""), get("fano_sd", "")),
+        );
         ctx.note("Levene W", format!("{:.2}", get("levene_W", "paper")));
-        ctx.note("PCA nMSE", format!("{:.4}", get("pca_norm_mse_mean_per_trial", "")));
+        ctx.note(
+            "PCA nMSE",
+            format!("{:.4}", get("pca_norm_mse_mean_per_trial", "")),
+        );
         Ok(())
     }
 }
 
 fn pair_columns(pairs: &[(usize, usize)], repeat: usize) -> (Column, Column) {
-    let i = pairs.iter().flat_map(|p| std::iter::repeat_n(p.0 as u16, repeat)).collect();
-    let j = pairs.iter().flat_map(|p| std::iter::repeat_n(p.1 as u16, repeat)).collect();
+    let i = pairs
+        .iter()
+        .flat_map(|p| std::iter::repeat_n(p.0 as u16, repeat))
+        .collect();
+    let j = pairs
+        .iter()
+        .flat_map(|p| std::iter::repeat_n(p.1 as u16, repeat))
+        .collect();
     (Column::U16(i), Column::U16(j))
 }
 
@@ -217,9 +257,18 @@ fn write_tables(ctx: &mut Ctx, r: &StabilityResult) -> Result<()> {
         "fano.parquet",
         &Table::new()
             .with("trial", Column::U16((0..trials as u16).collect()))
-            .with("fano_factor", Column::F64(r.variability.iter().map(|v| v.fano).collect()))
-            .with("cv", Column::F64(r.variability.iter().map(|v| v.cv).collect()))
-            .with("active_neurons", Column::U32(r.variability.iter().map(|v| v.active as u32).collect())),
+            .with(
+                "fano_factor",
+                Column::F64(r.variability.iter().map(|v| v.fano).collect()),
+            )
+            .with(
+                "cv",
+                Column::F64(r.variability.iter().map(|v| v.cv).collect()),
+            )
+            .with(
+                "active_neurons",
+                Column::U32(r.variability.iter().map(|v| v.active as u32).collect()),
+            ),
     )?;
     let steps = r.summary.len();
     let (i, j) = pair_columns(&r.pairs, steps);
@@ -228,13 +277,19 @@ fn write_tables(ctx: &mut Ctx, r: &StabilityResult) -> Result<()> {
         &Table::new()
             .with("trial_i", i)
             .with("trial_j", j)
-            .with("step", Column::U32(r.pairs.iter().flat_map(|_| 0..steps as u32).collect()))
+            .with(
+                "step",
+                Column::U32(r.pairs.iter().flat_map(|_| 0..steps as u32).collect()),
+            )
             .with("difference", Column::F64(r.differences.concat())),
     )?;
     let (i, j) = pair_columns(&r.pairs, 1);
     ctx.write(
         "trial_difference_pairs.parquet",
-        &Table::new().with("trial_i", i).with("trial_j", j).with("mean_difference", Column::F64(r.pair_means.clone())),
+        &Table::new()
+            .with("trial_i", i)
+            .with("trial_j", j)
+            .with("mean_difference", Column::F64(r.pair_means.clone())),
     )?;
     ctx.write(
         "trial_difference_summary.parquet",
@@ -243,21 +298,41 @@ fn write_tables(ctx: &mut Ctx, r: &StabilityResult) -> Result<()> {
             .with("mean", Column::F64(r.summary.iter().map(|s| s.0).collect()))
             .with("sd", Column::F64(r.summary.iter().map(|s| s.1).collect())),
     )?;
-    let steps_label = ctx.config().stats.levene_steps.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",");
+    let steps_label = ctx
+        .config()
+        .stats
+        .levene_steps
+        .iter()
+        .map(|t| t.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
     ctx.write(
         "levene.parquet",
         &Table::new()
-            .with("convention", Column::Str(r.levene.iter().map(|l| l.0.to_string()).collect()))
-            .with("center", Column::Str(r.levene.iter().map(|l| l.1.to_string()).collect()))
+            .with(
+                "convention",
+                Column::Str(r.levene.iter().map(|l| l.0.to_string()).collect()),
+            )
+            .with(
+                "center",
+                Column::Str(r.levene.iter().map(|l| l.1.to_string()).collect()),
+            )
             .with("steps", Column::Str(vec![steps_label; r.levene.len()]))
-            .with("W", Column::F64(r.levene.iter().map(|l| l.2.statistic).collect()))
-            .with("p", Column::F64(r.levene.iter().map(|l| l.2.pvalue).collect())),
+            .with(
+                "W",
+                Column::F64(r.levene.iter().map(|l| l.2.statistic).collect()),
+            )
+            .with(
+                "p",
+                Column::F64(r.levene.iter().map(|l| l.2.pvalue).collect()),
+            ),
     )?;
     write_pca_tables(ctx, r)
 }
 
 fn write_pca_tables(ctx: &mut Ctx, r: &StabilityResult) -> Result<()> {
-    let (mut variant, mut trial, mut bin, mut comp, mut score) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut variant, mut trial, mut bin, mut comp, mut score) =
+        (vec![], vec![], vec![], vec![], vec![]);
     let (mut pv, mut pi, mut pj, mut mse) = (vec![], vec![], vec![], vec![]);
     let (mut sv, mut sb, mut sd) = (vec![], vec![], vec![]);
     for o in &r.pca {
@@ -304,6 +379,9 @@ fn write_pca_tables(ctx: &mut Ctx, r: &StabilityResult) -> Result<()> {
     )?;
     ctx.write(
         "pca_pc1_sd.parquet",
-        &Table::new().with("variant", Column::Str(sv)).with("bin", Column::U32(sb)).with("pc1_sd", Column::F64(sd)),
+        &Table::new()
+            .with("variant", Column::Str(sv))
+            .with("bin", Column::U32(sb))
+            .with("pc1_sd", Column::F64(sd)),
     )
 }

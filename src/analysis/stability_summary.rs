@@ -17,7 +17,9 @@ mod figures;
 use anyhow::Result;
 use serde_json::json;
 
-use self::figures::{Fig5Rasters, Fig5TrialDifferences, FigPcaTrajectories, FigS2Rasters, NetSpikes};
+use self::figures::{
+    Fig5Rasters, Fig5TrialDifferences, FigPcaTrajectories, FigS2Rasters, NetSpikes,
+};
 use crate::config::{Loaded, Net};
 use crate::numbers::{self, Numbers};
 use crate::pipeline::{Ctx, Stage, StageId, StageKind};
@@ -26,34 +28,57 @@ use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
 use crate::stats::{Alternative, TestResult};
 use crate::table::Table;
 
-pub struct StabilitySummaryStage;
-
-fn stability(net: Net) -> StageId {
-    StageId::for_net(StageKind::Stability, net)
+/// The between-network tests; for the paper's run (`ensemble_seed = None`) also Figs. 5 and S2.
+/// Ensemble members compute the tests only (their figures would overwrite the paper's).
+pub struct StabilitySummaryStage {
+    pub ensemble_seed: Option<u64>,
 }
 
-fn spikes(net: Net) -> StageId {
-    StageId::for_net(StageKind::Spikes, net)
+impl StabilitySummaryStage {
+    fn stability(&self, net: Net) -> StageId {
+        StageId::for_net(StageKind::Stability, net).with_seed(self.ensemble_seed)
+    }
+
+    fn spikes(&self, net: Net) -> StageId {
+        StageId::for_net(StageKind::Spikes, net).with_seed(self.ensemble_seed)
+    }
 }
 
 /// Rows of `t` whose string column `col` equals `value`, as the f64 column `values`.
 fn select(t: &Table, col: &str, value: &str, values: &str) -> Result<Vec<f64>> {
     let keys = t.strs(col)?;
-    Ok(t.f64s(values)?.into_iter().zip(keys).filter(|(_, k)| *k == value).map(|(v, _)| v).collect())
+    Ok(t.f64s(values)?
+        .into_iter()
+        .zip(keys)
+        .filter(|(_, k)| *k == value)
+        .map(|(v, _)| v)
+        .collect())
 }
 
 /// The samples each test compares, per network: (quantity, values).
-fn samples(ctx: &Ctx, net: Net) -> Result<Vec<(String, Vec<f64>)>> {
-    let s = stability(net);
+fn samples(ctx: &Ctx, s: StageId) -> Result<Vec<(String, Vec<f64>)>> {
     let mut out = vec![
-        ("mean_trialdiff".to_string(), ctx.read(&s, "trial_difference_pairs.parquet")?.f64s("mean_difference")?),
-        ("fano".to_string(), ctx.read(&s, "fano.parquet")?.f64s("fano_factor")?),
+        (
+            "mean_trialdiff".to_string(),
+            ctx.read(&s, "trial_difference_pairs.parquet")?
+                .f64s("mean_difference")?,
+        ),
+        (
+            "fano".to_string(),
+            ctx.read(&s, "fano.parquet")?.f64s("fano_factor")?,
+        ),
     ];
     let pairs = ctx.read(&s, "pca_pairs.parquet")?;
     let sds = ctx.read(&s, "pca_pc1_sd.parquet")?;
     for v in ["per_trial", "common_basis"] {
-        out.push((format!("pca_norm_mse_{v}"), select(&pairs, "variant", v, "norm_mse")?));
-        out.push((format!("pca_pc1_sd_{v}"), select(&sds, "variant", v, "pc1_sd")?));
+        out.push((
+            format!("pca_norm_mse_{v}"),
+            select(&pairs, "variant", v, "norm_mse")?,
+        ));
+        out.push((
+            format!("pca_pc1_sd_{v}"),
+            select(&sds, "variant", v, "pc1_sd")?,
+        ));
     }
     Ok(out)
 }
@@ -61,23 +86,36 @@ fn samples(ctx: &Ctx, net: Net) -> Result<Vec<(String, Vec<f64>)>> {
 /// Both conventions of the Mann–Whitney test; NaN where a sample holds NaN (e.g. trial
 /// differences of a silent network) or every value is tied, where the test is undefined.
 pub fn mann_whitney_both(x: &[f64], y: &[f64]) -> [(&'static str, TestResult); 2] {
-    let nan = TestResult { statistic: f64::NAN, pvalue: f64::NAN };
+    let nan = TestResult {
+        statistic: f64::NAN,
+        pvalue: f64::NAN,
+    };
     let defined = !x.is_empty() && !y.is_empty() && !x.iter().chain(y).any(|v| v.is_nan());
-    let legacy = if defined { mannwhitneyu_legacy(x, y).unwrap_or(nan) } else { nan };
-    let modern =
-        if defined { mannwhitneyu(x, y, true, Alternative::TwoSided, MwuMethod::Auto).unwrap_or(nan) } else { nan };
+    let legacy = if defined {
+        mannwhitneyu_legacy(x, y).unwrap_or(nan)
+    } else {
+        nan
+    };
+    let modern = if defined {
+        mannwhitneyu(x, y, true, Alternative::TwoSided, MwuMethod::Auto).unwrap_or(nan)
+    } else {
+        nan
+    };
     [("paper", legacy), ("modern", modern)]
 }
 
 impl Stage for StabilitySummaryStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::StabilitySummary)
+        StageId::new(StageKind::StabilitySummary).with_seed(self.ensemble_seed)
     }
     fn version(&self) -> u32 {
         1
     }
     fn inputs(&self) -> Vec<StageId> {
-        Net::ALL.into_iter().flat_map(|n| [spikes(n), stability(n)]).collect()
+        Net::ALL
+            .into_iter()
+            .flat_map(|n| [self.spikes(n), self.stability(n)])
+            .collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
@@ -92,7 +130,10 @@ impl Stage for StabilitySummaryStage {
         }))
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
-        let (random, aniso) = (samples(ctx, Net::Random)?, samples(ctx, Net::Anisotropic)?);
+        let (random, aniso) = (
+            samples(ctx, self.stability(Net::Random))?,
+            samples(ctx, self.stability(Net::Anisotropic))?,
+        );
         let mut numbers = Numbers::new();
         let mut t = (vec![], vec![], vec![], vec![], vec![], vec![]);
         for ((quantity, x), (_, y)) in random.iter().zip(&aniso) {
@@ -119,39 +160,80 @@ impl Stage for StabilitySummaryStage {
                 .with("n_anisotropic", Column::U32(t.5)),
         )?;
         ctx.write(numbers::FILE, &numbers.table())?;
-        let p = |q: &str| numbers.get(&format!("mwu_p_{q}"), None, "paper").unwrap_or(f64::NAN);
+        let p = |q: &str| {
+            numbers
+                .get(&format!("mwu_p_{q}"), None, "paper")
+                .unwrap_or(f64::NAN)
+        };
         ctx.note("MWU p trial diff", format!("{:.3e}", p("mean_trialdiff")));
         ctx.note("MWU p FF", format!("{:.3e}", p("fano")));
-        draw_figures(ctx)
+        if self.ensemble_seed.is_some() {
+            return Ok(());
+        }
+        self.draw_figures(ctx)
     }
 }
 
-fn draw_figures(ctx: &mut Ctx) -> Result<()> {
-    let f = ctx.config().figures.clone();
-    let size = (f.width_px, f.height_px);
-    let trials: Vec<u16> = f.raster_trials.iter().map(|&t| t as u16).collect();
-    let nets = Net::ALL
-        .into_iter()
-        .map(|net| {
-            let sp = spikes(net);
-            let st = stability(net);
-            Ok(NetSpikes {
-                net,
-                n_exc: ctx.config().exc_side(net).pow(2),
-                n_pool: pool_params(ctx.config(), net).n_pool(),
-                exc: spikes_from_table(&ctx.read(&sp, "spikes_exc.parquet")?)?,
-                pool: spikes_from_table(&ctx.read(&sp, "spikes_pool.parquet")?)?,
-                rates: ctx.read(&sp, "rates.parquet")?,
-                summary: ctx.read(&st, "trial_difference_summary.parquet")?,
-                pca: ctx.read(&st, "pca.parquet")?,
+impl StabilitySummaryStage {
+    fn draw_figures(&self, ctx: &mut Ctx) -> Result<()> {
+        let f = ctx.config().figures.clone();
+        let size = (f.width_px, f.height_px);
+        let trials: Vec<u16> = f.raster_trials.iter().map(|&t| t as u16).collect();
+        let nets = Net::ALL
+            .into_iter()
+            .map(|net| {
+                let sp = self.spikes(net);
+                let st = self.stability(net);
+                Ok(NetSpikes {
+                    net,
+                    n_exc: ctx.config().exc_side(net).pow(2),
+                    n_pool: pool_params(ctx.config(), net).n_pool(),
+                    exc: spikes_from_table(&ctx.read(&sp, "spikes_exc.parquet")?)?,
+                    pool: spikes_from_table(&ctx.read(&sp, "spikes_pool.parquet")?)?,
+                    rates: ctx.read(&sp, "rates.parquet")?,
+                    summary: ctx.read(&st, "trial_difference_summary.parquet")?,
+                    pca: ctx.read(&st, "pca.parquet")?,
+                })
             })
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let rasters = Fig5Rasters { nets: &nets, trials: &trials, steps: f.raster_steps };
-    crate::figures::save(ctx, "fig5A", size, &rasters)?;
-    crate::figures::save(ctx, "fig5B", size, &Fig5TrialDifferences { nets: &nets, max_step: 200 })?;
-    for (stem, variant) in [("fig5C", "per_trial"), ("fig5C_common_basis", "common_basis")] {
-        crate::figures::save(ctx, stem, size, &FigPcaTrajectories { nets: &nets, variant })?;
+            .collect::<Result<Vec<_>>>()?;
+        let rasters = Fig5Rasters {
+            nets: &nets,
+            trials: &trials,
+            steps: f.raster_steps,
+        };
+        crate::figures::save(ctx, "fig5A", size, &rasters)?;
+        crate::figures::save(
+            ctx,
+            "fig5B",
+            size,
+            &Fig5TrialDifferences {
+                nets: &nets,
+                max_step: 200,
+            },
+        )?;
+        for (stem, variant) in [
+            ("fig5C", "per_trial"),
+            ("fig5C_common_basis", "common_basis"),
+        ] {
+            crate::figures::save(
+                ctx,
+                stem,
+                size,
+                &FigPcaTrajectories {
+                    nets: &nets,
+                    variant,
+                },
+            )?;
+        }
+        crate::figures::save(
+            ctx,
+            "figS2",
+            size,
+            &FigS2Rasters {
+                nets: &nets,
+                trials: &trials,
+                steps: f.raster_steps,
+            },
+        )
     }
-    crate::figures::save(ctx, "figS2", size, &FigS2Rasters { nets: &nets, trials: &trials, steps: f.raster_steps })
 }

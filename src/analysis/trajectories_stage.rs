@@ -47,13 +47,16 @@ impl Stage for TrajectoriesStage {
             .trajectories
             .iter()
             .map(|p| {
-                let (hash, _) = hash_file(&cfg.resolve(p))
-                    .with_context(|| format!("trajectory file `{p}` (key `readout.trajectories`)"))?;
+                let (hash, _) = hash_file(&cfg.resolve(p)).with_context(|| {
+                    format!("trajectory file `{p}` (key `readout.trajectories`)")
+                })?;
                 Ok(json!({ "path": p, "blake3": hash }))
             })
             .collect::<Result<Vec<_>>>()?;
         let r = &cfg.config.readout;
-        Ok(json!({ "files": files, "n_bins": r.n_bins, "bin_steps": r.bin_steps, "sample_rate_hz": r.sample_rate_hz }))
+        Ok(
+            json!({ "files": files, "n_bins": r.n_bins, "bin_steps": r.bin_steps, "sample_rate_hz": r.sample_rate_hz }),
+        )
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let opts = load_options(ctx.cfg);
@@ -71,7 +74,13 @@ impl Stage for TrajectoriesStage {
 }
 
 pub fn targets_table(trajs: &[Trajectory]) -> Table {
-    let mut t = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), [Vec::new(), Vec::new(), Vec::new()]);
+    let mut t = (
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        [Vec::new(), Vec::new(), Vec::new()],
+    );
     for (k, traj) in trajs.iter().enumerate() {
         for i in 0..traj.len() {
             t.0.push(k as u32);
@@ -99,7 +108,9 @@ pub fn targets_from_table(t: &Table) -> Result<Vec<[Vec<f64>; 3]>> {
     let k = t.u32s("trajectory")?;
     let (x, y, z) = (t.f64s("x_m")?, t.f64s("y_m")?, t.f64s("z_m")?);
     let n = k.iter().max().map_or(0, |&m| m as usize + 1);
-    let mut out: Vec<[Vec<f64>; 3]> = (0..n).map(|_| [Vec::new(), Vec::new(), Vec::new()]).collect();
+    let mut out: Vec<[Vec<f64>; 3]> = (0..n)
+        .map(|_| [Vec::new(), Vec::new(), Vec::new()])
+        .collect();
     for (row, &traj) in k.iter().enumerate() {
         out[traj as usize][0].push(x[row]);
         out[traj as usize][1].push(y[row]);

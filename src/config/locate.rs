@@ -11,7 +11,10 @@ pub struct KeyLocator {
 impl KeyLocator {
     /// The dotted key defined on 1-based `line`, if any.
     pub fn key_at(&self, line: usize) -> Option<&str> {
-        self.lines.iter().find(|(_, &l)| l == line).map(|(k, _)| k.as_str())
+        self.lines
+            .iter()
+            .find(|(_, &l)| l == line)
+            .map(|(k, _)| k.as_str())
     }
 }
 
@@ -27,7 +30,10 @@ impl KeyLocator {
                 continue;
             }
             if line.starts_with('[') && !line.contains('=') {
-                table = line.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+                table = line
+                    .trim_matches(|c| c == '[' || c == ']')
+                    .trim()
+                    .to_string();
                 lines.insert(table.clone(), i + 1);
                 continue;
             }

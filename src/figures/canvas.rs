@@ -17,15 +17,28 @@ pub type Grid2d = Cartesian2d<RangedCoordf64, RangedCoordf64>;
 
 /// Text of `px` pixels, anchored at (h, v).
 pub fn text(px: u32, color: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
-    TextStyle { font: (FONT, px).into_font(), color: color.to_backend_color(), pos: Pos::new(h, v) }
+    TextStyle {
+        font: (FONT, px).into_font(),
+        color: color.to_backend_color(),
+        pos: Pos::new(h, v),
+    }
 }
 
 pub fn bold(px: u32, color: RGBColor, h: HPos, v: VPos) -> TextStyle<'static> {
-    TextStyle { font: (FONT, px).into_font().style(FontStyle::Bold), color: color.to_backend_color(), pos: Pos::new(h, v) }
+    TextStyle {
+        font: (FONT, px).into_font().style(FontStyle::Bold),
+        color: color.to_backend_color(),
+        pos: Pos::new(h, v),
+    }
 }
 
 /// Writes `s` at pixel position `at` of `area`.
-pub fn label<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &str, at: (i32, i32), style: &TextStyle) -> Result<()>
+pub fn label<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &str,
+    at: (i32, i32),
+    style: &TextStyle,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -33,12 +46,26 @@ where
 }
 
 /// A panel letter and title in the top-left corner of `area`; returns the area below it.
-pub fn panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, letter: &str, title: &str) -> Result<DrawingArea<DB, Shift>>
+pub fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    letter: &str,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>>
 where
     DB::ErrorType: 'static,
 {
-    label(area, letter, (8, 6), &bold(super::style::TITLE_PX + 4, BLACK, HPos::Left, VPos::Top))?;
-    label(area, title, (44, 10), &bold(LABEL_PX + 2, BLACK, HPos::Left, VPos::Top))?;
+    label(
+        area,
+        letter,
+        (8, 6),
+        &bold(super::style::TITLE_PX + 4, BLACK, HPos::Left, VPos::Top),
+    )?;
+    label(
+        area,
+        title,
+        (44, 10),
+        &bold(LABEL_PX + 2, BLACK, HPos::Left, VPos::Top),
+    )?;
     Ok(area.margin(44, 0, 0, 0))
 }
 
@@ -57,7 +84,10 @@ where
 {
     let (w, h) = area.dim_in_pixel();
     let (cols, rows) = (x.1 - x.0, y.1 - y.0);
-    let (label_x, label_y) = (if y_desc.is_empty() { 34 } else { 64 }, if x_desc.is_empty() { 30 } else { 56 });
+    let (label_x, label_y) = (
+        if y_desc.is_empty() { 34 } else { 64 },
+        if x_desc.is_empty() { 30 } else { 56 },
+    );
     // Plot size that keeps cells square inside the area.
     let avail_w = (w as f64 - label_x as f64 - 12.0).max(10.0);
     let avail_h = (h as f64 - label_y as f64 - 12.0).max(10.0);
@@ -102,7 +132,10 @@ where
     DB::ErrorType: 'static,
 {
     let (xr, yr) = chart.plotting_area().get_pixel_range();
-    let (w, h) = ((xr.end - xr.start).max(1) as u32, (yr.end - yr.start).max(1) as u32);
+    let (w, h) = (
+        (xr.end - xr.start).max(1) as u32,
+        (yr.end - yr.start).max(1) as u32,
+    );
     let mut buf = vec![255u8; (w * h * 3) as usize];
     for py in 0..h {
         let row = (py as usize * rows / h as usize).min(rows - 1);
@@ -114,23 +147,52 @@ where
         }
     }
     let top_left = (chart.x_range().start, chart.y_range().end);
-    let element = BitMapElement::with_owned_buffer(top_left, (w, h), buf).ok_or_else(|| anyhow!("internal: cell bitmap size"))?;
+    let element = BitMapElement::with_owned_buffer(top_left, (w, h), buf)
+        .ok_or_else(|| anyhow!("internal: cell bitmap size"))?;
     chart.plotting_area().draw(&element).map_err(plot_err)?;
     Ok(())
 }
 
 /// Outline of cells `row..row + rows` × `col..col + cols` in grid coordinates.
-pub fn cell_outline(row: f64, col: f64, rows: f64, cols: f64, style: ShapeStyle) -> PathElement<(f64, f64)> {
-    PathElement::new(vec![(col, row), (col + cols, row), (col + cols, row + rows), (col, row + rows), (col, row)], style)
+pub fn cell_outline(
+    row: f64,
+    col: f64,
+    rows: f64,
+    cols: f64,
+    style: ShapeStyle,
+) -> PathElement<(f64, f64)> {
+    PathElement::new(
+        vec![
+            (col, row),
+            (col + cols, row),
+            (col + cols, row + rows),
+            (col, row + rows),
+            (col, row),
+        ],
+        style,
+    )
 }
 
 /// An arrow from `from` to `to` (any coordinate system) with a head of `head` length units.
-pub fn arrow(from: (f64, f64), to: (f64, f64), head: f64, style: ShapeStyle) -> Vec<PathElement<(f64, f64)>> {
+pub fn arrow(
+    from: (f64, f64),
+    to: (f64, f64),
+    head: f64,
+    style: ShapeStyle,
+) -> Vec<PathElement<(f64, f64)>> {
     let (dx, dy) = (to.0 - from.0, to.1 - from.1);
     let len = dx.hypot(dy).max(1e-12);
     let (ux, uy) = (dx / len, dy / len);
-    let wing = |s: f64| (to.0 - head * (ux * 0.9 - s * uy * 0.5), to.1 - head * (uy * 0.9 + s * ux * 0.5));
-    vec![PathElement::new(vec![from, to], style), PathElement::new(vec![wing(1.0), to, wing(-1.0)], style)]
+    let wing = |s: f64| {
+        (
+            to.0 - head * (ux * 0.9 - s * uy * 0.5),
+            to.1 - head * (uy * 0.9 + s * ux * 0.5),
+        )
+    };
+    vec![
+        PathElement::new(vec![from, to], style),
+        PathElement::new(vec![wing(1.0), to, wing(-1.0)], style),
+    ]
 }
 
 /// Viridis, by linear interpolation between 9 of its published anchor colours; t in [0, 1].
@@ -151,12 +213,22 @@ pub fn viridis(t: f64) -> RGBColor {
 
 /// Blue – white – red for signed values; t in [−1, 1].
 pub fn diverging(t: f64) -> RGBColor {
-    const ANCHORS: [(u8, u8, u8); 5] = [(33, 102, 172), (146, 197, 222), (247, 247, 247), (244, 165, 130), (178, 24, 43)];
+    const ANCHORS: [(u8, u8, u8); 5] = [
+        (33, 102, 172),
+        (146, 197, 222),
+        (247, 247, 247),
+        (244, 165, 130),
+        (178, 24, 43),
+    ];
     interpolate(&ANCHORS, (t + 1.0) / 2.0)
 }
 
 fn interpolate(anchors: &[(u8, u8, u8)], t: f64) -> RGBColor {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let x = t * (anchors.len() - 1) as f64;
     let i = (x.floor() as usize).min(anchors.len() - 2);
     let f = x - i as f64;
@@ -191,20 +263,39 @@ where
             buf.extend_from_slice(&[c.0, c.1, c.2]);
         }
     }
-    let bar = BitMapElement::with_owned_buffer((x0, top), (w as u32, h as u32), buf).ok_or_else(|| anyhow!("internal: colour bar size"))?;
+    let bar = BitMapElement::with_owned_buffer((x0, top), (w as u32, h as u32), buf)
+        .ok_or_else(|| anyhow!("internal: colour bar size"))?;
     area.draw(&bar).map_err(plot_err)?;
-    area.draw(&Rectangle::new([(x0, top), (x1, bottom)], BLACK.stroke_width(1))).map_err(plot_err)?;
+    area.draw(&Rectangle::new(
+        [(x0, top), (x1, bottom)],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(plot_err)?;
     let n = 4;
     for i in 0..=n {
         let v = lo + (hi - lo) * i as f64 / n as f64;
         let y = bottom - ((bottom - top) as f64 * i as f64 / n as f64).round() as i32;
-        area.draw(&PathElement::new(vec![(x1, y), (x1 + 5, y)], BLACK.stroke_width(1))).map_err(plot_err)?;
-        area.draw_text(&fmt(v), &text(TICK_PX, BLACK, HPos::Left, VPos::Center), (x1 + 8, y)).map_err(plot_err)?;
+        area.draw(&PathElement::new(
+            vec![(x1, y), (x1 + 5, y)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(plot_err)?;
+        area.draw_text(
+            &fmt(v),
+            &text(TICK_PX, BLACK, HPos::Left, VPos::Center),
+            (x1 + 8, y),
+        )
+        .map_err(plot_err)?;
     }
     let lines: Vec<&str> = caption.split('\n').collect();
     for (i, l) in lines.iter().enumerate() {
         let y = top - 8 - (lines.len() - 1 - i) as i32 * (TICK_PX as i32 + 2);
-        area.draw_text(l, &text(TICK_PX, BLACK, HPos::Left, VPos::Bottom), (x0 - 4, y)).map_err(plot_err)?;
+        area.draw_text(
+            l,
+            &text(TICK_PX, BLACK, HPos::Left, VPos::Bottom),
+            (x0 - 4, y),
+        )
+        .map_err(plot_err)?;
     }
     Ok(())
 }

@@ -7,7 +7,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::canvas::{arrow, bold, cell_outline, colorbar, diverging, draw_cells, grid_chart, label, panel, plot_rows, text, viridis};
+use super::canvas::{
+    arrow, bold, cell_outline, colorbar, diverging, draw_cells, grid_chart, label, panel,
+    plot_rows, text, viridis,
+};
 use super::geometry::{displacement_density, Profile, DIRECTION_NAMES};
 use super::plot_err;
 use super::stream::StreamRun;
@@ -69,7 +72,12 @@ impl Figure for Fig2 {
         DB::ErrorType: 'static,
     {
         let (w, h) = root.dim_in_pixel();
-        label(root, "Figure 2 — anisotropic connectivity and the activity stream", (w as i32 / 2, 8), &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top))?;
+        label(
+            root,
+            "Figure 2 — anisotropic connectivity and the activity stream",
+            (w as i32 / 2, 8),
+            &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top),
+        )?;
         let body = root.margin(44, 0, 0, 0);
         let (top, bottom) = body.split_vertically(h * 50 / 100);
         let (a, b) = top.split_horizontally(w * 60 / 100);
@@ -90,7 +98,12 @@ impl Fig2 {
         let area = panel(
             area,
             "A",
-            &format!("E→E connection profile of E neuron ({}, {}): {} draws, without and with its shift", p.source.0, p.source.1, group(p.symmetric.len())),
+            &format!(
+                "E→E connection profile of E neuron ({}, {}): {} draws, without and with its shift",
+                p.source.0,
+                p.source.1,
+                group(p.symmetric.len())
+            ),
         )?;
         let (maps, caption) = area.split_vertically(area.dim_in_pixel().1 - 72);
         let half = self.profile_half;
@@ -98,7 +111,13 @@ impl Fig2 {
         let sym = displacement_density(&p.symmetric, half);
         let sh = displacement_density(&p.shifted, half);
         let diff: Vec<f64> = sh.iter().zip(&sym).map(|(a, b)| a - b).collect();
-        let max = sym.iter().chain(&sh).copied().fold(0.0, f64::max).max(1e-12) * 100.0;
+        let max = sym
+            .iter()
+            .chain(&sh)
+            .copied()
+            .fold(0.0, f64::max)
+            .max(1e-12)
+            * 100.0;
         let dmax = diff.iter().map(|d| d.abs()).fold(0.0, f64::max).max(1e-12) * 100.0;
         // Square-root colour scales: the profile falls off steeply away from the source.
         let seq = move |v: f64| viridis((v / max).max(0.0).sqrt());
@@ -107,14 +126,25 @@ impl Fig2 {
         let (mean_sym, mean_sh) = p.paired_means(limit);
         let hf = half as f64;
         let titles = [
-            format!("symmetric: mean Δ = ({:+.2}, {:+.2})", mean_sym.0, mean_sym.1),
-            format!("shifted {}: mean Δ = ({:+.2}, {:+.2})", DIRECTION_NAMES[k], mean_sh.0, mean_sh.1),
+            format!(
+                "symmetric: mean Δ = ({:+.2}, {:+.2})",
+                mean_sym.0, mean_sym.1
+            ),
+            format!(
+                "shifted {}: mean Δ = ({:+.2}, {:+.2})",
+                DIRECTION_NAMES[k], mean_sh.0, mean_sh.1
+            ),
             "shifted − symmetric".to_string(),
         ];
         let panels = maps.split_evenly((2, 2));
         for (i, sub) in panels.iter().take(3).enumerate() {
             let (map_area, bar) = sub.split_horizontally(sub.dim_in_pixel().0 - 84);
-            label(&map_area, &titles[i], (map_area.dim_in_pixel().0 as i32 / 2 + 30, 4), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
+            label(
+                &map_area,
+                &titles[i],
+                (map_area.dim_in_pixel().0 as i32 / 2 + 30, 4),
+                &text(TICK_PX, BLACK, HPos::Center, VPos::Top),
+            )?;
             let map_area = map_area.margin(30, 0, 0, 0);
             let y_desc = "Δ row (grid units)";
             let ext = (-hf - 0.5, hf + 0.5);
@@ -133,8 +163,14 @@ impl Fig2 {
             let at = |d: (f64, f64)| (d.1, d.0);
             let cross = |c: (f64, f64), color: RGBColor| {
                 [
-                    PathElement::new(vec![(c.0 - 1.5, c.1), (c.0 + 1.5, c.1)], color.stroke_width(2)),
-                    PathElement::new(vec![(c.0, c.1 - 1.5), (c.0, c.1 + 1.5)], color.stroke_width(2)),
+                    PathElement::new(
+                        vec![(c.0 - 1.5, c.1), (c.0 + 1.5, c.1)],
+                        color.stroke_width(2),
+                    ),
+                    PathElement::new(
+                        vec![(c.0, c.1 - 1.5), (c.0, c.1 + 1.5)],
+                        color.stroke_width(2),
+                    ),
                 ]
             };
             let mark = if i < 2 { WHITE } else { BLACK };
@@ -142,14 +178,27 @@ impl Fig2 {
                 let (dr, dc) = MOVES_ROW_COL[k];
                 let from = at((-(dr as f64) * 14.0, -(dc as f64) * 14.0));
                 let to = at((-(dr as f64) * 5.0, -(dc as f64) * 5.0));
-                chart.draw_series(arrow(from, to, 2.0, mark.stroke_width(2))).map_err(plot_err)?;
+                chart
+                    .draw_series(arrow(from, to, 2.0, mark.stroke_width(2)))
+                    .map_err(plot_err)?;
             }
-            chart.draw_series(cross(at((0.0, 0.0)), mark)).map_err(plot_err)?;
+            chart
+                .draw_series(cross(at((0.0, 0.0)), mark))
+                .map_err(plot_err)?;
             let span = plot_rows(&chart);
             if i < 2 {
-                colorbar(&bar, span, (0.0, max), "% of draws\nper cell", seq, &|v| format!("{v:.2}"))?;
+                colorbar(&bar, span, (0.0, max), "% of draws\nper cell", seq, &|v| {
+                    format!("{v:.2}")
+                })?;
             } else {
-                colorbar(&bar, span, (-dmax, dmax), "difference\n(% points)", div, &|v| format!("{v:+.2}"))?;
+                colorbar(
+                    &bar,
+                    span,
+                    (-dmax, dmax),
+                    "difference\n(% points)",
+                    div,
+                    &|v| format!("{v:+.2}"),
+                )?;
             }
         }
         self.draw_marginal(&panels[3])?;
@@ -159,7 +208,12 @@ impl Fig2 {
             self.profile_note.clone(),
         ];
         for (i, l) in lines.iter().enumerate() {
-            label(&caption, l, (caption.dim_in_pixel().0 as i32 / 2, 4 + 22 * i as i32), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
+            label(
+                &caption,
+                l,
+                (caption.dim_in_pixel().0 as i32 / 2, 4 + 22 * i as i32),
+                &text(TICK_PX, BLACK, HPos::Center, VPos::Top),
+            )?;
         }
         Ok(())
     }
@@ -183,12 +237,21 @@ impl Fig2 {
                 h[(m + 2 * half) as usize] += 1.0;
             }
             let n = d.len().max(1) as f64;
-            h.iter().enumerate().filter(|(_, &v)| v > 0.0).map(|(i, &v)| ((i as i32 - 2 * half) as f64 / norm, v / n * 100.0)).collect()
+            h.iter()
+                .enumerate()
+                .filter(|(_, &v)| v > 0.0)
+                .map(|(i, &v)| ((i as i32 - 2 * half) as f64 / norm, v / n * 100.0))
+                .collect()
         };
         let (hs, hh) = (hist(&p.symmetric), hist(&p.shifted));
         let ymax = hs.iter().chain(&hh).map(|v| v.1).fold(0.0, f64::max) * 1.1;
         let xr = self.profile_half as f64;
-        label(area, &format!("draws along the shift axis ({})", DIRECTION_NAMES[k]), (area.dim_in_pixel().0 as i32 / 2, 4), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
+        label(
+            area,
+            &format!("draws along the shift axis ({})", DIRECTION_NAMES[k]),
+            (area.dim_in_pixel().0 as i32 / 2, 4),
+            &text(TICK_PX, BLACK, HPos::Center, VPos::Top),
+        )?;
         let mut chart = ChartBuilder::on(&area.margin(30, 10, 10, 20))
             .x_label_area_size(50)
             .y_label_area_size(70)
@@ -201,7 +264,10 @@ impl Fig2 {
             .y_labels(5)
             .x_label_formatter(&|v| format!("{v:.0}"))
             .y_label_formatter(&|v| format!("{v:.1}"))
-            .x_desc(format!("distance along {} (grid units)", DIRECTION_NAMES[k]))
+            .x_desc(format!(
+                "distance along {} (grid units)",
+                DIRECTION_NAMES[k]
+            ))
             .y_desc("% of draws")
             .label_style((FONT, TICK_PX))
             .axis_desc_style((FONT, LABEL_PX))
@@ -210,14 +276,27 @@ impl Fig2 {
         let limit = p.side as i32 / 2 - 2;
         let (ms, mh) = p.paired_means(limit);
         let along = |m: (f64, f64)| (dr as f64 * m.0 + dc as f64 * m.1) / norm;
-        for (h, m, color, name) in [(&hs, along(ms), GREY, "symmetric"), (&hh, along(mh), ANISO, "shifted")] {
+        for (h, m, color, name) in [
+            (&hs, along(ms), GREY, "symmetric"),
+            (&hh, along(mh), ANISO, "shifted"),
+        ] {
             let pts: Vec<(f64, f64)> = h.iter().copied().filter(|v| v.0.abs() <= xr).collect();
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(plot_err)?
-                .label(format!("{name}: mean {:+.2}", if m.abs() < 0.005 { 0.0 } else { m }))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-            chart.draw_series([PathElement::new(vec![(m, 0.0), (m, ymax)], color.stroke_width(1))]).map_err(plot_err)?;
+                .label(format!(
+                    "{name}: mean {:+.2}",
+                    if m.abs() < 0.005 { 0.0 } else { m }
+                ))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series([PathElement::new(
+                    vec![(m, 0.0), (m, ymax)],
+                    color.stroke_width(1),
+                )])
+                .map_err(plot_err)?;
         }
         chart
             .configure_series_labels()
@@ -235,53 +314,131 @@ impl Fig2 {
         DB::ErrorType: 'static,
     {
         let side = self.exc_side;
-        let area = panel(area, "B", &format!("Perlin direction field of all {} E neurons", side * side))?;
+        let area = panel(
+            area,
+            "B",
+            &format!("Perlin direction field of all {} E neurons", side * side),
+        )?;
         let (map_area, legend) = area.split_horizontally(area.dim_in_pixel().0 - 190);
         let n = side as f64;
-        let mut chart = grid_chart(&map_area, (0.0, n), (0.0, n), "column (E grid units)", "row (E grid units)", 7)?;
+        let mut chart = grid_chart(
+            &map_area,
+            (0.0, n),
+            (0.0, n),
+            "column (E grid units)",
+            "row (E grid units)",
+            7,
+        )?;
         let dir = &self.direction;
-        draw_cells(&mut chart, side, side, |r, c| direction_color(dir[r * side + c]))?;
+        draw_cells(&mut chart, side, side, |r, c| {
+            direction_color(dir[r * side + c])
+        })?;
         // Arrows on every second neuron in both axes (every neuron's colour is shown).
-        let arrows = (0..side).step_by(2).flat_map(|r| (0..side).step_by(2).map(move |c| (r, c))).filter_map(|(r, c)| {
-            dir[r * side + c].map(|k| {
-                let (dr, dc) = MOVES_ROW_COL[k as usize];
-                let len = (dr as f64).hypot(dc as f64);
-                let (cx, cy) = (c as f64 + 1.0, r as f64 + 1.0);
-                let (ux, uy) = (dc as f64 / len * 0.8, dr as f64 / len * 0.8);
-                arrow((cx - ux, cy - uy), (cx + ux, cy + uy), 0.6, BLACK.mix(0.75).stroke_width(1))
-            })
-        });
+        let arrows = (0..side)
+            .step_by(2)
+            .flat_map(|r| (0..side).step_by(2).map(move |c| (r, c)))
+            .filter_map(|(r, c)| {
+                dir[r * side + c].map(|k| {
+                    let (dr, dc) = MOVES_ROW_COL[k as usize];
+                    let len = (dr as f64).hypot(dc as f64);
+                    let (cx, cy) = (c as f64 + 1.0, r as f64 + 1.0);
+                    let (ux, uy) = (dc as f64 / len * 0.8, dr as f64 / len * 0.8);
+                    arrow(
+                        (cx - ux, cy - uy),
+                        (cx + ux, cy + uy),
+                        0.6,
+                        BLACK.mix(0.75).stroke_width(1),
+                    )
+                })
+            });
         for a in arrows {
             chart.draw_series(a).map_err(plot_err)?;
         }
-        let (pr, pc, ps) = (self.patch.0 as f64, self.patch.1 as f64, self.patch.2 as f64);
-        chart.draw_series([cell_outline(pr, pc, ps, ps, WHITE.stroke_width(4))]).map_err(plot_err)?;
-        chart.draw_series([cell_outline(pr, pc, ps, ps, BLACK.stroke_width(2))]).map_err(plot_err)?;
+        let (pr, pc, ps) = (
+            self.patch.0 as f64,
+            self.patch.1 as f64,
+            self.patch.2 as f64,
+        );
+        chart
+            .draw_series([cell_outline(pr, pc, ps, ps, WHITE.stroke_width(4))])
+            .map_err(plot_err)?;
+        chart
+            .draw_series([cell_outline(pr, pc, ps, ps, BLACK.stroke_width(2))])
+            .map_err(plot_err)?;
         // Legend: one swatch per direction with its count, then "no shift".
         let y0 = 40;
-        label(&legend, "direction (count)", (10, y0 - 30), &bold(TICK_PX, BLACK, HPos::Left, VPos::Top))?;
-        let entries = DIRECTION_NAMES.iter().enumerate().map(|(k, n)| (Some(k as u8), *n, self.direction_counts[1 + k]));
-        for (k, (d, name, count)) in entries.chain([(None, "no shift", self.direction_counts[0])]).enumerate() {
+        label(
+            &legend,
+            "direction (count)",
+            (10, y0 - 30),
+            &bold(TICK_PX, BLACK, HPos::Left, VPos::Top),
+        )?;
+        let entries = DIRECTION_NAMES
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (Some(k as u8), *n, self.direction_counts[1 + k]));
+        for (k, (d, name, count)) in entries
+            .chain([(None, "no shift", self.direction_counts[0])])
+            .enumerate()
+        {
             let y = y0 + 32 * k as i32;
-            legend.draw(&Rectangle::new([(10, y), (36, y + 24)], direction_color(d).filled())).map_err(plot_err)?;
+            legend
+                .draw(&Rectangle::new(
+                    [(10, y), (36, y + 24)],
+                    direction_color(d).filled(),
+                ))
+                .map_err(plot_err)?;
             if let Some(k) = d {
                 let (dr, dc) = MOVES_ROW_COL[k as usize];
                 let len = (dr as f64).hypot(dc as f64);
                 let (ux, uy) = (dc as f64 / len * 10.0, dr as f64 / len * 10.0);
-                let (x0, y0, x1, y1) = (23.0 - ux, y as f64 + 12.0 - uy, 23.0 + ux, y as f64 + 12.0 + uy);
+                let (x0, y0, x1, y1) = (
+                    23.0 - ux,
+                    y as f64 + 12.0 - uy,
+                    23.0 + ux,
+                    y as f64 + 12.0 + uy,
+                );
                 let (hx, hy) = (ux * 0.5, uy * 0.5);
                 let p = |x: f64, y: f64| (x.round() as i32, y.round() as i32);
-                legend.draw(&PathElement::new(vec![p(x0, y0), p(x1, y1)], BLACK.stroke_width(2))).map_err(plot_err)?;
                 legend
-                    .draw(&PathElement::new(vec![p(x1 - hx - hy, y1 - hy + hx), p(x1, y1), p(x1 - hx + hy, y1 - hy - hx)], BLACK.stroke_width(2)))
+                    .draw(&PathElement::new(
+                        vec![p(x0, y0), p(x1, y1)],
+                        BLACK.stroke_width(2),
+                    ))
+                    .map_err(plot_err)?;
+                legend
+                    .draw(&PathElement::new(
+                        vec![
+                            p(x1 - hx - hy, y1 - hy + hx),
+                            p(x1, y1),
+                            p(x1 - hx + hy, y1 - hy - hx),
+                        ],
+                        BLACK.stroke_width(2),
+                    ))
                     .map_err(plot_err)?;
             }
-            label(&legend, &format!("{name} ({count})"), (44, y + 12), &text(TICK_PX, BLACK, HPos::Left, VPos::Center))?;
+            label(
+                &legend,
+                &format!("{name} ({count})"),
+                (44, y + 12),
+                &text(TICK_PX, BLACK, HPos::Left, VPos::Center),
+            )?;
         }
         let y = y0 + 32 * 9 + 16;
-        let notes = ["rows grow downwards:", "S = +row, E = +column", "outlined: input patch", "arrows: every 2nd", "neuron per axis"];
+        let notes = [
+            "rows grow downwards:",
+            "S = +row, E = +column",
+            "outlined: input patch",
+            "arrows: every 2nd",
+            "neuron per axis",
+        ];
         for (i, l) in notes.iter().enumerate() {
-            label(&legend, l, (10, y + 22 * i as i32), &text(TICK_PX - 2, BLACK, HPos::Left, VPos::Top))?;
+            label(
+                &legend,
+                l,
+                (10, y + 22 * i as i32),
+                &text(TICK_PX - 2, BLACK, HPos::Left, VPos::Top),
+            )?;
         }
         Ok(())
     }
@@ -306,24 +463,53 @@ impl Fig2 {
         let cols = n_snap.div_ceil(2).max(1);
         let cells = maps.split_evenly((2, cols));
         let (mut bar_top, mut bar_bottom) = (i32::MAX, i32::MIN);
-        let vmax = self.snapshot_bins.iter().flat_map(|&b| s.rate[b].iter()).copied().fold(0.0, f64::max).max(1e-12);
+        let vmax = self
+            .snapshot_bins
+            .iter()
+            .flat_map(|&b| s.rate[b].iter())
+            .copied()
+            .fold(0.0, f64::max)
+            .max(1e-12);
         let side = s.exc_side;
         let n = side as f64;
         for (i, &b) in self.snapshot_bins.iter().enumerate() {
             let cell = &cells[i];
             let (t0, t1) = (b as u32 * s.bin_steps, (b as u32 + 1) * s.bin_steps);
-            label(cell, &format!("steps {t0}–{}", t1 - 1), (cell.dim_in_pixel().0 as i32 / 2 + 10, 0), &text(TICK_PX, BLACK, HPos::Center, VPos::Top))?;
+            label(
+                cell,
+                &format!("steps {t0}–{}", t1 - 1),
+                (cell.dim_in_pixel().0 as i32 / 2 + 10, 0),
+                &text(TICK_PX, BLACK, HPos::Center, VPos::Top),
+            )?;
             let cell = cell.margin(20, 0, 0, 0);
-            let (x_desc, y_desc) = (if i >= cols { "column" } else { "" }, if i % cols == 0 { "row" } else { "" });
+            let (x_desc, y_desc) = (
+                if i >= cols { "column" } else { "" },
+                if i % cols == 0 { "row" } else { "" },
+            );
             let mut chart = grid_chart(&cell, (0.0, n), (0.0, n), x_desc, y_desc, 4)?;
             let rate = &s.rate[b];
-            draw_cells(&mut chart, side, side, |r, c| viridis(rate[r * side + c] / vmax))?;
+            draw_cells(&mut chart, side, side, |r, c| {
+                viridis(rate[r * side + c] / vmax)
+            })?;
             let (t, b) = plot_rows(&chart);
             (bar_top, bar_bottom) = (bar_top.min(t), bar_bottom.max(b));
-            let (pr, pc, ps) = (self.patch.0 as f64, self.patch.1 as f64, self.patch.2 as f64);
-            chart.draw_series([cell_outline(pr, pc, ps, ps, WHITE.stroke_width(2))]).map_err(plot_err)?;
+            let (pr, pc, ps) = (
+                self.patch.0 as f64,
+                self.patch.1 as f64,
+                self.patch.2 as f64,
+            );
+            chart
+                .draw_series([cell_outline(pr, pc, ps, ps, WHITE.stroke_width(2))])
+                .map_err(plot_err)?;
         }
-        colorbar(&bar, (bar_top, bar_bottom), (0.0, vmax), "rate\n(spikes/step)", move |v| viridis(v / vmax), &|v| format!("{v:.2}"))?;
+        colorbar(
+            &bar,
+            (bar_top, bar_bottom),
+            (0.0, vmax),
+            "rate\n(spikes/step)",
+            move |v| viridis(v / vmax),
+            &|v| format!("{v:.2}"),
+        )?;
         // Population rate of every window, with the shown ones marked.
         let means = s.bin_means();
         let ymax = means.iter().copied().fold(0.0, f64::max).max(1e-6) * 1.4;
@@ -349,13 +535,26 @@ impl Fig2 {
         let bs = s.bin_steps as f64;
         for &b in &self.snapshot_bins {
             let x0 = b as f64 * bs;
-            chart.draw_series([Rectangle::new([(x0, 0.0), (x0 + bs, ymax)], RGBColor(230, 230, 230).filled())]).map_err(plot_err)?;
+            chart
+                .draw_series([Rectangle::new(
+                    [(x0, 0.0), (x0 + bs, ymax)],
+                    RGBColor(230, 230, 230).filled(),
+                )])
+                .map_err(plot_err)?;
         }
-        let steps = means.iter().enumerate().flat_map(|(b, &m)| [(b as f64 * bs, m), ((b + 1) as f64 * bs, m)]);
-        chart.draw_series(LineSeries::new(steps, ANISO.stroke_width(2))).map_err(plot_err)?;
+        let steps = means
+            .iter()
+            .enumerate()
+            .flat_map(|(b, &m)| [(b as f64 * bs, m), ((b + 1) as f64 * bs, m)]);
+        chart
+            .draw_series(LineSeries::new(steps, ANISO.stroke_width(2)))
+            .map_err(plot_err)?;
         chart
             .draw_series([Text::new(
-                format!("{}; population rate per window, mean over all {} steps: {:.4} spikes/step", self.trial_note, s.steps, s.mean_rate_per_step),
+                format!(
+                    "{}; population rate per window, mean over all {} steps: {:.4} spikes/step",
+                    self.trial_note, s.steps, s.mean_rate_per_step
+                ),
                 (t_end * 0.99, ymax * 0.97),
                 text(TICK_PX, BLACK, HPos::Right, VPos::Top),
             )])

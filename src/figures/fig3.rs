@@ -39,7 +39,12 @@ pub struct Fig3 {
 }
 
 impl Fig3 {
-    pub fn new(cfg: &Config, results: &[(RunPlan, RunOutput)], summary: &Summary, n_exc: usize) -> Result<Self> {
+    pub fn new(
+        cfg: &Config,
+        results: &[(RunPlan, RunOutput)],
+        summary: &Summary,
+        n_exc: usize,
+    ) -> Result<Self> {
         let ks_run = cfg.nest.ks_run;
         let out = &results
             .iter()
@@ -47,9 +52,19 @@ impl Fig3 {
             .ok_or_else(|| anyhow::anyhow!("internal: no KS run"))?
             .1;
         let shares = |sim: &str, binning: &str| {
-            summary.groups.iter().find(|g| g.0 == sim && g.1 == binning).map(|g| g.3.clone()).unwrap_or_default()
+            summary
+                .groups
+                .iter()
+                .find(|g| g.0 == sim && g.1 == binning)
+                .map(|g| g.3.clone())
+                .unwrap_or_default()
         };
-        let ks = |conv: &str| summary.ks.iter().find(|k| k.binning == "authors" && k.convention == conv);
+        let ks = |conv: &str| {
+            summary
+                .ks
+                .iter()
+                .find(|k| k.binning == "authors" && k.convention == conv)
+        };
         let ks_text = match (ks("paper"), ks("modern")) {
             (Some(p), Some(m)) => vec![
                 format!("KS test: D = {:.4}", p.statistic),
@@ -92,23 +107,49 @@ impl Figure for Fig3 {
         let (top, bottom) = root.split_vertically(h / 2);
         let (a, b) = top.split_horizontally(w * 2 / 3);
         let a = a.split_evenly((1, 2));
-        self.raster(&a[0], &format!("A  Loihi, networks run {}", self.ks_run), &self.raster_loihi, "step after input", LOIHI)?;
+        self.raster(
+            &a[0],
+            &format!("A  Loihi, networks run {}", self.ks_run),
+            &self.raster_loihi,
+            "step after input",
+            LOIHI,
+        )?;
         let nest_title = format!("NEST, 1 ms bins from {:.0} ms", self.nest_origin_ms);
-        self.raster(&a[1], &nest_title, &self.raster_nest, "bin after first spike", NEST)?;
+        self.raster(
+            &a[1],
+            &nest_title,
+            &self.raster_nest,
+            "bin after first spike",
+            NEST,
+        )?;
         self.group_maps(&b)?;
         let (c, d) = bottom.split_horizontally(w / 2);
         self.rate_course(&c)?;
         let d = d.split_evenly((1, 2));
-        self.run_points(&d[0], "D  mean rate (runs)", "spikes / neuron / step", |r| r.2)?;
+        self.run_points(
+            &d[0],
+            "D  mean rate (runs)",
+            "spikes / neuron / step",
+            |r| r.2,
+        )?;
         self.run_points(&d[1], "Fano factor (runs)", "Fano factor", |r| r.3)?;
         Ok(())
     }
 }
 
 fn viridis(t: f64) -> RGBColor {
-    const ANCHORS: [(f64, f64, f64); 5] =
-        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 } * 4.0;
+    const ANCHORS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
     let (a, b) = (ANCHORS[i], ANCHORS[i + 1]);
@@ -148,7 +189,13 @@ impl Fig3 {
             .axis_desc_style((FONT, TICK_PX + 2))
             .draw()
             .map_err(plot_err)?;
-        draw_raster(&mut chart, spikes.iter().copied(), self.n_steps, self.n_exc, color)
+        draw_raster(
+            &mut chart,
+            spikes.iter().copied(),
+            self.n_steps,
+            self.n_exc,
+            color,
+        )
     }
 
     fn group_maps<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>
@@ -156,12 +203,23 @@ impl Fig3 {
         DB::ErrorType: 'static,
     {
         let (_, h) = area.dim_in_pixel();
-        let titled = area.titled("B  group rates (share of total)", (FONT, LABEL_PX)).map_err(plot_err)?;
+        let titled = area
+            .titled("B  group rates (share of total)", (FONT, LABEL_PX))
+            .map_err(plot_err)?;
         let (maps, legend) = titled.split_vertically(h * 3 / 5);
         let maps = maps.split_evenly((1, 2));
-        let vmax = self.shares_loihi.iter().chain(&self.shares_nest).copied().filter(|v| v.is_finite()).fold(0.0, f64::max);
+        let vmax = self
+            .shares_loihi
+            .iter()
+            .chain(&self.shares_nest)
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
         let n = self.per_side as f64;
-        for (k, (name, shares)) in [("Loihi", &self.shares_loihi), ("NEST", &self.shares_nest)].into_iter().enumerate() {
+        for (k, (name, shares)) in [("Loihi", &self.shares_loihi), ("NEST", &self.shares_nest)]
+            .into_iter()
+            .enumerate()
+        {
             let mut chart = ChartBuilder::on(&maps[k])
                 .caption(name, (FONT, TICK_PX + 2))
                 .margin(6)
@@ -183,7 +241,10 @@ impl Fig3 {
                 .draw_series(shares.iter().enumerate().map(|(g, &v)| {
                     let (r, c) = ((g / self.per_side) as f64, (g % self.per_side) as f64);
                     // Group row 0 (grid rows 0..9) at the top, as the grid is usually drawn.
-                    Rectangle::new([(c, n - r), (c + 1.0, n - r - 1.0)], viridis(v / vmax).filled())
+                    Rectangle::new(
+                        [(c, n - r), (c + 1.0, n - r - 1.0)],
+                        viridis(v / vmax).filled(),
+                    )
                 }))
                 .map_err(plot_err)?;
         }
@@ -192,17 +253,45 @@ impl Fig3 {
         let (x0, x1) = (20i32, lw as i32 - 20);
         for x in x0..x1 {
             let t = (x - x0) as f64 / (x1 - x0) as f64;
-            legend.draw(&Rectangle::new([(x, 8), (x + 1, 24)], viridis(t).filled())).map_err(plot_err)?;
+            legend
+                .draw(&Rectangle::new([(x, 8), (x + 1, 24)], viridis(t).filled()))
+                .map_err(plot_err)?;
         }
-        legend.draw(&Text::new("0", (x0, 28), font.clone())).map_err(plot_err)?;
+        legend
+            .draw(&Text::new("0", (x0, 28), font.clone()))
+            .map_err(plot_err)?;
         let max_label = format!("{vmax:.4}");
-        legend.draw(&Text::new(max_label, (x1 - 48, 28), font.clone())).map_err(plot_err)?;
-        legend.draw(&Text::new("share of the summed group rate", (x0 + 60, 28), font.clone())).map_err(plot_err)?;
+        legend
+            .draw(&Text::new(max_label, (x1 - 48, 28), font.clone()))
+            .map_err(plot_err)?;
+        legend
+            .draw(&Text::new(
+                "share of the summed group rate",
+                (x0 + 60, 28),
+                font.clone(),
+            ))
+            .map_err(plot_err)?;
         for (k, line) in self.ks_text.iter().enumerate() {
-            legend.draw(&Text::new(line.clone(), (x0, 56 + 22 * k as i32), font.clone())).map_err(plot_err)?;
+            legend
+                .draw(&Text::new(
+                    line.clone(),
+                    (x0, 56 + 22 * k as i32),
+                    font.clone(),
+                ))
+                .map_err(plot_err)?;
         }
-        let caption = format!("{} groups of {g} x {g} E neurons, each map sums to 1", self.shares_loihi.len(), g = self.group_grid);
-        legend.draw(&Text::new(caption, (x0, 56 + 22 * self.ks_text.len() as i32), font)).map_err(plot_err)?;
+        let caption = format!(
+            "{} groups of {g} x {g} E neurons, each map sums to 1",
+            self.shares_loihi.len(),
+            g = self.group_grid
+        );
+        legend
+            .draw(&Text::new(
+                caption,
+                (x0, 56 + 22 * self.ks_text.len() as i32),
+                font,
+            ))
+            .map_err(plot_err)?;
         Ok(())
     }
 
@@ -210,9 +299,19 @@ impl Fig3 {
     where
         DB::ErrorType: 'static,
     {
-        let ymax = self.rate_loihi.iter().chain(&self.rate_nest).copied().fold(0.0, f64::max).max(1e-3) * 1.1;
+        let ymax = self
+            .rate_loihi
+            .iter()
+            .chain(&self.rate_nest)
+            .copied()
+            .fold(0.0, f64::max)
+            .max(1e-3)
+            * 1.1;
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("C  population rate, networks run {}", self.ks_run), (FONT, LABEL_PX))
+            .caption(
+                format!("C  population rate, networks run {}", self.ks_run),
+                (FONT, LABEL_PX),
+            )
             .margin(10)
             .x_label_area_size(45)
             .y_label_area_size(70)
@@ -230,17 +329,34 @@ impl Fig3 {
             .map_err(plot_err)?;
         let start = self.rate_start as f64;
         chart
-            .draw_series(DashedLineSeries::new([(start, 0.0), (start, ymax)], 6, 4, BLACK.mix(0.5).stroke_width(1)))
+            .draw_series(DashedLineSeries::new(
+                [(start, 0.0), (start, ymax)],
+                6,
+                4,
+                BLACK.mix(0.5).stroke_width(1),
+            ))
             .map_err(plot_err)?;
         chart
-            .draw_series([Text::new("mean-rate window →", (start + 4.0, ymax * 0.97), (FONT, TICK_PX).into_font())])
+            .draw_series([Text::new(
+                "mean-rate window →",
+                (start + 4.0, ymax * 0.97),
+                (FONT, TICK_PX).into_font(),
+            )])
             .map_err(plot_err)?;
-        for (name, series, color) in [("Loihi", &self.rate_loihi, LOIHI), ("NEST", &self.rate_nest, NEST)] {
+        for (name, series, color) in [
+            ("Loihi", &self.rate_loihi, LOIHI),
+            ("NEST", &self.rate_nest, NEST),
+        ] {
             chart
-                .draw_series(LineSeries::new(series.iter().enumerate().map(|(k, &r)| (k as f64, r)), color.stroke_width(1)))
+                .draw_series(LineSeries::new(
+                    series.iter().enumerate().map(|(k, &r)| (k as f64, r)),
+                    color.stroke_width(1),
+                ))
                 .map_err(plot_err)?
                 .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+                });
         }
         chart
             .configure_series_labels()
@@ -263,8 +379,17 @@ impl Fig3 {
     where
         DB::ErrorType: 'static,
     {
-        let values: Vec<f64> = self.runs.iter().map(&value).filter(|v| v.is_finite()).collect();
-        let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let values: Vec<f64> = self
+            .runs
+            .iter()
+            .map(&value)
+            .filter(|v| v.is_finite())
+            .collect();
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
         let pad = ((hi - lo) * 0.15).max(1e-3);
         let mut chart = ChartBuilder::on(area)
@@ -287,7 +412,12 @@ impl Fig3 {
         for (case, base) in [(Case::Locations, 0.0), (Case::Networks, 3.0)] {
             for (nest, color) in [(false, LOIHI), (true, NEST)] {
                 let x = base + if nest { 1.0 } else { 0.0 };
-                let v: Vec<f64> = self.runs.iter().filter(|r| r.0 == case && r.1 == nest).map(&value).collect();
+                let v: Vec<f64> = self
+                    .runs
+                    .iter()
+                    .filter(|r| r.0 == case && r.1 == nest)
+                    .map(&value)
+                    .collect();
                 // Deterministic spread of the points so that equal values stay visible.
                 chart
                     .draw_series(v.iter().enumerate().map(|(i, &y)| {
@@ -307,13 +437,21 @@ impl Fig3 {
                         vec![(xb - 0.15, m), (xb + 0.15, m)],
                     ];
                     chart
-                        .draw_series(lines.into_iter().map(|l| PathElement::new(l, BLACK.stroke_width(2))))
+                        .draw_series(
+                            lines
+                                .into_iter()
+                                .map(|l| PathElement::new(l, BLACK.stroke_width(2))),
+                        )
                         .map_err(plot_err)?;
                 }
             }
             let label_y = hi + pad * 0.45;
             chart
-                .draw_series([Text::new(case.as_str(), (base - 0.3, label_y), (FONT, TICK_PX).into_font())])
+                .draw_series([Text::new(
+                    case.as_str(),
+                    (base - 0.3, label_y),
+                    (FONT, TICK_PX).into_font(),
+                )])
                 .map_err(plot_err)?;
         }
         Ok(())

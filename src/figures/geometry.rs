@@ -53,10 +53,19 @@ pub fn pool_windows(p: &PoolParams) -> Result<Vec<PoolWindow>> {
                 let mut pieces = Vec::new();
                 for &(row, rows) in &split_on_ring(r0, w, side) {
                     for &(col, cols) in &split_on_ring(c0, w, side) {
-                        pieces.push(CellRect { row, col, rows, cols });
+                        pieces.push(CellRect {
+                            row,
+                            col,
+                            rows,
+                            cols,
+                        });
                     }
                 }
-                out.push(PoolWindow { id, pieces, origin: (r0, c0) });
+                out.push(PoolWindow {
+                    id,
+                    pieces,
+                    origin: (r0, c0),
+                });
             }
         }
     }
@@ -116,22 +125,46 @@ pub fn connection_profile(
     repeats: usize,
 ) -> Result<Profile> {
     let side = p.exc_side as usize;
-    ensure!(source.0 < side && source.1 < side && k < 8, "profile: source {source:?} or direction {k} out of range");
+    ensure!(
+        source.0 < side && source.1 < side && k < 8,
+        "profile: source {source:?} or direction {k} out of range"
+    );
     let n = side * side;
     let ncon = (p.p_conn * n as f64) as usize;
     let s = source.0 * side + source.1;
     let shift = p.shift_grid_units as i64;
-    let (mut sym, mut shifted) = (Vec::with_capacity(ncon * repeats), Vec::with_capacity(ncon * repeats));
+    let (mut sym, mut shifted) = (
+        Vec::with_capacity(ncon * repeats),
+        Vec::with_capacity(ncon * repeats),
+    );
     let torus = |d: i64| -> i32 {
         let m = d.rem_euclid(side as i64);
-        (if m > side as i64 / 2 { m - side as i64 } else { m }) as i32
+        (if m > side as i64 / 2 {
+            m - side as i64
+        } else {
+            m
+        }) as i32
     };
-    let disp = |t: i64| (torus(t / side as i64 - source.0 as i64), torus(t % side as i64 - source.1 as i64));
+    let disp = |t: i64| {
+        (
+            torus(t / side as i64 - source.0 as i64),
+            torus(t % side as i64 - source.1 as i64),
+        )
+    };
     match generator {
         Generator::Pelenet => {
-            let seed = u32::try_from(seed).map_err(|_| anyhow::anyhow!("profile: pelenet seed {seed} exceeds u32"))?;
-            let grid = Grid { rows: side, cols: side };
-            let proj = Projection { src: grid, tgt: grid, ncon, sigma: p.sigma_exc_grid_units };
+            let seed = u32::try_from(seed)
+                .map_err(|_| anyhow::anyhow!("profile: pelenet seed {seed} exceeds u32"))?;
+            let grid = Grid {
+                rows: side,
+                cols: side,
+            };
+            let proj = Projection {
+                src: grid,
+                tgt: grid,
+                ncon,
+                sigma: p.sigma_exc_grid_units,
+            };
             let mut drawer = TargetDrawer::new(seed);
             let offset = shift * move_table(side)[k as usize];
             let mut t = Vec::new();
@@ -146,16 +179,33 @@ pub fn connection_profile(
             let (dr, dc) = MOVES_ROW_COL[k as usize];
             for rep in 0..repeats {
                 let mut rng = crate::rng::stream(seed, "figures/profile", rep as u64);
-                for (tr, tc) in crate::network::native::gauss_targets(&mut rng, source.0, source.1, side, side, ncon, p.sigma_exc_grid_units) {
+                for (tr, tc) in crate::network::native::gauss_targets(
+                    &mut rng,
+                    source.0,
+                    source.1,
+                    side,
+                    side,
+                    ncon,
+                    p.sigma_exc_grid_units,
+                ) {
                     let t = (tr * side + tc) as i64;
                     sym.push(disp(t));
-                    let (r2, c2) = ((tr as i64 + dr * shift).rem_euclid(side as i64), (tc as i64 + dc * shift).rem_euclid(side as i64));
+                    let (r2, c2) = (
+                        (tr as i64 + dr * shift).rem_euclid(side as i64),
+                        (tc as i64 + dc * shift).rem_euclid(side as i64),
+                    );
                     shifted.push(disp(r2 * side as i64 + c2));
                 }
             }
         }
     }
-    Ok(Profile { side, source, direction: k, symmetric: sym, shifted })
+    Ok(Profile {
+        side,
+        source,
+        direction: k,
+        symmetric: sym,
+        shifted,
+    })
 }
 
 impl Profile {
@@ -165,7 +215,13 @@ impl Profile {
     /// (up to id-space spills of the `pelenet` shift, which only occur at the seam).
     pub fn paired_means(&self, limit: i32) -> ((f64, f64), (f64, f64)) {
         let keep = |&(a, _): &(&(i32, i32), &(i32, i32))| a.0.abs() <= limit && a.1.abs() <= limit;
-        let pairs: Vec<((i32, i32), (i32, i32))> = self.symmetric.iter().zip(&self.shifted).filter(keep).map(|(a, b)| (*a, *b)).collect();
+        let pairs: Vec<((i32, i32), (i32, i32))> = self
+            .symmetric
+            .iter()
+            .zip(&self.shifted)
+            .filter(keep)
+            .map(|(a, b)| (*a, *b))
+            .collect();
         let sym: Vec<(i32, i32)> = pairs.iter().map(|p| p.0).collect();
         let sh: Vec<(i32, i32)> = pairs.iter().map(|p| p.1).collect();
         (mean_displacement(&sym), mean_displacement(&sh))
@@ -190,7 +246,9 @@ pub fn displacement_density(d: &[(i32, i32)], half: i32) -> Vec<f64> {
 /// Mean displacement (Δrow, Δcol) of a set of draws.
 pub fn mean_displacement(d: &[(i32, i32)]) -> (f64, f64) {
     let n = d.len().max(1) as f64;
-    let (r, c) = d.iter().fold((0.0, 0.0), |(a, b), &(r, c)| (a + r as f64, b + c as f64));
+    let (r, c) = d
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &(r, c)| (a + r as f64, b + c as f64));
     (r / n, c / n)
 }
 
@@ -213,7 +271,10 @@ mod tests {
             let drawn: BTreeSet<u32> = w
                 .pieces
                 .iter()
-                .flat_map(|r| (r.row..r.row + r.rows).flat_map(move |row| (r.col..r.col + r.cols).map(move |c| row * 60 + c)))
+                .flat_map(|r| {
+                    (r.row..r.row + r.rows)
+                        .flat_map(move |row| (r.col..r.col + r.cols).map(move |c| row * 60 + c))
+                })
                 .collect();
             let wired: BTreeSet<u32> = edges.iter().filter(|e| e.1 == w.id).map(|e| e.0).collect();
             assert_eq!(drawn, wired, "pool {}", w.id);
@@ -222,7 +283,15 @@ mod tests {
         // model.md §5: pool 1 wraps into all four corners, pool 13 across the left/right seam.
         assert_eq!(windows[1].pieces.len(), 4);
         assert_eq!(windows[13].pieces.len(), 2);
-        assert_eq!(windows[0].pieces, vec![CellRect { row: 0, col: 0, rows: 10, cols: 10 }]);
+        assert_eq!(
+            windows[0].pieces,
+            vec![CellRect {
+                row: 0,
+                col: 0,
+                rows: 10,
+                cols: 10
+            }]
+        );
     }
 
     #[test]
@@ -235,15 +304,26 @@ mod tests {
     #[test]
     fn direction_counts_of_the_seed2_landscape_equal_the_check_values() {
         let l = landscape_index(&PelenetAnisoParams::paper());
-        let dirs: Vec<Option<u8>> = l.iter().map(|&l| if l == 0 { None } else { Some(l % 8) }).collect();
+        let dirs: Vec<Option<u8>> = l
+            .iter()
+            .map(|&l| if l == 0 { None } else { Some(l % 8) })
+            .collect();
         let counts = direction_counts(&dirs).unwrap();
         // Integer counts only, so plain serde_json parses them exactly.
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/vectors/pelenet/check_values.json");
-        let cv: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/vectors/pelenet/check_values.json"
+        );
+        let cv: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         let want = &cv["networks"]["aniso_seed2"]["landscape"]["direction_counts"];
         assert_eq!(counts[0] as i64, want["none"].as_i64().unwrap());
         for k in 0..8 {
-            assert_eq!(counts[1 + k] as i64, want[format!("k{k}")].as_i64().unwrap(), "k{k}");
+            assert_eq!(
+                counts[1 + k] as i64,
+                want[format!("k{k}")].as_i64().unwrap(),
+                "k{k}"
+            );
         }
         assert!(direction_counts(&[Some(8)]).is_err());
     }
@@ -268,7 +348,10 @@ mod tests {
                 let (a, b) = p.paired_means(28);
                 let (dr, dc) = MOVES_ROW_COL[k as usize];
                 // Same draws, no pair crosses the seam: the means differ by exactly one move.
-                assert!((b.0 - a.0 - dr as f64).abs() < 1e-9 && (b.1 - a.1 - dc as f64).abs() < 1e-9, "{generator:?} k{k}: {a:?} -> {b:?}");
+                assert!(
+                    (b.0 - a.0 - dr as f64).abs() < 1e-9 && (b.1 - a.1 - dc as f64).abs() < 1e-9,
+                    "{generator:?} k{k}: {a:?} -> {b:?}"
+                );
                 // The cloud is centred on the source: |mean| is well below one grid unit
                 // (pelenet: +c/60 rows from the fractional source row, here +0.5).
                 assert!(a.0.abs() < 0.7 && a.1.abs() < 0.2, "{generator:?}: {a:?}");

@@ -9,9 +9,9 @@
 pub mod canvas;
 pub mod fig1;
 pub mod fig2;
+pub mod fig3;
 pub mod fig4;
 pub mod geometry;
-pub mod fig3;
 pub mod raster;
 pub mod static_stage;
 pub mod stream;
@@ -52,7 +52,12 @@ pub fn save(ctx: &mut Ctx, stem: &str, size: (u32, u32), fig: &impl Figure) -> R
         root.present().map_err(plot_err)?;
     }
     ctx.write_bytes(&svg, text.as_bytes())?;
-    let dir = ctx.config().paths.figures_dir.trim_end_matches('/').to_string();
+    let dir = ctx
+        .config()
+        .paths
+        .figures_dir
+        .trim_end_matches('/')
+        .to_string();
     ctx.publish(&png, &format!("{dir}/{png}"));
     ctx.publish(&svg, &format!("{dir}/{svg}"));
     Ok(())

@@ -20,7 +20,10 @@ where
     DB::ErrorType: 'static,
 {
     let (xr, yr) = chart.plotting_area().get_pixel_range();
-    let (w, h) = ((xr.end - xr.start).max(1) as u32, (yr.end - yr.start).max(1) as u32);
+    let (w, h) = (
+        (xr.end - xr.start).max(1) as u32,
+        (yr.end - yr.start).max(1) as u32,
+    );
     let mut buf = vec![255u8; (w * h * 3) as usize];
     for (step, neuron) in spikes {
         if step >= n_steps || neuron >= n_neurons {
@@ -29,7 +32,9 @@ where
         let x = (step as u64 * w as u64 / n_steps as u64) as u32;
         let y = h - 1 - (neuron as u64 * h as u64 / n_neurons as u64) as u32;
         // Each spike covers its share of pixels, at least one.
-        let x_end = (((step + 1) as u64 * w as u64 / n_steps as u64) as u32).max(x + 1).min(w);
+        let x_end = (((step + 1) as u64 * w as u64 / n_steps as u64) as u32)
+            .max(x + 1)
+            .min(w);
         for xx in x..x_end {
             let i = ((y * w + xx) * 3) as usize;
             buf[i..i + 3].copy_from_slice(&[color.0, color.1, color.2]);
@@ -42,6 +47,9 @@ where
 }
 
 /// Splits `area` into `n` equal horizontal panels.
-pub fn columns<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, n: usize) -> Vec<DrawingArea<DB, Shift>> {
+pub fn columns<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    n: usize,
+) -> Vec<DrawingArea<DB, Shift>> {
     area.split_evenly((1, n))
 }

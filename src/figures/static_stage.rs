@@ -41,7 +41,11 @@ const SNAPSHOTS: usize = 12;
 /// configured size).
 pub fn figure_sizes(cfg: &Config) -> [(&'static str, (u32, u32)); 3] {
     let (w, h) = (cfg.figures.width_px, cfg.figures.height_px);
-    [("fig1", (w * 3 / 2, h)), ("fig2", (w * 3 / 2, h * 2)), ("fig4", (w, h * 5 / 4))]
+    [
+        ("fig1", (w * 3 / 2, h)),
+        ("fig2", (w * 3 / 2, h * 2)),
+        ("fig4", (w, h * 5 / 4)),
+    ]
 }
 
 fn connectivity() -> StageId {
@@ -83,7 +87,10 @@ impl Stage for FiguresStaticStage {
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = connectivity();
-        let network = network_from_tables(&ctx.read(&conn, "neurons.parquet")?, &ctx.read(&conn, "edges.parquet")?)?;
+        let network = network_from_tables(
+            &ctx.read(&conn, "neurons.parquet")?,
+            &ctx.read(&conn, "edges.parquet")?,
+        )?;
         let cfg = ctx.config().clone();
         let protocol = protocol_params(&cfg, Net::Anisotropic);
         let pool = pool_params(&cfg, Net::Anisotropic);
@@ -93,7 +100,12 @@ impl Stage for FiguresStaticStage {
         let stream = run_stream(&cfg, &network)?;
         ctx.write("stream_rates.parquet", &stream_table(&stream))?;
         let mut numbers = Numbers::new();
-        numbers.push("stream_rate_mean", Some(Net::Anisotropic), "", stream.mean_rate_per_step);
+        numbers.push(
+            "stream_rate_mean",
+            Some(Net::Anisotropic),
+            "",
+            stream.mean_rate_per_step,
+        );
         ctx.write(crate::numbers::FILE, &numbers.table())?;
         ctx.note("stream rate", format!("{:.4}", stream.mean_rate_per_step));
 
@@ -113,7 +125,14 @@ impl Stage for FiguresStaticStage {
 
         let (source, k) = profile_source(&network.direction, side)?;
         let a = &cfg.network.anisotropic;
-        let profile = connection_profile(cfg.network.generator, a, cfg.seeds.network_anisotropic, source, k, PROFILE_REPEATS)?;
+        let profile = connection_profile(
+            cfg.network.generator,
+            a,
+            cfg.seeds.network_anisotropic,
+            source,
+            k,
+            PROFILE_REPEATS,
+        )?;
         let fig2 = Fig2 {
             profile,
             profile_half: PROFILE_HALF.min(side as i32 / 2 - 1),
@@ -139,9 +158,18 @@ impl Stage for FiguresStaticStage {
         let patch_ids = crate::sim::protocol::patch_neurons(&protocol, side as u32)?;
         let omitted = omitted_neurons(&protocol, side as u32)?
             .iter()
-            .map(|o| o.iter().filter_map(|n| patch_ids.iter().position(|p| p == n).map(|i| i as u32)).collect())
+            .map(|o| {
+                o.iter()
+                    .filter_map(|n| patch_ids.iter().position(|p| p == n).map(|i| i as u32))
+                    .collect()
+            })
             .collect();
-        let fig4 = Fig4 { protocol, bin_steps: cfg.readout.bin_steps, n_bins: cfg.readout.n_bins, omitted };
+        let fig4 = Fig4 {
+            protocol,
+            bin_steps: cfg.readout.bin_steps,
+            n_bins: cfg.readout.n_bins,
+            omitted,
+        };
         super::save(ctx, sizes[2].0, sizes[2].1, &fig4)?;
         Ok(())
     }
@@ -150,8 +178,14 @@ impl Stage for FiguresStaticStage {
 /// "input: trial 0 of the protocol, patch neuron (24, 44) omitted".
 fn stream_trial_note(cfg: &Config, side: usize) -> Result<String> {
     let omitted = omitted_neurons(&super::stream::stream_protocol(cfg), side as u32)?;
-    let names: Vec<String> = omitted[0].iter().map(|&n| format!("({}, {})", n as usize / side, n as usize % side)).collect();
-    Ok(format!("input as in trial 0: patch neuron {} omitted", names.join(", ")))
+    let names: Vec<String> = omitted[0]
+        .iter()
+        .map(|&n| format!("({}, {})", n as usize / side, n as usize % side))
+        .collect();
+    Ok(format!(
+        "input as in trial 0: patch neuron {} omitted",
+        names.join(", ")
+    ))
 }
 
 /// The E neuron whose profile Fig. 2A shows: the grid centre, or the next neuron in row-major
@@ -170,9 +204,24 @@ fn profile_source(direction: &[Option<u8>], side: usize) -> Result<((usize, usiz
 fn stream_table(s: &StreamRun) -> Table {
     let n = s.rate.first().map_or(0, |r| r.len());
     Table::new()
-        .with("bin", Column::U32(s.rate.iter().enumerate().flat_map(|(b, _)| std::iter::repeat_n(b as u32, n)).collect()))
-        .with("neuron", Column::U32(s.rate.iter().flat_map(|r| 0..r.len() as u32).collect()))
-        .with("rate_per_step", Column::F64(s.rate.iter().flatten().copied().collect()))
+        .with(
+            "bin",
+            Column::U32(
+                s.rate
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(b, _)| std::iter::repeat_n(b as u32, n))
+                    .collect(),
+            ),
+        )
+        .with(
+            "neuron",
+            Column::U32(s.rate.iter().flat_map(|r| 0..r.len() as u32).collect()),
+        )
+        .with(
+            "rate_per_step",
+            Column::F64(s.rate.iter().flatten().copied().collect()),
+        )
 }
 
 #[cfg(test)]

@@ -29,7 +29,11 @@ pub struct StreamRun {
 
 /// The protocol of the stream run: one trial (trial 0 of the read-out protocol) recording `steps`.
 pub fn stream_protocol(cfg: &Config) -> ProtocolParams {
-    ProtocolParams { trials: 1, record_steps: cfg.figures.stream_steps, ..protocol_params(cfg, Net::Anisotropic) }
+    ProtocolParams {
+        trials: 1,
+        record_steps: cfg.figures.stream_steps,
+        ..protocol_params(cfg, Net::Anisotropic)
+    }
 }
 
 /// Runs the stream experiment of `cfg` on `network` (the anisotropic reservoir).
@@ -38,31 +42,63 @@ pub fn run_stream(cfg: &Config, network: &Network) -> Result<StreamRun> {
     let mut neuron = compartment(cfg.loihi.get(Net::Anisotropic));
     neuron.decay_u_4096 = f.stream_decay_u_4096 as u16;
     neuron.decay_v_4096 = f.stream_decay_v_4096 as u16;
-    let edges: Vec<(u32, u32, i16)> = network.edges.iter().map(|e| (e.source, e.target, e.weight_mantissa)).collect();
-    let reservoir = Reservoir { edges: &edges, n_neurons: network.n_neurons() as u32, n_exc: network.n_exc as u32 };
+    let edges: Vec<(u32, u32, i16)> = network
+        .edges
+        .iter()
+        .map(|e| (e.source, e.target, e.weight_mantissa))
+        .collect();
+    let reservoir = Reservoir {
+        edges: &edges,
+        n_neurons: network.n_neurons() as u32,
+        n_exc: network.n_exc as u32,
+    };
     // The stream figure shows the reservoir only; the pool does not project back, so leaving it out
     // does not change the E spikes.
     let out = run_protocol(&reservoir, &neuron, None, &stream_protocol(cfg))?;
-    let spikes: Vec<(u32, u32)> = out.exc_spikes.iter().map(|&(_, step, n)| (step, n)).collect();
-    bin_rates(&spikes, network.n_exc, network.exc_side, f.stream_steps, f.stream_bin_steps)
+    let spikes: Vec<(u32, u32)> = out
+        .exc_spikes
+        .iter()
+        .map(|&(_, step, n)| (step, n))
+        .collect();
+    bin_rates(
+        &spikes,
+        network.n_exc,
+        network.exc_side,
+        f.stream_steps,
+        f.stream_bin_steps,
+    )
 }
 
 /// Bins (step, E neuron) spikes into non-overlapping windows of `bin_steps`; a last partial window
 /// is dropped (with the config's 2000 / 50 there is none).
-pub fn bin_rates(spikes: &[(u32, u32)], n_exc: usize, exc_side: usize, steps: u32, bin_steps: u32) -> Result<StreamRun> {
-    ensure!(bin_steps >= 1 && steps >= bin_steps, "stream: {steps} steps hold no complete bin of {bin_steps} steps");
+pub fn bin_rates(
+    spikes: &[(u32, u32)],
+    n_exc: usize,
+    exc_side: usize,
+    steps: u32,
+    bin_steps: u32,
+) -> Result<StreamRun> {
+    ensure!(
+        bin_steps >= 1 && steps >= bin_steps,
+        "stream: {steps} steps hold no complete bin of {bin_steps} steps"
+    );
     let n_bins = (steps / bin_steps) as usize;
     let mut rate = vec![vec![0.0; n_exc]; n_bins];
     let mut total = 0u64;
     for &(step, n) in spikes {
-        ensure!((n as usize) < n_exc && step < steps, "stream: spike ({step}, {n}) outside {steps} steps x {n_exc} E neurons");
+        ensure!(
+            (n as usize) < n_exc && step < steps,
+            "stream: spike ({step}, {n}) outside {steps} steps x {n_exc} E neurons"
+        );
         total += 1;
         let b = (step / bin_steps) as usize;
         if b < n_bins {
             rate[b][n as usize] += 1.0;
         }
     }
-    rate.iter_mut().flatten().for_each(|r| *r /= bin_steps as f64);
+    rate.iter_mut()
+        .flatten()
+        .for_each(|r| *r /= bin_steps as f64);
     Ok(StreamRun {
         exc_side,
         bin_steps,
@@ -75,7 +111,10 @@ pub fn bin_rates(spikes: &[(u32, u32)], n_exc: usize, exc_side: usize, steps: u3
 impl StreamRun {
     /// Mean E rate (spikes per neuron per step) of every bin.
     pub fn bin_means(&self) -> Vec<f64> {
-        self.rate.iter().map(|r| r.iter().sum::<f64>() / r.len() as f64).collect()
+        self.rate
+            .iter()
+            .map(|r| r.iter().sum::<f64>() / r.len() as f64)
+            .collect()
     }
 }
 
@@ -87,7 +126,13 @@ mod tests {
     fn bins_count_spikes_per_step_and_mean_covers_all_steps() {
         // 2×2 grid, 6 steps, bins of 3: neuron 1 spikes at 0 and 2, neuron 3 at 4.
         let run = bin_rates(&[(0, 1), (2, 1), (4, 3)], 4, 2, 6, 3).unwrap();
-        assert_eq!(run.rate, vec![vec![0.0, 2.0 / 3.0, 0.0, 0.0], vec![0.0, 0.0, 0.0, 1.0 / 3.0]]);
+        assert_eq!(
+            run.rate,
+            vec![
+                vec![0.0, 2.0 / 3.0, 0.0, 0.0],
+                vec![0.0, 0.0, 0.0, 1.0 / 3.0]
+            ]
+        );
         assert_eq!(run.mean_rate_per_step, 3.0 / 24.0);
         assert_eq!(run.bin_means(), vec![2.0 / 12.0, 1.0 / 12.0]);
     }

@@ -25,8 +25,14 @@ pub const RED: RGBColor = RGBColor(213, 94, 0);
 pub fn register_fonts() -> Result<()> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
-        for style in [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique] {
-            plotters::style::register_font(FONT, style, DEJAVU_SANS).map_err(|_| "bundled font is invalid".to_string())?;
+        for style in [
+            FontStyle::Normal,
+            FontStyle::Bold,
+            FontStyle::Italic,
+            FontStyle::Oblique,
+        ] {
+            plotters::style::register_font(FONT, style, DEJAVU_SANS)
+                .map_err(|_| "bundled font is invalid".to_string())?;
         }
         Ok(())
     })

@@ -47,7 +47,12 @@ pub fn block_degrees(net: &Network) -> Vec<BlockDegrees> {
                 inn[e.target as usize - tgt_off] += 1;
                 nnz += 1;
             }
-            BlockDegrees { block, nnz, out_degree: stats(&out), in_degree: stats(&inn) }
+            BlockDegrees {
+                block,
+                nnz,
+                out_degree: stats(&out),
+                in_degree: stats(&inn),
+            }
         })
         .collect()
 }

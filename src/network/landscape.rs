@@ -14,12 +14,23 @@ use noise::{NoiseFn, Perlin};
 
 /// (Δrow, Δcol) of direction k, in the order of the authors' id-offset table
 /// `[+1, +side+1, +side, +side-1, -1, -side-1, -side, -side+1]`: E, SE, S, SW, W, NW, N, NE.
-pub const MOVES_ROW_COL: [(i64, i64); 8] = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)];
+pub const MOVES_ROW_COL: [(i64, i64); 8] = [
+    (0, 1),
+    (1, 1),
+    (1, 0),
+    (1, -1),
+    (0, -1),
+    (-1, -1),
+    (-1, 0),
+    (-1, 1),
+];
 
 /// The raw periodic field, row-major over the `side`² E grid.
 pub fn native_field(seed: u64, side: usize, cells: u32) -> Vec<f64> {
     let h = blake3::hash(format!("aniso native landscape {seed}").as_bytes());
-    let perlin = Perlin::new(u32::from_le_bytes(h.as_bytes()[..4].try_into().expect("4 bytes")));
+    let perlin = Perlin::new(u32::from_le_bytes(
+        h.as_bytes()[..4].try_into().expect("4 bytes"),
+    ));
     let radius = cells as f64 / std::f64::consts::TAU;
     let angle = |i: usize| std::f64::consts::TAU * i as f64 / side as f64;
     let mut out = Vec::with_capacity(side * side);
@@ -44,7 +55,13 @@ pub fn directions_from_field(field: &[f64]) -> Vec<u8> {
     let span = hi - lo;
     field
         .iter()
-        .map(|&v| if span > 0.0 { ((8.0 * (v - lo) / span).floor() as i64).clamp(0, 7) as u8 } else { 0 })
+        .map(|&v| {
+            if span > 0.0 {
+                ((8.0 * (v - lo) / span).floor() as i64).clamp(0, 7) as u8
+            } else {
+                0
+            }
+        })
         .collect()
 }
 
@@ -59,7 +76,10 @@ mod tests {
         let d = directions_from_field(&f);
         let mut counts = [0usize; 8];
         d.iter().for_each(|&k| counts[k as usize] += 1);
-        assert!(counts.iter().all(|&c| c > 0), "every direction occurs: {counts:?}");
+        assert!(
+            counts.iter().all(|&c| c > 0),
+            "every direction occurs: {counts:?}"
+        );
         // Neighbours differ much less than random pairs: the field is smooth, also across the seam.
         let at = |r: usize, c: usize| f[(r % side) * side + (c % side)];
         let mut neigh = 0.0;
@@ -70,7 +90,10 @@ mod tests {
                 far += (at(r, c) - at(r + side / 2, c + side / 3)).abs() * 2.0;
             }
         }
-        assert!(neigh < 0.3 * far, "neighbour differences {neigh} vs distant {far}");
+        assert!(
+            neigh < 0.3 * far,
+            "neighbour differences {neigh} vs distant {far}"
+        );
     }
 
     #[test]

@@ -30,7 +30,12 @@ use anyhow::Result;
 use crate::config::{Generator, Net, NetworkSection};
 
 /// Draws the network `net` with the chosen generator.
-pub fn generate(net: Net, generator: Generator, cfg: &NetworkSection, seed: u64) -> Result<Network> {
+pub fn generate(
+    net: Net,
+    generator: Generator,
+    cfg: &NetworkSection,
+    seed: u64,
+) -> Result<Network> {
     match (generator, net) {
         (Generator::Native, Net::Anisotropic) => Ok(native::anisotropic(&cfg.anisotropic, seed)),
         (Generator::Native, Net::Random) => Ok(native::random(&cfg.random, seed)),
@@ -65,5 +70,9 @@ pub fn generate(net: Net, generator: Generator, cfg: &NetworkSection, seed: u64)
 
 /// numpy's `RandomState(seed)` takes a 32-bit integer seed.
 fn numpy_seed(seed: u64) -> Result<u32> {
-    u32::try_from(seed).map_err(|_| anyhow::anyhow!("the pelenet generator needs a seed below 2^32 (numpy RandomState), got {seed}"))
+    u32::try_from(seed).map_err(|_| {
+        anyhow::anyhow!(
+            "the pelenet generator needs a seed below 2^32 (numpy RandomState), got {seed}"
+        )
+    })
 }

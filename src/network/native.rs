@@ -42,7 +42,10 @@ pub(crate) fn gauss_targets(
             let dist = 1.0 + (sigma * rng.sample(normal)).abs();
             let row = (y0 + dist * phi.sin()).round() as i64;
             let col = (x0 + dist * phi.cos()).round() as i64;
-            (row.rem_euclid(tgt_side as i64) as usize, col.rem_euclid(tgt_side as i64) as usize)
+            (
+                row.rem_euclid(tgt_side as i64) as usize,
+                col.rem_euclid(tgt_side as i64) as usize,
+            )
         })
         .collect()
 }
@@ -65,34 +68,49 @@ pub fn anisotropic(p: &AnisotropicNetwork, seed: u64) -> Network {
         let is_exc = src < n_exc;
         let (side, local) = if is_exc { (es, src) } else { (is, src - n_exc) };
         let (r, c) = (local / side, local % side);
-        let weight = if is_exc { p.weight_exc_mant } else { p.weight_inh_mant } as i16;
+        let weight = if is_exc {
+            p.weight_exc_mant
+        } else {
+            p.weight_inh_mant
+        } as i16;
         let pop = if is_exc { "E" } else { "I" };
         let mut rng_e = stream(seed, &format!("native/{pop}E"), src as u64);
         let mut rng_i = stream(seed, &format!("native/{pop}I"), src as u64);
-        let mut to_e: Vec<u32> = gauss_targets(&mut rng_e, r, c, side, es, ncon_e, p.sigma_exc_grid_units)
-            .into_iter()
-            .map(|(tr, tc)| {
-                let (mut tr, mut tc) = (tr as i64, tc as i64);
-                if is_exc {
-                    let (dr, dc) = MOVES_ROW_COL[direction[src] as usize];
-                    tr = (tr + dr * shift).rem_euclid(es as i64);
-                    tc = (tc + dc * shift).rem_euclid(es as i64);
-                }
-                (tr as usize * es + tc as usize) as u32
-            })
-            .collect();
-        let mut to_i: Vec<u32> = gauss_targets(&mut rng_i, r, c, side, is, ncon_i, p.sigma_inh_grid_units)
-            .into_iter()
-            .map(|(tr, tc)| (n_exc + tr * is + tc) as u32)
-            .collect();
+        let mut to_e: Vec<u32> =
+            gauss_targets(&mut rng_e, r, c, side, es, ncon_e, p.sigma_exc_grid_units)
+                .into_iter()
+                .map(|(tr, tc)| {
+                    let (mut tr, mut tc) = (tr as i64, tc as i64);
+                    if is_exc {
+                        let (dr, dc) = MOVES_ROW_COL[direction[src] as usize];
+                        tr = (tr + dr * shift).rem_euclid(es as i64);
+                        tc = (tc + dc * shift).rem_euclid(es as i64);
+                    }
+                    (tr as usize * es + tc as usize) as u32
+                })
+                .collect();
+        let mut to_i: Vec<u32> =
+            gauss_targets(&mut rng_i, r, c, side, is, ncon_i, p.sigma_inh_grid_units)
+                .into_iter()
+                .map(|(tr, tc)| (n_exc + tr * is + tc) as u32)
+                .collect();
         // No autapses within E→E and I→I.
         to_e.retain(|&t| t as usize != src);
         to_i.retain(|&t| t as usize != src);
         let mut all = sorted_unique(to_e);
         all.extend(sorted_unique(to_i));
-        all.into_iter().map(|t| Edge { source: src as u32, target: t, weight_mantissa: weight }).collect()
+        all.into_iter()
+            .map(|t| Edge {
+                source: src as u32,
+                target: t,
+                weight_mantissa: weight,
+            })
+            .collect()
     };
-    let edges: Vec<Edge> = (0..n_exc + n_inh).into_par_iter().flat_map_iter(targets_of).collect();
+    let edges: Vec<Edge> = (0..n_exc + n_inh)
+        .into_par_iter()
+        .flat_map_iter(targets_of)
+        .collect();
     Network {
         n_exc,
         n_inh,
@@ -117,12 +135,23 @@ pub fn random(p: &RandomNetwork, seed: u64) -> Network {
                 .map(move |src| Edge {
                     source: src as u32,
                     target: tgt as u32,
-                    weight_mantissa: if src < n_exc { p.weight_exc_mant } else { p.weight_inh_mant } as i16,
+                    weight_mantissa: if src < n_exc {
+                        p.weight_exc_mant
+                    } else {
+                        p.weight_inh_mant
+                    } as i16,
                 })
         })
         .collect();
     edges.par_sort_unstable_by_key(|e| (e.source, e.target));
-    Network { n_exc, n_inh, exc_side: es, inh_side: is, direction: vec![None; n_exc], edges }
+    Network {
+        n_exc,
+        n_inh,
+        exc_side: es,
+        inh_side: is,
+        direction: vec![None; n_exc],
+        edges,
+    }
 }
 
 #[cfg(test)]
@@ -143,7 +172,13 @@ mod tests {
         let (side, sigma, n) = (60usize, 12.0, 200_000usize);
         let mut rng = stream(9, "test/distances", 0);
         let draws = gauss_targets(&mut rng, 0, 0, side, side, n, sigma);
-        let wrap = |d: usize| if d > side / 2 { d as f64 - side as f64 } else { d as f64 };
+        let wrap = |d: usize| {
+            if d > side / 2 {
+                d as f64 - side as f64
+            } else {
+                d as f64
+            }
+        };
         let dist: Vec<f64> = draws.iter().map(|&(r, c)| wrap(r).hypot(wrap(c))).collect();
         // Rounding moves a target by at most √2/2; the torus folds back draws beyond side/2.
         let slack = std::f64::consts::FRAC_1_SQRT_2;
@@ -153,7 +188,10 @@ mod tests {
             let se = (emp * (1.0 - emp) / n as f64).sqrt().max(1e-4);
             let lo = shifted_half_normal_cdf(r - slack, sigma) - 4.0 * se;
             let hi = shifted_half_normal_cdf(r + slack, sigma) + folded + 4.0 * se;
-            assert!(emp >= lo && emp <= hi, "P(dist <= {r}) = {emp:.4}, expected in [{lo:.4}, {hi:.4}]");
+            assert!(
+                emp >= lo && emp <= hi,
+                "P(dist <= {r}) = {emp:.4}, expected in [{lo:.4}, {hi:.4}]"
+            );
         }
         // The push-away keeps continuous distances >= 1: the source cell itself is rare
         // (only reachable through rounding of distances in [1, 1.5)).

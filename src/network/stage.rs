@@ -26,7 +26,10 @@ impl ConnectivityStage {
     fn generator_and_seed(&self, cfg: &Loaded) -> (Generator, u64) {
         match self.ensemble_seed {
             Some(s) => (Generator::Native, s),
-            None => (cfg.config.network.generator, cfg.config.seeds.network(self.net)),
+            None => (
+                cfg.config.network.generator,
+                cfg.config.seeds.network(self.net),
+            ),
         }
     }
 }
@@ -59,12 +62,25 @@ impl Stage for ConnectivityStage {
         ctx.write("degrees.parquet", &degrees_table(&net))?;
         let mut numbers = crate::numbers::Numbers::new();
         for b in block_degrees(&net) {
-            numbers.push(&format!("out_degree_mean_{}", b.block.label()), Some(self.net), "", b.out_degree.mean);
-            numbers.push(&format!("in_degree_mean_{}", b.block.label()), Some(self.net), "", b.in_degree.mean);
+            numbers.push(
+                &format!("out_degree_mean_{}", b.block.label()),
+                Some(self.net),
+                "",
+                b.out_degree.mean,
+            );
+            numbers.push(
+                &format!("in_degree_mean_{}", b.block.label()),
+                Some(self.net),
+                "",
+                b.in_degree.mean,
+            );
         }
         numbers.push("synapses", Some(self.net), "", net.edges.len() as f64);
         ctx.write(crate::numbers::FILE, &numbers.table())?;
-        ctx.note("synapses", crate::pipeline::runner::group_digits(net.edges.len() as u64));
+        ctx.note(
+            "synapses",
+            crate::pipeline::runner::group_digits(net.edges.len() as u64),
+        );
         Ok(())
     }
 }
@@ -77,7 +93,11 @@ fn check_invariants(net: &Network) -> Result<()> {
             bail!("internal: edges are not unique and sorted at {:?}", w[1]);
         }
     }
-    if let Some(e) = net.edges.iter().find(|e| e.source >= n || e.target >= n || e.source == e.target) {
+    if let Some(e) = net
+        .edges
+        .iter()
+        .find(|e| e.source >= n || e.target >= n || e.source == e.target)
+    {
         bail!("internal: invalid edge {e:?} (self-connection or id out of range)");
     }
     Ok(())
@@ -86,11 +106,17 @@ fn check_invariants(net: &Network) -> Result<()> {
 pub fn neurons_table(net: &Network) -> Table {
     let n = net.n_neurons();
     let ids: Vec<u32> = (0..n as u32).collect();
-    let (rows, cols): (Vec<u32>, Vec<u32>) = ids.iter().map(|&i| {
-        let (r, c) = net.grid_pos(i);
-        (r as u32, c as u32)
-    }).unzip();
-    let population = ids.iter().map(|&i| if net.is_exc(i) { "E" } else { "I" }.to_string()).collect();
+    let (rows, cols): (Vec<u32>, Vec<u32>) = ids
+        .iter()
+        .map(|&i| {
+            let (r, c) = net.grid_pos(i);
+            (r as u32, c as u32)
+        })
+        .unzip();
+    let population = ids
+        .iter()
+        .map(|&i| if net.is_exc(i) { "E" } else { "I" }.to_string())
+        .collect();
     let mut direction = net.direction.clone();
     direction.resize(n, None);
     Table::new()
@@ -103,23 +129,61 @@ pub fn neurons_table(net: &Network) -> Table {
 
 pub fn edges_table(net: &Network) -> Table {
     Table::new()
-        .with("source", Column::U32(net.edges.iter().map(|e| e.source).collect()))
-        .with("target", Column::U32(net.edges.iter().map(|e| e.target).collect()))
-        .with("block", Column::Str(net.edges.iter().map(|e| net.block_of(e).label().to_string()).collect()))
-        .with("weight_mantissa", Column::I16(net.edges.iter().map(|e| e.weight_mantissa).collect()))
+        .with(
+            "source",
+            Column::U32(net.edges.iter().map(|e| e.source).collect()),
+        )
+        .with(
+            "target",
+            Column::U32(net.edges.iter().map(|e| e.target).collect()),
+        )
+        .with(
+            "block",
+            Column::Str(
+                net.edges
+                    .iter()
+                    .map(|e| net.block_of(e).label().to_string())
+                    .collect(),
+            ),
+        )
+        .with(
+            "weight_mantissa",
+            Column::I16(net.edges.iter().map(|e| e.weight_mantissa).collect()),
+        )
 }
 
 fn degrees_table(net: &Network) -> Table {
     let d = block_degrees(net);
     Table::new()
-        .with("block", Column::Str(d.iter().map(|b| b.block.label().to_string()).collect()))
+        .with(
+            "block",
+            Column::Str(d.iter().map(|b| b.block.label().to_string()).collect()),
+        )
         .with("nnz", Column::U64(d.iter().map(|b| b.nnz).collect()))
-        .with("out_degree_min", Column::U32(d.iter().map(|b| b.out_degree.min).collect()))
-        .with("out_degree_mean", Column::F64(d.iter().map(|b| b.out_degree.mean).collect()))
-        .with("out_degree_max", Column::U32(d.iter().map(|b| b.out_degree.max).collect()))
-        .with("in_degree_min", Column::U32(d.iter().map(|b| b.in_degree.min).collect()))
-        .with("in_degree_mean", Column::F64(d.iter().map(|b| b.in_degree.mean).collect()))
-        .with("in_degree_max", Column::U32(d.iter().map(|b| b.in_degree.max).collect()))
+        .with(
+            "out_degree_min",
+            Column::U32(d.iter().map(|b| b.out_degree.min).collect()),
+        )
+        .with(
+            "out_degree_mean",
+            Column::F64(d.iter().map(|b| b.out_degree.mean).collect()),
+        )
+        .with(
+            "out_degree_max",
+            Column::U32(d.iter().map(|b| b.out_degree.max).collect()),
+        )
+        .with(
+            "in_degree_min",
+            Column::U32(d.iter().map(|b| b.in_degree.min).collect()),
+        )
+        .with(
+            "in_degree_mean",
+            Column::F64(d.iter().map(|b| b.in_degree.mean).collect()),
+        )
+        .with(
+            "in_degree_max",
+            Column::U32(d.iter().map(|b| b.in_degree.max).collect()),
+        )
 }
 
 /// Rebuilds a [`Network`] from the two tables (what downstream stages read).
@@ -142,7 +206,18 @@ pub fn network_from_tables(neurons: &Table, edges: &Table) -> Result<Network> {
         .iter()
         .zip(&t)
         .zip(&w)
-        .map(|((&source, &target), &w)| Edge { source, target, weight_mantissa: w as i16 })
+        .map(|((&source, &target), &w)| Edge {
+            source,
+            target,
+            weight_mantissa: w as i16,
+        })
         .collect();
-    Ok(Network { n_exc, n_inh, exc_side, inh_side, direction, edges })
+    Ok(Network {
+        n_exc,
+        n_inh,
+        exc_side,
+        inh_side,
+        direction,
+        edges,
+    })
 }

@@ -41,7 +41,8 @@ impl Cache {
 
     /// Takes the exclusive cache lock, waiting (with a message) while another process holds it.
     pub fn lock(&self, quiet: bool) -> Result<CacheLock> {
-        fs::create_dir_all(&self.root).with_context(|| format!("cannot create cache directory {}", self.root.display()))?;
+        fs::create_dir_all(&self.root)
+            .with_context(|| format!("cannot create cache directory {}", self.root.display()))?;
         let p = self.root.join(".lock");
         let file = OpenOptions::new()
             .create(true)
@@ -53,9 +54,13 @@ impl Cache {
             Ok(()) => {}
             Err(fs::TryLockError::WouldBlock) => {
                 if !quiet {
-                    eprintln!("waiting for another aniso process using {} …", self.root.display());
+                    eprintln!(
+                        "waiting for another aniso process using {} …",
+                        self.root.display()
+                    );
                 }
-                file.lock().with_context(|| format!("cannot lock {}", p.display()))?;
+                file.lock()
+                    .with_context(|| format!("cannot lock {}", p.display()))?;
             }
             Err(fs::TryLockError::Error(e)) => {
                 return Err(e).with_context(|| format!("cannot lock {}", p.display()));
@@ -66,7 +71,9 @@ impl Cache {
 
     /// Removes leftovers of killed runs (temporary and trash directories). Call with the lock held.
     pub fn remove_orphans(&self) -> Result<()> {
-        let Ok(stages) = fs::read_dir(&self.root) else { return Ok(()) };
+        let Ok(stages) = fs::read_dir(&self.root) else {
+            return Ok(());
+        };
         for stage in stages.flatten() {
             if !stage.path().is_dir() {
                 continue;
@@ -83,7 +90,9 @@ impl Cache {
 
     /// A fresh temporary directory for computing `id` under `key`.
     pub fn temp_dir(&self, id: &StageId, key: &str) -> Result<PathBuf> {
-        let dir = self.stage_dir(id).join(format!(".tmp-{key}-{}", std::process::id()));
+        let dir = self
+            .stage_dir(id)
+            .join(format!(".tmp-{key}-{}", std::process::id()));
         if dir.exists() {
             fs::remove_dir_all(&dir)?;
         }
@@ -92,17 +101,29 @@ impl Cache {
     }
 
     /// Moves a completed temporary directory (manifest already inside) into place.
-    pub fn commit(&self, id: &StageId, key: &str, tmp: &Path, manifest: &Manifest) -> Result<PathBuf> {
+    pub fn commit(
+        &self,
+        id: &StageId,
+        key: &str,
+        tmp: &Path,
+        manifest: &Manifest,
+    ) -> Result<PathBuf> {
         let dest = self.artifact_dir(id, key);
         if dest.exists() {
             // A corrupted artifact under the same key: move it aside first so the rename below
             // is the only moment the directory changes.
-            let trash = self.stage_dir(id).join(format!(".trash-{key}-{}", std::process::id()));
+            let trash = self
+                .stage_dir(id)
+                .join(format!(".trash-{key}-{}", std::process::id()));
             fs::rename(&dest, &trash)?;
             fs::remove_dir_all(&trash).ok();
         }
-        fs::rename(tmp, &dest).with_context(|| format!("cannot move {} to {}", tmp.display(), dest.display()))?;
-        write_atomic(&self.stage_dir(id).join(LATEST), &serde_json::to_vec_pretty(manifest)?)?;
+        fs::rename(tmp, &dest)
+            .with_context(|| format!("cannot move {} to {}", tmp.display(), dest.display()))?;
+        write_atomic(
+            &self.stage_dir(id).join(LATEST),
+            &serde_json::to_vec_pretty(manifest)?,
+        )?;
         Ok(dest)
     }
 
@@ -121,7 +142,11 @@ impl Cache {
         }
         let m = Manifest::read(&dir).map_err(|e| format!("{e:#}"))?;
         if m.key != key {
-            return Err(format!("{} records key {}, expected {key}", dir.display(), m.key));
+            return Err(format!(
+                "{} records key {}, expected {key}",
+                dir.display(),
+                m.key
+            ));
         }
         m.verify(&dir)?;
         Ok(Some(m))
@@ -132,9 +157,11 @@ impl Cache {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
     if let Some(parent) = path.parent() {
-        fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+        fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
     }
     fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
+    fs::rename(&tmp, path)
+        .with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
     Ok(())
 }

@@ -42,15 +42,19 @@ impl<'a> Ctx<'a> {
 
     /// Whether upstream stage `input` produced `file`.
     pub fn has_file(&self, input: &StageId, file: &str) -> bool {
-        self.inputs.get(input).is_some_and(|(_, m)| m.files.iter().any(|f| f.name == file))
+        self.inputs
+            .get(input)
+            .is_some_and(|(_, m)| m.files.iter().any(|f| f.name == file))
     }
 
     /// The path of a verified upstream file (for non-Parquet inputs such as a PNG).
     pub fn input_path(&self, input: &StageId, file: &str) -> Result<PathBuf> {
-        let (dir, m) = self
-            .inputs
-            .get(input)
-            .ok_or_else(|| anyhow!("internal: stage {} read {input}, which it did not declare as an input", self.id))?;
+        let (dir, m) = self.inputs.get(input).ok_or_else(|| {
+            anyhow!(
+                "internal: stage {} read {input}, which it did not declare as an input",
+                self.id
+            )
+        })?;
         if !m.files.iter().any(|f| f.name == file) {
             bail!("internal: {input} has no file {file}");
         }
@@ -64,10 +68,14 @@ impl<'a> Ctx<'a> {
             ("aniso.key".to_string(), self.key.clone()),
             ("aniso.version".to_string(), self.version.to_string()),
             ("aniso.config".to_string(), self.slice_json.clone()),
-            ("aniso.crate_version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+            (
+                "aniso.crate_version".to_string(),
+                env!("CARGO_PKG_VERSION").to_string(),
+            ),
         ];
         let path = self.tmp_dir.join(file);
-        write_parquet(&path, table, &meta).with_context(|| format!("stage {}: writing {file}", self.id))?;
+        write_parquet(&path, table, &meta)
+            .with_context(|| format!("stage {}: writing {file}", self.id))?;
         self.record(file, Some(table.n_rows() as u64))
     }
 
@@ -86,7 +94,10 @@ impl<'a> Ctx<'a> {
 
     pub fn record_written(&mut self, file: &str) -> Result<()> {
         if !self.tmp_dir.join(file).exists() {
-            bail!("internal: stage {} recorded {file} but did not write it", self.id);
+            bail!(
+                "internal: stage {} recorded {file} but did not write it",
+                self.id
+            );
         }
         self.record(file, None)
     }
@@ -94,13 +105,21 @@ impl<'a> Ctx<'a> {
     fn record(&mut self, file: &str, rows: Option<u64>) -> Result<()> {
         let (blake3, bytes) = super::manifest::hash_file(&self.tmp_dir.join(file))?;
         self.files.retain(|f| f.name != file);
-        self.files.push(FileEntry { name: file.to_string(), blake3, bytes, rows });
+        self.files.push(FileEntry {
+            name: file.to_string(),
+            blake3,
+            bytes,
+            rows,
+        });
         Ok(())
     }
 
     /// Also copy `file` to `to` (relative to the config directory) whenever this stage is up to date.
     pub fn publish(&mut self, file: &str, to: &str) {
-        self.publications.push(Publication { file: file.to_string(), to: to.to_string() });
+        self.publications.push(Publication {
+            file: file.to_string(),
+            to: to.to_string(),
+        });
     }
 
     /// A number worth printing in the stage's summary line (and kept in the manifest).

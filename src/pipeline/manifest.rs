@@ -56,7 +56,11 @@ pub fn stage_key(
     h.update(format!("\nversion {version}\n").as_bytes());
     // serde_json's Map is a BTreeMap (no preserve_order feature), so this is canonical:
     // sorted keys, shortest round-trip floats, no whitespace.
-    h.update(serde_json::to_string(slice).expect("JSON value serialises").as_bytes());
+    h.update(
+        serde_json::to_string(slice)
+            .expect("JSON value serialises")
+            .as_bytes(),
+    );
     for (name, hash) in inputs {
         h.update(format!("\ninput {name}={hash}").as_bytes());
     }
@@ -76,7 +80,8 @@ pub fn artifact_hash(files: &[FileEntry]) -> String {
 
 /// blake3 and size of a file, streamed.
 pub fn hash_file(path: &Path) -> Result<(String, u64)> {
-    let mut f = std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let mut f =
+        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
     let mut h = blake3::Hasher::new();
     let mut buf = vec![0u8; 1 << 20];
     let mut total = 0u64;
@@ -94,8 +99,10 @@ pub fn hash_file(path: &Path) -> Result<(String, u64)> {
 impl Manifest {
     pub fn read(dir: &Path) -> Result<Manifest> {
         let p = dir.join(MANIFEST_FILE);
-        let text = std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("{} is not a valid manifest", p.display()))
+        let text =
+            std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+        serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a valid manifest", p.display()))
     }
 
     /// Checks every listed file against its recorded size and hash. `Err` says which file and why.
@@ -113,11 +120,17 @@ impl Manifest {
             }
             let (hash, _) = hash_file(&p).map_err(|e| e.to_string())?;
             if hash != f.blake3 {
-                return Err(format!("{} does not match its recorded blake3 hash (edited or corrupted)", p.display()));
+                return Err(format!(
+                    "{} does not match its recorded blake3 hash (edited or corrupted)",
+                    p.display()
+                ));
             }
         }
         if artifact_hash(&self.files) != self.artifact_hash {
-            return Err(format!("{}/{MANIFEST_FILE} is inconsistent (artifact hash)", dir.display()));
+            return Err(format!(
+                "{}/{MANIFEST_FILE} is inconsistent (artifact hash)",
+                dir.display()
+            ));
         }
         Ok(())
     }
@@ -128,7 +141,11 @@ pub fn flatten(v: &serde_json::Value, prefix: &str, out: &mut BTreeMap<String, S
     match v {
         serde_json::Value::Object(m) => {
             for (k, x) in m {
-                let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
                 flatten(x, &p, out);
             }
         }
@@ -149,7 +166,9 @@ pub fn slice_diff(old: &serde_json::Value, new: &serde_json::Value) -> Vec<Strin
     keys.into_iter()
         .filter(|k| a.get(*k) != b.get(*k))
         .map(|k| {
-            let show = |m: &BTreeMap<String, String>| m.get(k).cloned().unwrap_or_else(|| "(absent)".into());
+            let show = |m: &BTreeMap<String, String>| {
+                m.get(k).cloned().unwrap_or_else(|| "(absent)".into())
+            };
             format!("{k}: {} → {}", show(&a), show(&b))
         })
         .collect()
@@ -164,7 +183,12 @@ mod tests {
     fn key_is_canonical_and_sensitive() {
         let inputs = BTreeMap::new();
         let a = stage_key("s", 1, &json!({"b": 1, "a": 0.1}), &inputs);
-        let b = stage_key("s", 1, &serde_json::from_str(r#"{"a":0.1,"b":1}"#).unwrap(), &inputs);
+        let b = stage_key(
+            "s",
+            1,
+            &serde_json::from_str(r#"{"a":0.1,"b":1}"#).unwrap(),
+            &inputs,
+        );
         assert_eq!(a, b, "key order must not matter");
         assert_ne!(a, stage_key("s", 2, &json!({"b": 1, "a": 0.1}), &inputs));
         assert_ne!(a, stage_key("s", 1, &json!({"b": 2, "a": 0.1}), &inputs));
@@ -175,7 +199,10 @@ mod tests {
 
     #[test]
     fn diff_names_changed_keys() {
-        let d = slice_diff(&json!({"n": {"p": 0.05, "s": 2}}), &json!({"n": {"p": 0.04, "s": 2}}));
+        let d = slice_diff(
+            &json!({"n": {"p": 0.05, "s": 2}}),
+            &json!({"n": {"p": 0.04, "s": 2}}),
+        );
         assert_eq!(d, vec!["n.p: 0.05 → 0.04".to_string()]);
     }
 }

@@ -94,10 +94,18 @@ pub struct StageId {
 
 impl StageId {
     pub fn new(kind: StageKind) -> Self {
-        StageId { kind, net: None, seed: None }
+        StageId {
+            kind,
+            net: None,
+            seed: None,
+        }
     }
     pub fn for_net(kind: StageKind, net: Net) -> Self {
-        StageId { kind, net: Some(net), seed: None }
+        StageId {
+            kind,
+            net: Some(net),
+            seed: None,
+        }
     }
     pub fn with_seed(self, seed: Option<u64>) -> Self {
         StageId { seed, ..self }

@@ -99,7 +99,12 @@ impl<'a> Pipeline<'a> {
             }
         }
         let mut depth: BTreeMap<StageId, usize> = BTreeMap::new();
-        fn depth_of(p: &Pipeline, id: StageId, memo: &mut BTreeMap<StageId, usize>, guard: usize) -> Result<usize> {
+        fn depth_of(
+            p: &Pipeline,
+            id: StageId,
+            memo: &mut BTreeMap<StageId, usize>,
+            guard: usize,
+        ) -> Result<usize> {
             if let Some(&d) = memo.get(&id) {
                 return Ok(d);
             }
@@ -136,11 +141,19 @@ impl<'a> Pipeline<'a> {
                 .map(|id| {
                     let inputs = {
                         let d = done.lock().expect("lock");
-                        self.stage(id)?.inputs().iter().map(|u| (*u, d[u].clone())).collect()
+                        self.stage(id)?
+                            .inputs()
+                            .iter()
+                            .map(|u| (*u, d[u].clone()))
+                            .collect()
                     };
-                    let r = self.ensure(id, inputs).with_context(|| format!("stage {id} failed"))?;
+                    let r = self
+                        .ensure(id, inputs)
+                        .with_context(|| format!("stage {id} failed"))?;
                     let dir = self.cache.artifact_dir(id, &r.manifest.key);
-                    done.lock().expect("lock").insert(*id, (dir, r.manifest.clone()));
+                    done.lock()
+                        .expect("lock")
+                        .insert(*id, (dir, r.manifest.clone()));
                     self.progress.line(&summary_line(&r));
                     Ok(r)
                 })
@@ -152,24 +165,41 @@ impl<'a> Pipeline<'a> {
         Ok(reports)
     }
 
-    fn key_of(&self, stage: &dyn Stage, inputs: &BTreeMap<StageId, (PathBuf, Manifest)>) -> Result<(serde_json::Value, BTreeMap<String, String>, String)> {
+    fn key_of(
+        &self,
+        stage: &dyn Stage,
+        inputs: &BTreeMap<StageId, (PathBuf, Manifest)>,
+    ) -> Result<(serde_json::Value, BTreeMap<String, String>, String)> {
         let slice = stage.config_slice(self.cfg)?;
-        let hashes: BTreeMap<String, String> =
-            inputs.iter().map(|(id, (_, m))| (id.to_string(), m.artifact_hash.clone())).collect();
+        let hashes: BTreeMap<String, String> = inputs
+            .iter()
+            .map(|(id, (_, m))| (id.to_string(), m.artifact_hash.clone()))
+            .collect();
         let key = stage_key(&stage.id().to_string(), stage.version(), &slice, &hashes);
         Ok((slice, hashes, key))
     }
 
-    fn ensure(&self, id: &StageId, inputs: BTreeMap<StageId, (PathBuf, Manifest)>) -> Result<StageReport> {
+    fn ensure(
+        &self,
+        id: &StageId,
+        inputs: BTreeMap<StageId, (PathBuf, Manifest)>,
+    ) -> Result<StageReport> {
         let stage = self.stage(id)?;
         let (slice, hashes, key) = self.key_of(stage, &inputs)?;
         match self.cache.lookup(id, &key) {
             Ok(Some(manifest)) => {
                 self.publish(id, &manifest)?;
-                return Ok(StageReport { id: *id, outcome: Outcome::Cached, seconds: 0.0, manifest });
+                return Ok(StageReport {
+                    id: *id,
+                    outcome: Outcome::Cached,
+                    seconds: 0.0,
+                    manifest,
+                });
             }
             Ok(None) => {}
-            Err(reason) => self.progress.warn(&format!("{id}: cached artifact failed verification ({reason}); recomputing")),
+            Err(reason) => self.progress.warn(&format!(
+                "{id}: cached artifact failed verification ({reason}); recomputing"
+            )),
         }
         let tmp = self.cache.temp_dir(id, &key)?;
         let start = Instant::now();
@@ -207,17 +237,29 @@ impl<'a> Pipeline<'a> {
             compute_seconds: seconds,
             summary: ctx.summary,
         };
-        write_atomic(&tmp.join(MANIFEST_FILE), &serde_json::to_vec_pretty(&manifest)?)?;
+        write_atomic(
+            &tmp.join(MANIFEST_FILE),
+            &serde_json::to_vec_pretty(&manifest)?,
+        )?;
         self.cache.commit(id, &key, &tmp, &manifest)?;
         self.publish(id, &manifest)?;
-        Ok(StageReport { id: *id, outcome: Outcome::Computed, seconds, manifest })
+        Ok(StageReport {
+            id: *id,
+            outcome: Outcome::Computed,
+            seconds,
+            manifest,
+        })
     }
 
     /// Copies published files (figures, REPORT.md) out of the cache when the copy is missing or differs.
     fn publish(&self, id: &StageId, m: &Manifest) -> Result<()> {
         let dir = self.cache.artifact_dir(id, &m.key);
         for p in &m.publications {
-            let entry = m.files.iter().find(|f| f.name == p.file).ok_or_else(|| anyhow!("internal: {id} publishes unknown file {}", p.file))?;
+            let entry = m
+                .files
+                .iter()
+                .find(|f| f.name == p.file)
+                .ok_or_else(|| anyhow!("internal: {id} publishes unknown file {}", p.file))?;
             let dest = self.cfg.resolve(&p.to);
             if dest.exists() && hash_file(&dest)?.0 == entry.blake3 {
                 continue;
@@ -236,27 +278,47 @@ impl<'a> Pipeline<'a> {
             for id in level {
                 let stage = self.stage(&id)?;
                 let ups = stage.inputs();
-                let not_fresh: Vec<String> = ups.iter().filter(|u| !fresh.contains_key(u)).map(|u| u.to_string()).collect();
+                let not_fresh: Vec<String> = ups
+                    .iter()
+                    .filter(|u| !fresh.contains_key(u))
+                    .map(|u| u.to_string())
+                    .collect();
                 if !not_fresh.is_empty() {
                     let why = vec![format!("input not fresh: {}", not_fresh.join(", "))];
-                    let state = if self.cache.latest(&id).is_some() { "stale" } else { "missing" };
+                    let state = if self.cache.latest(&id).is_some() {
+                        "stale"
+                    } else {
+                        "missing"
+                    };
                     out.push((id, state.to_string(), why));
                     continue;
                 }
-                let inputs: BTreeMap<StageId, (PathBuf, Manifest)> = ups.iter().map(|u| (*u, fresh[u].clone())).collect();
+                let inputs: BTreeMap<StageId, (PathBuf, Manifest)> =
+                    ups.iter().map(|u| (*u, fresh[u].clone())).collect();
                 let (slice, hashes, key) = self.key_of(stage, &inputs)?;
                 match self.cache.lookup(&id, &key) {
                     Ok(Some(m)) => {
                         fresh.insert(id, (self.cache.artifact_dir(&id, &key), m));
                         out.push((id, "fresh".into(), vec![format!("key {}", &key[..12])]));
                     }
-                    Err(reason) => out.push((id, "stale".into(), vec![format!("artifact failed verification: {reason}")])),
+                    Err(reason) => out.push((
+                        id,
+                        "stale".into(),
+                        vec![format!("artifact failed verification: {reason}")],
+                    )),
                     Ok(None) => match self.cache.latest(&id) {
                         None => out.push((id, "missing".into(), vec!["never computed".into()])),
                         Some(last) => {
-                            let mut why: Vec<String> = slice_diff(&last.config_slice, &slice).into_iter().map(|d| format!("config {d}")).collect();
+                            let mut why: Vec<String> = slice_diff(&last.config_slice, &slice)
+                                .into_iter()
+                                .map(|d| format!("config {d}"))
+                                .collect();
                             if last.version != stage.version() {
-                                why.push(format!("code version {} → {}", last.version, stage.version()));
+                                why.push(format!(
+                                    "code version {} → {}",
+                                    last.version,
+                                    stage.version()
+                                ));
                             }
                             for (name, h) in &hashes {
                                 if last.inputs.get(name) != Some(h) {
@@ -285,12 +347,25 @@ fn summary_line(r: &StageReport) -> String {
         .manifest
         .files
         .iter()
-        .filter_map(|f| f.rows.map(|n| format!("{} {} rows", f.name, group_digits(n))))
+        .filter_map(|f| {
+            f.rows
+                .map(|n| format!("{} {} rows", f.name, group_digits(n)))
+        })
         .collect();
-    let notes: Vec<String> = r.manifest.summary.iter().map(|(k, v)| format!("{k} {v}")).collect();
+    let notes: Vec<String> = r
+        .manifest
+        .summary
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
     let mut detail = files;
     detail.extend(notes);
-    format!("{:<34} {:<20} {}", r.id.to_string(), what, detail.join(", "))
+    format!(
+        "{:<34} {:<20} {}",
+        r.id.to_string(),
+        what,
+        detail.join(", ")
+    )
 }
 
 pub fn group_digits(n: u64) -> String {
@@ -313,19 +388,26 @@ impl Pipeline<'_> {
             self.status()?
                 .into_iter()
                 .filter(|(_, state, _)| state == "fresh")
-                .filter_map(|(id, _, _)| self.cache.latest(&id).map(|m| self.cache.artifact_dir(&id, &m.key)))
+                .filter_map(|(id, _, _)| {
+                    self.cache
+                        .latest(&id)
+                        .map(|m| self.cache.artifact_dir(&id, &m.key))
+                })
                 .collect()
         } else {
             BTreeSet::new()
         };
         let _lock = self.cache.lock(self.progress.quiet)?;
         let mut removed = 0;
-        let Ok(stages) = std::fs::read_dir(&self.cache.root) else { return Ok(0) };
+        let Ok(stages) = std::fs::read_dir(&self.cache.root) else {
+            return Ok(0);
+        };
         for stage in stages.flatten().filter(|e| e.path().is_dir()) {
             for entry in std::fs::read_dir(stage.path())?.flatten() {
                 let path = entry.path();
                 if path.is_dir() && !keep.contains(&path) {
-                    std::fs::remove_dir_all(&path).with_context(|| format!("cannot remove {}", path.display()))?;
+                    std::fs::remove_dir_all(&path)
+                        .with_context(|| format!("cannot remove {}", path.display()))?;
                     removed += 1;
                 }
             }

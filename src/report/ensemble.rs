@@ -36,14 +36,30 @@ pub struct Summary {
 pub fn summarise(values: &[f64]) -> Summary {
     let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     let n = v.len();
-    let mean = if n > 0 { v.iter().sum::<f64>() / n as f64 } else { f64::NAN };
+    let mean = if n > 0 {
+        v.iter().sum::<f64>() / n as f64
+    } else {
+        f64::NAN
+    };
     if n < 2 {
-        return Summary { n, mean, sd: f64::NAN, ci95: (f64::NAN, f64::NAN) };
+        return Summary {
+            n,
+            mean,
+            sd: f64::NAN,
+            ci95: (f64::NAN, f64::NAN),
+        };
     }
     let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
-    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64).expect("df > 0").inverse_cdf(0.975);
+    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
+        .expect("df > 0")
+        .inverse_cdf(0.975);
     let half = t * sd / (n as f64).sqrt();
-    Summary { n, mean, sd, ci95: (mean - half, mean + half) }
+    Summary {
+        n,
+        mean,
+        sd,
+        ci95: (mean - half, mean + half),
+    }
 }
 
 impl Stage for EnsembleStage {
@@ -65,7 +81,10 @@ impl Stage for EnsembleStage {
         for id in &self.members {
             let seed = id.seed.expect("ensemble members carry a seed");
             for r in Numbers::from_table(&ctx.read(id, NUMBERS)?)?.rows {
-                groups.entry((r.statistic.clone(), r.network.clone(), r.convention.clone())).or_default().push(r.value);
+                groups
+                    .entry((r.statistic.clone(), r.network.clone(), r.convention.clone()))
+                    .or_default()
+                    .push(r.value);
                 rows.0.push(seed);
                 rows.1.push(r.statistic);
                 rows.2.push(r.network);
@@ -82,7 +101,16 @@ impl Stage for EnsembleStage {
                 .with("convention", Column::Str(rows.3))
                 .with("value", Column::F64(rows.4)),
         )?;
-        let mut s = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut s = (
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+        );
         for ((stat, net, conv), values) in &groups {
             let sm = summarise(values);
             s.0.push(stat.clone());
@@ -106,7 +134,14 @@ impl Stage for EnsembleStage {
                 .with("ci95_low", Column::F64(s.6))
                 .with("ci95_high", Column::F64(s.7)),
         )?;
-        ctx.note("seeds", self.members.iter().filter_map(|m| m.seed).collect::<std::collections::BTreeSet<_>>().len());
+        ctx.note(
+            "seeds",
+            self.members
+                .iter()
+                .filter_map(|m| m.seed)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len(),
+        );
         Ok(())
     }
 }

@@ -98,15 +98,21 @@ impl Row {
         }
     }
     pub fn stage_kind(&self) -> StageKind {
-        StageKind::ALL.into_iter().find(|k| k.as_str() == self.stage).expect("validated on load")
+        StageKind::ALL
+            .into_iter()
+            .find(|k| k.as_str() == self.stage)
+            .expect("validated on load")
     }
 }
 
 impl PaperValues {
     pub fn load(path: &Path) -> Result<PaperValues> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let pv: PaperValues = toml::from_str(&text).map_err(|e| anyhow!("{}: {}", path.display(), e.to_string().trim()))?;
-        pv.validate().with_context(|| format!("{}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let pv: PaperValues = toml::from_str(&text)
+            .map_err(|e| anyhow!("{}: {}", path.display(), e.to_string().trim()))?;
+        pv.validate()
+            .with_context(|| format!("{}", path.display()))?;
         Ok(pv)
     }
 
@@ -118,7 +124,10 @@ impl PaperValues {
                 bail!("{}: unknown stage `{}`", at(), r.stage);
             }
             if !["", "anisotropic", "random"].contains(&r.network.as_str()) {
-                bail!("{}: network must be \"anisotropic\", \"random\" or \"\"", at());
+                bail!(
+                    "{}: network must be \"anisotropic\", \"random\" or \"\"",
+                    at()
+                );
             }
             if !["paper", "notebook"].contains(&r.source.as_str()) {
                 bail!("{}: source must be \"paper\" or \"notebook\"", at());

@@ -19,13 +19,23 @@ pub fn fmt_like(p: &Printed, x: f64) -> String {
                 format!("{x:.0}")
             } else {
                 // Two digits more than printed, but never beyond what an f64 holds (17 significant).
-                let int_digits = if x.abs() >= 1.0 { x.abs().log10().floor() as i64 + 1 } else { 0 };
-                let lead_zeros = if x != 0.0 && x.abs() < 1.0 { -(x.abs().log10().floor() as i64) - 1 } else { 0 };
+                let int_digits = if x.abs() >= 1.0 {
+                    x.abs().log10().floor() as i64 + 1
+                } else {
+                    0
+                };
+                let lead_zeros = if x != 0.0 && x.abs() < 1.0 {
+                    -(x.abs().log10().floor() as i64) - 1
+                } else {
+                    0
+                };
                 let max_decimals = (17 - int_digits + lead_zeros).max(0) as usize;
                 format!("{:.*}", (decimals as usize + 2).min(max_decimals), x)
             }
         }
-        Printed::Scientific { significant, .. } => format!("{:.*e}", (significant as usize).min(16), x),
+        Printed::Scientific { significant, .. } => {
+            format!("{:.*e}", (significant as usize).min(16), x)
+        }
         Printed::Range { .. } => format!("{x:.4}"),
     }
 }
@@ -38,7 +48,13 @@ fn network_label(n: &str) -> &str {
     }
 }
 
-pub fn render(paper: &PaperValues, rows: &[Evaluated], timings: &Numbers, cfg: &Config, ensemble: bool) -> String {
+pub fn render(
+    paper: &PaperValues,
+    rows: &[Evaluated],
+    timings: &Numbers,
+    cfg: &Config,
+    ensemble: bool,
+) -> String {
     let mut md = String::new();
     let w = &mut md;
     let _ = writeln!(w, "# REPORT — the paper's numbers beside ours\n");
@@ -85,7 +101,9 @@ pub fn render(paper: &PaperValues, rows: &[Evaluated], timings: &Numbers, cfg: &
             let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
         }
         let p = r.row.printed_value();
-        let ours = r.ours.map_or("not yet computed".to_string(), |x| fmt_like(&p, x));
+        let ours = r
+            .ours
+            .map_or("not yet computed".to_string(), |x| fmt_like(&p, x));
         let ens = match (&r.ensemble, ensemble) {
             (Some(e), _) => format!(
                 "{} ± {} [{}, {}] ({})",
@@ -98,8 +116,16 @@ pub fn render(paper: &PaperValues, rows: &[Evaluated], timings: &Numbers, cfg: &
             (None, true) => "not yet computed".to_string(),
             (None, false) => "—".to_string(),
         };
-        let label = if r.row.convention.is_empty() { r.row.label.clone() } else { format!("{} ({} convention)", r.row.label, r.row.convention) };
-        let tol = if r.row.scale == "log" { format!("{} dec", r.row.tol) } else { format!("{} %", r.row.tol * 100.0) };
+        let label = if r.row.convention.is_empty() {
+            r.row.label.clone()
+        } else {
+            format!("{} ({} convention)", r.row.label, r.row.convention)
+        };
+        let tol = if r.row.scale == "log" {
+            format!("{} dec", r.row.tol)
+        } else {
+            format!("{} %", r.row.tol * 100.0)
+        };
         let verdict = r.verdict.map_or("not yet computed", |v| v.label());
         let notes: Vec<String> = r.row.notes.iter().map(|n| format!("[{n}](#{n})")).collect();
         let _ = writeln!(
@@ -114,7 +140,13 @@ pub fn render(paper: &PaperValues, rows: &[Evaluated], timings: &Numbers, cfg: &
     render_timings(w, paper, timings, cfg);
     let _ = writeln!(w, "\n## Notes\n");
     for n in &paper.notes {
-        let _ = writeln!(w, "<a id=\"{}\"></a>**{}** — {}\n", n.id, n.id, n.text.trim());
+        let _ = writeln!(
+            w,
+            "<a id=\"{}\"></a>**{}** — {}\n",
+            n.id,
+            n.id,
+            n.text.trim()
+        );
     }
     md
 }
@@ -136,7 +168,11 @@ fn render_timings(w: &mut String, paper: &PaperValues, timings: &Numbers, cfg: &
     let _ = writeln!(w, "|---|---|---|---|---|---|");
     for net in Net::ALL {
         let ours = timings.get("trial_wall_s_median", Some(net), "");
-        for t in paper.chip_timings.iter().filter(|t| t.network == net.as_str()) {
+        for t in paper
+            .chip_timings
+            .iter()
+            .filter(|t| t.network == net.as_str())
+        {
             let (o, f) = match ours {
                 Some(s) => (format!("{s:.4}"), format!("{:.0}", robot_s / s)),
                 None => ("not yet computed".into(), "not yet computed".into()),

@@ -53,7 +53,8 @@ impl Stage for ReportStage {
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let path = cfg.resolve(PAPER_VALUES);
-        let (hash, _) = hash_file(&path).with_context(|| format!("the report needs {}", path.display()))?;
+        let (hash, _) =
+            hash_file(&path).with_context(|| format!("the report needs {}", path.display()))?;
         Ok(json!({
             "paper_values_blake3": hash,
             "report_path": cfg.config.paths.report_path,
@@ -79,15 +80,36 @@ impl Stage for ReportStage {
             .rows
             .iter()
             .map(|row| {
-                let net = (!row.network.is_empty()).then(|| Net::parse(&row.network)).flatten();
-                let ours = numbers.get(&row.stage_kind()).and_then(|n| n.get(&row.statistic, net, &row.convention));
-                let ens = ensemble.as_ref().and_then(|t| ensemble_cell(t, row).ok().flatten());
-                let v = ours.map(|x| verdict(&row.printed_value(), x, row.tol, row.scale(), row.reference));
-                Evaluated { row: row.clone(), ours, ensemble: ens, verdict: v }
+                let net = (!row.network.is_empty())
+                    .then(|| Net::parse(&row.network))
+                    .flatten();
+                let ours = numbers
+                    .get(&row.stage_kind())
+                    .and_then(|n| n.get(&row.statistic, net, &row.convention));
+                let ens = ensemble
+                    .as_ref()
+                    .and_then(|t| ensemble_cell(t, row).ok().flatten());
+                let v = ours
+                    .map(|x| verdict(&row.printed_value(), x, row.tol, row.scale(), row.reference));
+                Evaluated {
+                    row: row.clone(),
+                    ours,
+                    ensemble: ens,
+                    verdict: v,
+                }
             })
             .collect();
-        let timings = numbers.get(&StageKind::Timings).cloned().unwrap_or_default();
-        let md = render(&paper, &rows, &timings, ctx.config(), self.ensemble.is_some());
+        let timings = numbers
+            .get(&StageKind::Timings)
+            .cloned()
+            .unwrap_or_default();
+        let md = render(
+            &paper,
+            &rows,
+            &timings,
+            ctx.config(),
+            self.ensemble.is_some(),
+        );
         ctx.write_bytes("REPORT.md", md.as_bytes())?;
         let report_path = ctx.config().paths.report_path.clone();
         ctx.publish("REPORT.md", &report_path);
@@ -99,8 +121,14 @@ impl Stage for ReportStage {
 }
 
 fn ensemble_cell(t: &Table, row: &Row) -> Result<Option<EnsembleCell>> {
-    let (s, n, c) = (t.strs("statistic")?, t.strs("network")?, t.strs("convention")?);
-    let Some(i) = (0..s.len()).find(|&i| s[i] == row.statistic && n[i] == row.network && c[i] == row.convention) else {
+    let (s, n, c) = (
+        t.strs("statistic")?,
+        t.strs("network")?,
+        t.strs("convention")?,
+    );
+    let Some(i) = (0..s.len())
+        .find(|&i| s[i] == row.statistic && n[i] == row.network && c[i] == row.convention)
+    else {
         return Ok(None);
     };
     let f = |name: &str| -> Result<f64> {
@@ -109,27 +137,73 @@ fn ensemble_cell(t: &Table, row: &Row) -> Result<Option<EnsembleCell>> {
             _ => anyhow::bail!("ensemble_summary: `{name}` must be double"),
         }
     };
-    Ok(Some(EnsembleCell { n: t.u32s("n")?[i], mean: f("mean")?, sd: f("sd")?, ci95: (f("ci95_low")?, f("ci95_high")?) }))
+    Ok(Some(EnsembleCell {
+        n: t.u32s("n")?[i],
+        mean: f("mean")?,
+        sd: f("sd")?,
+        ci95: (f("ci95_low")?, f("ci95_high")?),
+    }))
 }
 
 fn summary_table(rows: &[Evaluated]) -> Table {
     let opt = |f: &dyn Fn(&Evaluated) -> Option<f64>| Column::OptF64(rows.iter().map(f).collect());
     Table::new()
-        .with("section", Column::Str(rows.iter().map(|r| r.row.section.clone()).collect()))
-        .with("quantity", Column::Str(rows.iter().map(|r| r.row.label.clone()).collect()))
-        .with("network", Column::Str(rows.iter().map(|r| r.row.network.clone()).collect()))
-        .with("source", Column::Str(rows.iter().map(|r| r.row.source.clone()).collect()))
-        .with("statistic", Column::Str(rows.iter().map(|r| r.row.statistic.clone()).collect()))
-        .with("convention", Column::Str(rows.iter().map(|r| r.row.convention.clone()).collect()))
-        .with("paper_printed", Column::Str(rows.iter().map(|r| r.row.printed.clone()).collect()))
-        .with("paper_value", Column::F64(rows.iter().map(|r| r.row.printed_value().value()).collect()))
+        .with(
+            "section",
+            Column::Str(rows.iter().map(|r| r.row.section.clone()).collect()),
+        )
+        .with(
+            "quantity",
+            Column::Str(rows.iter().map(|r| r.row.label.clone()).collect()),
+        )
+        .with(
+            "network",
+            Column::Str(rows.iter().map(|r| r.row.network.clone()).collect()),
+        )
+        .with(
+            "source",
+            Column::Str(rows.iter().map(|r| r.row.source.clone()).collect()),
+        )
+        .with(
+            "statistic",
+            Column::Str(rows.iter().map(|r| r.row.statistic.clone()).collect()),
+        )
+        .with(
+            "convention",
+            Column::Str(rows.iter().map(|r| r.row.convention.clone()).collect()),
+        )
+        .with(
+            "paper_printed",
+            Column::Str(rows.iter().map(|r| r.row.printed.clone()).collect()),
+        )
+        .with(
+            "paper_value",
+            Column::F64(rows.iter().map(|r| r.row.printed_value().value()).collect()),
+        )
         .with("ours", opt(&|r| r.ours))
-        .with("ensemble_mean", opt(&|r| r.ensemble.as_ref().map(|e| e.mean)))
+        .with(
+            "ensemble_mean",
+            opt(&|r| r.ensemble.as_ref().map(|e| e.mean)),
+        )
         .with("ensemble_sd", opt(&|r| r.ensemble.as_ref().map(|e| e.sd)))
-        .with("ensemble_ci95_low", opt(&|r| r.ensemble.as_ref().map(|e| e.ci95.0)))
-        .with("ensemble_ci95_high", opt(&|r| r.ensemble.as_ref().map(|e| e.ci95.1)))
+        .with(
+            "ensemble_ci95_low",
+            opt(&|r| r.ensemble.as_ref().map(|e| e.ci95.0)),
+        )
+        .with(
+            "ensemble_ci95_high",
+            opt(&|r| r.ensemble.as_ref().map(|e| e.ci95.1)),
+        )
         .with(
             "verdict",
-            Column::Str(rows.iter().map(|r| r.verdict.map_or("not yet computed", |v| v.label()).to_string()).collect()),
+            Column::Str(
+                rows.iter()
+                    .map(|r| {
+                        r.verdict
+                            .map_or("not yet computed", |v| v.label())
+                            .to_string()
+                    })
+                    .collect(),
+            ),
         )
 }

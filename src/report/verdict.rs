@@ -55,10 +55,16 @@ impl Printed {
                 }
             }
         }
-        let value: f64 = t.parse().map_err(|_| anyhow::anyhow!("`{t}` is not a number"))?;
+        let value: f64 = t
+            .parse()
+            .map_err(|_| anyhow::anyhow!("`{t}` is not a number"))?;
         let lower = t.to_ascii_lowercase();
         if let Some((mant, _)) = lower.split_once('e') {
-            let digits = mant.trim_start_matches('-').chars().filter(|c| c.is_ascii_digit()).collect::<String>();
+            let digits = mant
+                .trim_start_matches('-')
+                .chars()
+                .filter(|c| c.is_ascii_digit())
+                .collect::<String>();
             let significant = digits.trim_start_matches('0').len().max(1) as u32;
             Ok(Printed::Scientific { value, significant })
         } else {
@@ -104,7 +110,13 @@ pub enum Scale {
 }
 
 /// The rule above. `ours` must be finite for anything but `differs`.
-pub fn verdict(paper: &Printed, ours: f64, tol: f64, scale: Scale, reference: Option<f64>) -> Verdict {
+pub fn verdict(
+    paper: &Printed,
+    ours: f64,
+    tol: f64,
+    scale: Scale,
+    reference: Option<f64>,
+) -> Verdict {
     if !ours.is_finite() {
         return Verdict::Differs;
     }
@@ -135,11 +147,38 @@ mod tests {
 
     #[test]
     fn parses_printed_precision() {
-        assert_eq!(Printed::parse("0.84").unwrap(), Printed::Fixed { value: 0.84, decimals: 2 });
-        assert_eq!(Printed::parse("47").unwrap(), Printed::Fixed { value: 47.0, decimals: 0 });
-        assert_eq!(Printed::parse("3.36e-75").unwrap(), Printed::Scientific { value: 3.36e-75, significant: 3 });
-        assert_eq!(Printed::parse("-4.2382").unwrap(), Printed::Fixed { value: -4.2382, decimals: 4 });
-        assert_eq!(Printed::parse("0.1–0.2").unwrap(), Printed::Range { lo: 0.1, hi: 0.2 });
+        assert_eq!(
+            Printed::parse("0.84").unwrap(),
+            Printed::Fixed {
+                value: 0.84,
+                decimals: 2
+            }
+        );
+        assert_eq!(
+            Printed::parse("47").unwrap(),
+            Printed::Fixed {
+                value: 47.0,
+                decimals: 0
+            }
+        );
+        assert_eq!(
+            Printed::parse("3.36e-75").unwrap(),
+            Printed::Scientific {
+                value: 3.36e-75,
+                significant: 3
+            }
+        );
+        assert_eq!(
+            Printed::parse("-4.2382").unwrap(),
+            Printed::Fixed {
+                value: -4.2382,
+                decimals: 4
+            }
+        );
+        assert_eq!(
+            Printed::parse("0.1–0.2").unwrap(),
+            Printed::Range { lo: 0.1, hi: 0.2 }
+        );
         assert!(Printed::parse("abc").is_err());
     }
 
@@ -147,20 +186,50 @@ mod tests {
     fn the_rule_on_constructed_inputs() {
         // exact at the printed precision, including scientific notation
         assert_eq!(v("0.84", 0.8445, 0.1, Scale::Linear, None), Verdict::Exact);
-        assert_eq!(v("3.36e-75", 3.3644e-75, 0.5, Scale::Log, None), Verdict::Exact);
-        assert_eq!(v("208.87", 208.872757, 0.1, Scale::Linear, None), Verdict::Exact);
+        assert_eq!(
+            v("3.36e-75", 3.3644e-75, 0.5, Scale::Log, None),
+            Verdict::Exact
+        );
+        assert_eq!(
+            v("208.87", 208.872757, 0.1, Scale::Linear, None),
+            Verdict::Exact
+        );
         assert_eq!(v("0.1–0.2", 0.11, 0.1, Scale::Linear, None), Verdict::Exact);
         // rounding boundary: 0.835 prints as 0.84 only if it rounds there
-        assert_eq!(v("0.84", 0.8349, 0.001, Scale::Linear, None), Verdict::Differs);
+        assert_eq!(
+            v("0.84", 0.8349, 0.001, Scale::Linear, None),
+            Verdict::Differs
+        );
         // within a relative tolerance, or within a factor on the log scale
-        assert_eq!(v("0.80", 0.78, 0.05, Scale::Linear, None), Verdict::WithinTolerance);
-        assert_eq!(v("4.27e-85", 6.7e-85, 0.5, Scale::Log, None), Verdict::WithinTolerance);
+        assert_eq!(
+            v("0.80", 0.78, 0.05, Scale::Linear, None),
+            Verdict::WithinTolerance
+        );
+        assert_eq!(
+            v("4.27e-85", 6.7e-85, 0.5, Scale::Log, None),
+            Verdict::WithinTolerance
+        );
         // same side of the reference
-        assert_eq!(v("1.56e-8", 3e-4, 0.5, Scale::Log, Some(0.05)), Verdict::SameDirection);
-        assert_eq!(v("0.33", 0.5, 0.1, Scale::Linear, Some(0.02)), Verdict::SameDirection);
+        assert_eq!(
+            v("1.56e-8", 3e-4, 0.5, Scale::Log, Some(0.05)),
+            Verdict::SameDirection
+        );
+        assert_eq!(
+            v("0.33", 0.5, 0.1, Scale::Linear, Some(0.02)),
+            Verdict::SameDirection
+        );
         // otherwise differs; a range never counts as "within tolerance"
-        assert_eq!(v("1.56e-8", 0.2, 0.5, Scale::Log, Some(0.05)), Verdict::Differs);
-        assert_eq!(v("0.1–0.2", 0.21, 0.5, Scale::Linear, None), Verdict::Differs);
-        assert_eq!(v("0.84", f64::NAN, 1.0, Scale::Linear, Some(0.0)), Verdict::Differs);
+        assert_eq!(
+            v("1.56e-8", 0.2, 0.5, Scale::Log, Some(0.05)),
+            Verdict::Differs
+        );
+        assert_eq!(
+            v("0.1–0.2", 0.21, 0.5, Scale::Linear, None),
+            Verdict::Differs
+        );
+        assert_eq!(
+            v("0.84", f64::NAN, 1.0, Scale::Linear, Some(0.0)),
+            Verdict::Differs
+        );
     }
 }

@@ -263,7 +263,12 @@ pub struct PreparedProtocol {
 }
 
 impl PreparedProtocol {
-    pub fn new(reservoir: &Reservoir, neuron: &CompartmentParams, pool: Option<&PoolParams>, protocol: &ProtocolParams) -> Result<Self> {
+    pub fn new(
+        reservoir: &Reservoir,
+        neuron: &CompartmentParams,
+        pool: Option<&PoolParams>,
+        protocol: &ProtocolParams,
+    ) -> Result<Self> {
         let plan = TrialPlan::new(reservoir, neuron, pool, protocol)?;
         let sim = LoihiSim::new(plan.net.clone());
         Ok(PreparedProtocol { plan, sim })

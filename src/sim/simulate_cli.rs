@@ -115,7 +115,8 @@ struct NestParamsFile {
 }
 
 fn read_toml<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     toml::from_str(&text).map_err(|e| anyhow!("{}: {}", path.display(), e.to_string().trim()))
 }
 
@@ -130,15 +131,24 @@ fn col<T>(path: &Path, r: Result<T>) -> Result<T> {
 
 fn check_ids(path: &Path, name: &str, ids: &[u32], n: u32) -> Result<()> {
     if let Some(row) = ids.iter().position(|&i| i >= n) {
-        bail!("{}: column `{name}` row {row}: neuron {} is not below --neurons {n}", path.display(), ids[row]);
+        bail!(
+            "{}: column `{name}` row {row}: neuron {} is not below --neurons {n}",
+            path.display(),
+            ids[row]
+        );
     }
     Ok(())
 }
 
 fn write_out(path: &Path, t: &Table, command: &str) -> Result<()> {
     let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    write_parquet(&tmp, t, &[("aniso.command".to_string(), command.to_string())])?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))
+    write_parquet(
+        &tmp,
+        t,
+        &[("aniso.command".to_string(), command.to_string())],
+    )?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))
 }
 
 pub fn run(a: &SimulateArgs) -> Result<()> {
@@ -149,8 +159,13 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
 }
 
 fn run_loihi(a: &SimulateArgs) -> Result<()> {
-    let steps = a.steps.ok_or_else(|| anyhow!("--backend loihi needs --steps"))?;
-    ensure!(a.t_ms.is_none() && a.v0.is_none() && a.record_vm.is_empty(), "--t-ms, --v0 and --record-vm are NEST options; Loihi uses --steps and --record-state");
+    let steps = a
+        .steps
+        .ok_or_else(|| anyhow!("--backend loihi needs --steps"))?;
+    ensure!(
+        a.t_ms.is_none() && a.v0.is_none() && a.record_vm.is_empty(),
+        "--t-ms, --v0 and --record-vm are NEST options; Loihi uses --steps and --record-state"
+    );
     let p: LoihiParamsFile = read_toml(&a.params)?;
     let mut params = CompartmentParams {
         decay_u_4096: 0,
@@ -169,11 +184,20 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
     params.bias_mant = p.bias_mant.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
     params.bias_exp = p.bias_exp.min(u8::MAX as u32) as u8;
     params.weight_exp = p.weight_exp.clamp(i8::MIN as i32, i8::MAX as i32) as i8;
-    params.validate().map_err(|e| anyhow!("{}: {e}", a.params.display()))?;
+    params
+        .validate()
+        .map_err(|e| anyhow!("{}: {e}", a.params.display()))?;
 
     let e = table(&a.edges)?;
-    let (src, tgt) = (col(&a.edges, e.u32s("source"))?, col(&a.edges, e.u32s("target"))?);
-    let wname = if e.has("weight") { "weight" } else { "weight_mantissa" };
+    let (src, tgt) = (
+        col(&a.edges, e.u32s("source"))?,
+        col(&a.edges, e.u32s("target"))?,
+    );
+    let wname = if e.has("weight") {
+        "weight"
+    } else {
+        "weight_mantissa"
+    };
     let w = col(&a.edges, e.ints(wname))?;
     check_ids(&a.edges, "source", &src, a.neurons)?;
     check_ids(&a.edges, "target", &tgt, a.neurons)?;
@@ -189,10 +213,19 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
     let mut external = Vec::new();
     if let Some(path) = &a.input {
         let t = table(path)?;
-        let (step, neuron, w) = (col(path, t.u32s("step"))?, col(path, t.u32s("neuron"))?, col(path, t.ints("weight"))?);
+        let (step, neuron, w) = (
+            col(path, t.u32s("step"))?,
+            col(path, t.u32s("neuron"))?,
+            col(path, t.ints("weight"))?,
+        );
         check_ids(path, "neuron", &neuron, a.neurons)?;
         for row in 0..step.len() {
-            ensure!(step[row] < steps, "{}: column `step` row {row}: {} is not below --steps {steps}", path.display(), step[row]);
+            ensure!(
+                step[row] < steps,
+                "{}: column `step` row {row}: {} is not below --steps {steps}",
+                path.display(),
+                step[row]
+            );
             ensure!(
                 (WEIGHT_MANT_MIN as i64..=WEIGHT_MANT_MAX as i64).contains(&w[row]),
                 "{}: column `weight` row {row}: {} is outside the 8-bit mantissa range (one row = one generator spike)",
@@ -212,10 +245,23 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
             }
         });
     }
-    let out = simulate(a.neurons, &synapses, &NeuronParams::uniform(params), &external, steps, a.record_state.is_some())?;
+    let out = simulate(
+        a.neurons,
+        &synapses,
+        &NeuronParams::uniform(params),
+        &external,
+        steps,
+        a.record_state.is_some(),
+    )?;
     let spikes = Table::new()
-        .with("step", Column::U32(out.spikes.iter().map(|s| s.0).collect()))
-        .with("neuron", Column::U32(out.spikes.iter().map(|s| s.1).collect()));
+        .with(
+            "step",
+            Column::U32(out.spikes.iter().map(|s| s.0).collect()),
+        )
+        .with(
+            "neuron",
+            Column::U32(out.spikes.iter().map(|s| s.1).collect()),
+        );
     write_out(&a.out, &spikes, "simulate --backend loihi")?;
     if let (Some(path), Some(states)) = (&a.record_state, &out.states) {
         let t = Table::new()
@@ -225,19 +271,35 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
             .with("v", Column::I32(states.iter().map(|s| s.3).collect()));
         write_out(path, &t, "simulate --backend loihi")?;
     }
-    println!("{} spikes of {} neurons in {steps} steps → {}", out.spikes.len(), a.neurons, a.out.display());
+    println!(
+        "{} spikes of {} neurons in {steps} steps → {}",
+        out.spikes.len(),
+        a.neurons,
+        a.out.display()
+    );
     Ok(())
 }
 
 fn run_nest(a: &SimulateArgs) -> Result<()> {
-    let t_ms = a.t_ms.ok_or_else(|| anyhow!("--backend nest needs --t-ms"))?;
-    ensure!(a.steps.is_none() && a.record_state.is_none(), "--steps and --record-state are Loihi options; NEST uses --t-ms and --record-vm");
-    ensure!(a.record_vm.is_empty() == a.vm_out.is_none(), "--record-vm and --vm-out go together");
+    let t_ms = a
+        .t_ms
+        .ok_or_else(|| anyhow!("--backend nest needs --t-ms"))?;
+    ensure!(
+        a.steps.is_none() && a.record_state.is_none(),
+        "--steps and --record-state are Loihi options; NEST uses --t-ms and --record-vm"
+    );
+    ensure!(
+        a.record_vm.is_empty() == a.vm_out.is_none(),
+        "--record-vm and --vm-out go together"
+    );
     let p: NestParamsFile = read_toml(&a.params)?;
     let tau_m = match (p.tau_m, p.g_L) {
         (Some(t), None) => t,
         (None, Some(g)) => p.C_m / g,
-        _ => bail!("{}: give exactly one of `tau_m` (ms) and `g_L` (nS)", a.params.display()),
+        _ => bail!(
+            "{}: give exactly one of `tau_m` (ms) and `g_L` (nS)",
+            a.params.display()
+        ),
     };
     let params = IafPscAlphaParams {
         c_m_pf: p.C_m,
@@ -251,29 +313,54 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         i_e_pa: p.I_e,
         v_min_mv: p.V_min,
     };
-    params.validate().map_err(|e| anyhow!("{}: {e}", a.params.display()))?;
+    params
+        .validate()
+        .map_err(|e| anyhow!("{}: {e}", a.params.display()))?;
 
     let e = table(&a.edges)?;
-    let (src, tgt) = (col(&a.edges, e.u32s("source"))?, col(&a.edges, e.u32s("target"))?);
-    let (w, d) = (col(&a.edges, e.f64s("weight_pA"))?, col(&a.edges, e.f64s("delay_ms"))?);
+    let (src, tgt) = (
+        col(&a.edges, e.u32s("source"))?,
+        col(&a.edges, e.u32s("target"))?,
+    );
+    let (w, d) = (
+        col(&a.edges, e.finite_f64s("weight_pA"))?,
+        col(&a.edges, e.finite_f64s("delay_ms"))?,
+    );
     check_ids(&a.edges, "source", &src, a.neurons)?;
     check_ids(&a.edges, "target", &tgt, a.neurons)?;
-    let edges: Vec<nest::Edge> =
-        (0..src.len()).map(|i| nest::Edge { source: src[i], target: tgt[i], weight_pa: w[i], delay_ms: d[i] }).collect();
-    let net = NestNetwork::build(a.neurons as usize, &edges, a.dt_ms).map_err(|e| anyhow!("{}: {e}", a.edges.display()))?;
+    let edges: Vec<nest::Edge> = (0..src.len())
+        .map(|i| nest::Edge {
+            source: src[i],
+            target: tgt[i],
+            weight_pa: w[i],
+            delay_ms: d[i],
+        })
+        .collect();
+    let net = NestNetwork::build(a.neurons as usize, &edges, a.dt_ms)
+        .map_err(|e| anyhow!("{}: {e}", a.edges.display()))?;
     let mut inputs = Vec::new();
     if let Some(path) = &a.input {
         let t = table(path)?;
-        let (time, neuron) = (col(path, t.f64s("time_ms"))?, col(path, t.u32s("neuron"))?);
-        let (w, d) = (col(path, t.f64s("weight_pA"))?, col(path, t.f64s("delay_ms"))?);
+        let (time, neuron) = (col(path, t.finite_f64s("time_ms"))?, col(path, t.u32s("neuron"))?);
+        let (w, d) = (
+            col(path, t.finite_f64s("weight_pA"))?,
+            col(path, t.finite_f64s("delay_ms"))?,
+        );
         check_ids(path, "neuron", &neuron, a.neurons)?;
-        inputs = (0..time.len()).map(|i| InputSpike { time_ms: time[i], neuron: neuron[i], weight_pa: w[i], delay_ms: d[i] }).collect();
+        inputs = (0..time.len())
+            .map(|i| InputSpike {
+                time_ms: time[i],
+                neuron: neuron[i],
+                weight_pa: w[i],
+                delay_ms: d[i],
+            })
+            .collect();
     }
     let v0 = match &a.v0 {
         None => None,
         Some(path) => {
             let t = table(path)?;
-            let (n, v) = (col(path, t.u32s("neuron"))?, col(path, t.f64s("v0_mV"))?);
+            let (n, v) = (col(path, t.u32s("neuron"))?, col(path, t.finite_f64s("v0_mV"))?);
             check_ids(path, "neuron", &n, a.neurons)?;
             let mut v0 = vec![params.e_l_mv; a.neurons as usize];
             for (i, &id) in n.iter().enumerate() {
@@ -284,19 +371,45 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
     };
     let record: Vec<u32> = a.record_vm.clone();
     check_ids(Path::new("--record-vm"), "ids", &record, a.neurons)?;
-    let spec = RunSpec { params, inputs: &inputs, v0_mv: v0.as_deref(), t_ms, record_neurons: &record };
+    let spec = RunSpec {
+        params,
+        inputs: &inputs,
+        v0_mv: v0.as_deref(),
+        t_ms,
+        record_neurons: &record,
+    };
     let out = nest::simulate(&net, &spec).map_err(|e| anyhow!("{e:#}"))?;
     let spikes = Table::new()
-        .with("time_ms", Column::F64(out.spikes.iter().map(|s| s.time_ms).collect()))
-        .with("neuron", Column::U32(out.spikes.iter().map(|s| s.neuron).collect()));
+        .with(
+            "time_ms",
+            Column::F64(out.spikes.iter().map(|s| s.time_ms).collect()),
+        )
+        .with(
+            "neuron",
+            Column::U32(out.spikes.iter().map(|s| s.neuron).collect()),
+        );
     write_out(&a.out, &spikes, "simulate --backend nest")?;
     if let Some(path) = &a.vm_out {
         let t = Table::new()
-            .with("time_ms", Column::F64(out.samples.iter().map(|s| s.time_ms).collect()))
-            .with("neuron", Column::U32(out.samples.iter().map(|s| s.neuron).collect()))
-            .with("v_mV", Column::F64(out.samples.iter().map(|s| s.v_mv).collect()));
+            .with(
+                "time_ms",
+                Column::F64(out.samples.iter().map(|s| s.time_ms).collect()),
+            )
+            .with(
+                "neuron",
+                Column::U32(out.samples.iter().map(|s| s.neuron).collect()),
+            )
+            .with(
+                "v_mV",
+                Column::F64(out.samples.iter().map(|s| s.v_mv).collect()),
+            );
         write_out(path, &t, "simulate --backend nest")?;
     }
-    println!("{} spikes of {} neurons in {t_ms} ms → {}", out.spikes.len(), a.neurons, a.out.display());
+    println!(
+        "{} spikes of {} neurons in {t_ms} ms → {}",
+        out.spikes.len(),
+        a.neurons,
+        a.out.display()
+    );
     Ok(())
 }

@@ -55,14 +55,31 @@ pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
 }
 
 pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
-    PoolParams { grid_side: cfg.exc_side(net), window: cfg.pooling.window_grid_units, weight_mant: cfg.pooling.weight(net) as i16 }
+    PoolParams {
+        grid_side: cfg.exc_side(net),
+        window: cfg.pooling.window_grid_units,
+        weight_mant: cfg.pooling.weight(net) as i16,
+    }
 }
 
 /// Runs the protocol of `cfg` on `network` (what the stage does, also used by benchmarks).
 pub fn simulate_protocol(cfg: &Config, net: Net, network: &Network) -> Result<ProtocolOutput> {
-    let edges: Vec<(u32, u32, i16)> = network.edges.iter().map(|e| (e.source, e.target, e.weight_mantissa)).collect();
-    let reservoir = Reservoir { edges: &edges, n_neurons: network.n_neurons() as u32, n_exc: network.n_exc as u32 };
-    run_protocol(&reservoir, &compartment(cfg.loihi.get(net)), Some(&pool_params(cfg, net)), &protocol_params(cfg, net))
+    let edges: Vec<(u32, u32, i16)> = network
+        .edges
+        .iter()
+        .map(|e| (e.source, e.target, e.weight_mantissa))
+        .collect();
+    let reservoir = Reservoir {
+        edges: &edges,
+        n_neurons: network.n_neurons() as u32,
+        n_exc: network.n_exc as u32,
+    };
+    run_protocol(
+        &reservoir,
+        &compartment(cfg.loihi.get(net)),
+        Some(&pool_params(cfg, net)),
+        &protocol_params(cfg, net),
+    )
 }
 
 fn spike_table(spikes: &[(u16, u32, u32)]) -> Table {
@@ -77,7 +94,12 @@ pub fn spikes_from_table(t: &Table) -> Result<Vec<(u16, u32, u32)>> {
     let trial = t.u32s("trial")?;
     let step = t.u32s("step")?;
     let neuron = t.u32s("neuron")?;
-    Ok(trial.iter().zip(&step).zip(&neuron).map(|((&a, &b), &c)| (a as u16, b, c)).collect())
+    Ok(trial
+        .iter()
+        .zip(&step)
+        .zip(&neuron)
+        .map(|((&a, &b), &c)| (a as u16, b, c))
+        .collect())
 }
 
 impl SpikesStage {
@@ -113,7 +135,10 @@ impl Stage for SpikesStage {
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = self.connectivity();
-        let network = network_from_tables(&ctx.read(&conn, "neurons.parquet")?, &ctx.read(&conn, "edges.parquet")?)?;
+        let network = network_from_tables(
+            &ctx.read(&conn, "neurons.parquet")?,
+            &ctx.read(&conn, "edges.parquet")?,
+        )?;
         let out = simulate_protocol(ctx.config(), self.net, &network)?;
         ctx.write("spikes_exc.parquet", &spike_table(&out.exc_spikes))?;
         ctx.write("spikes_pool.parquet", &spike_table(&out.pool_spikes))?;

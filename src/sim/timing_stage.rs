@@ -38,24 +38,55 @@ impl Stage for TimingsStage {
         1
     }
     fn inputs(&self) -> Vec<StageId> {
-        Net::ALL.iter().map(|&n| StageId::for_net(StageKind::Connectivity, n)).collect()
+        Net::ALL
+            .iter()
+            .map(|&n| StageId::for_net(StageKind::Connectivity, n))
+            .collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
-        Ok(json!({ "loihi": c.loihi, "protocol": c.protocol, "pooling": c.pooling, "readout_bins": c.readout.n_bins, "bin_steps": c.readout.bin_steps, "repeats": REPEATS }))
+        Ok(
+            json!({ "loihi": c.loihi, "protocol": c.protocol, "pooling": c.pooling, "readout_bins": c.readout.n_bins, "bin_steps": c.readout.bin_steps, "repeats": REPEATS }),
+        )
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let cfg = ctx.config().clone();
-        let mut rows = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut rows = (
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+            Vec::new(),
+        );
         let mut numbers = Numbers::new();
         let robot_s = cfg.readout.n_bins as f64 * cfg.readout.bin_steps as f64 / 1000.0;
-        let bar = ctx.progress_bar((Net::ALL.len() * cfg.protocol.trials as usize * REPEATS as usize) as u64, "timing trials");
+        let bar = ctx.progress_bar(
+            (Net::ALL.len() * cfg.protocol.trials as usize * REPEATS as usize) as u64,
+            "timing trials",
+        );
         for net in Net::ALL {
             let conn = StageId::for_net(StageKind::Connectivity, net);
-            let network = network_from_tables(&ctx.read(&conn, "neurons.parquet")?, &ctx.read(&conn, "edges.parquet")?)?;
-            let edges: Vec<(u32, u32, i16)> = network.edges.iter().map(|e| (e.source, e.target, e.weight_mantissa)).collect();
-            let reservoir = Reservoir { edges: &edges, n_neurons: network.n_neurons() as u32, n_exc: network.n_exc as u32 };
-            let mut prepared = PreparedProtocol::new(&reservoir, &compartment(cfg.loihi.get(net)), Some(&pool_params(&cfg, net)), &protocol_params(&cfg, net))?;
+            let network = network_from_tables(
+                &ctx.read(&conn, "neurons.parquet")?,
+                &ctx.read(&conn, "edges.parquet")?,
+            )?;
+            let edges: Vec<(u32, u32, i16)> = network
+                .edges
+                .iter()
+                .map(|e| (e.source, e.target, e.weight_mantissa))
+                .collect();
+            let reservoir = Reservoir {
+                edges: &edges,
+                n_neurons: network.n_neurons() as u32,
+                n_exc: network.n_exc as u32,
+            };
+            let mut prepared = PreparedProtocol::new(
+                &reservoir,
+                &compartment(cfg.loihi.get(net)),
+                Some(&pool_params(&cfg, net)),
+                &protocol_params(&cfg, net),
+            )?;
             let mut walls = Vec::new();
             for repeat in 0..REPEATS {
                 for trial in 0..cfg.protocol.trials as usize {

@@ -2,9 +2,7 @@
 //! compares outputs with the expected values by the README's rule. `aniso stats-cases` is a thin
 //! wrapper over [`run_cases`].
 
-use super::{
-    fano, ks, levene, mannwhitney, metrics, pca, regression, savgol, ttest, Alternative,
-};
+use super::{fano, ks, levene, mannwhitney, metrics, pca, regression, savgol, ttest, Alternative};
 use anyhow::{anyhow, bail, Context};
 use faer::Mat;
 use serde::Serialize;
@@ -36,8 +34,19 @@ pub struct CasesReport {
 
 /// The kinds [`run_cases`] computes.
 pub const KNOWN_KINDS: &[&str] = &[
-    "levene", "mannwhitneyu", "mannwhitneyu_legacy", "ttest_ind", "ks_2samp", "ks_2samp_legacy",
-    "savgol_filter", "elastic_net", "ols", "pca_pc1", "fano", "fano_trials", "error_metrics",
+    "levene",
+    "mannwhitneyu",
+    "mannwhitneyu_legacy",
+    "ttest_ind",
+    "ks_2samp",
+    "ks_2samp_legacy",
+    "savgol_filter",
+    "elastic_net",
+    "ols",
+    "pca_pc1",
+    "fano",
+    "fano_trials",
+    "error_metrics",
     "nrmse_summary",
 ];
 
@@ -63,7 +72,11 @@ pub fn run_cases(cases: &Value) -> anyhow::Result<CasesReport> {
             .ok_or_else(|| anyhow!("case {id}: \"kind\" must be a string"))?
             .to_string();
         if !KNOWN_KINDS.contains(&kind.as_str()) {
-            skipped.push(SkippedCase { id, reason: format!("unknown kind {kind:?}"), kind });
+            skipped.push(SkippedCase {
+                id,
+                reason: format!("unknown kind {kind:?}"),
+                kind,
+            });
             continue;
         }
         let ctx = Case::new(&id, case)?;
@@ -76,7 +89,11 @@ pub fn run_cases(cases: &Value) -> anyhow::Result<CasesReport> {
         "n_results": results.len(),
         "n_skipped": skipped.len(),
     });
-    Ok(CasesReport { meta, results, skipped })
+    Ok(CasesReport {
+        meta,
+        results,
+        skipped,
+    })
 }
 
 /// Accessors that turn schema violations into errors naming the case and the field.
@@ -101,14 +118,22 @@ impl<'a> Case<'a> {
     }
 
     fn input(&self, key: &str) -> anyhow::Result<&'a Value> {
-        self.inputs.get(key).ok_or_else(|| anyhow!("case {}: missing input \"inputs.{key}\"", self.id))
+        self.inputs
+            .get(key)
+            .ok_or_else(|| anyhow!("case {}: missing input \"inputs.{key}\"", self.id))
     }
 
     fn numbers(&self, field: &str, v: &Value) -> anyhow::Result<Vec<f64>> {
-        let arr = v.as_array().ok_or_else(|| anyhow!("case {}: {field} must be an array of numbers", self.id))?;
+        let arr = v
+            .as_array()
+            .ok_or_else(|| anyhow!("case {}: {field} must be an array of numbers", self.id))?;
         arr.iter()
             .enumerate()
-            .map(|(i, e)| e.as_f64().ok_or_else(|| anyhow!("case {}: {field}[{i}] must be a number, got {e}", self.id)))
+            .map(|(i, e)| {
+                e.as_f64().ok_or_else(|| {
+                    anyhow!("case {}: {field}[{i}] must be a number, got {e}", self.id)
+                })
+            })
             .collect()
     }
 
@@ -118,8 +143,14 @@ impl<'a> Case<'a> {
 
     /// A list of arrays (ragged allowed).
     fn vectors(&self, key: &str) -> anyhow::Result<Vec<Vec<f64>>> {
-        let arr = self.input(key)?.as_array().ok_or_else(|| anyhow!("case {}: inputs.{key} must be an array of arrays", self.id))?;
-        arr.iter().enumerate().map(|(i, r)| self.numbers(&format!("inputs.{key}[{i}]"), r)).collect()
+        let arr = self
+            .input(key)?
+            .as_array()
+            .ok_or_else(|| anyhow!("case {}: inputs.{key} must be an array of arrays", self.id))?;
+        arr.iter()
+            .enumerate()
+            .map(|(i, r)| self.numbers(&format!("inputs.{key}[{i}]"), r))
+            .collect()
     }
 
     /// A rectangular matrix given as a list of rows.
@@ -127,10 +158,17 @@ impl<'a> Case<'a> {
         let rows = self.vectors(key)?;
         let ncols = rows.first().map_or(0, Vec::len);
         if rows.is_empty() || ncols == 0 {
-            bail!("case {}: inputs.{key} must be a non-empty matrix (list of rows)", self.id);
+            bail!(
+                "case {}: inputs.{key} must be a non-empty matrix (list of rows)",
+                self.id
+            );
         }
         if let Some(i) = rows.iter().position(|r| r.len() != ncols) {
-            bail!("case {}: inputs.{key} row {i} has {} columns, expected {ncols}", self.id, rows[i].len());
+            bail!(
+                "case {}: inputs.{key} row {i} has {} columns, expected {ncols}",
+                self.id,
+                rows[i].len()
+            );
         }
         Ok(Mat::<f64>::from_fn(rows.len(), ncols, |i, j| rows[i][j]))
     }
@@ -151,24 +189,35 @@ impl<'a> Case<'a> {
         match self.param(key) {
             None => Ok(default),
             Some(Value::Bool(b)) => Ok(*b),
-            Some(v) => bail!("case {}: params.{key} must be true or false, got {v}", self.id),
+            Some(v) => bail!(
+                "case {}: params.{key} must be true or false, got {v}",
+                self.id
+            ),
         }
     }
 
     fn f64_param(&self, key: &str, default: Option<f64>) -> anyhow::Result<f64> {
         match self.param(key) {
-            None => default.ok_or_else(|| anyhow!("case {}: missing parameter params.{key}", self.id)),
-            Some(v) => v.as_f64().ok_or_else(|| anyhow!("case {}: params.{key} must be a number, got {v}", self.id)),
+            None => {
+                default.ok_or_else(|| anyhow!("case {}: missing parameter params.{key}", self.id))
+            }
+            Some(v) => v
+                .as_f64()
+                .ok_or_else(|| anyhow!("case {}: params.{key} must be a number, got {v}", self.id)),
         }
     }
 
     fn usize_param(&self, key: &str, default: Option<usize>) -> anyhow::Result<usize> {
         match self.param(key) {
-            None => default.ok_or_else(|| anyhow!("case {}: missing parameter params.{key}", self.id)),
-            Some(v) => v
-                .as_u64()
-                .map(|u| u as usize)
-                .ok_or_else(|| anyhow!("case {}: params.{key} must be a non-negative integer, got {v}", self.id)),
+            None => {
+                default.ok_or_else(|| anyhow!("case {}: missing parameter params.{key}", self.id))
+            }
+            Some(v) => v.as_u64().map(|u| u as usize).ok_or_else(|| {
+                anyhow!(
+                    "case {}: params.{key} must be a non-negative integer, got {v}",
+                    self.id
+                )
+            }),
         }
     }
 
@@ -178,7 +227,10 @@ impl<'a> Case<'a> {
     }
 
     fn alternative(&self) -> anyhow::Result<Alternative> {
-        self.parsed("alternative", Alternative::parse(&self.str_param("alternative", "two-sided")?))
+        self.parsed(
+            "alternative",
+            Alternative::parse(&self.str_param("alternative", "two-sided")?),
+        )
     }
 
     /// A parameter that must have one particular value (the only one implemented).
@@ -188,7 +240,10 @@ impl<'a> Case<'a> {
             _ => *v == allowed,
         };
         match self.param(key) {
-            Some(v) if !same(v) => bail!("case {}: params.{key} = {v} is not supported (only {allowed})", self.id),
+            Some(v) if !same(v) => bail!(
+                "case {}: params.{key} = {v} is not supported (only {allowed})",
+                self.id
+            ),
             _ => Ok(()),
         }
     }
@@ -204,30 +259,64 @@ fn outputs(pairs: Vec<(&str, Value)>) -> Map<String, Value> {
 }
 
 fn compute(c: &Case<'_>, kind: &str) -> anyhow::Result<Map<String, Value>> {
-    let test = |r: super::TestResult| outputs(vec![("statistic", num(r.statistic)), ("pvalue", num(r.pvalue))]);
+    let test = |r: super::TestResult| {
+        outputs(vec![
+            ("statistic", num(r.statistic)),
+            ("pvalue", num(r.pvalue)),
+        ])
+    };
     Ok(match kind {
         "levene" => {
             let center = match c.str_param("center", "median")?.as_str() {
-                "trimmed" => levene::LeveneCenter::Trimmed(c.f64_param("proportiontocut", Some(0.05))?),
+                "trimmed" => {
+                    levene::LeveneCenter::Trimmed(c.f64_param("proportiontocut", Some(0.05))?)
+                }
                 s => c.parsed("center", levene::LeveneCenter::parse(s))?,
             };
             let samples = c.vectors("samples")?;
             test(levene::levene(&samples, center)?)
         }
         "mannwhitneyu" => {
-            let method = c.parsed("method", mannwhitney::MwuMethod::parse(&c.str_param("method", "auto")?))?;
+            let method = c.parsed(
+                "method",
+                mannwhitney::MwuMethod::parse(&c.str_param("method", "auto")?),
+            )?;
             let continuity = c.bool_param("use_continuity", true)?;
-            test(mannwhitney::mannwhitneyu(&c.vector("x")?, &c.vector("y")?, continuity, c.alternative()?, method)?)
+            test(mannwhitney::mannwhitneyu(
+                &c.vector("x")?,
+                &c.vector("y")?,
+                continuity,
+                c.alternative()?,
+                method,
+            )?)
         }
-        "mannwhitneyu_legacy" => test(mannwhitney::mannwhitneyu_legacy(&c.vector("x")?, &c.vector("y")?)?),
+        "mannwhitneyu_legacy" => test(mannwhitney::mannwhitneyu_legacy(
+            &c.vector("x")?,
+            &c.vector("y")?,
+        )?),
         "ttest_ind" => {
-            let r = ttest::ttest_ind(&c.vector("x")?, &c.vector("y")?, c.bool_param("equal_var", true)?, c.alternative()?);
-            outputs(vec![("statistic", num(r.statistic)), ("pvalue", num(r.pvalue)), ("df", num(r.df))])
+            let r = ttest::ttest_ind(
+                &c.vector("x")?,
+                &c.vector("y")?,
+                c.bool_param("equal_var", true)?,
+                c.alternative()?,
+            );
+            outputs(vec![
+                ("statistic", num(r.statistic)),
+                ("pvalue", num(r.pvalue)),
+                ("df", num(r.df)),
+            ])
         }
         "ks_2samp" => {
-            let method = c.parsed("method", ks::KsMethod::parse(&c.str_param("method", "auto")?))?;
+            let method = c.parsed(
+                "method",
+                ks::KsMethod::parse(&c.str_param("method", "auto")?),
+            )?;
             let r = ks::ks_2samp(&c.vector("x")?, &c.vector("y")?, c.alternative()?, method)?;
-            outputs(vec![("statistic", num(r.statistic)), ("pvalue", num(r.pvalue))])
+            outputs(vec![
+                ("statistic", num(r.statistic)),
+                ("pvalue", num(r.pvalue)),
+            ])
         }
         "ks_2samp_legacy" => test(ks::ks_2samp_legacy(&c.vector("x")?, &c.vector("y")?)?),
         "savgol_filter" => {
@@ -235,14 +324,19 @@ fn compute(c: &Case<'_>, kind: &str) -> anyhow::Result<Map<String, Value>> {
             c.require("deriv", json!(0))?;
             let w = c.usize_param("window_length", None)?;
             let p = c.usize_param("polyorder", None)?;
-            outputs(vec![("y", json!(savgol::savgol_filter(&c.vector("x")?, w, p)?))])
+            outputs(vec![(
+                "y",
+                json!(savgol::savgol_filter(&c.vector("x")?, w, p)?),
+            )])
         }
         "elastic_net" => {
             c.require("refit", json!(false))?;
             let x = c.matrix("X")?;
             let y = c.vector("y")?;
             let alpha = match c.param("alpha") {
-                Some(Value::Array(_)) => c.numbers("params.alpha", c.param("alpha").unwrap_or(&Value::Null))?,
+                Some(Value::Array(_)) => {
+                    c.numbers("params.alpha", c.param("alpha").unwrap_or(&Value::Null))?
+                }
                 _ => vec![c.f64_param("alpha", None)?; x.ncols()],
             };
             let opts = regression::ElasticNetOptions {
@@ -252,7 +346,10 @@ fn compute(c: &Case<'_>, kind: &str) -> anyhow::Result<Map<String, Value>> {
                 cnvrg_tol: c.f64_param("cnvrg_tol", Some(1e-10))?,
                 zero_tol: c.f64_param("zero_tol", Some(1e-8))?,
             };
-            outputs(vec![("params", json!(regression::fit_regularized(x.as_ref(), &y, &opts)?.params))])
+            outputs(vec![(
+                "params",
+                json!(regression::fit_regularized(x.as_ref(), &y, &opts)?.params),
+            )])
         }
         "ols" => {
             let x = c.matrix("X")?;
@@ -267,33 +364,54 @@ fn compute(c: &Case<'_>, kind: &str) -> anyhow::Result<Map<String, Value>> {
         "pca_pc1" => {
             c.require("center", json!(true))?;
             c.require("scale", json!(false))?;
-            let sign = c.parsed("sign", pca::SignRule::parse(&c.str_param("sign", "max_abs_loading_positive")?))?;
+            let sign = c.parsed(
+                "sign",
+                pca::SignRule::parse(&c.str_param("sign", "max_abs_loading_positive")?),
+            )?;
             let r = pca::pca(c.matrix("X")?.as_ref(), 1, sign)?;
             outputs(vec![
                 ("scores", json!(r.scores[0])),
                 ("loading", json!(r.components[0])),
                 ("explained_variance", num(r.explained_variance[0])),
-                ("explained_variance_ratio", num(r.explained_variance_ratio[0])),
+                (
+                    "explained_variance_ratio",
+                    num(r.explained_variance_ratio[0]),
+                ),
             ])
         }
         "fano" => {
             c.require("skip_zero_mean", json!(true))?;
             let r = fano::fano_factor(&c.vectors("counts")?, c.usize_param("ddof", Some(0))?)?;
-            outputs(vec![("ff_per_row", json!(r.ff_per_row)), ("ff_mean", num(r.ff_mean))])
+            outputs(vec![
+                ("ff_per_row", json!(r.ff_per_row)),
+                ("ff_mean", num(r.ff_mean)),
+            ])
         }
         "fano_trials" => {
             c.require("skip_zero_mean", json!(true))?;
-            let raw = c.input("spikes")?.as_array().ok_or_else(|| anyhow!("case {}: inputs.spikes must be a 3-D array", c.id))?;
+            let raw = c
+                .input("spikes")?
+                .as_array()
+                .ok_or_else(|| anyhow!("case {}: inputs.spikes must be a 3-D array", c.id))?;
             let spikes = raw
                 .iter()
                 .enumerate()
                 .map(|(t, trial)| {
-                    let rows = trial.as_array().ok_or_else(|| anyhow!("case {}: inputs.spikes[{t}] must be an array of rows", c.id))?;
-                    rows.iter().enumerate().map(|(n, r)| c.numbers(&format!("inputs.spikes[{t}][{n}]"), r)).collect()
+                    let rows = trial.as_array().ok_or_else(|| {
+                        anyhow!("case {}: inputs.spikes[{t}] must be an array of rows", c.id)
+                    })?;
+                    rows.iter()
+                        .enumerate()
+                        .map(|(n, r)| c.numbers(&format!("inputs.spikes[{t}][{n}]"), r))
+                        .collect()
                 })
                 .collect::<anyhow::Result<Vec<Vec<Vec<f64>>>>>()?;
             let r = fano::fano_trials(&spikes, c.usize_param("ddof", Some(0))?)?;
-            outputs(vec![("ff_per_trial", json!(r.ff_per_trial)), ("ff_mean", num(r.ff_mean)), ("ff_sd", num(r.ff_sd))])
+            outputs(vec![
+                ("ff_per_trial", json!(r.ff_per_trial)),
+                ("ff_mean", num(r.ff_mean)),
+                ("ff_sd", num(r.ff_sd)),
+            ])
         }
         "error_metrics" => {
             let m = metrics::error_metrics(&c.vector("target")?, &c.vector("pred")?)?;
@@ -304,8 +422,16 @@ fn compute(c: &Case<'_>, kind: &str) -> anyhow::Result<Map<String, Value>> {
         }
         "nrmse_summary" => {
             c.require("normalisation", json!("range"))?;
-            let r = metrics::nrmse_summary(&c.vectors("targets")?, &c.vectors("preds")?, c.usize_param("sd_ddof", Some(0))?)?;
-            outputs(vec![("nrmse_range", json!(r.nrmse_range)), ("mean", num(r.mean)), ("sd", num(r.sd))])
+            let r = metrics::nrmse_summary(
+                &c.vectors("targets")?,
+                &c.vectors("preds")?,
+                c.usize_param("sd_ddof", Some(0))?,
+            )?;
+            outputs(vec![
+                ("nrmse_range", json!(r.nrmse_range)),
+                ("mean", num(r.mean)),
+                ("sd", num(r.sd)),
+            ])
         }
         other => bail!("kind {other:?} is listed as known but has no implementation"),
     })
@@ -317,7 +443,11 @@ fn rel_err(a: &Value, e: f64, floor: f64) -> f64 {
         Some(a) if a == e => 0.0,
         Some(a) => {
             let r = (a - e).abs() / e.abs().max(floor);
-            if r.is_nan() { f64::INFINITY } else { r }
+            if r.is_nan() {
+                f64::INFINITY
+            } else {
+                r
+            }
         }
         None => f64::INFINITY,
     }
@@ -332,7 +462,9 @@ fn array_err(a: &Value, e: &[Value]) -> f64 {
             other => out.push(other),
         }
     }
-    let Some(a_items) = a.as_array() else { return f64::INFINITY };
+    let Some(a_items) = a.as_array() else {
+        return f64::INFINITY;
+    };
     if a_items.len() != e.len() {
         return f64::INFINITY;
     }
@@ -343,10 +475,19 @@ fn array_err(a: &Value, e: &[Value]) -> f64 {
     if ef.len() != af.len() {
         return f64::INFINITY;
     }
-    let floor = 1e-14 * ef.iter().filter_map(|v| v.as_f64()).fold(0.0f64, |m, v| m.max(v.abs()));
+    let floor = 1e-14
+        * ef.iter()
+            .filter_map(|v| v.as_f64())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
     ef.iter().zip(&af).fold(0.0f64, |m, (e, a)| {
         let err = match (e.as_f64(), e.is_null()) {
-            (_, true) => if a.is_null() { 0.0 } else { f64::INFINITY },
+            (_, true) => {
+                if a.is_null() {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            }
             (Some(ev), _) => rel_err(a, ev, floor),
             (None, _) => f64::INFINITY,
         };
@@ -359,18 +500,35 @@ fn array_err(a: &Value, e: &[Value]) -> f64 {
 /// `null`. Returns the largest error over every expected key and whether it is ≤ the case's
 /// `tol` (1e-10 when absent). A missing key or a shape mismatch gives (inf, false).
 pub fn compare(expected_case: &Value, outputs: &Value) -> (f64, bool) {
-    let tol = expected_case.get("tol").and_then(Value::as_f64).unwrap_or(1e-10);
+    let tol = expected_case
+        .get("tol")
+        .and_then(Value::as_f64)
+        .unwrap_or(1e-10);
     let Some(expected) = expected_case.get("expected").and_then(Value::as_object) else {
         return (f64::INFINITY, false);
     };
     let mut worst = 0.0f64;
     for (key, e) in expected {
-        let Some(a) = outputs.get(key) else { return (f64::INFINITY, false) };
+        let Some(a) = outputs.get(key) else {
+            return (f64::INFINITY, false);
+        };
         let err = match e {
             Value::Array(items) => array_err(a, items),
             Value::Number(_) => rel_err(a, e.as_f64().unwrap_or(f64::NAN), 1e-300),
-            Value::Null => if a.is_null() { 0.0 } else { f64::INFINITY },
-            other => if a == other { 0.0 } else { f64::INFINITY },
+            Value::Null => {
+                if a.is_null() {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            }
+            other => {
+                if a == other {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            }
         };
         worst = worst.max(err);
     }

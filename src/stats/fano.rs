@@ -19,7 +19,10 @@ pub struct FanoResult {
 /// Errors: rows of different lengths or an empty row.
 pub fn fano_factor(counts: &[Vec<f64>], ddof: usize) -> anyhow::Result<FanoResult> {
     if let Some(first) = counts.first() {
-        if let Some(i) = counts.iter().position(|r| r.len() != first.len() || r.is_empty()) {
+        if let Some(i) = counts
+            .iter()
+            .position(|r| r.len() != first.len() || r.is_empty())
+        {
             anyhow::bail!(
                 "fano: row {i} has {} values; every row needs the same non-zero length ({})",
                 counts[i].len(),
@@ -31,11 +34,18 @@ pub fn fano_factor(counts: &[Vec<f64>], ddof: usize) -> anyhow::Result<FanoResul
         .iter()
         .map(|row| {
             let m = mean(row);
-            if m == 0.0 { None } else { Some(var(row, ddof) / m) }
+            if m == 0.0 {
+                None
+            } else {
+                Some(var(row, ddof) / m)
+            }
         })
         .collect();
     let kept: Vec<f64> = ff_per_row.iter().flatten().copied().collect();
-    Ok(FanoResult { ff_mean: mean(&kept), ff_per_row })
+    Ok(FanoResult {
+        ff_mean: mean(&kept),
+        ff_per_row,
+    })
 }
 
 /// The paper's "FF mean ± SD": per trial the [`fano_factor`] mean over neurons, then the mean
@@ -55,9 +65,17 @@ pub fn fano_trials(spikes: &[Vec<Vec<f64>>], ddof: usize) -> anyhow::Result<Fano
     let ff_per_trial = spikes
         .iter()
         .enumerate()
-        .map(|(t, trial)| fano_factor(trial, ddof).map(|r| r.ff_mean).map_err(|e| e.context(format!("trial {t}"))))
+        .map(|(t, trial)| {
+            fano_factor(trial, ddof)
+                .map(|r| r.ff_mean)
+                .map_err(|e| e.context(format!("trial {t}")))
+        })
         .collect::<anyhow::Result<Vec<f64>>>()?;
-    Ok(FanoTrials { ff_mean: mean(&ff_per_trial), ff_sd: var(&ff_per_trial, 0).sqrt(), ff_per_trial })
+    Ok(FanoTrials {
+        ff_mean: mean(&ff_per_trial),
+        ff_sd: var(&ff_per_trial, 0).sqrt(),
+        ff_per_trial,
+    })
 }
 
 #[cfg(test)]
@@ -67,7 +85,9 @@ mod tests {
     #[test]
     fn binary_train_has_ff_one_minus_rate() {
         // 0/1 train with rate r: var = r(1 − r), FF = 1 − r.
-        let row: Vec<f64> = (0..200).map(|i| if i % 8 == 0 { 1.0 } else { 0.0 }).collect();
+        let row: Vec<f64> = (0..200)
+            .map(|i| if i % 8 == 0 { 1.0 } else { 0.0 })
+            .collect();
         let r = fano_factor(&[row, vec![0.0; 200]], 0).unwrap();
         assert!((r.ff_per_row[0].unwrap() - (1.0 - 25.0 / 200.0)).abs() < 1e-15);
         assert_eq!(r.ff_per_row[1], None);

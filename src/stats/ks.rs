@@ -24,7 +24,9 @@ impl KsMethod {
             "exact" => Ok(Self::Exact),
             "asymp" => Ok(Self::Asymp),
             other => {
-                anyhow::bail!("unknown KS method {other:?}: expected \"auto\", \"exact\" or \"asymp\"")
+                anyhow::bail!(
+                    "unknown KS method {other:?}: expected \"auto\", \"exact\" or \"asymp\""
+                )
             }
         }
     }
@@ -123,7 +125,11 @@ fn outer_prob_inside(m: usize, n: usize, g: usize, h: usize) -> f64 {
         let mut val = if new_lo == 0 { 0.0 } else { 1.0 };
         let fi = i as f64;
         for j in new_lo..new_hi {
-            let left = if j >= lo && j < hi { col[(j - lo) as usize] } else { 1.0 };
+            let left = if j >= lo && j < hi {
+                col[(j - lo) as usize]
+            } else {
+                1.0
+            };
             let fj = j as f64;
             // Paths into (i, j) come from (i−1, j) with weight i/(i+j) and from (i, j−1) with j/(i+j).
             val = (left * fi + val * fj) / (fi + fj);
@@ -148,7 +154,9 @@ fn count_paths_outside(m: usize, n: usize, g: usize, h: usize) -> f64 {
     }
     let lxj = n_paths as usize;
     // x_j: the first x at which the boundary is reached at height j.
-    let xj: Vec<u64> = (0..lxj as i64).map(|j| ((hh + mg * j + ng - 1) / ng) as u64).collect();
+    let xj: Vec<u64> = (0..lxj as i64)
+        .map(|j| ((hh + mg * j + ng - 1) / ng) as u64)
+        .collect();
     let mut b = vec![0.0; lxj];
     b[0] = 1.0;
     for j in 1..lxj {
@@ -180,7 +188,9 @@ fn exact_pvalue(n1: usize, n2: usize, d: f64, alternative: Alternative) -> (f64,
         Alternative::TwoSided if n1 == n2 => prob_outside_square(n1, h),
         Alternative::TwoSided => outer_prob_inside(n1, n2, g, h),
         // One-sided, equal sizes: C(2n, n−h)/C(2n, n) as a product of h ratios.
-        _ if n1 == n2 => (0..h).map(|j| (n1 - j) as f64 / (n1 as f64 + j as f64 + 1.0)).product(),
+        _ if n1 == n2 => (0..h)
+            .map(|j| (n1 - j) as f64 / (n1 as f64 + j as f64 + 1.0))
+            .product(),
         _ => {
             let paths = count_paths_outside(n1, n2, g, h);
             let all = binom((n1 + n2) as u64, n1 as u64);
@@ -199,7 +209,12 @@ fn exact_pvalue(n1: usize, n2: usize, d: f64, alternative: Alternative) -> (f64,
 
 /// Asymptotic p: two-sided `kstwo.sf(D, round(en))`, one-sided Hodges eq. 5.3;
 /// en = m·n/(m + n) with m ≥ n.
-fn asymptotic_pvalue(n1: usize, n2: usize, d: f64, alternative: Alternative) -> anyhow::Result<f64> {
+fn asymptotic_pvalue(
+    n1: usize,
+    n2: usize,
+    d: f64,
+    alternative: Alternative,
+) -> anyhow::Result<f64> {
     let (m, n) = (n1.max(n2) as f64, n1.min(n2) as f64);
     let en = m * n / (m + n);
     Ok(match alternative {
@@ -218,7 +233,12 @@ fn asymptotic_pvalue(n1: usize, n2: usize, d: f64, alternative: Alternative) -> 
 /// evaluated in float64 it falls back to the asymptotic p (as scipy does, with a warning there).
 /// Errors: empty samples, NaN values; the two-sided asymptotic path for round(en) > 140 outside
 /// the regions `kstwo_sf` implements (see `kstwo.rs`).
-pub fn ks_2samp(x: &[f64], y: &[f64], alternative: Alternative, method: KsMethod) -> anyhow::Result<KsResult> {
+pub fn ks_2samp(
+    x: &[f64],
+    y: &[f64],
+    alternative: Alternative,
+    method: KsMethod,
+) -> anyhow::Result<KsResult> {
     check_sample("x", x)?;
     check_sample("y", y)?;
     let (n1, n2) = (x.len(), y.len());
@@ -232,7 +252,9 @@ pub fn ks_2samp(x: &[f64], y: &[f64], alternative: Alternative, method: KsMethod
         KsMethod::Auto if n1.max(n2) <= MAX_AUTO_N => KsMethod::Exact,
         KsMethod::Auto => KsMethod::Asymp,
         // scipy switches a forced exact to asymptotic when lcm(n1, n2) would overflow int32.
-        KsMethod::Exact if (n1 / gcd(n1, n2)) as f64 >= i32::MAX as f64 / (n2 / gcd(n1, n2)) as f64 => {
+        KsMethod::Exact
+            if (n1 / gcd(n1, n2)) as f64 >= i32::MAX as f64 / (n2 / gcd(n1, n2)) as f64 =>
+        {
             KsMethod::Asymp
         }
         m => m,
@@ -249,7 +271,12 @@ pub fn ks_2samp(x: &[f64], y: &[f64], alternative: Alternative, method: KsMethod
     if method_used == KsMethod::Asymp {
         pvalue = asymptotic_pvalue(n1, n2, d, alternative)?;
     }
-    Ok(KsResult { statistic: d, pvalue: pvalue.clamp(0.0, 1.0), statistic_sign: sign, method_used })
+    Ok(KsResult {
+        statistic: d,
+        pvalue: pvalue.clamp(0.0, 1.0),
+        statistic_sign: sign,
+        method_used,
+    })
 }
 
 /// The pre-1.3 `ks_2samp(x, y)` (two-sided only): D = max|F1 − F2| (not rounded),
@@ -261,7 +288,10 @@ pub fn ks_2samp_legacy(x: &[f64], y: &[f64]) -> anyhow::Result<TestResult> {
     let d = d_plus.max(d_minus);
     let (n1, n2) = (x.len() as f64, y.len() as f64);
     let en = (n1 * n2 / (n1 + n2)).sqrt();
-    Ok(TestResult { statistic: d, pvalue: kolmogorov_sf((en + 0.12 + 0.11 / en) * d) })
+    Ok(TestResult {
+        statistic: d,
+        pvalue: kolmogorov_sf((en + 0.12 + 0.11 / en) * d),
+    })
 }
 
 #[cfg(test)]
@@ -278,7 +308,11 @@ mod tests {
             }
             let (mut i, mut j, mut extreme) = (0i64, 0i64, 0i64);
             for pos in 0..(m + n) {
-                if mask & (1 << pos) != 0 { i += 1 } else { j += 1 }
+                if mask & (1 << pos) != 0 {
+                    i += 1
+                } else {
+                    j += 1
+                }
                 // (i/m − j/n)·lcm as an integer
                 let diff = i * (lcm / m) as i64 - j * (lcm / n) as i64;
                 extreme = extreme.max(if two_sided { diff.abs() } else { diff });
@@ -297,14 +331,24 @@ mod tests {
             let g = gcd(m, n);
             let lcm = m * n / g;
             for h in 1..=lcm {
-                let two = if m == n { prob_outside_square(m, h / (lcm / m)) } else { outer_prob_inside(m, n, g, h) };
+                let two = if m == n {
+                    prob_outside_square(m, h / (lcm / m))
+                } else {
+                    outer_prob_inside(m, n, g, h)
+                };
                 if m == n && h % (lcm / m) != 0 {
                     continue;
                 }
-                assert!((two - brute_force(m, n, h, true)).abs() < 1e-13, "two-sided {m} {n} {h}");
+                assert!(
+                    (two - brute_force(m, n, h, true)).abs() < 1e-13,
+                    "two-sided {m} {n} {h}"
+                );
                 if m != n {
                     let one = count_paths_outside(m, n, g, h) / binom((m + n) as u64, m as u64);
-                    assert!((one - brute_force(m, n, h, false)).abs() < 1e-13, "one-sided {m} {n} {h}");
+                    assert!(
+                        (one - brute_force(m, n, h, false)).abs() < 1e-13,
+                        "one-sided {m} {n} {h}"
+                    );
                 }
             }
         }

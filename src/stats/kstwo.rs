@@ -40,7 +40,11 @@ pub fn smirnov_sf(n: u64, d: f64) -> f64 {
         let base_low = 1.0 - d - jf / nf;
         // The last term can have base_low = 0 exactly; 0^(n−j) = 0 unless n = j.
         let low = if base_low <= 0.0 {
-            if n == j { 0.0 } else { f64::NEG_INFINITY }
+            if n == j {
+                0.0
+            } else {
+                f64::NEG_INFINITY
+            }
         } else {
             (nf - jf) * base_low.ln()
         };
@@ -104,7 +108,9 @@ pub fn kolmogorov_cdf_durbin(n: u64, d: f64) -> f64 {
         e as i64
     };
     // Binary powering: result = Hⁿ · 2^exp.
-    let mut result: Vec<f64> = (0..m * m).map(|i| if i / m == i % m { 1.0 } else { 0.0 }).collect();
+    let mut result: Vec<f64> = (0..m * m)
+        .map(|i| if i / m == i % m { 1.0 } else { 0.0 })
+        .collect();
     let mut result_exp: i64 = 0;
     let mut base = hm;
     let mut base_exp: i64 = 0;
@@ -156,7 +162,9 @@ pub fn kstwo_sf(d: f64, n: u64) -> anyhow::Result<f64> {
         }
         // Ruben–Gambino: P(D_n < d) = n!/nⁿ (2t − 1)ⁿ for 1/(2n) ≤ d ≤ 1/n.
         let cdf = if n <= 140 {
-            (1..=n).map(|i| i as f64 / nf * (2.0 * t - 1.0)).product::<f64>()
+            (1..=n)
+                .map(|i| i as f64 / nf * (2.0 * t - 1.0))
+                .product::<f64>()
         } else {
             use statrs::function::gamma::ln_gamma;
             (ln_gamma(nf + 1.0) - nf * nf.ln() + nf * (2.0 * t - 1.0).ln()).exp()
@@ -199,7 +207,9 @@ mod tests {
     fn durbin_matches_closed_forms_and_smirnov() {
         // Ruben–Gambino closed form at the lower end, t = n·d ∈ (1/2, 1].
         let (n, d) = (7u64, 0.12);
-        let closed: f64 = (1..=n).map(|i| i as f64 / 7.0 * (2.0 * 7.0 * d - 1.0)).product();
+        let closed: f64 = (1..=n)
+            .map(|i| i as f64 / 7.0 * (2.0 * 7.0 * d - 1.0))
+            .product();
         assert!((kolmogorov_cdf_durbin(n, d) - closed).abs() < 1e-14);
         // Upper end: P(D_n ≥ d) = 2(1 − d)ⁿ for n·d ≥ n − 1.
         let (n, d) = (6u64, 0.9);
@@ -209,7 +219,10 @@ mod tests {
         for (n, d) in [(10u64, 0.55), (25, 0.6), (40, 0.5)] {
             let durbin = 1.0 - kolmogorov_cdf_durbin(n, d);
             let twice = 2.0 * smirnov_sf(n, d);
-            assert!((durbin - twice).abs() < 1e-14, "n = {n}, d = {d}: {durbin:e} vs {twice:e}");
+            assert!(
+                (durbin - twice).abs() < 1e-14,
+                "n = {n}, d = {d}: {durbin:e} vs {twice:e}"
+            );
         }
     }
 

@@ -46,7 +46,7 @@ pub(crate) fn trim_mean(x: &[f64], proportion: f64) -> anyhow::Result<f64> {
     }
     let n = x.len();
     let lowercut = (proportion * n as f64) as usize; // Python int(): truncation
-    // scipy raises only when the cuts overlap; cuts that meet leave an empty slice (mean NaN).
+                                                     // scipy raises only when the cuts overlap; cuts that meet leave an empty slice (mean NaN).
     if 2 * lowercut > n {
         anyhow::bail!("trim proportion {proportion} is too big for a sample of {n} values");
     }
@@ -66,8 +66,14 @@ pub fn levene(samples: &[Vec<f64>], center: LeveneCenter) -> anyhow::Result<Test
     if k < 2 {
         anyhow::bail!("levene needs at least two samples, got {k}");
     }
-    let nan = TestResult { statistic: f64::NAN, pvalue: f64::NAN };
-    if samples.iter().any(|s| s.is_empty() || s.iter().any(|v| v.is_nan())) {
+    let nan = TestResult {
+        statistic: f64::NAN,
+        pvalue: f64::NAN,
+    };
+    if samples
+        .iter()
+        .any(|s| s.is_empty() || s.iter().any(|v| v.is_nan()))
+    {
         return Ok(nan);
     }
     let centers: Vec<f64> = samples
@@ -78,22 +84,33 @@ pub fn levene(samples: &[Vec<f64>], center: LeveneCenter) -> anyhow::Result<Test
             LeveneCenter::Trimmed(p) => trim_mean(s, p),
         })
         .collect::<anyhow::Result<_>>()?;
-    let z: Vec<Vec<f64>> =
-        samples.iter().zip(&centers).map(|(s, c)| s.iter().map(|v| (v - c).abs()).collect()).collect();
+    let z: Vec<Vec<f64>> = samples
+        .iter()
+        .zip(&centers)
+        .map(|(s, c)| s.iter().map(|v| (v - c).abs()).collect())
+        .collect();
     let z_bar_i: Vec<f64> = z.iter().map(|zi| mean(zi)).collect();
     let n_i: Vec<f64> = samples.iter().map(|s| s.len() as f64).collect();
     let n_tot: f64 = n_i.iter().sum();
     let z_bar = n_i.iter().zip(&z_bar_i).map(|(n, zb)| n * zb).sum::<f64>() / n_tot;
     let dfd = n_tot - k as f64;
     let dfn = k as f64 - 1.0;
-    let numer = dfd * n_i.iter().zip(&z_bar_i).map(|(n, zb)| n * (zb - z_bar).powi(2)).sum::<f64>();
+    let numer = dfd
+        * n_i
+            .iter()
+            .zip(&z_bar_i)
+            .map(|(n, zb)| n * (zb - z_bar).powi(2))
+            .sum::<f64>();
     let within: f64 = z
         .iter()
         .zip(&z_bar_i)
         .map(|(zi, zb)| zi.iter().map(|v| (v - zb).powi(2)).sum::<f64>())
         .sum();
     let w = numer / (dfn * within);
-    Ok(TestResult { statistic: w, pvalue: f_sf(w, dfn, dfd) })
+    Ok(TestResult {
+        statistic: w,
+        pvalue: f_sf(w, dfn, dfd),
+    })
 }
 
 #[cfg(test)]
@@ -103,7 +120,11 @@ mod tests {
     #[test]
     fn two_groups_equal_spread_gives_w_zero_and_p_one() {
         // Same absolute deviations in both groups → numerator exactly 0.
-        let r = levene(&[vec![1.0, 2.0, 3.0], vec![11.0, 12.0, 13.0]], LeveneCenter::Mean).unwrap();
+        let r = levene(
+            &[vec![1.0, 2.0, 3.0], vec![11.0, 12.0, 13.0]],
+            LeveneCenter::Mean,
+        )
+        .unwrap();
         assert_eq!(r.statistic, 0.0);
         assert_eq!(r.pvalue, 1.0);
     }

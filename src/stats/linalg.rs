@@ -3,10 +3,10 @@
 //! (checked in `regression` tests). The statistics must be bit-identical whatever the thread
 //! count, so these wrappers call the same faer kernels with `Par::Seq`.
 
+use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors};
 use faer::linalg::svd::{svd, svd_scratch, ComputeSvdVectors};
-use faer::diag::Diag;
 use faer::{Mat, MatRef, Par};
 
 /// Thin SVD A = U·diag(s)·Vᵀ, singular values non-increasing.
@@ -16,10 +16,25 @@ pub(crate) fn thin_svd(a: MatRef<'_, f64>) -> anyhow::Result<(Mat<f64>, Vec<f64>
     let mut u = Mat::<f64>::zeros(m, k);
     let mut v = Mat::<f64>::zeros(n, k);
     let mut s = Diag::<f64>::zeros(k);
-    let scratch = svd_scratch::<f64>(m, n, ComputeSvdVectors::Thin, ComputeSvdVectors::Thin, Par::Seq, Default::default());
+    let scratch = svd_scratch::<f64>(
+        m,
+        n,
+        ComputeSvdVectors::Thin,
+        ComputeSvdVectors::Thin,
+        Par::Seq,
+        Default::default(),
+    );
     let mut mem = MemBuffer::new(scratch);
-    svd(a, s.as_mut(), Some(u.as_mut()), Some(v.as_mut()), Par::Seq, MemStack::new(&mut mem), Default::default())
-        .map_err(|e| anyhow::anyhow!("SVD of a {m} × {n} matrix did not converge: {e:?}"))?;
+    svd(
+        a,
+        s.as_mut(),
+        Some(u.as_mut()),
+        Some(v.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|e| anyhow::anyhow!("SVD of a {m} × {n} matrix did not converge: {e:?}"))?;
     let s = (0..k).map(|i| s.column_vector()[i]).collect();
     Ok((u, s, v))
 }
@@ -30,9 +45,19 @@ pub(crate) fn eigh(a: MatRef<'_, f64>) -> anyhow::Result<(Vec<f64>, Mat<f64>)> {
     let n = a.nrows();
     let mut u = Mat::<f64>::zeros(n, n);
     let mut s = Diag::<f64>::zeros(n);
-    let scratch = self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, Default::default());
+    let scratch =
+        self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, Default::default());
     let mut mem = MemBuffer::new(scratch);
-    self_adjoint_evd(a, s.as_mut(), Some(u.as_mut()), Par::Seq, MemStack::new(&mut mem), Default::default())
-        .map_err(|e| anyhow::anyhow!("eigen-decomposition of a {n} × {n} matrix did not converge: {e:?}"))?;
+    self_adjoint_evd(
+        a,
+        s.as_mut(),
+        Some(u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|e| {
+        anyhow::anyhow!("eigen-decomposition of a {n} × {n} matrix did not converge: {e:?}")
+    })?;
     Ok(((0..n).map(|i| s.column_vector()[i]).collect(), u))
 }

@@ -1,7 +1,11 @@
 //! Mann–Whitney U: `scipy.stats.mannwhitneyu` (scipy 1.17, stats.md §2) and the pre-1.7 call
 //! without `alternative` that produced the paper's numbers (§2b).
 
-use super::{check_sample, distributions::{binom, norm_sf}, Alternative, TestResult};
+use super::{
+    check_sample,
+    distributions::{binom, norm_sf},
+    Alternative, TestResult,
+};
 
 /// How the p-value is computed (`method=` in scipy).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -156,7 +160,10 @@ pub fn mannwhitneyu(
             norm_sf(numerator / s)
         }
     };
-    Ok(TestResult { statistic: u1, pvalue: (p * factor).clamp(0.0, 1.0) })
+    Ok(TestResult {
+        statistic: u1,
+        pvalue: (p * factor).clamp(0.0, 1.0),
+    })
 }
 
 /// The pre-1.7 default call `mannwhitneyu(x, y)` (alternative=None), the paper's convention:
@@ -176,7 +183,10 @@ pub fn mannwhitneyu_legacy(x: &[f64], y: &[f64]) -> anyhow::Result<TestResult> {
     }
     let sd = (tie_correction * n1 * n2 * (n + 1.0) / 12.0).sqrt();
     let z = (u1.max(u2) - (n1 * n2 / 2.0 + 0.5)) / sd;
-    Ok(TestResult { statistic: u1.min(u2), pvalue: norm_sf(z.abs()) })
+    Ok(TestResult {
+        statistic: u1.min(u2),
+        pvalue: norm_sf(z.abs()),
+    })
 }
 
 #[cfg(test)]
@@ -233,8 +243,14 @@ mod tests {
     #[test]
     fn n1_equals_one_exact() {
         // x above all 5 y: U1 = 5; P(U ≥ 5) = 1/6 for m = 1, n = 5.
-        let r = mannwhitneyu(&[9.0], &[1.0, 2.0, 3.0, 4.0, 5.0], true, Alternative::Greater, MwuMethod::Auto)
-            .unwrap();
+        let r = mannwhitneyu(
+            &[9.0],
+            &[1.0, 2.0, 3.0, 4.0, 5.0],
+            true,
+            Alternative::Greater,
+            MwuMethod::Auto,
+        )
+        .unwrap();
         assert_eq!(r.statistic, 5.0);
         assert!((r.pvalue - 1.0 / 6.0).abs() < 1e-16);
     }

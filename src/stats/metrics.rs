@@ -28,12 +28,20 @@ pub struct ErrorMetrics {
 /// (division by zero), as numpy would.
 pub fn error_metrics(target: &[f64], pred: &[f64]) -> anyhow::Result<ErrorMetrics> {
     if target.len() != pred.len() {
-        anyhow::bail!("error metrics: target has {} values but pred has {}", target.len(), pred.len());
+        anyhow::bail!(
+            "error metrics: target has {} values but pred has {}",
+            target.len(),
+            pred.len()
+        );
     }
     if target.is_empty() {
         anyhow::bail!("error metrics: empty series");
     }
-    let sq: Vec<f64> = target.iter().zip(pred).map(|(t, p)| (p - t) * (p - t)).collect();
+    let sq: Vec<f64> = target
+        .iter()
+        .zip(pred)
+        .map(|(t, p)| (p - t) * (p - t))
+        .collect();
     let mse = mean(&sq);
     let rmse = mse.sqrt();
     let max = target.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -59,7 +67,11 @@ pub struct NrmseSummary {
     pub sd: f64,
 }
 
-pub fn nrmse_summary(targets: &[Vec<f64>], preds: &[Vec<f64>], sd_ddof: usize) -> anyhow::Result<NrmseSummary> {
+pub fn nrmse_summary(
+    targets: &[Vec<f64>],
+    preds: &[Vec<f64>],
+    sd_ddof: usize,
+) -> anyhow::Result<NrmseSummary> {
     if targets.len() != preds.len() || targets.is_empty() {
         anyhow::bail!(
             "nrmse summary: need the same non-zero number of target and pred series, got {} and {}",
@@ -71,9 +83,17 @@ pub fn nrmse_summary(targets: &[Vec<f64>], preds: &[Vec<f64>], sd_ddof: usize) -
         .iter()
         .zip(preds)
         .enumerate()
-        .map(|(i, (t, p))| error_metrics(t, p).map(|m| m.nrmse_range).map_err(|e| e.context(format!("series {i}"))))
+        .map(|(i, (t, p))| {
+            error_metrics(t, p)
+                .map(|m| m.nrmse_range)
+                .map_err(|e| e.context(format!("series {i}")))
+        })
         .collect::<anyhow::Result<Vec<f64>>>()?;
-    Ok(NrmseSummary { mean: mean(&nrmse_range), sd: var(&nrmse_range, sd_ddof).sqrt(), nrmse_range })
+    Ok(NrmseSummary {
+        mean: mean(&nrmse_range),
+        sd: var(&nrmse_range, sd_ddof).sqrt(),
+        nrmse_range,
+    })
 }
 
 #[cfg(test)]

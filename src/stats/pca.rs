@@ -46,26 +46,42 @@ pub struct PcaResult {
 
 fn centre(x: MatRef<'_, f64>) -> (Mat<f64>, Vec<f64>) {
     let (n, p) = (x.nrows(), x.ncols());
-    let mean: Vec<f64> = (0..p).map(|j| (0..n).map(|i| x[(i, j)]).sum::<f64>() / n as f64).collect();
+    let mean: Vec<f64> = (0..p)
+        .map(|j| (0..n).map(|i| x[(i, j)]).sum::<f64>() / n as f64)
+        .collect();
     (Mat::<f64>::from_fn(n, p, |i, j| x[(i, j)] - mean[j]), mean)
 }
 
 fn check(x: MatRef<'_, f64>, k: usize) -> anyhow::Result<()> {
     let (n, p) = (x.nrows(), x.ncols());
     if n < 2 {
-        anyhow::bail!("PCA needs at least 2 observations (rows) for a ddof = 1 covariance, got {n}");
+        anyhow::bail!(
+            "PCA needs at least 2 observations (rows) for a ddof = 1 covariance, got {n}"
+        );
     }
     if k == 0 || k > n.min(p) {
-        anyhow::bail!("PCA: k = {k} components requested, expected 1 ..= min(rows, cols) = {}", n.min(p));
+        anyhow::bail!(
+            "PCA: k = {k} components requested, expected 1 ..= min(rows, cols) = {}",
+            n.min(p)
+        );
     }
-    if let Some((i, j)) = (0..n).flat_map(|i| (0..p).map(move |j| (i, j))).find(|&(i, j)| !x[(i, j)].is_finite()) {
+    if let Some((i, j)) = (0..n)
+        .flat_map(|i| (0..p).map(move |j| (i, j)))
+        .find(|&(i, j)| !x[(i, j)].is_finite())
+    {
         anyhow::bail!("PCA: non-finite value at row {i}, column {j}");
     }
     Ok(())
 }
 
 /// Applies the sign rule, then builds scores = Xc·v and the variance ratios.
-fn assemble(xc: &Mat<f64>, mean: Vec<f64>, mut components: Vec<Vec<f64>>, variances: Vec<f64>, sign: SignRule) -> PcaResult {
+fn assemble(
+    xc: &Mat<f64>,
+    mean: Vec<f64>,
+    mut components: Vec<Vec<f64>>,
+    variances: Vec<f64>,
+    sign: SignRule,
+) -> PcaResult {
     let (n, p) = (xc.nrows(), xc.ncols());
     if sign == SignRule::MaxAbsLoadingPositive {
         for v in components.iter_mut() {
@@ -80,11 +96,27 @@ fn assemble(xc: &Mat<f64>, mean: Vec<f64>, mut components: Vec<Vec<f64>>, varian
             }
         }
     }
-    let scores = components.iter().map(|v| (0..n).map(|i| (0..p).map(|j| xc[(i, j)] * v[j]).sum()).collect()).collect();
+    let scores = components
+        .iter()
+        .map(|v| {
+            (0..n)
+                .map(|i| (0..p).map(|j| xc[(i, j)] * v[j]).sum())
+                .collect()
+        })
+        .collect();
     // Total variance = trace of the covariance = Σ_j Σ_i Xc_ij² / (n − 1), from the data directly.
-    let total: f64 = (0..p).map(|j| (0..n).map(|i| xc[(i, j)] * xc[(i, j)]).sum::<f64>()).sum::<f64>() / (n as f64 - 1.0);
+    let total: f64 = (0..p)
+        .map(|j| (0..n).map(|i| xc[(i, j)] * xc[(i, j)]).sum::<f64>())
+        .sum::<f64>()
+        / (n as f64 - 1.0);
     let explained_variance_ratio = variances.iter().map(|v| v / total).collect();
-    PcaResult { components, scores, explained_variance: variances, explained_variance_ratio, mean }
+    PcaResult {
+        components,
+        scores,
+        explained_variance: variances,
+        explained_variance_ratio,
+        mean,
+    }
 }
 
 /// PCA by thin SVD of the centred data: v_c = c-th right singular vector,
@@ -94,8 +126,12 @@ pub fn pca(x: MatRef<'_, f64>, k: usize, sign: SignRule) -> anyhow::Result<PcaRe
     check(x, k)?;
     let (xc, mean) = centre(x);
     let (_, s, v) = super::linalg::thin_svd(xc.as_ref())?;
-    let components = (0..k).map(|c| (0..xc.ncols()).map(|j| v[(j, c)]).collect()).collect();
-    let variances = (0..k).map(|c| s[c] * s[c] / (xc.nrows() as f64 - 1.0)).collect();
+    let components = (0..k)
+        .map(|c| (0..xc.ncols()).map(|j| v[(j, c)]).collect())
+        .collect();
+    let variances = (0..k)
+        .map(|c| s[c] * s[c] / (xc.nrows() as f64 - 1.0))
+        .collect();
     Ok(assemble(&xc, mean, components, variances, sign))
 }
 
@@ -120,21 +156,29 @@ pub fn pca_eigh_authors(x: MatRef<'_, f64>, k: usize, sign: SignRule) -> anyhow:
         Ok((vals, vecs))
     };
     if p > n {
-        let gram = Mat::<f64>::from_fn(n, n, |a, b| (0..p).map(|j| xc[(a, j)] * xc[(b, j)]).sum::<f64>() / dof);
+        let gram = Mat::<f64>::from_fn(n, n, |a, b| {
+            (0..p).map(|j| xc[(a, j)] * xc[(b, j)]).sum::<f64>() / dof
+        });
         let (vals, u) = eig(gram)?;
         if vals[k - 1] > f64::EPSILON * n as f64 * vals[0].abs() {
             let components = (0..k)
                 .map(|c| {
                     let norm = (dof * vals[c]).sqrt();
-                    (0..p).map(|j| (0..n).map(|i| xc[(i, j)] * u[(i, c)]).sum::<f64>() / norm).collect()
+                    (0..p)
+                        .map(|j| (0..n).map(|i| xc[(i, j)] * u[(i, c)]).sum::<f64>() / norm)
+                        .collect()
                 })
                 .collect();
             return Ok(assemble(&xc, mean, components, vals[..k].to_vec(), sign));
         }
     }
-    let cov = Mat::<f64>::from_fn(p, p, |a, b| (0..n).map(|i| xc[(i, a)] * xc[(i, b)]).sum::<f64>() / dof);
+    let cov = Mat::<f64>::from_fn(p, p, |a, b| {
+        (0..n).map(|i| xc[(i, a)] * xc[(i, b)]).sum::<f64>() / dof
+    });
     let (vals, v) = eig(cov)?;
-    let components = (0..k).map(|c| (0..p).map(|j| v[(j, c)]).collect()).collect();
+    let components = (0..k)
+        .map(|c| (0..p).map(|j| v[(j, c)]).collect())
+        .collect();
     Ok(assemble(&xc, mean, components, vals[..k].to_vec(), sign))
 }
 
@@ -157,9 +201,15 @@ mod tests {
             let a = pca(x.as_ref(), 2, SignRule::MaxAbsLoadingPositive).unwrap();
             let b = pca_eigh_authors(x.as_ref(), 2, SignRule::MaxAbsLoadingPositive).unwrap();
             for c in 0..2 {
-                assert!((a.explained_variance[c] - b.explained_variance[c]).abs() < 1e-12 * a.explained_variance[0]);
+                assert!(
+                    (a.explained_variance[c] - b.explained_variance[c]).abs()
+                        < 1e-12 * a.explained_variance[0]
+                );
                 for j in 0..p {
-                    assert!((a.components[c][j] - b.components[c][j]).abs() < 1e-9, "{n}x{p} c{c} j{j}");
+                    assert!(
+                        (a.components[c][j] - b.components[c][j]).abs() < 1e-9,
+                        "{n}x{p} c{c} j{j}"
+                    );
                 }
                 for i in 0..n {
                     assert!((a.scores[c][i] - b.scores[c][i]).abs() < 1e-9);
@@ -168,7 +218,10 @@ mod tests {
             // Loadings are unit vectors and the sign rule holds.
             let v = &a.components[0];
             assert!((v.iter().map(|e| e * e).sum::<f64>() - 1.0).abs() < 1e-13);
-            let big = v.iter().cloned().fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
+            let big = v
+                .iter()
+                .cloned()
+                .fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
             assert!(big > 0.0);
         }
     }

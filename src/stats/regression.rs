@@ -9,12 +9,17 @@ use faer::{Mat, MatRef};
 
 mod coord_descent;
 pub use coord_descent::{
-    elastic_net_gram, elastic_net_naive, elastic_net_residual, gram_and_xty, ElasticNetFit, ElasticNetOptions,
+    elastic_net_gram, elastic_net_naive, elastic_net_residual, gram_and_xty, ElasticNetFit,
+    ElasticNetOptions,
 };
 
 fn check_shapes(x: MatRef<'_, f64>, y: &[f64]) -> anyhow::Result<()> {
     if x.nrows() != y.len() {
-        anyhow::bail!("regression: X has {} rows but y has {} values", x.nrows(), y.len());
+        anyhow::bail!(
+            "regression: X has {} rows but y has {} values",
+            x.nrows(),
+            y.len()
+        );
     }
     if x.nrows() == 0 || x.ncols() == 0 {
         anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
@@ -25,12 +30,21 @@ fn check_shapes(x: MatRef<'_, f64>, y: &[f64]) -> anyhow::Result<()> {
 /// `fit_regularized(method='elastic_net', alpha, L1_wt)` with statsmodels' semantics:
 /// L1_wt = 0 → `_fit_ridge` (SVD); otherwise coordinate descent with statsmodels' order, update,
 /// freeze and stopping rules ([`elastic_net_residual`]), which reproduces its iterates.
-pub fn fit_regularized(x: MatRef<'_, f64>, y: &[f64], opts: &ElasticNetOptions) -> anyhow::Result<ElasticNetFit> {
+pub fn fit_regularized(
+    x: MatRef<'_, f64>,
+    y: &[f64],
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<ElasticNetFit> {
     check_shapes(x, y)?;
     opts.validate(x.ncols())?;
     if opts.l1_wt == 0.0 {
         let params = ridge_svd(x, y, &opts.alpha)?;
-        return Ok(ElasticNetFit { params, sweeps: 0, coordinate_updates: 0, converged: None });
+        return Ok(ElasticNetFit {
+            params,
+            sweeps: 0,
+            coordinate_updates: 0,
+            converged: None,
+        });
     }
     elastic_net_residual(x, y, opts)
 }
@@ -42,16 +56,26 @@ pub fn ridge_svd(x: MatRef<'_, f64>, y: &[f64], alpha: &[f64]) -> anyhow::Result
     check_shapes(x, y)?;
     let (n, p) = (x.nrows(), x.ncols());
     if alpha.len() != p {
-        anyhow::bail!("ridge: alpha has {} entries but X has {p} columns", alpha.len());
+        anyhow::bail!(
+            "ridge: alpha has {} entries but X has {p} columns",
+            alpha.len()
+        );
     }
     let (u, s, v) = super::linalg::thin_svd(x)?;
     let r = s.len();
-    let q: Vec<f64> = (0..r).map(|c| (0..n).map(|i| u[(i, c)] * y[i]).sum::<f64>() * s[c]).collect();
+    let q: Vec<f64> = (0..r)
+        .map(|c| (0..n).map(|i| u[(i, c)] * y[i]).sum::<f64>() * s[c])
+        .collect();
     let coef_in_v: Vec<f64> = if alpha.iter().all(|a| *a == alpha[0]) {
-        (0..r).map(|c| q[c] / (s[c] * s[c] + alpha[0] * n as f64)).collect()
+        (0..r)
+            .map(|c| q[c] / (s[c] * s[c] + alpha[0] * n as f64))
+            .collect()
     } else {
         let mut m = Mat::<f64>::from_fn(r, r, |a, b| {
-            n as f64 * (0..p).map(|j| v[(j, a)] * alpha[j] * v[(j, b)]).sum::<f64>()
+            n as f64
+                * (0..p)
+                    .map(|j| v[(j, a)] * alpha[j] * v[(j, b)])
+                    .sum::<f64>()
         });
         for c in 0..r {
             m[(c, c)] += s[c] * s[c];
@@ -61,7 +85,9 @@ pub fn ridge_svd(x: MatRef<'_, f64>, y: &[f64], alpha: &[f64]) -> anyhow::Result
         let sol = solve_seq(m, rhs);
         (0..r).map(|c| sol[(c, 0)]).collect()
     };
-    Ok((0..p).map(|j| (0..r).map(|c| v[(j, c)] * coef_in_v[c]).sum()).collect())
+    Ok((0..p)
+        .map(|j| (0..r).map(|c| v[(j, c)] * coef_in_v[c]).sum())
+        .collect())
 }
 
 /// Result of a minimum-norm least-squares solve.
@@ -88,28 +114,44 @@ pub fn default_rcond(n: usize, p: usize) -> f64 {
 /// [`default_rcond`]), so the fit is the stable one with the same predictions on the span of X.
 /// Exactly zero columns are removed before the SVD (their minimum-norm coefficient is exactly 0)
 /// and reported in `zero_columns`.
-pub fn lstsq_min_norm(x: MatRef<'_, f64>, y: &[f64], rcond: Option<f64>) -> anyhow::Result<LstsqFit> {
+pub fn lstsq_min_norm(
+    x: MatRef<'_, f64>,
+    y: &[f64],
+    rcond: Option<f64>,
+) -> anyhow::Result<LstsqFit> {
     check_shapes(x, y)?;
     let (n, p) = (x.nrows(), x.ncols());
     let rcond = rcond.unwrap_or_else(|| default_rcond(n, p));
     if rcond.is_nan() || rcond < 0.0 {
         anyhow::bail!("lstsq: rcond must be ≥ 0, got {rcond}");
     }
-    let zero_columns: Vec<usize> = (0..p).filter(|&j| (0..n).all(|i| x[(i, j)] == 0.0)).collect();
+    let zero_columns: Vec<usize> = (0..p)
+        .filter(|&j| (0..n).all(|i| x[(i, j)] == 0.0))
+        .collect();
     let kept: Vec<usize> = (0..p).filter(|j| !zero_columns.contains(j)).collect();
     let mut params = vec![0.0; p];
     if kept.is_empty() {
-        return Ok(LstsqFit { params, rank: 0, zero_columns });
+        return Ok(LstsqFit {
+            params,
+            rank: 0,
+            zero_columns,
+        });
     }
     let xk = Mat::<f64>::from_fn(n, kept.len(), |i, c| x[(i, kept[c])]);
     let (u, s, v) = super::linalg::thin_svd(xk.as_ref())?;
     let cutoff = rcond * s[0];
     let rank = s.iter().filter(|&&sv| sv > cutoff).count();
-    let coef: Vec<f64> = (0..rank).map(|c| (0..n).map(|i| u[(i, c)] * y[i]).sum::<f64>() / s[c]).collect();
+    let coef: Vec<f64> = (0..rank)
+        .map(|c| (0..n).map(|i| u[(i, c)] * y[i]).sum::<f64>() / s[c])
+        .collect();
     for (col, &j) in kept.iter().enumerate() {
         params[j] = (0..rank).map(|c| v[(col, c)] * coef[c]).sum();
     }
-    Ok(LstsqFit { params, rank, zero_columns })
+    Ok(LstsqFit {
+        params,
+        rank,
+        zero_columns,
+    })
 }
 
 /// statsmodels `sm.add_constant(X, prepend=True, has_constant='skip')` + `OLS(y, X).fit()`:
@@ -136,8 +178,8 @@ mod tests;
 
 /// Solves M·X = B by LU with partial pivoting, sequentially (bit-identical for any thread count).
 fn solve_seq(mut m: Mat<f64>, mut rhs: Mat<f64>) -> Mat<f64> {
-    use faer::linalg::lu::partial_pivoting::{factor, solve};
     use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+    use faer::linalg::lu::partial_pivoting::{factor, solve};
     let n = m.nrows();
     let mut fwd = vec![0usize; n];
     let mut bwd = vec![0usize; n];
@@ -146,7 +188,21 @@ fn solve_seq(mut m: Mat<f64>, mut rhs: Mat<f64>) -> Mat<f64> {
         solve::solve_in_place_scratch::<usize, f64>(n, rhs.ncols(), faer::Par::Seq),
     ]);
     let mut mem = MemBuffer::new(scratch);
-    let (_, perm) = factor::lu_in_place(m.as_mut(), &mut fwd, &mut bwd, faer::Par::Seq, MemStack::new(&mut mem), Default::default());
-    solve::solve_in_place(m.as_ref(), m.as_ref(), perm.as_ref(), rhs.as_mut(), faer::Par::Seq, MemStack::new(&mut mem));
+    let (_, perm) = factor::lu_in_place(
+        m.as_mut(),
+        &mut fwd,
+        &mut bwd,
+        faer::Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    );
+    solve::solve_in_place(
+        m.as_ref(),
+        m.as_ref(),
+        perm.as_ref(),
+        rhs.as_mut(),
+        faer::Par::Seq,
+        MemStack::new(&mut mem),
+    );
     rhs
 }

@@ -8,21 +8,33 @@ use faer::Mat;
 /// coefficient of its least-squares polynomial in t. Returned as (polyorder + 1) × W.
 fn centred_pinv(window: usize, polyorder: usize) -> anyhow::Result<Mat<f64>> {
     let centre = (window as f64 - 1.0) / 2.0;
-    let v = Mat::<f64>::from_fn(window, polyorder + 1, |k, p| (k as f64 - centre).powi(p as i32));
+    let v = Mat::<f64>::from_fn(window, polyorder + 1, |k, p| {
+        (k as f64 - centre).powi(p as i32)
+    });
     // V has full column rank (distinct abscissae, polyorder < W): pinv = V_svd·diag(1/s)·Uᵀ.
     let (u, s, vs) = super::linalg::thin_svd(v.as_ref())?;
-    Ok(Mat::<f64>::from_fn(polyorder + 1, window, |p, k| (0..s.len()).map(|c| vs[(p, c)] * u[(k, c)] / s[c]).sum()))
+    Ok(Mat::<f64>::from_fn(polyorder + 1, window, |p, k| {
+        (0..s.len()).map(|c| vs[(p, c)] * u[(k, c)] / s[c]).sum()
+    }))
 }
 
 /// Values at window positions `positions` of the least-squares polynomial through a window:
 /// returns one weight row per position (len(positions) × W).
-fn evaluation_rows(pinv: &Mat<f64>, window: usize, positions: std::ops::Range<usize>) -> Vec<Vec<f64>> {
+fn evaluation_rows(
+    pinv: &Mat<f64>,
+    window: usize,
+    positions: std::ops::Range<usize>,
+) -> Vec<Vec<f64>> {
     let centre = (window as f64 - 1.0) / 2.0;
     positions
         .map(|pos| {
             let t = pos as f64 - centre;
             (0..window)
-                .map(|k| (0..pinv.nrows()).map(|p| t.powi(p as i32) * pinv[(p, k)]).sum())
+                .map(|k| {
+                    (0..pinv.nrows())
+                        .map(|p| t.powi(p as i32) * pinv[(p, k)])
+                        .sum()
+                })
                 .collect()
         })
         .collect()
@@ -39,12 +51,18 @@ fn dot(w: &[f64], x: &[f64]) -> f64 {
 /// samples, exactly as scipy's convolution places it). Edges: one polynomial fitted to the first
 /// W samples gives y[0 .. W/2], one fitted to the last W samples gives y[n − W/2 ..].
 /// Errors (as scipy raises): polyorder ≥ window_length, window_length = 0, or window_length > len(x).
-pub fn savgol_filter(x: &[f64], window_length: usize, polyorder: usize) -> anyhow::Result<Vec<f64>> {
+pub fn savgol_filter(
+    x: &[f64],
+    window_length: usize,
+    polyorder: usize,
+) -> anyhow::Result<Vec<f64>> {
     if window_length == 0 {
         anyhow::bail!("savgol window_length must be positive");
     }
     if polyorder >= window_length {
-        anyhow::bail!("savgol polyorder ({polyorder}) must be less than window_length ({window_length})");
+        anyhow::bail!(
+            "savgol polyorder ({polyorder}) must be less than window_length ({window_length})"
+        );
     }
     let n = x.len();
     if window_length > n {
@@ -61,11 +79,17 @@ pub fn savgol_filter(x: &[f64], window_length: usize, polyorder: usize) -> anyho
     for i in half..n - half {
         y[i] = dot(&centre_weights, &x[i - offset..i - offset + window_length]);
     }
-    for (i, w) in evaluation_rows(&pinv, window_length, 0..half).iter().enumerate() {
+    for (i, w) in evaluation_rows(&pinv, window_length, 0..half)
+        .iter()
+        .enumerate()
+    {
         y[i] = dot(w, &x[..window_length]);
     }
     let tail = &x[n - window_length..];
-    for (r, w) in evaluation_rows(&pinv, window_length, window_length - half..window_length).iter().enumerate() {
+    for (r, w) in evaluation_rows(&pinv, window_length, window_length - half..window_length)
+        .iter()
+        .enumerate()
+    {
         y[n - half + r] = dot(w, tail);
     }
     Ok(y)
@@ -93,7 +117,10 @@ mod tests {
             for (i, b) in y.iter().enumerate() {
                 let interior = i >= w / 2 && i < 30 - w / 2;
                 let shift = if w % 2 == 0 && interior { 0.5 } else { 0.0 };
-                assert!((poly(i as f64 + shift) - b).abs() < 1e-12, "window {w}, order {p}, i {i}");
+                assert!(
+                    (poly(i as f64 + shift) - b).abs() < 1e-12,
+                    "window {w}, order {p}, i {i}"
+                );
             }
         }
     }

@@ -16,7 +16,11 @@ use super::{
 /// * zero pooled variance: t = ±inf (p = 0) when the means differ, NaN when they are equal.
 pub fn ttest_ind(a: &[f64], b: &[f64], equal_var: bool, alternative: Alternative) -> TestResultDf {
     if a.is_empty() || b.is_empty() {
-        return TestResultDf { statistic: f64::NAN, pvalue: f64::NAN, df: f64::NAN };
+        return TestResultDf {
+            statistic: f64::NAN,
+            pvalue: f64::NAN,
+            df: f64::NAN,
+        };
     }
     let (n1, n2) = (a.len() as f64, b.len() as f64);
     let (mut v1, mut v2) = (var(a, 1), var(b, 1));
@@ -42,7 +46,11 @@ pub fn ttest_ind(a: &[f64], b: &[f64], equal_var: bool, alternative: Alternative
         Alternative::Greater => t_sf(t, df),
         Alternative::TwoSided => 2.0 * t_sf(t.abs(), df),
     };
-    TestResultDf { statistic: t, pvalue, df }
+    TestResultDf {
+        statistic: t,
+        pvalue,
+        df,
+    }
 }
 
 #[cfg(test)]

@@ -23,7 +23,8 @@ impl Workspace {
     /// replacement line), with the trajectories directory linked in.
     pub fn new(edit: &[(&str, &str)]) -> Workspace {
         let dir = tempfile::tempdir().expect("temp dir");
-        let text = std::fs::read_to_string(repo_root().join("pipeline.toml")).expect("pipeline.toml");
+        let text =
+            std::fs::read_to_string(repo_root().join("pipeline.toml")).expect("pipeline.toml");
         let ws = Workspace { dir };
         ws.write_config(&edit_config(&text, edit));
         let traj = repo_root().join("data/trajectories");
@@ -57,7 +58,10 @@ impl Workspace {
 
     pub fn aniso_env(&self, args: &[&str], env: &[(&str, &str)]) -> Output {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_aniso"));
-        cmd.arg("--config").arg(self.config()).args(args).current_dir(self.path());
+        cmd.arg("--config")
+            .arg(self.config())
+            .args(args)
+            .current_dir(self.path());
         for (k, v) in env {
             cmd.env(k, v);
         }
@@ -100,7 +104,10 @@ pub fn all_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
             if p.is_dir() {
                 walk(base, &p, out);
             } else {
-                out.insert(p.strip_prefix(base).unwrap().display().to_string(), std::fs::read(&p).unwrap());
+                out.insert(
+                    p.strip_prefix(base).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                );
             }
         }
     }

@@ -41,10 +41,21 @@ pub struct BinnedSeries {
 /// empty series (0 bins) when fewer than two spikes lie before the cut.
 pub fn authors_bins(spikes: &[(f64, u32)], cut_ms: f64) -> BinnedSeries {
     let cut = tics(cut_ms);
-    let mut kept: Vec<(i64, u32)> = spikes.iter().map(|&(t, n)| (tics(t), n)).filter(|&(t, _)| t < cut).collect();
+    let mut kept: Vec<(i64, u32)> = spikes
+        .iter()
+        .map(|&(t, n)| (tics(t), n))
+        .filter(|&(t, _)| t < cut)
+        .collect();
     kept.pop();
-    let (Some(first), Some(last)) = (kept.iter().map(|s| s.0).min(), kept.iter().map(|s| s.0).max()) else {
-        return BinnedSeries { n_bins: 0, origin_ms: f64::NAN, marks: Vec::new() };
+    let (Some(first), Some(last)) = (
+        kept.iter().map(|s| s.0).min(),
+        kept.iter().map(|s| s.0).max(),
+    ) else {
+        return BinnedSeries {
+            n_bins: 0,
+            origin_ms: f64::NAN,
+            marks: Vec::new(),
+        };
     };
     let t_lo = first.div_euclid(TICS_PER_MS);
     let t_hi = -((-last).div_euclid(TICS_PER_MS)); // ceil(max), exclusive end of the bins
@@ -57,7 +68,11 @@ pub fn authors_bins(spikes: &[(f64, u32)], cut_ms: f64) -> BinnedSeries {
         .collect();
     marks.sort_unstable();
     marks.dedup();
-    BinnedSeries { n_bins, origin_ms: t_lo as f64, marks }
+    BinnedSeries {
+        n_bins,
+        origin_ms: t_lo as f64,
+        marks,
+    }
 }
 
 /// Bins [k, k + 1) ms for k = 0..n_bins, every spike counted once per (bin, neuron).
@@ -70,16 +85,28 @@ pub fn fixed_origin_bins(spikes: &[(f64, u32)], n_bins: usize) -> BinnedSeries {
         .collect();
     marks.sort_unstable();
     marks.dedup();
-    BinnedSeries { n_bins, origin_ms: 0.0, marks }
+    BinnedSeries {
+        n_bins,
+        origin_ms: 0.0,
+        marks,
+    }
 }
 
 impl BinnedSeries {
     /// Loihi steps as a series: `spikes` = (step, neuron), steps `0..n_steps`.
     pub fn from_steps(spikes: &[(u32, u32)], n_steps: usize) -> BinnedSeries {
-        let mut marks: Vec<(u32, u32)> = spikes.iter().copied().filter(|&(s, _)| (s as usize) < n_steps).collect();
+        let mut marks: Vec<(u32, u32)> = spikes
+            .iter()
+            .copied()
+            .filter(|&(s, _)| (s as usize) < n_steps)
+            .collect();
         marks.sort_unstable();
         marks.dedup();
-        BinnedSeries { n_bins: n_steps, origin_ms: 0.0, marks }
+        BinnedSeries {
+            n_bins: n_steps,
+            origin_ms: 0.0,
+            marks,
+        }
     }
 
     /// The first `n` bins (all if the series is shorter).
@@ -96,14 +123,21 @@ impl BinnedSeries {
         for &(b, _) in &self.marks {
             counts[b as usize] += 1;
         }
-        counts.iter().map(|&c| c as f64 / n_neurons as f64).collect()
+        counts
+            .iter()
+            .map(|&c| c as f64 / n_neurons as f64)
+            .collect()
     }
 
     /// Mean over neurons and over bins `start..n_bins` (NaN if that range is empty) — the
     /// authors' `start = 100`.
     pub fn mean_rate(&self, n_neurons: usize, start: usize) -> f64 {
         let n = self.n_bins.saturating_sub(start);
-        let count = self.marks.iter().filter(|&&(b, _)| b as usize >= start).count();
+        let count = self
+            .marks
+            .iter()
+            .filter(|&&(b, _)| b as usize >= start)
+            .count();
         count as f64 / (n * n_neurons) as f64
     }
 
@@ -130,7 +164,10 @@ impl BinnedSeries {
                 counts[n as usize] += 1;
             }
         }
-        counts.iter().map(|&c| c as f64 / self.n_bins as f64).collect()
+        counts
+            .iter()
+            .map(|&c| c as f64 / self.n_bins as f64)
+            .collect()
     }
 }
 
@@ -167,7 +204,15 @@ mod tests {
         assert_eq!((s.origin_ms, s.n_bins), (20.0, 20));
         assert_eq!(s.marks, vec![(0, 0)]);
         // Float spike times such as 0.1·203 are binned by their tic, not by a rounded float.
-        let s = authors_bins(&[(0.1 * 203.0, 0), (0.1 * 300.0, 1), (0.1 * 310.0, 2), (99.0, 3)], AUTHORS_CUT_MS);
+        let s = authors_bins(
+            &[
+                (0.1 * 203.0, 0),
+                (0.1 * 300.0, 1),
+                (0.1 * 310.0, 2),
+                (99.0, 3),
+            ],
+            AUTHORS_CUT_MS,
+        );
         assert_eq!((s.origin_ms, s.n_bins), (20.0, 11));
         assert_eq!(s.marks, vec![(0, 0), (10, 1)]);
     }
@@ -176,7 +221,10 @@ mod tests {
     fn authors_rule_on_too_few_spikes_is_empty() {
         assert_eq!(authors_bins(&[], AUTHORS_CUT_MS).n_bins, 0);
         assert_eq!(authors_bins(&[(10.0, 1)], AUTHORS_CUT_MS).n_bins, 0);
-        assert_eq!(authors_bins(&[(600.0, 1), (700.0, 2)], AUTHORS_CUT_MS).n_bins, 0);
+        assert_eq!(
+            authors_bins(&[(600.0, 1), (700.0, 2)], AUTHORS_CUT_MS).n_bins,
+            0
+        );
     }
 
     #[test]
@@ -188,9 +236,15 @@ mod tests {
     #[test]
     fn series_statistics_on_a_constructed_train() {
         // 2 neurons, 10 bins: neuron 0 fires in bins 0, 2, 4, 6, 8; neuron 1 only in bin 9.
-        let spikes: Vec<(u32, u32)> = (0..5).map(|k| (2 * k, 0)).chain([(9, 1), (12, 1)]).collect();
+        let spikes: Vec<(u32, u32)> = (0..5)
+            .map(|k| (2 * k, 0))
+            .chain([(9, 1), (12, 1)])
+            .collect();
         let s = BinnedSeries::from_steps(&spikes, 10);
-        assert_eq!(s.rate_per_step(2), vec![0.5, 0.0, 0.5, 0.0, 0.5, 0.0, 0.5, 0.0, 0.5, 0.5]);
+        assert_eq!(
+            s.rate_per_step(2),
+            vec![0.5, 0.0, 0.5, 0.0, 0.5, 0.0, 0.5, 0.0, 0.5, 0.5]
+        );
         assert_eq!(s.mean_rate(2, 5), 3.0 / 10.0);
         // Binary trains: FF = 1 − rate = (1 − 0.5 + 1 − 0.1) / 2.
         assert!((s.fano(2) - 0.7).abs() < 1e-15);

@@ -6,8 +6,15 @@ use anyhow::{ensure, Result};
 
 /// Mean of `neuron_rates` (E ids 60·r + c on a `side`² grid) over each `group`×`group` block.
 pub fn group_means(neuron_rates: &[f64], side: usize, group: usize) -> Result<Vec<f64>> {
-    ensure!(neuron_rates.len() == side * side, "group rates: {} neuron rates for a {side}x{side} grid", neuron_rates.len());
-    ensure!(group >= 1 && side.is_multiple_of(group), "group rates: group size {group} must divide the grid side {side}");
+    ensure!(
+        neuron_rates.len() == side * side,
+        "group rates: {} neuron rates for a {side}x{side} grid",
+        neuron_rates.len()
+    );
+    ensure!(
+        group >= 1 && side.is_multiple_of(group),
+        "group rates: group size {group} must divide the grid side {side}"
+    );
     let per_side = side / group;
     let mut sums = vec![0.0; per_side * per_side];
     // Row-major accumulation: every group sums its neurons in id order, whatever the thread count.
@@ -22,7 +29,9 @@ pub fn group_means(neuron_rates: &[f64], side: usize, group: usize) -> Result<Ve
 /// `x / sum(x)`; all NaN if the sum is 0 (a silent simulation has no distribution to compare).
 pub fn normalised(x: &[f64]) -> Vec<f64> {
     let total: f64 = x.iter().sum();
-    x.iter().map(|v| if total == 0.0 { f64::NAN } else { v / total }).collect()
+    x.iter()
+        .map(|v| if total == 0.0 { f64::NAN } else { v / total })
+        .collect()
 }
 
 #[cfg(test)]

@@ -46,7 +46,11 @@ fn connectivity() -> StageId {
 /// Every run of the plan, in plan order. The network of `seeds.network_anisotropic` is `paper`
 /// (the connectivity stage's), built for NEST once and shared by its runs; the other networks are
 /// generated here.
-pub fn run_all(cfg: &Config, paper: &Network, on_done: impl Fn() + Sync) -> Result<Vec<(RunPlan, RunOutput)>> {
+pub fn run_all(
+    cfg: &Config,
+    paper: &Network,
+    on_done: impl Fn() + Sync,
+) -> Result<Vec<(RunPlan, RunOutput)>> {
     let paper_nest = nest_network(cfg, paper)?;
     plan(cfg)?
         .into_par_iter()
@@ -54,8 +58,13 @@ pub fn run_all(cfg: &Config, paper: &Network, on_done: impl Fn() + Sync) -> Resu
             let out = if p.network_seed == cfg.seeds.network_anisotropic {
                 simulate_run(cfg, paper, &paper_nest, &p)
             } else {
-                generate(Net::Anisotropic, cfg.network.generator, &cfg.network, p.network_seed)
-                    .and_then(|net| simulate_run(cfg, &net, &nest_network(cfg, &net)?, &p))
+                generate(
+                    Net::Anisotropic,
+                    cfg.network.generator,
+                    &cfg.network,
+                    p.network_seed,
+                )
+                .and_then(|net| simulate_run(cfg, &net, &nest_network(cfg, &net)?, &p))
             }
             .with_context(|| format!("nest_comparison: {} run {}", p.case.as_str(), p.run))?;
             on_done();
@@ -91,7 +100,10 @@ impl Stage for NestComparisonStage {
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = connectivity();
-        let paper = network_from_tables(&ctx.read(&conn, "neurons.parquet")?, &ctx.read(&conn, "edges.parquet")?)?;
+        let paper = network_from_tables(
+            &ctx.read(&conn, "neurons.parquet")?,
+            &ctx.read(&conn, "edges.parquet")?,
+        )?;
         let cfg = ctx.config().clone();
         let n_runs = 2 * cfg.nest.runs as u64;
         let bar = ctx.progress_bar(n_runs, "runs");
@@ -104,8 +116,16 @@ impl Stage for NestComparisonStage {
         }
         ctx.write(crate::numbers::FILE, &summary.numbers.table())?;
         let fig = crate::figures::fig3::Fig3::new(&cfg, &results, &summary, paper.n_exc)?;
-        crate::figures::save(ctx, "fig3", (cfg.figures.width_px, cfg.figures.height_px), &fig)?;
-        for (key, stat) in [("L rate", "rate_mean_locations_loihi"), ("N rate", "rate_mean_locations_nest")] {
+        crate::figures::save(
+            ctx,
+            "fig3",
+            (cfg.figures.width_px, cfg.figures.height_px),
+            &fig,
+        )?;
+        for (key, stat) in [
+            ("L rate", "rate_mean_locations_loihi"),
+            ("N rate", "rate_mean_locations_nest"),
+        ] {
             if let Some(v) = summary.numbers.get(stat, None, "") {
                 ctx.note(key, format!("{v:.4}"));
             }

@@ -27,8 +27,8 @@ use super::binning::{authors_bins, fixed_origin_bins, BinnedSeries, AUTHORS_CUT_
 use crate::config::Config;
 use crate::network::Network;
 use crate::sim::nest::{
-    pulse_packet_inputs, simulate_partitioned, Edge, IafPscAlphaParams, NestNetwork, PacketSharing, PulsePacket,
-    RunSpec,
+    pulse_packet_inputs, simulate_partitioned, Edge, IafPscAlphaParams, NestNetwork, PacketSharing,
+    PulsePacket, RunSpec,
 };
 use crate::sim::protocol::{patch_neurons, run_protocol, ProtocolParams, Reservoir};
 use crate::sim::stage::compartment;
@@ -68,7 +68,11 @@ pub fn plan(cfg: &Config) -> Result<Vec<RunPlan>> {
     let paper_patch = (p.anisotropic.patch_row, p.anisotropic.patch_col);
     let paper_seed = cfg.seeds.network_anisotropic;
     let side = cfg.network.anisotropic.exc_side;
-    ensure!(p.patch_size <= side, "the {0}x{0} input patch does not fit on the {side}x{side} grid", p.patch_size);
+    ensure!(
+        p.patch_size <= side,
+        "the {0}x{0} input patch does not fit on the {side}x{side} grid",
+        p.patch_size
+    );
     let positions = (side - p.patch_size + 1) as u64;
     ensure!(
         n.runs as u64 <= positions * positions,
@@ -79,12 +83,19 @@ pub fn plan(cfg: &Config) -> Result<Vec<RunPlan>> {
     let mut rng = crate::rng::stream(cfg.seeds.nest_comparison, "nest_comparison/locations", 0);
     let mut locations = vec![paper_patch];
     while locations.len() < n.runs as usize {
-        let loc = (rng.random_range(0..positions) as u32, rng.random_range(0..positions) as u32);
+        let loc = (
+            rng.random_range(0..positions) as u32,
+            rng.random_range(0..positions) as u32,
+        );
         if !locations.contains(&loc) {
             locations.push(loc);
         }
     }
-    let mut rng = crate::rng::stream(cfg.seeds.nest_comparison, "nest_comparison/network_seeds", 0);
+    let mut rng = crate::rng::stream(
+        cfg.seeds.nest_comparison,
+        "nest_comparison/network_seeds",
+        0,
+    );
     let mut seeds = vec![paper_seed];
     while seeds.len() < n.runs as usize {
         let s = rng.random::<u32>() as u64;
@@ -94,11 +105,23 @@ pub fn plan(cfg: &Config) -> Result<Vec<RunPlan>> {
     }
     let mut out = Vec::new();
     for (run, &(patch_row, patch_col)) in locations.iter().enumerate() {
-        out.push(RunPlan { case: Case::Locations, run: run as u32, network_seed: paper_seed, patch_row, patch_col });
+        out.push(RunPlan {
+            case: Case::Locations,
+            run: run as u32,
+            network_seed: paper_seed,
+            patch_row,
+            patch_col,
+        });
     }
     for (run, &network_seed) in seeds.iter().enumerate() {
         let (patch_row, patch_col) = paper_patch;
-        out.push(RunPlan { case: Case::Networks, run: run as u32, network_seed, patch_row, patch_col });
+        out.push(RunPlan {
+            case: Case::Networks,
+            run: run as u32,
+            network_seed,
+            patch_row,
+            patch_col,
+        });
     }
     Ok(out)
 }
@@ -150,7 +173,11 @@ pub fn nest_params(cfg: &Config) -> IafPscAlphaParams {
 }
 
 pub fn pulse_packet(cfg: &Config) -> PulsePacket {
-    PulsePacket::single(cfg.nest.input_spikes, cfg.nest.input_sdev_ms, cfg.nest.input_time_ms)
+    PulsePacket::single(
+        cfg.nest.input_spikes,
+        cfg.nest.input_sdev_ms,
+        cfg.nest.input_time_ms,
+    )
 }
 
 /// NEST edges of `network`: the weight follows the source population.
@@ -162,7 +189,11 @@ pub fn nest_edges(cfg: &Config, network: &Network) -> Vec<Edge> {
         .map(|e| Edge {
             source: e.source,
             target: e.target,
-            weight_pa: if network.is_exc(e.source) { n.weight_exc_pA } else { n.weight_inh_pA },
+            weight_pa: if network.is_exc(e.source) {
+                n.weight_exc_pA
+            } else {
+                n.weight_inh_pA
+            },
             delay_ms: n.delay_ms,
         })
         .collect()
@@ -170,35 +201,84 @@ pub fn nest_edges(cfg: &Config, network: &Network) -> Vec<Edge> {
 
 /// `network` in NEST form (built once per network, shared by its runs).
 pub fn nest_network(cfg: &Config, network: &Network) -> Result<NestNetwork> {
-    NestNetwork::build(network.n_neurons(), &nest_edges(cfg, network), cfg.nest.dt_ms)
+    NestNetwork::build(
+        network.n_neurons(),
+        &nest_edges(cfg, network),
+        cfg.nest.dt_ms,
+    )
 }
 
 /// Runs both simulators for `plan` on `network`, whose NEST form is `nest_net` (single-threaded;
 /// runs are the parallel unit).
-pub fn simulate_run(cfg: &Config, network: &Network, nest_net: &NestNetwork, plan: &RunPlan) -> Result<RunOutput> {
+pub fn simulate_run(
+    cfg: &Config,
+    network: &Network,
+    nest_net: &NestNetwork,
+    plan: &RunPlan,
+) -> Result<RunOutput> {
     let n_exc = network.n_exc as u32;
     let steps = cfg.nest.loihi_steps as usize;
 
     let protocol = loihi_protocol(cfg, plan);
-    let edges: Vec<(u32, u32, i16)> = network.edges.iter().map(|e| (e.source, e.target, e.weight_mantissa)).collect();
-    let reservoir = Reservoir { edges: &edges, n_neurons: network.n_neurons() as u32, n_exc };
-    let out = run_protocol(&reservoir, &compartment(&cfg.loihi.anisotropic), None, &protocol)?;
+    let edges: Vec<(u32, u32, i16)> = network
+        .edges
+        .iter()
+        .map(|e| (e.source, e.target, e.weight_mantissa))
+        .collect();
+    let reservoir = Reservoir {
+        edges: &edges,
+        n_neurons: network.n_neurons() as u32,
+        n_exc,
+    };
+    let out = run_protocol(
+        &reservoir,
+        &compartment(&cfg.loihi.anisotropic),
+        None,
+        &protocol,
+    )?;
     let loihi_spikes: Vec<(u32, u32)> = out.exc_spikes.iter().map(|&(_, s, n)| (s, n)).collect();
     let loihi = BinnedSeries::from_steps(&loihi_spikes, steps);
 
     let n = &cfg.nest;
     let patch = patch_neurons(&protocol, network.exc_side as u32)?;
-    let mut rng = crate::rng::stream(cfg.seeds.nest_comparison, &format!("nest_comparison/input/{}", plan.case.as_str()), plan.run as u64);
-    let inputs =
-        pulse_packet_inputs(&pulse_packet(cfg), &patch, n.input_weight_pA, n.delay_ms, n.dt_ms, PacketSharing::SharedTrain, &mut rng)?;
-    let spec = RunSpec { params: nest_params(cfg), inputs: &inputs, v0_mv: None, t_ms: n.sim_time_ms, record_neurons: &[] };
+    let mut rng = crate::rng::stream(
+        cfg.seeds.nest_comparison,
+        &format!("nest_comparison/input/{}", plan.case.as_str()),
+        plan.run as u64,
+    );
+    let inputs = pulse_packet_inputs(
+        &pulse_packet(cfg),
+        &patch,
+        n.input_weight_pA,
+        n.delay_ms,
+        n.dt_ms,
+        PacketSharing::SharedTrain,
+        &mut rng,
+    )?;
+    let spec = RunSpec {
+        params: nest_params(cfg),
+        inputs: &inputs,
+        v0_mv: None,
+        t_ms: n.sim_time_ms,
+        record_neurons: &[],
+    };
     let nest = simulate_partitioned(nest_net, &spec, 1)?;
-    let nest_spikes: Vec<(f64, u32)> =
-        nest.spikes.iter().filter(|s| s.neuron < n_exc).map(|s| (s.time_ms, s.neuron)).collect();
+    let nest_spikes: Vec<(f64, u32)> = nest
+        .spikes
+        .iter()
+        .filter(|s| s.neuron < n_exc)
+        .map(|s| (s.time_ms, s.neuron))
+        .collect();
     let nest_authors = authors_bins(&nest_spikes, AUTHORS_CUT_MS).truncated(steps);
     let fixed_bins = ((n.sim_time_ms + 1e-9).floor() as usize).min(steps);
     let nest_fixed_origin = fixed_origin_bins(&nest_spikes, fixed_bins);
-    Ok(RunOutput { n_exc: network.n_exc, loihi, nest_spikes, nest_authors, nest_fixed_origin })
+    Ok(RunOutput {
+        n_exc: network.n_exc,
+        loihi,
+        nest_spikes,
+        nest_authors,
+        nest_fixed_origin,
+    })
 }
 
 #[cfg(test)]
@@ -218,13 +298,21 @@ mod tests {
         assert_eq!(plans.len(), 80);
         let side = cfg.network.anisotropic.exc_side;
         let size = cfg.protocol.patch_size;
-        let (loc, net): (Vec<&RunPlan>, Vec<&RunPlan>) = plans.iter().partition(|p| p.case == Case::Locations);
-        let paper = (cfg.protocol.anisotropic.patch_row, cfg.protocol.anisotropic.patch_col);
+        let (loc, net): (Vec<&RunPlan>, Vec<&RunPlan>) =
+            plans.iter().partition(|p| p.case == Case::Locations);
+        let paper = (
+            cfg.protocol.anisotropic.patch_row,
+            cfg.protocol.anisotropic.patch_col,
+        );
         assert_eq!((loc[0].patch_row, loc[0].patch_col), paper);
         assert!(net.iter().all(|p| (p.patch_row, p.patch_col) == paper));
-        assert!(loc.iter().all(|p| p.network_seed == cfg.seeds.network_anisotropic));
+        assert!(loc
+            .iter()
+            .all(|p| p.network_seed == cfg.seeds.network_anisotropic));
         assert_eq!(net[0].network_seed, cfg.seeds.network_anisotropic);
-        assert!(loc.iter().all(|p| p.patch_row + size <= side && p.patch_col + size <= side));
+        assert!(loc
+            .iter()
+            .all(|p| p.patch_row + size <= side && p.patch_col + size <= side));
         let mut l: Vec<_> = loc.iter().map(|p| (p.patch_row, p.patch_col)).collect();
         let mut s: Vec<_> = net.iter().map(|p| p.network_seed).collect();
         l.sort_unstable();
@@ -251,12 +339,23 @@ mod tests {
             inh_side: 1,
             direction: vec![None; 4],
             edges: vec![
-                crate::network::Edge { source: 0, target: 4, weight_mantissa: 12 },
-                crate::network::Edge { source: 4, target: 1, weight_mantissa: -48 },
+                crate::network::Edge {
+                    source: 0,
+                    target: 4,
+                    weight_mantissa: 12,
+                },
+                crate::network::Edge {
+                    source: 4,
+                    target: 1,
+                    weight_mantissa: -48,
+                },
             ],
         };
         let e = nest_edges(&cfg, &net);
-        assert_eq!((e[0].weight_pa, e[1].weight_pa), (cfg.nest.weight_exc_pA, cfg.nest.weight_inh_pA));
+        assert_eq!(
+            (e[0].weight_pa, e[1].weight_pa),
+            (cfg.nest.weight_exc_pA, cfg.nest.weight_inh_pA)
+        );
         assert!(e.iter().all(|x| x.delay_ms == cfg.nest.delay_ms));
     }
 }

@@ -37,7 +37,11 @@ pub const PAPER_INPUT_WEIGHT_PA: f64 = 1.0;
 
 /// The three series of a run: (simulator, binning, series); `simulator_label` names them in numbers.
 pub fn series(out: &RunOutput) -> [(&'static str, &'static str, &BinnedSeries); 3] {
-    [("loihi", "step", &out.loihi), ("nest", "authors", &out.nest_authors), ("nest", "fixed_origin", &out.nest_fixed_origin)]
+    [
+        ("loihi", "step", &out.loihi),
+        ("nest", "authors", &out.nest_authors),
+        ("nest", "fixed_origin", &out.nest_fixed_origin),
+    ]
 }
 
 pub fn simulator_label(simulator: &str, binning: &str) -> String {
@@ -83,7 +87,12 @@ pub struct Summary {
     pub numbers: Numbers,
 }
 
-pub fn summarise(cfg: &Config, n_exc: usize, side: usize, results: &[(RunPlan, RunOutput)]) -> Result<Summary> {
+pub fn summarise(
+    cfg: &Config,
+    n_exc: usize,
+    side: usize,
+    results: &[(RunPlan, RunOutput)],
+) -> Result<Summary> {
     let n = &cfg.nest;
     let start = n.rate_start_step as usize;
     // Per run in parallel (each series on its own), collected in plan order.
@@ -105,19 +114,46 @@ pub fn summarise(cfg: &Config, n_exc: usize, side: usize, results: &[(RunPlan, R
         .collect();
     let mut numbers = Numbers::new();
     for case in Case::ALL {
-        for (simulator, binning) in [("loihi", "step"), ("nest", "authors"), ("nest", "fixed_origin")] {
-            let rows: Vec<&SeriesStats> =
-                per_series.iter().filter(|s| s.case == case && s.simulator == simulator && s.binning == binning).collect();
+        for (simulator, binning) in [
+            ("loihi", "step"),
+            ("nest", "authors"),
+            ("nest", "fixed_origin"),
+        ] {
+            let rows: Vec<&SeriesStats> = per_series
+                .iter()
+                .filter(|s| s.case == case && s.simulator == simulator && s.binning == binning)
+                .collect();
             let rates: Vec<f64> = rows.iter().map(|s| s.mean_rate).collect();
             let fanos: Vec<f64> = rows.iter().map(|s| s.fano).collect();
-            let name = |what: &str| format!("{what}_{}_{}", case.as_str(), simulator_label(simulator, binning));
+            let name = |what: &str| {
+                format!(
+                    "{what}_{}_{}",
+                    case.as_str(),
+                    simulator_label(simulator, binning)
+                )
+            };
             numbers.push(&name("rate_mean"), None, "", mean(&rates));
             numbers.push(&name("rate_sd"), None, "", sd(&rates));
-            numbers.push(&name("rate_min"), None, "", rates.iter().copied().fold(f64::INFINITY, f64::min));
-            numbers.push(&name("rate_max"), None, "", rates.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            numbers.push(
+                &name("rate_min"),
+                None,
+                "",
+                rates.iter().copied().fold(f64::INFINITY, f64::min),
+            );
+            numbers.push(
+                &name("rate_max"),
+                None,
+                "",
+                rates.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            );
             numbers.push(&name("fano_mean"), None, "", mean(&fanos));
             numbers.push(&name("fano_sd"), None, "", sd(&fanos));
-            numbers.push(&name("runs_active"), None, "", rates.iter().filter(|&&r| r > 0.0).count() as f64);
+            numbers.push(
+                &name("runs_active"),
+                None,
+                "",
+                rates.iter().filter(|&&r| r > 0.0).count() as f64,
+            );
         }
     }
 
@@ -136,34 +172,92 @@ pub fn summarise(cfg: &Config, n_exc: usize, side: usize, results: &[(RunPlan, R
     let mut ks = Vec::new();
     for nest_binning in ["authors", "fixed_origin"] {
         let loihi = &groups[0].3;
-        let nest = &groups.iter().find(|x| x.1 == nest_binning).expect("series() has both binnings").3;
+        let nest = &groups
+            .iter()
+            .find(|x| x.1 == nest_binning)
+            .expect("series() has both binnings")
+            .3;
         let (legacy, modern) = if loihi.iter().chain(nest).any(|v| v.is_nan()) {
             ((f64::NAN, f64::NAN), (f64::NAN, f64::NAN, KsMethod::Exact))
         } else {
             let l = ks_2samp_legacy(loihi, nest)?;
             let m = ks_2samp(loihi, nest, Alternative::TwoSided, KsMethod::Exact)?;
-            ((l.statistic, l.pvalue), (m.statistic, m.pvalue, m.method_used))
+            (
+                (l.statistic, l.pvalue),
+                (m.statistic, m.pvalue, m.method_used),
+            )
         };
-        let suffix = if nest_binning == "authors" { "" } else { "_fixed_origin" };
+        let suffix = if nest_binning == "authors" {
+            ""
+        } else {
+            "_fixed_origin"
+        };
         numbers.push(&format!("ks_D{suffix}"), None, "paper", legacy.0);
         numbers.push(&format!("ks_p{suffix}"), None, "paper", legacy.1);
         numbers.push(&format!("ks_D{suffix}"), None, "modern", modern.0);
         numbers.push(&format!("ks_p{suffix}"), None, "modern", modern.1);
         let n_groups = loihi.len();
-        ks.push(KsRow { binning: nest_binning, convention: "paper", method: "asymptotic_stephens", statistic: legacy.0, pvalue: legacy.1, n_groups });
-        let method = if modern.2 == KsMethod::Exact { "exact" } else { "asymptotic" };
-        ks.push(KsRow { binning: nest_binning, convention: "modern", method, statistic: modern.0, pvalue: modern.1, n_groups });
+        ks.push(KsRow {
+            binning: nest_binning,
+            convention: "paper",
+            method: "asymptotic_stephens",
+            statistic: legacy.0,
+            pvalue: legacy.1,
+            n_groups,
+        });
+        let method = if modern.2 == KsMethod::Exact {
+            "exact"
+        } else {
+            "asymptotic"
+        };
+        ks.push(KsRow {
+            binning: nest_binning,
+            convention: "modern",
+            method,
+            statistic: modern.0,
+            pvalue: modern.1,
+            n_groups,
+        });
     }
 
-    let authors: Vec<&SeriesStats> = per_series.iter().filter(|s| s.binning == "authors").collect();
+    let authors: Vec<&SeriesStats> = per_series
+        .iter()
+        .filter(|s| s.binning == "authors")
+        .collect();
     let bins: Vec<f64> = authors.iter().map(|s| s.bins as f64).collect();
     let origins: Vec<f64> = authors.iter().map(|s| s.origin_ms).collect();
-    numbers.push("nest_bins_min", None, "", bins.iter().copied().fold(f64::INFINITY, f64::min));
-    numbers.push("nest_bins_max", None, "", bins.iter().copied().fold(f64::NEG_INFINITY, f64::max));
-    numbers.push("nest_origin_ms_min", None, "", origins.iter().copied().fold(f64::INFINITY, f64::min));
-    numbers.push("nest_origin_ms_max", None, "", origins.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    numbers.push(
+        "nest_bins_min",
+        None,
+        "",
+        bins.iter().copied().fold(f64::INFINITY, f64::min),
+    );
+    numbers.push(
+        "nest_bins_max",
+        None,
+        "",
+        bins.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    numbers.push(
+        "nest_origin_ms_min",
+        None,
+        "",
+        origins.iter().copied().fold(f64::INFINITY, f64::min),
+    );
+    numbers.push(
+        "nest_origin_ms_max",
+        None,
+        "",
+        origins.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
     input_numbers(cfg, &mut numbers)?;
-    Ok(Summary { per_series, groups, ks, groups_per_side: side / g, numbers })
+    Ok(Summary {
+        per_series,
+        groups,
+        ks,
+        groups_per_side: side / g,
+        numbers,
+    })
 }
 
 /// nest.md §5: how strong must the packet be for a resting neuron to fire?
@@ -173,16 +267,36 @@ fn input_numbers(cfg: &Config, numbers: &mut Numbers) -> Result<()> {
     let paper = PulsePacket::single(PAPER_INPUT_SPIKES, n.input_sdev_ms, n.input_time_ms);
     let expected = PacketRealisation::Expected;
     let peak = |packet: &PulsePacket, w: f64| -> Result<f64> {
-        Ok(packet_response(&params, packet, w, n.delay_ms, n.dt_ms, expected)?.peak_depolarisation_mv)
+        Ok(
+            packet_response(&params, packet, w, n.delay_ms, n.dt_ms, expected)?
+                .peak_depolarisation_mv,
+        )
     };
-    numbers.push("nest_input_peak_mV_paper_input", None, "", peak(&paper, PAPER_INPUT_WEIGHT_PA)?);
-    numbers.push("nest_input_peak_mV_configured_input", None, "", peak(&pulse_packet(cfg), n.input_weight_pA)?);
+    numbers.push(
+        "nest_input_peak_mV_paper_input",
+        None,
+        "",
+        peak(&paper, PAPER_INPUT_WEIGHT_PA)?,
+    );
+    numbers.push(
+        "nest_input_peak_mV_configured_input",
+        None,
+        "",
+        peak(&pulse_packet(cfg), n.input_weight_pA)?,
+    );
     numbers.push("nest_threshold_gap_mV", None, "", n.V_th_mV - n.E_L_mV);
     numbers.push(
         "nest_min_firing_weight_pA",
         None,
         "",
-        min_firing_weight_pa(&params, &pulse_packet(cfg), n.delay_ms, n.dt_ms, expected, 1e-6)?,
+        min_firing_weight_pa(
+            &params,
+            &pulse_packet(cfg),
+            n.delay_ms,
+            n.dt_ms,
+            expected,
+            1e-6,
+        )?,
     );
     numbers.push("nest_input_weight_pA", None, "", n.input_weight_pA);
     Ok(())

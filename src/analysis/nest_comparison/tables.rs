@@ -8,7 +8,11 @@ use crate::config::Config;
 use crate::table::{Column, Table};
 
 /// (file, table) for every table except `numbers.parquet`.
-pub fn all(cfg: &Config, results: &[(RunPlan, RunOutput)], summary: &Summary) -> Result<Vec<(&'static str, Table)>> {
+pub fn all(
+    cfg: &Config,
+    results: &[(RunPlan, RunOutput)],
+    summary: &Summary,
+) -> Result<Vec<(&'static str, Table)>> {
     let ks_out = &results
         .iter()
         .find(|(p, _)| p.case == Case::Networks && p.run == cfg.nest.ks_run)
@@ -38,19 +42,46 @@ fn runs_table(results: &[(RunPlan, RunOutput)], summary: &Summary) -> Table {
         .with("run", Column::U32(s.iter().map(|x| x.run).collect()))
         .with("simulator", strs(s.iter().map(|x| x.simulator)))
         .with("binning", strs(s.iter().map(|x| x.binning)))
-        .with("network_seed", Column::U64(idx.clone().map(|i| plan_of(i).network_seed).collect()))
-        .with("patch_row", Column::U32(idx.clone().map(|i| plan_of(i).patch_row).collect()))
-        .with("patch_col", Column::U32(idx.map(|i| plan_of(i).patch_col).collect()))
-        .with("bins", Column::U32(s.iter().map(|x| x.bins as u32).collect()))
-        .with("origin_ms", Column::F64(s.iter().map(|x| x.origin_ms).collect()))
-        .with("mean_rate", Column::F64(s.iter().map(|x| x.mean_rate).collect()))
+        .with(
+            "network_seed",
+            Column::U64(idx.clone().map(|i| plan_of(i).network_seed).collect()),
+        )
+        .with(
+            "patch_row",
+            Column::U32(idx.clone().map(|i| plan_of(i).patch_row).collect()),
+        )
+        .with(
+            "patch_col",
+            Column::U32(idx.map(|i| plan_of(i).patch_col).collect()),
+        )
+        .with(
+            "bins",
+            Column::U32(s.iter().map(|x| x.bins as u32).collect()),
+        )
+        .with(
+            "origin_ms",
+            Column::F64(s.iter().map(|x| x.origin_ms).collect()),
+        )
+        .with(
+            "mean_rate",
+            Column::F64(s.iter().map(|x| x.mean_rate).collect()),
+        )
         .with("fano", Column::F64(s.iter().map(|x| x.fano).collect()))
-        .with("marks", Column::U64(s.iter().map(|x| x.marks as u64).collect()))
+        .with(
+            "marks",
+            Column::U64(s.iter().map(|x| x.marks as u64).collect()),
+        )
 }
 
 fn rates_table(results: &[(RunPlan, RunOutput)]) -> Table {
-    let (mut case, mut run, mut sim, mut binning, mut step, mut rate) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut case, mut run, mut sim, mut binning, mut step, mut rate) = (
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    );
     for (p, out) in results {
         for (simulator, b, s) in series(out) {
             for (k, r) in s.rate_per_step(out.n_exc).into_iter().enumerate() {
@@ -87,8 +118,14 @@ fn group_table(summary: &Summary) -> Table {
     Table::new()
         .with("binning", strs(t.0.into_iter()))
         .with("simulator", strs(t.1.into_iter()))
-        .with("group_row", Column::U32(t.2.iter().map(|g| g / per_side).collect()))
-        .with("group_col", Column::U32(t.2.iter().map(|g| g % per_side).collect()))
+        .with(
+            "group_row",
+            Column::U32(t.2.iter().map(|g| g / per_side).collect()),
+        )
+        .with(
+            "group_col",
+            Column::U32(t.2.iter().map(|g| g % per_side).collect()),
+        )
         .with("group", Column::U32(t.2))
         .with("rate_per_step", Column::F64(t.3))
         .with("share", Column::F64(t.4))
@@ -100,9 +137,15 @@ fn ks_table(summary: &Summary) -> Table {
         .with("binning", strs(k.iter().map(|r| r.binning)))
         .with("convention", strs(k.iter().map(|r| r.convention)))
         .with("method", strs(k.iter().map(|r| r.method)))
-        .with("statistic_D", Column::F64(k.iter().map(|r| r.statistic).collect()))
+        .with(
+            "statistic_D",
+            Column::F64(k.iter().map(|r| r.statistic).collect()),
+        )
         .with("pvalue", Column::F64(k.iter().map(|r| r.pvalue).collect()))
-        .with("n_groups", Column::U32(k.iter().map(|r| r.n_groups as u32).collect()))
+        .with(
+            "n_groups",
+            Column::U32(k.iter().map(|r| r.n_groups as u32).collect()),
+        )
 }
 
 fn spikes_table(out: &RunOutput) -> Table {
@@ -121,6 +164,12 @@ fn spikes_table(out: &RunOutput) -> Table {
 
 fn nest_spikes_table(out: &RunOutput) -> Table {
     Table::new()
-        .with("time_ms", Column::F64(out.nest_spikes.iter().map(|s| s.0).collect()))
-        .with("neuron", Column::U32(out.nest_spikes.iter().map(|s| s.1).collect()))
+        .with(
+            "time_ms",
+            Column::F64(out.nest_spikes.iter().map(|s| s.0).collect()),
+        )
+        .with(
+            "neuron",
+            Column::U32(out.nest_spikes.iter().map(|s| s.1).collect()),
+        )
 }

@@ -16,7 +16,12 @@ impl SpikeCube {
     /// Builds the cube from (trial, step, neuron) triples; a triple outside the cube is an error
     /// naming it (the spike artifact and the config disagree). Repeated triples stay one spike:
     /// a train is binary, as on the chip.
-    pub fn from_spikes(spikes: &[(u16, u32, u32)], trials: usize, neurons: usize, steps: usize) -> Result<Self> {
+    pub fn from_spikes(
+        spikes: &[(u16, u32, u32)],
+        trials: usize,
+        neurons: usize,
+        steps: usize,
+    ) -> Result<Self> {
         let mut data = vec![0u8; trials * neurons * steps];
         for &(trial, step, neuron) in spikes {
             let (t, s, n) = (trial as usize, step as usize, neuron as usize);
@@ -28,7 +33,12 @@ impl SpikeCube {
             }
             data[(t * neurons + n) * steps + s] = 1;
         }
-        Ok(SpikeCube { trials, neurons, steps, data })
+        Ok(SpikeCube {
+            trials,
+            neurons,
+            steps,
+            data,
+        })
     }
 
     /// The binary train of one neuron in one trial (length `steps`).
@@ -50,7 +60,14 @@ impl SpikeCube {
 
     /// Spike counts of each neuron of `trial` over steps `0..steps`.
     pub fn counts(&self, trial: usize, steps: usize) -> Vec<u32> {
-        (0..self.neurons).map(|n| self.train(trial, n)[..steps].iter().map(|&v| v as u32).sum()).collect()
+        (0..self.neurons)
+            .map(|n| {
+                self.train(trial, n)[..steps]
+                    .iter()
+                    .map(|&v| v as u32)
+                    .sum()
+            })
+            .collect()
     }
 }
 
@@ -67,8 +84,12 @@ pub struct RateSummary {
 /// pairwise summation ([`numpy_sum`]) so that the entropy equals the notebook's print to the
 /// last bit; zero rates are left out before normalising, as the notebook did.
 pub fn rate_summary(cube: &SpikeCube, trial: usize, steps: usize) -> RateSummary {
-    let rates: Vec<f64> =
-        cube.counts(trial, steps).into_iter().filter(|&k| k > 0).map(|k| k as f64 / steps as f64).collect();
+    let rates: Vec<f64> = cube
+        .counts(trial, steps)
+        .into_iter()
+        .filter(|&k| k > 0)
+        .map(|k| k as f64 / steps as f64)
+        .collect();
     let total = numpy_sum(&rates);
     let entr: Vec<f64> = rates
         .iter()
@@ -77,7 +98,10 @@ pub fn rate_summary(cube: &SpikeCube, trial: usize, steps: usize) -> RateSummary
             -p * p.ln()
         })
         .collect();
-    RateSummary { active: rates.len(), entropy: numpy_sum(&entr) }
+    RateSummary {
+        active: rates.len(),
+        entropy: numpy_sum(&entr),
+    }
 }
 
 /// `np.sum` of a contiguous float64 array: numpy's pairwise summation (blocks of at most 128

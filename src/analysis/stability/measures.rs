@@ -20,8 +20,9 @@ pub struct TrialVariability {
 }
 
 pub fn trial_variability(cube: &SpikeCube, trial: usize) -> Result<TrialVariability> {
-    let rows: Vec<Vec<f64>> =
-        (0..cube.neurons).map(|n| cube.train(trial, n).iter().map(|&v| v as f64).collect()).collect();
+    let rows: Vec<Vec<f64>> = (0..cube.neurons)
+        .map(|n| cube.train(trial, n).iter().map(|&v| v as f64).collect())
+        .collect();
     let ff = fano_factor(&rows, 0)?;
     let cvs: Vec<f64> = rows
         .iter()
@@ -30,7 +31,11 @@ pub fn trial_variability(cube: &SpikeCube, trial: usize) -> Result<TrialVariabil
             (m != 0.0).then(|| var(row, 0).sqrt() / m)
         })
         .collect();
-    Ok(TrialVariability { fano: ff.ff_mean, cv: mean(&cvs), active: cvs.len() })
+    Ok(TrialVariability {
+        fano: ff.ff_mean,
+        cv: mean(&cvs),
+        active: cvs.len(),
+    })
 }
 
 /// Mean and population SD (ddof 0) over trials, as the paper reports "0.84 ± 0.002".
@@ -69,8 +74,17 @@ impl WindowCounts {
                 }
             }
         }
-        let totals = counts.chunks(neurons).map(|c| c.iter().map(|&v| v as u64).sum()).collect();
-        WindowCounts { trials, steps, neurons, counts, totals }
+        let totals = counts
+            .chunks(neurons)
+            .map(|c| c.iter().map(|&v| v as u64).sum())
+            .collect();
+        WindowCounts {
+            trials,
+            steps,
+            neurons,
+            counts,
+            totals,
+        }
     }
 
     fn at(&self, trial: usize, t: usize) -> &[u16] {
@@ -86,7 +100,12 @@ impl WindowCounts {
     /// diff_ij(t) = Σₙ|b_i − b_j| / Σₙ(b_i + b_j): exact integer sums, one rounding.
     /// NaN when neither trial has a spike in the window (0/0, as numpy).
     pub fn difference(&self, i: usize, j: usize, t: usize) -> f64 {
-        let abs: u64 = self.at(i, t).iter().zip(self.at(j, t)).map(|(&a, &b)| a.abs_diff(b) as u64).sum();
+        let abs: u64 = self
+            .at(i, t)
+            .iter()
+            .zip(self.at(j, t))
+            .map(|(&a, &b)| a.abs_diff(b) as u64)
+            .sum();
         let total = self.totals[i * self.steps + t] + self.totals[j * self.steps + t];
         abs as f64 / total as f64
     }
@@ -94,23 +113,33 @@ impl WindowCounts {
 
 /// All pairs i > j in the notebook's nesting (i = 1.., j = 0..i): 300 pairs for 25 trials.
 pub fn trial_pairs(trials: usize) -> Vec<(usize, usize)> {
-    (0..trials).flat_map(|i| (0..i).map(move |j| (i, j))).collect()
+    (0..trials)
+        .flat_map(|i| (0..i).map(move |j| (i, j)))
+        .collect()
 }
 
 /// `d[pair][t]` for every pair of [`trial_pairs`] and every recorded step.
 pub fn trial_differences(w: &WindowCounts) -> Vec<Vec<f64>> {
-    trial_pairs(w.trials).into_iter().map(|(i, j)| (0..w.steps).map(|t| w.difference(i, j, t)).collect()).collect()
+    trial_pairs(w.trials)
+        .into_iter()
+        .map(|(i, j)| (0..w.steps).map(|t| w.difference(i, j, t)).collect())
+        .collect()
 }
 
 /// Mean and population SD over pairs at each step (Fig. 5B).
 pub fn difference_summary(d: &[Vec<f64>]) -> Vec<(f64, f64)> {
     let steps = d.first().map_or(0, |r| r.len());
-    (0..steps).map(|t| mean_sd(&d.iter().map(|r| r[t]).collect::<Vec<_>>())).collect()
+    (0..steps)
+        .map(|t| mean_sd(&d.iter().map(|r| r[t]).collect::<Vec<_>>()))
+        .collect()
 }
 
 /// Levene's test on the pair differences at the given steps: mean-centred (the notebook's
 /// `center='mean'`) and median-centred (scipy's default).
 pub fn levene_at(d: &[Vec<f64>], steps: &[usize], center: LeveneCenter) -> Result<TestResult> {
-    let groups: Vec<Vec<f64>> = steps.iter().map(|&t| d.iter().map(|r| r[t]).collect()).collect();
+    let groups: Vec<Vec<f64>> = steps
+        .iter()
+        .map(|&t| d.iter().map(|r| r[t]).collect())
+        .collect();
     levene(&groups, center)
 }

@@ -3,8 +3,12 @@
 use faer::Mat;
 
 use super::cube::{numpy_sum, rate_summary, SpikeCube};
-use super::measures::{difference_summary, trial_differences, trial_pairs, trial_variability, WindowCounts};
-use super::pca::{binned_means, normalised_mse, pc1_sd_per_bin, pca_gram, trial_scores, PcaVariant, TrialScores};
+use super::measures::{
+    difference_summary, trial_differences, trial_pairs, trial_variability, WindowCounts,
+};
+use super::pca::{
+    binned_means, normalised_mse, pc1_sd_per_bin, pca_gram, trial_scores, PcaVariant, TrialScores,
+};
 use crate::stats::pca::{pca, pca_eigh_authors, SignRule};
 
 /// A deterministic pseudo-random binary cube (xorshift), about `rate` of the cells spiking.
@@ -55,7 +59,9 @@ fn numpy_sum_follows_pairwise_order() {
 #[test]
 fn rate_summary_of_equal_rates_is_log_of_the_active_count() {
     // 40 of 50 neurons spike every 4th step of 200: equal rates, entropy ln(40).
-    let spikes: Vec<(u16, u32, u32)> = (0..40).flat_map(|n| (0..200).step_by(4).map(move |s| (0, s, n))).collect();
+    let spikes: Vec<(u16, u32, u32)> = (0..40)
+        .flat_map(|n| (0..200).step_by(4).map(move |s| (0, s, n)))
+        .collect();
     let c = SpikeCube::from_spikes(&spikes, 1, 50, 210).unwrap();
     let r = rate_summary(&c, 0, 200);
     assert_eq!(r.active, 40);
@@ -83,7 +89,10 @@ fn window_counts_are_forward_sliding_means_with_a_shrinking_end() {
             for t in 0..30 {
                 let window = &c.train(trial, n)[t..(t + w).min(30)];
                 let mean = window.iter().map(|&v| v as f64).sum::<f64>() / window.len() as f64;
-                assert!((wc.sliding_mean(trial, t, n, w) - mean).abs() < 1e-15, "trial {trial} neuron {n} t {t}");
+                assert!(
+                    (wc.sliding_mean(trial, t, n, w) - mean).abs() < 1e-15,
+                    "trial {trial} neuron {n} t {t}"
+                );
             }
         }
     }
@@ -94,7 +103,10 @@ fn trial_differences_match_the_float_formula_and_the_extremes() {
     let c = random_cube(4, 9, 25, 0.4, 5);
     let wc = WindowCounts::new(&c, 10);
     let d = trial_differences(&wc);
-    assert_eq!(trial_pairs(4), vec![(1, 0), (2, 0), (2, 1), (3, 0), (3, 1), (3, 2)]);
+    assert_eq!(
+        trial_pairs(4),
+        vec![(1, 0), (2, 0), (2, 1), (3, 0), (3, 1), (3, 2)]
+    );
     for (p, &(i, j)) in trial_pairs(4).iter().enumerate() {
         for (t, &diff) in d[p].iter().enumerate() {
             let b = |trial, n| wc.sliding_mean(trial, t, n, 10);
@@ -104,7 +116,9 @@ fn trial_differences_match_the_float_formula_and_the_extremes() {
         }
     }
     // Identical trials differ by 0; trials active on disjoint neurons differ by 1.
-    let same: Vec<(u16, u32, u32)> = (0..2).flat_map(|t| (0..20).map(move |s| (t, s, s % 3))).collect();
+    let same: Vec<(u16, u32, u32)> = (0..2)
+        .flat_map(|t| (0..20).map(move |s| (t, s, s % 3)))
+        .collect();
     let wc = WindowCounts::new(&SpikeCube::from_spikes(&same, 2, 6, 20).unwrap(), 10);
     assert!(trial_differences(&wc)[0].iter().all(|&v| v == 0.0));
     let disjoint: Vec<(u16, u32, u32)> = (0..20).flat_map(|s| [(0, s, 0), (1, s, 1)]).collect();
@@ -130,7 +144,10 @@ fn bins_are_non_overlapping_means_and_drop_the_remainder() {
     let spikes: Vec<(u16, u32, u32)> = vec![(0, 0, 0), (0, 9, 0), (0, 10, 1), (0, 24, 1)];
     let m = binned_means(&SpikeCube::from_spikes(&spikes, 1, 2, 25).unwrap(), 0, 10);
     assert_eq!((m.nrows(), m.ncols()), (2, 2));
-    assert_eq!((m[(0, 0)], m[(1, 0)], m[(0, 1)], m[(1, 1)]), (0.2, 0.0, 0.0, 0.1));
+    assert_eq!(
+        (m[(0, 0)], m[(1, 0)], m[(0, 1)], m[(1, 1)]),
+        (0.2, 0.0, 0.0, 0.1)
+    );
 }
 
 /// The Gram-matrix route, the authors' eigh route (which itself goes through the Gram matrix
@@ -145,20 +162,37 @@ fn pca_routes_agree_on_wide_binned_spikes() {
     let authors = pca_eigh_authors(x.as_ref(), 2, SignRule::MaxAbsLoadingPositive).unwrap();
     let svd = pca(x.as_ref(), 2, SignRule::MaxAbsLoadingPositive).unwrap();
     // Full covariance route: eigenvectors of the 400 × 400 ddof-1 covariance, same sign rule.
-    let mean: Vec<f64> = (0..p).map(|j| (0..n).map(|i| x[(i, j)]).sum::<f64>() / n as f64).collect();
+    let mean: Vec<f64> = (0..p)
+        .map(|j| (0..n).map(|i| x[(i, j)]).sum::<f64>() / n as f64)
+        .collect();
     let xc = Mat::<f64>::from_fn(n, p, |i, j| x[(i, j)] - mean[j]);
-    let cov = Mat::<f64>::from_fn(p, p, |a, b| (0..n).map(|i| xc[(i, a)] * xc[(i, b)]).sum::<f64>() / (n as f64 - 1.0));
+    let cov = Mat::<f64>::from_fn(p, p, |a, b| {
+        (0..n).map(|i| xc[(i, a)] * xc[(i, b)]).sum::<f64>() / (n as f64 - 1.0)
+    });
     let (_, vecs) = crate::stats::linalg::eigh(cov.as_ref()).unwrap();
     for comp in 0..2 {
         let mut v: Vec<f64> = (0..p).map(|j| vecs[(j, p - 1 - comp)]).collect();
-        let big = v.iter().cloned().fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
+        let big = v
+            .iter()
+            .cloned()
+            .fold(0.0f64, |m, e| if e.abs() > m.abs() { e } else { m });
         if big < 0.0 {
             v.iter_mut().for_each(|e| *e = -*e);
         }
-        let full: Vec<f64> = (0..n).map(|i| (0..p).map(|j| xc[(i, j)] * v[j]).sum()).collect();
+        let full: Vec<f64> = (0..n)
+            .map(|i| (0..p).map(|j| xc[(i, j)] * v[j]).sum())
+            .collect();
         for i in 0..n {
-            for (name, s) in [("gram", gram[comp][i]), ("authors", authors.scores[comp][i]), ("svd", svd.scores[comp][i])] {
-                assert!((s - full[i]).abs() < 1e-10, "{name}: component {comp}, bin {i}: {s} vs {}", full[i]);
+            for (name, s) in [
+                ("gram", gram[comp][i]),
+                ("authors", authors.scores[comp][i]),
+                ("svd", svd.scores[comp][i]),
+            ] {
+                assert!(
+                    (s - full[i]).abs() < 1e-10,
+                    "{name}: component {comp}, bin {i}: {s} vs {}",
+                    full[i]
+                );
             }
         }
     }
@@ -172,7 +206,11 @@ fn identical_trials_have_zero_pca_spread_in_both_variants() {
         .flat_map(|t| {
             let one = &one;
             (0..60u32).flat_map(move |n| {
-                one.train(0, n as usize).iter().enumerate().filter(|v| *v.1 == 1).map(move |(s, _)| (t, s as u32, n))
+                one.train(0, n as usize)
+                    .iter()
+                    .enumerate()
+                    .filter(|v| *v.1 == 1)
+                    .map(move |(s, _)| (t, s as u32, n))
             })
         })
         .collect();
@@ -193,6 +231,9 @@ fn normalised_mse_and_pc1_sd_closed_forms() {
     // MSE = ((0−2)² + (2−0)²)/2 = 4, joint range 2 − 0 = 2 → 2.
     assert_eq!(normalised_mse(&[0.0, 2.0], &[2.0, 0.0]), 2.0);
     // PC1 of two trials at ±1 in every bin: population SD 1.
-    let s = TrialScores { variant: PcaVariant::PerTrial, scores: vec![vec![vec![1.0; 3]], vec![vec![-1.0; 3]]] };
+    let s = TrialScores {
+        variant: PcaVariant::PerTrial,
+        scores: vec![vec![vec![1.0; 3]], vec![vec![-1.0; 3]]],
+    };
     assert_eq!(pc1_sd_per_bin(&s), vec![1.0; 3]);
 }

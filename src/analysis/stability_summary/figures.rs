@@ -47,11 +47,17 @@ fn concat_x(trials: &[u16], steps: u32, trial: u16, step: u32) -> Option<u32> {
 }
 
 fn concat_width(trials: &[u16], steps: u32) -> u32 {
-    (trials.len() as u32 * (steps + GAP_STEPS)).saturating_sub(GAP_STEPS).max(1)
+    (trials.len() as u32 * (steps + GAP_STEPS))
+        .saturating_sub(GAP_STEPS)
+        .max(1)
 }
 
 fn trial_label(trials: &[u16]) -> String {
-    trials.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(", ")
+    trials
+        .iter()
+        .map(|t| t.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Share of spiking neurons at which a raster pixel reaches the full network colour.
@@ -72,7 +78,10 @@ where
     DB::ErrorType: 'static,
 {
     let (xr, yr) = chart.plotting_area().get_pixel_range();
-    let (w, h) = ((xr.end - xr.start).max(1) as u64, (yr.end - yr.start).max(1) as u64);
+    let (w, h) = (
+        (xr.end - xr.start).max(1) as u64,
+        (yr.end - yr.start).max(1) as u64,
+    );
     // Cells per pixel along each axis (at least one: a wide cell gives each pixel one cell).
     let capacity = (n_cols as f64 / w as f64).max(1.0) * (n_rows as f64 / h as f64).max(1.0);
     let mut share = vec![0.0f64; (w * h) as usize];
@@ -115,7 +124,11 @@ where
     DB::ErrorType: 'static,
 {
     chart
-        .draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))
+        .draw_series(
+            points
+                .windows(2)
+                .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+        )
         .map_err(plot_err)?;
     Ok(())
 }
@@ -141,7 +154,9 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d(0f64..width as f64, 0f64..n_neurons as f64)
         .map_err(plot_err)?;
-    let pts = spikes.iter().filter_map(|&(t, s, n)| concat_x(trials, steps, t, s).map(|x| (x, n)));
+    let pts = spikes
+        .iter()
+        .filter_map(|&(t, s, n)| concat_x(trials, steps, t, s).map(|x| (x, n)));
     draw_density_raster(&mut chart, pts, width, n_neurons, color)?;
     chart
         .configure_mesh()
@@ -175,33 +190,60 @@ impl Figure for Fig5Rasters<'_> {
         for (net, area) in self.nets.iter().zip(&rows) {
             let h = area.dim_in_pixel().1;
             let (top, bottom) = area.split_vertically(h * 64 / 100);
-            let caption =
-                format!("{} — E spikes, trials {} (shade: share of neurons spiking)", title(net.net), trial_label(self.trials));
-            raster_panel(&top, &caption, &net.exc, net.n_exc, (self.trials, self.steps), colour(net.net), "")?;
+            let caption = format!(
+                "{} — E spikes, trials {} (shade: share of neurons spiking)",
+                title(net.net),
+                trial_label(self.trials)
+            );
+            raster_panel(
+                &top,
+                &caption,
+                &net.exc,
+                net.n_exc,
+                (self.trials, self.steps),
+                colour(net.net),
+                "",
+            )?;
             rate_panel(&bottom, net, self.trials, self.steps)?;
         }
         Ok(())
     }
 }
 
-fn rate_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, net: &NetSpikes, trials: &[u16], steps: u32) -> Result<()>
+fn rate_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    net: &NetSpikes,
+    trials: &[u16],
+    steps: u32,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let (trial, step, pop, rate) =
-        (net.rates.u32s("trial")?, net.rates.u32s("step")?, net.rates.strs("population")?, net.rates.f64s("rate_per_step")?);
+    let (trial, step, pop, rate) = (
+        net.rates.u32s("trial")?,
+        net.rates.u32s("step")?,
+        net.rates.strs("population")?,
+        net.rates.f64s("rate_per_step")?,
+    );
     let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new(); trials.len()];
     for i in 0..rate.len() {
         if pop[i] != "E" {
             continue;
         }
-        if let (Some(k), Some(x)) =
-            (trials.iter().position(|&t| t as u32 == trial[i]), concat_x(trials, steps, trial[i] as u16, step[i]))
-        {
+        if let (Some(k), Some(x)) = (
+            trials.iter().position(|&t| t as u32 == trial[i]),
+            concat_x(trials, steps, trial[i] as u16, step[i]),
+        ) {
             segments[k].push((x as f64, rate[i]));
         }
     }
-    let top = segments.iter().flatten().map(|p| p.1).fold(0.0f64, f64::max).max(0.05) * 1.1;
+    let top = segments
+        .iter()
+        .flatten()
+        .map(|p| p.1)
+        .fold(0.0f64, f64::max)
+        .max(0.05)
+        * 1.1;
     let mut chart = ChartBuilder::on(area)
         .margin(8)
         .x_label_area_size(44)
@@ -211,7 +253,10 @@ where
     chart
         .configure_mesh()
         .light_line_style(WHITE)
-        .x_desc(format!("time step (trials {} concatenated, {GAP_STEPS}-step gaps)", trial_label(trials)))
+        .x_desc(format!(
+            "time step (trials {} concatenated, {GAP_STEPS}-step gaps)",
+            trial_label(trials)
+        ))
         .y_desc("rate (spikes/step)")
         .label_style((FONT, TICK_PX))
         .axis_desc_style((FONT, LABEL_PX))
@@ -239,17 +284,30 @@ impl Figure for Fig5TrialDifferences<'_> {
     {
         let mut series = Vec::new();
         for net in self.nets {
-            let (step, mean, sd) = (net.summary.u32s("step")?, net.summary.f64s("mean")?, net.summary.f64s("sd")?);
+            let (step, mean, sd) = (
+                net.summary.u32s("step")?,
+                net.summary.f64s("mean")?,
+                net.summary.f64s("sd")?,
+            );
             let rows: Vec<(f64, f64, f64)> = (0..step.len())
                 .filter(|&i| step[i] <= self.max_step && mean[i].is_finite())
                 .map(|i| (step[i] as f64, mean[i], sd[i]))
                 .collect();
             series.push((net.net, rows));
         }
-        let x_max = series.iter().flat_map(|s| s.1.iter().map(|r| r.0)).fold(1.0f64, f64::max);
-        let y_max = series.iter().flat_map(|s| s.1.iter().map(|r| r.1 + r.2)).fold(0.5f64, f64::max);
+        let x_max = series
+            .iter()
+            .flat_map(|s| s.1.iter().map(|r| r.0))
+            .fold(1.0f64, f64::max);
+        let y_max = series
+            .iter()
+            .flat_map(|s| s.1.iter().map(|r| r.1 + r.2))
+            .fold(0.5f64, f64::max);
         let mut chart = ChartBuilder::on(root)
-            .caption("Differences between trials (mean ± SD over trial pairs)", (FONT, TITLE_PX))
+            .caption(
+                "Differences between trials (mean ± SD over trial pairs)",
+                (FONT, TITLE_PX),
+            )
             .margin(20)
             .x_label_area_size(56)
             .y_label_area_size(80)
@@ -273,12 +331,19 @@ impl Figure for Fig5TrialDifferences<'_> {
                 .map(|r| (r.0, r.1 + r.2))
                 .chain(rows.iter().rev().map(|r| (r.0, (r.1 - r.2).max(0.0))))
                 .collect();
-            chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.3).filled()))).map_err(plot_err)?;
             chart
-                .draw_series(LineSeries::new(rows.iter().map(|r| (r.0, r.1)), c.stroke_width(3)))
+                .draw_series(std::iter::once(Polygon::new(band, c.mix(0.3).filled())))
+                .map_err(plot_err)?;
+            chart
+                .draw_series(LineSeries::new(
+                    rows.iter().map(|r| (r.0, r.1)),
+                    c.stroke_width(3),
+                ))
                 .map_err(plot_err)?
                 .label(title(*net))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
         }
         chart
             .configure_series_labels()
@@ -300,8 +365,13 @@ pub struct FigPcaTrajectories<'a> {
 
 /// `[trial] -> (pc1 series, pc2 series or empty)` of one variant.
 fn trajectories(pca: &Table, variant: &str) -> Result<Vec<(Vec<f64>, Vec<f64>)>> {
-    let (v, trial, bin, comp, score) =
-        (pca.strs("variant")?, pca.u32s("trial")?, pca.u32s("bin")?, pca.u32s("component")?, pca.f64s("score")?);
+    let (v, trial, bin, comp, score) = (
+        pca.strs("variant")?,
+        pca.u32s("trial")?,
+        pca.u32s("bin")?,
+        pca.u32s("component")?,
+        pca.f64s("score")?,
+    );
     let mut out: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
     for i in 0..score.len() {
         if v[i] != variant || comp[i] > 2 {
@@ -311,7 +381,11 @@ fn trajectories(pca: &Table, variant: &str) -> Result<Vec<(Vec<f64>, Vec<f64>)>>
         if out.len() <= t {
             out.resize(t + 1, (Vec::new(), Vec::new()));
         }
-        let series = if comp[i] == 1 { &mut out[t].0 } else { &mut out[t].1 };
+        let series = if comp[i] == 1 {
+            &mut out[t].0
+        } else {
+            &mut out[t].1
+        };
         if series.len() <= bin[i] as usize {
             series.resize(bin[i] as usize + 1, f64::NAN);
         }
@@ -321,7 +395,11 @@ fn trajectories(pca: &Table, variant: &str) -> Result<Vec<(Vec<f64>, Vec<f64>)>>
 }
 
 fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return -1.0..1.0;
     }
@@ -339,7 +417,11 @@ impl Figure for FigPcaTrajectories<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let label = if self.variant == "per_trial" { "PCA of each trial" } else { "one PCA of all trials" };
+        let label = if self.variant == "per_trial" {
+            "PCA of each trial"
+        } else {
+            "one PCA of all trials"
+        };
         let (head, body) = root.split_vertically(44);
         head.draw(&Text::new(
             format!("PC1–PC2 trajectories of all trials ({label}, 10-step bins)"),
@@ -356,7 +438,10 @@ impl Figure for FigPcaTrajectories<'_> {
                 .iter()
                 .map(|(pc1, pc2)| {
                     if one_component {
-                        pc1.iter().enumerate().map(|(b, &v)| (b as f64, v)).collect()
+                        pc1.iter()
+                            .enumerate()
+                            .map(|(b, &v)| (b as f64, v))
+                            .collect()
                     } else {
                         pc1.iter().copied().zip(pc2.iter().copied()).collect()
                     }
@@ -372,7 +457,11 @@ impl Figure for FigPcaTrajectories<'_> {
                 .y_label_area_size(70)
                 .build_cartesian_2d(xr, yr)
                 .map_err(plot_err)?;
-            let (xd, yd) = if one_component { ("bin", "PC1 (spikes/step)") } else { ("PC1 (spikes/step)", "PC2 (spikes/step)") };
+            let (xd, yd) = if one_component {
+                ("bin", "PC1 (spikes/step)")
+            } else {
+                ("PC1 (spikes/step)", "PC2 (spikes/step)")
+            };
             chart
                 .configure_mesh()
                 .x_desc(xd)
@@ -391,7 +480,9 @@ impl Figure for FigPcaTrajectories<'_> {
                 draw_segments(&mut chart, line, c.mix(0.55).stroke_width(2))?;
                 // Start of each trajectory marked, so the direction of time is visible.
                 if let Some(&p) = line.first() {
-                    chart.draw_series(std::iter::once(Circle::new(p, 4, BLACK.filled()))).map_err(plot_err)?;
+                    chart
+                        .draw_series(std::iter::once(Circle::new(p, 4, BLACK.filled())))
+                        .map_err(plot_err)?;
                 }
             }
         }
@@ -412,12 +503,31 @@ impl Figure for FigS2Rasters<'_> {
         DB::ErrorType: 'static,
     {
         let rows = root.split_evenly((self.nets.len(), 1));
-        let x_desc = format!("time step (trials {} concatenated)", trial_label(self.trials));
+        let x_desc = format!(
+            "time step (trials {} concatenated)",
+            trial_label(self.trials)
+        );
         for (net, area) in self.nets.iter().zip(&rows) {
             let (left, right) = area.split_horizontally(area.dim_in_pixel().0 / 2);
             let c = colour(net.net);
-            raster_panel(&left, &format!("{} — E neurons", title(net.net)), &net.exc, net.n_exc, (self.trials, self.steps), c, &x_desc)?;
-            raster_panel(&right, &format!("{} — pool neurons", title(net.net)), &net.pool, net.n_pool, (self.trials, self.steps), c, &x_desc)?;
+            raster_panel(
+                &left,
+                &format!("{} — E neurons", title(net.net)),
+                &net.exc,
+                net.n_exc,
+                (self.trials, self.steps),
+                c,
+                &x_desc,
+            )?;
+            raster_panel(
+                &right,
+                &format!("{} — pool neurons", title(net.net)),
+                &net.pool,
+                net.n_pool,
+                (self.trials, self.steps),
+                c,
+                &x_desc,
+            )?;
         }
         Ok(())
     }

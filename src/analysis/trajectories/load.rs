@@ -113,9 +113,9 @@ pub fn load_trajectory(path: &Path, opts: &LoadOptions) -> anyhow::Result<Trajec
                 let name = names.iter().find(|n| t.has(n)).ok_or_else(|| {
                     anyhow::anyhow!("{source}: missing column `{}` (or `{}`)", names[0], names[1])
                 })?;
-                t.f64s(name).map_err(|e| anyhow::anyhow!("{source}: {e}"))
+                t.finite_f64s(name).map_err(|e| anyhow::anyhow!("{source}: {e}"))
             };
-            let t_s = if t.has("t_s") { Some(t.f64s("t_s").map_err(|e| anyhow::anyhow!("{source}: {e}"))?) } else { None };
+            let t_s = if t.has("t_s") { Some(t.finite_f64s("t_s").map_err(|e| anyhow::anyhow!("{source}: {e}"))?) } else { None };
             from_columns(&name, &source, t_s, pick(["x_m", "x"])?, pick(["y_m", "y"])?, pick(["z_m", "z"])?, opts)
         }
         _ => bail!(

@@ -1,8 +1,10 @@
 use super::*;
 
 fn load_cases() -> Value {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/vectors/stats/cases.json");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/vectors/stats/cases.json");
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     serde_json::from_str(&text).expect("cases.json is valid JSON")
 }
 
@@ -17,9 +19,18 @@ fn every_vector_case_passes_within_its_tolerance() {
     let mut table = Vec::new();
     let mut failed = 0;
     for result in &report.results {
-        let case = cases.iter().find(|c| c["id"] == result.id.as_str()).unwrap();
+        let case = cases
+            .iter()
+            .find(|c| c["id"] == result.id.as_str())
+            .unwrap();
         let (err, pass) = compare(case, &Value::Object(result.outputs.clone()));
-        table.push(format!("{:<48} {:>10.3e}  tol {:.0e}  {}", result.id, err, case["tol"].as_f64().unwrap_or(1e-10), if pass { "ok" } else { "FAIL" }));
+        table.push(format!(
+            "{:<48} {:>10.3e}  tol {:.0e}  {}",
+            result.id,
+            err,
+            case["tol"].as_f64().unwrap_or(1e-10),
+            if pass { "ok" } else { "FAIL" }
+        ));
         if !pass {
             failed += 1;
         }
@@ -29,7 +40,11 @@ fn every_vector_case_passes_within_its_tolerance() {
     }
     let table = table.join("\n");
     println!("{table}");
-    assert!(report.skipped.is_empty() && failed == 0, "{failed} failed, {} skipped:\n{table}", report.skipped.len());
+    assert!(
+        report.skipped.is_empty() && failed == 0,
+        "{failed} failed, {} skipped:\n{table}",
+        report.skipped.len()
+    );
 }
 
 #[test]
@@ -40,7 +55,10 @@ fn unknown_kind_is_skipped_and_reported() {
     ]});
     let r = run_cases(&doc).unwrap();
     assert_eq!(r.skipped.len(), 1);
-    assert_eq!((r.skipped[0].id.as_str(), r.skipped[0].kind.as_str()), ("a", "shapiro"));
+    assert_eq!(
+        (r.skipped[0].id.as_str(), r.skipped[0].kind.as_str()),
+        ("a", "shapiro")
+    );
     assert_eq!(r.results[0].outputs["mse"], json!(0.5));
     let text = serde_json::to_value(&r).unwrap();
     assert!(text["meta"].is_object() && text["results"].is_array() && text["skipped"].is_array());
@@ -49,19 +67,46 @@ fn unknown_kind_is_skipped_and_reported() {
 #[test]
 fn malformed_cases_are_errors_naming_id_and_field() {
     let bad = [
-        (json!({"id": "m1", "kind": "mannwhitneyu", "inputs": {"x": [1.0, 2.0]}}), "inputs.y"),
-        (json!({"id": "m2", "kind": "ttest_ind", "inputs": {"x": [1.0, "a"], "y": [1.0]}}), "inputs.x[1]"),
-        (json!({"id": "m3", "kind": "ols", "inputs": {"X": [[1.0, 2.0], [3.0]], "y": [1.0, 2.0]}}), "inputs.X row 1"),
-        (json!({"id": "m4", "kind": "ks_2samp", "params": {"alternative": "sideways"}, "inputs": {"x": [1.0], "y": [2.0]}}), "params.alternative"),
-        (json!({"id": "m5", "kind": "savgol_filter", "params": {"window_length": 5, "polyorder": 1, "mode": "mirror"}, "inputs": {"x": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]}}), "params.mode"),
-        (json!({"id": "m6", "kind": "elastic_net", "params": {"alpha": 0.1}, "inputs": {"X": [[1.0]], "y": [1.0]}}), "params.L1_wt"),
-        (json!({"id": "m7", "kind": "levene", "params": {"center": "mode"}, "inputs": {"samples": [[1.0], [2.0]]}}), "params.center"),
+        (
+            json!({"id": "m1", "kind": "mannwhitneyu", "inputs": {"x": [1.0, 2.0]}}),
+            "inputs.y",
+        ),
+        (
+            json!({"id": "m2", "kind": "ttest_ind", "inputs": {"x": [1.0, "a"], "y": [1.0]}}),
+            "inputs.x[1]",
+        ),
+        (
+            json!({"id": "m3", "kind": "ols", "inputs": {"X": [[1.0, 2.0], [3.0]], "y": [1.0, 2.0]}}),
+            "inputs.X row 1",
+        ),
+        (
+            json!({"id": "m4", "kind": "ks_2samp", "params": {"alternative": "sideways"}, "inputs": {"x": [1.0], "y": [2.0]}}),
+            "params.alternative",
+        ),
+        (
+            json!({"id": "m5", "kind": "savgol_filter", "params": {"window_length": 5, "polyorder": 1, "mode": "mirror"}, "inputs": {"x": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]}}),
+            "params.mode",
+        ),
+        (
+            json!({"id": "m6", "kind": "elastic_net", "params": {"alpha": 0.1}, "inputs": {"X": [[1.0]], "y": [1.0]}}),
+            "params.L1_wt",
+        ),
+        (
+            json!({"id": "m7", "kind": "levene", "params": {"center": "mode"}, "inputs": {"samples": [[1.0], [2.0]]}}),
+            "params.center",
+        ),
     ];
     for (case, field) in bad {
         let doc = json!({"meta": {}, "cases": [case.clone()]});
-        let err = format!("{:#}", run_cases(&doc).expect_err("malformed case must be an error"));
+        let err = format!(
+            "{:#}",
+            run_cases(&doc).expect_err("malformed case must be an error")
+        );
         let id = case["id"].as_str().unwrap();
-        assert!(err.contains(id) && err.contains(field), "error for {id} should name {field}: {err}");
+        assert!(
+            err.contains(id) && err.contains(field),
+            "error for {id} should name {field}: {err}"
+        );
     }
 }
 
@@ -69,7 +114,13 @@ fn malformed_cases_are_errors_naming_id_and_field() {
 fn compare_applies_floors_and_null_rule() {
     let case = json!({"expected": {"p": 1e-80, "v": [1.0, 0.0, null]}, "tol": 1e-10});
     // 1e-80 is compared relatively (floor 1e-300), the array zero absolutely (floor 1e-14).
-    assert!(compare(&case, &json!({"p": 1.00000000001e-80, "v": [1.0, 1e-26, null]})).1);
+    assert!(
+        compare(
+            &case,
+            &json!({"p": 1.00000000001e-80, "v": [1.0, 1e-26, null]})
+        )
+        .1
+    );
     assert!(!compare(&case, &json!({"p": 1.001e-80, "v": [1.0, 0.0, null]})).1);
     assert!(!compare(&case, &json!({"p": 1e-80, "v": [1.0, 1e-13, null]})).1);
     assert!(!compare(&case, &json!({"p": 1e-80, "v": [1.0, 0.0, 0.5]})).1);

@@ -26,12 +26,21 @@ pub struct ElasticNetOptions {
 impl ElasticNetOptions {
     /// statsmodels' OLS defaults: maxiter 50, cnvrg_tol 1e-10, zero_tol 1e-8; scalar alpha.
     pub fn statsmodels(alpha: f64, l1_wt: f64, n_coefficients: usize) -> Self {
-        Self { alpha: vec![alpha; n_coefficients], l1_wt, maxiter: 50, cnvrg_tol: 1e-10, zero_tol: 1e-8 }
+        Self {
+            alpha: vec![alpha; n_coefficients],
+            l1_wt,
+            maxiter: 50,
+            cnvrg_tol: 1e-10,
+            zero_tol: 1e-8,
+        }
     }
 
     pub(crate) fn validate(&self, p: usize) -> anyhow::Result<()> {
         if self.alpha.len() != p {
-            anyhow::bail!("elastic net: alpha has {} entries but X has {p} columns", self.alpha.len());
+            anyhow::bail!(
+                "elastic net: alpha has {} entries but X has {p} columns",
+                self.alpha.len()
+            );
         }
         if let Some(a) = self.alpha.iter().find(|a| !a.is_finite() || **a < 0.0) {
             anyhow::bail!("elastic net: alpha must be finite and ≥ 0, got {a}");
@@ -131,7 +140,11 @@ fn coordinate_descent(
         // numpy's max propagates NaN, and NaN < tol is false: a NaN never "converges".
         let change = beta.iter().zip(&previous).fold(0.0f64, |m, (a, b)| {
             let d = (a - b).abs();
-            if d.is_nan() || m.is_nan() { f64::NAN } else { m.max(d) }
+            if d.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.max(d)
+            }
         });
         if change < opts.cnvrg_tol {
             converged = true;
@@ -143,11 +156,19 @@ fn coordinate_descent(
             *b = 0.0;
         }
     }
-    ElasticNetFit { params: beta, sweeps, coordinate_updates, converged: Some(converged) }
+    ElasticNetFit {
+        params: beta,
+        sweeps,
+        coordinate_updates,
+        converged: Some(converged),
+    }
 }
 
 fn column(x: MatRef<'_, f64>, k: usize) -> &[f64] {
-    x.col(k).try_as_col_major().expect("column-major input: columns are contiguous").as_slice()
+    x.col(k)
+        .try_as_col_major()
+        .expect("column-major input: columns are contiguous")
+        .as_slice()
 }
 
 struct Residual<'a> {
@@ -176,7 +197,12 @@ impl PartialResidual for Residual<'_> {
         let xk = column(self.x, k);
         let mut acc = [0.0f64; 4];
         let (xc, rc) = (xk.chunks_exact(4), self.r.chunks_exact(4));
-        let tail: f64 = xc.remainder().iter().zip(rc.remainder()).map(|(x, r)| x * (r + x * bk)).sum();
+        let tail: f64 = xc
+            .remainder()
+            .iter()
+            .zip(rc.remainder())
+            .map(|(x, r)| x * (r + x * bk))
+            .sum();
         for (xs, rs) in xc.zip(rc) {
             for (l, a) in acc.iter_mut().enumerate() {
                 *a += xs[l] * (rs[l] + xs[l] * bk);
@@ -198,7 +224,11 @@ impl PartialResidual for Residual<'_> {
 /// start of every sweep. Its rounding error has the same structure as statsmodels' direct
 /// partial residual (≈ eps·Σ|x_k||r|), O(n) per coordinate, and frozen coordinates cost
 /// nothing. Sequential and deterministic (no threads involved).
-pub fn elastic_net_residual(x: MatRef<'_, f64>, y: &[f64], opts: &ElasticNetOptions) -> anyhow::Result<ElasticNetFit> {
+pub fn elastic_net_residual(
+    x: MatRef<'_, f64>,
+    y: &[f64],
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<ElasticNetFit> {
     check_shapes(x, y)?;
     opts.validate(x.ncols())?;
     // The sweeps read columns as slices: copy a view whose columns are not contiguous.
@@ -209,9 +239,21 @@ pub fn elastic_net_residual(x: MatRef<'_, f64>, y: &[f64], opts: &ElasticNetOpti
         owned = x.to_owned();
         owned.as_ref()
     };
-    let diag: Vec<f64> = (0..x.ncols()).map(|k| dot(column(x, k), column(x, k))).collect();
-    let mut form = Residual { x, y, r: y.to_vec() };
-    Ok(coordinate_descent(x.ncols(), x.nrows() as f64, &diag, opts, &mut form))
+    let diag: Vec<f64> = (0..x.ncols())
+        .map(|k| dot(column(x, k), column(x, k)))
+        .collect();
+    let mut form = Residual {
+        x,
+        y,
+        r: y.to_vec(),
+    };
+    Ok(coordinate_descent(
+        x.ncols(),
+        x.nrows() as f64,
+        &diag,
+        opts,
+        &mut form,
+    ))
 }
 
 struct Gram {
@@ -246,7 +288,13 @@ pub fn elastic_net_gram(
     let (gram, xty) = gram_and_xty(x, y, par);
     let diag: Vec<f64> = (0..x.ncols()).map(|k| gram[(k, k)]).collect();
     let mut form = Gram { gram, xty };
-    Ok(coordinate_descent(x.ncols(), x.nrows() as f64, &diag, opts, &mut form))
+    Ok(coordinate_descent(
+        x.ncols(),
+        x.nrows() as f64,
+        &diag,
+        opts,
+        &mut form,
+    ))
 }
 
 struct Naive<'a> {
@@ -261,19 +309,39 @@ impl PartialResidual for Naive<'_> {
         for (j, &b) in beta.iter().enumerate() {
             self.beta0[(j, 0)] = if j == k { 0.0 } else { b };
         }
-        matmul(self.offset.as_mut(), Accum::Replace, self.x, self.beta0.as_ref(), 1.0, Par::Seq);
-        (0..self.x.nrows()).map(|i| self.x[(i, k)] * (self.y[i] - self.offset[(i, 0)])).sum()
+        matmul(
+            self.offset.as_mut(),
+            Accum::Replace,
+            self.x,
+            self.beta0.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        (0..self.x.nrows())
+            .map(|i| self.x[(i, k)] * (self.y[i] - self.offset[(i, 0)]))
+            .sum()
     }
 }
 
 /// The literal statsmodels algorithm: for every coordinate, offset = X·β with β_k = 0, then
 /// x_kᵀ(y − offset). O(n·p) per coordinate — a reference for tests and benchmarks.
-pub fn elastic_net_naive(x: MatRef<'_, f64>, y: &[f64], opts: &ElasticNetOptions) -> anyhow::Result<ElasticNetFit> {
+pub fn elastic_net_naive(
+    x: MatRef<'_, f64>,
+    y: &[f64],
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<ElasticNetFit> {
     check_shapes(x, y)?;
     opts.validate(x.ncols())?;
     let (n, p) = (x.nrows(), x.ncols());
-    let diag: Vec<f64> = (0..p).map(|k| (0..n).map(|i| x[(i, k)] * x[(i, k)]).sum()).collect();
-    let mut form = Naive { x, y, beta0: Mat::zeros(p, 1), offset: Mat::zeros(n, 1) };
+    let diag: Vec<f64> = (0..p)
+        .map(|k| (0..n).map(|i| x[(i, k)] * x[(i, k)]).sum())
+        .collect();
+    let mut form = Naive {
+        x,
+        y,
+        beta0: Mat::zeros(p, 1),
+        offset: Mat::zeros(n, 1),
+    };
     Ok(coordinate_descent(p, n as f64, &diag, opts, &mut form))
 }
 
@@ -283,7 +351,12 @@ pub fn elastic_net_naive(x: MatRef<'_, f64>, y: &[f64], opts: &ElasticNetOptions
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ac.remainder().iter().zip(bc.remainder()).map(|(x, y)| x * y).sum();
+    let tail: f64 = ac
+        .remainder()
+        .iter()
+        .zip(bc.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
     for (xs, ys) in ac.zip(bc) {
         for (l, a) in acc.iter_mut().enumerate() {
             *a += xs[l] * ys[l];
@@ -318,4 +391,3 @@ pub fn gram_and_xty(x: MatRef<'_, f64>, y: &[f64], par: Par) -> (Mat<f64>, Vec<f
     matmul(xty.as_mut(), Accum::Replace, x.transpose(), yv, 1.0, par);
     (gram, (0..p).map(|k| xty[(k, 0)]).collect())
 }
-

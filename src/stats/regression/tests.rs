@@ -6,7 +6,14 @@ use rand::{RngExt, SeedableRng};
 /// per neuron holding 10-step means of a binary spike train with the given rate (values k/10);
 /// every `silent_every`-th neuron never spikes (an all-zero column). y is a smooth target tiled
 /// over trials.
-fn paper_like(trials: usize, bins: usize, neurons: usize, rate: f64, silent_every: usize, seed: u64) -> (Mat<f64>, Vec<f64>) {
+fn paper_like(
+    trials: usize,
+    bins: usize,
+    neurons: usize,
+    rate: f64,
+    silent_every: usize,
+    seed: u64,
+) -> (Mat<f64>, Vec<f64>) {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
     let n = trials * bins;
     let mut x = Mat::<f64>::zeros(n, neurons + 1);
@@ -22,8 +29,13 @@ fn paper_like(trials: usize, bins: usize, neurons: usize, rate: f64, silent_ever
         for t in 0..trials {
             let spikes: Vec<f64> = (0..bins + 9)
                 .map(|s| {
-                    let drive = 1.0 + 0.8 * (phase + s as f64 * std::f64::consts::TAU / bins as f64).sin();
-                    if rng.random::<f64>() < rate * drive { 1.0 } else { 0.0 }
+                    let drive =
+                        1.0 + 0.8 * (phase + s as f64 * std::f64::consts::TAU / bins as f64).sin();
+                    if rng.random::<f64>() < rate * drive {
+                        1.0
+                    } else {
+                        0.0
+                    }
                 })
                 .collect();
             for b in 0..bins {
@@ -32,14 +44,20 @@ fn paper_like(trials: usize, bins: usize, neurons: usize, rate: f64, silent_ever
             }
         }
     }
-    let y = (0..n).map(|i| (i % bins) as f64 / bins as f64 * std::f64::consts::TAU).map(|u| u.sin() + 0.3 * (2.0 * u).cos()).collect();
+    let y = (0..n)
+        .map(|i| (i % bins) as f64 / bins as f64 * std::f64::consts::TAU)
+        .map(|u| u.sin() + 0.3 * (2.0 * u).cos())
+        .collect();
     (x, y)
 }
 
 /// The README's comparison: |a − e| / max(|e|, 1e-14·max|e|).
 fn max_rel_err(a: &[f64], e: &[f64]) -> f64 {
     let floor = 1e-14 * e.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    a.iter().zip(e).map(|(a, e)| (a - e).abs() / e.abs().max(floor)).fold(0.0, f64::max)
+    a.iter()
+        .zip(e)
+        .map(|(a, e)| (a - e).abs() / e.abs().max(floor))
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -49,11 +67,19 @@ fn fast_forms_reproduce_the_naive_partial_residual_iterates() {
     let (x, y) = paper_like(3, 200, 160, 0.11, 17, 7);
     let opts = ElasticNetOptions::statsmodels(0.001, 0.05, x.ncols());
     let naive = elastic_net_naive(x.as_ref(), &y, &opts).unwrap();
-    assert_eq!(naive.converged, Some(false), "this case is meant to exhaust maxiter");
+    assert_eq!(
+        naive.converged,
+        Some(false),
+        "this case is meant to exhaust maxiter"
+    );
     let residual = fit_regularized(x.as_ref(), &y, &opts).unwrap();
     let gram = elastic_net_gram(x.as_ref(), &y, &opts, Par::Seq).unwrap();
     for (name, fast) in [("residual", &residual), ("gram", &gram)] {
-        assert_eq!((fast.sweeps, fast.coordinate_updates), (naive.sweeps, naive.coordinate_updates), "{name}");
+        assert_eq!(
+            (fast.sweeps, fast.coordinate_updates),
+            (naive.sweeps, naive.coordinate_updates),
+            "{name}"
+        );
         let err = max_rel_err(&fast.params, &naive.params);
         assert!(err < 1e-9, "{name}: max relative difference {err:e}");
         // Silent neurons keep exactly zero coefficients.
@@ -69,7 +95,11 @@ fn gram_form_is_bit_identical_for_any_thread_count() {
     let opts = ElasticNetOptions::statsmodels(0.001, 0.05, x.ncols());
     let seq = elastic_net_gram(x.as_ref(), &y, &opts, Par::Seq).unwrap();
     let par = elastic_net_gram(x.as_ref(), &y, &opts, Par::rayon(2)).unwrap();
-    assert!(seq.params.iter().zip(&par.params).all(|(a, b)| a.to_bits() == b.to_bits()));
+    assert!(seq
+        .params
+        .iter()
+        .zip(&par.params)
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
 }
 
 #[test]
@@ -84,7 +114,13 @@ fn lasso_converges_to_the_kkt_conditions() {
     let fit = fit_regularized(x.as_ref(), &y, &opts).unwrap();
     assert_eq!(fit.converged, Some(true));
     let n = x.nrows();
-    let r: Vec<f64> = (0..n).map(|i| y[i] - (0..x.ncols()).map(|j| x[(i, j)] * fit.params[j]).sum::<f64>()).collect();
+    let r: Vec<f64> = (0..n)
+        .map(|i| {
+            y[i] - (0..x.ncols())
+                .map(|j| x[(i, j)] * fit.params[j])
+                .sum::<f64>()
+        })
+        .collect();
     for k in 0..x.ncols() {
         let g = (0..n).map(|i| x[(i, k)] * r[i]).sum::<f64>() / n as f64;
         if fit.params[k] != 0.0 {
@@ -109,7 +145,13 @@ fn min_norm_lstsq_handles_silent_columns_and_rank_deficiency() {
     let (x0, y) = paper_like(2, 100, 12, 0.2, 4, 9);
     // Duplicate a column too: rank deficient beyond the zero columns.
     let p = x0.ncols();
-    let x = Mat::<f64>::from_fn(x0.nrows(), p + 1, |i, j| if j < p { x0[(i, j)] } else { x0[(i, 1)] });
+    let x = Mat::<f64>::from_fn(x0.nrows(), p + 1, |i, j| {
+        if j < p {
+            x0[(i, j)]
+        } else {
+            x0[(i, 1)]
+        }
+    });
     let fit = lstsq_min_norm(x.as_ref(), &y, None).unwrap();
     assert_eq!(fit.zero_columns, vec![4, 8, 12]);
     for &j in &fit.zero_columns {
@@ -123,16 +165,27 @@ fn min_norm_lstsq_handles_silent_columns_and_rank_deficiency() {
     let xr = Mat::<f64>::from_fn(x.nrows(), keep.len(), |i, c| x0[(i, keep[c])]);
     let reduced = ridge_svd(xr.as_ref(), &y, &vec![0.0; keep.len()]).unwrap();
     for (c, &j) in keep.iter().enumerate() {
-        let combined = if j == 1 { fit.params[1] + fit.params[p] } else { fit.params[j] };
-        assert!((combined - reduced[c]).abs() < 1e-9 * reduced[c].abs().max(1e-3), "column {j}");
+        let combined = if j == 1 {
+            fit.params[1] + fit.params[p]
+        } else {
+            fit.params[j]
+        };
+        assert!(
+            (combined - reduced[c]).abs() < 1e-9 * reduced[c].abs().max(1e-3),
+            "column {j}"
+        );
     }
 }
 
 #[test]
 fn ols_recovers_an_exact_linear_model() {
     let n = 30;
-    let x = Mat::<f64>::from_fn(n, 2, |i, j| ((i * (j + 3)) % 7) as f64 + 0.1 * (i as f64).sqrt());
-    let y: Vec<f64> = (0..n).map(|i| 2.5 - 1.0 * x[(i, 0)] + 0.25 * x[(i, 1)]).collect();
+    let x = Mat::<f64>::from_fn(n, 2, |i, j| {
+        ((i * (j + 3)) % 7) as f64 + 0.1 * (i as f64).sqrt()
+    });
+    let y: Vec<f64> = (0..n)
+        .map(|i| 2.5 - 1.0 * x[(i, 0)] + 0.25 * x[(i, 1)])
+        .collect();
     let b = ols_with_intercept(x.as_ref(), &y).unwrap();
     for (got, want) in b.iter().zip([2.5, -1.0, 0.25]) {
         assert!((got - want).abs() < 1e-12);
@@ -151,7 +204,10 @@ fn ridge_with_per_coefficient_alpha_matches_normal_equations() {
     // (XᵀX + n·diag(α)) β = Xᵀy
     let n = x.nrows() as f64;
     for k in 0..p {
-        let lhs: f64 = (0..p).map(|j| (0..x.nrows()).map(|i| x[(i, k)] * x[(i, j)]).sum::<f64>() * b[j]).sum::<f64>() + n * alpha[k] * b[k];
+        let lhs: f64 = (0..p)
+            .map(|j| (0..x.nrows()).map(|i| x[(i, k)] * x[(i, j)]).sum::<f64>() * b[j])
+            .sum::<f64>()
+            + n * alpha[k] * b[k];
         let rhs: f64 = (0..x.nrows()).map(|i| x[(i, k)] * y[i]).sum();
         assert!((lhs - rhs).abs() < 1e-9 * rhs.abs().max(1.0), "k = {k}");
     }
@@ -164,9 +220,15 @@ fn svd_paths_do_not_depend_on_the_thread_count() {
     let (x, y) = paper_like(2, 300, 150, 0.11, 13, 4);
     let before = faer::get_global_parallelism();
     faer::set_global_parallelism(Par::Seq);
-    let seq = (ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(), lstsq_min_norm(x.as_ref(), &y, None).unwrap().params);
+    let seq = (
+        ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(),
+        lstsq_min_norm(x.as_ref(), &y, None).unwrap().params,
+    );
     faer::set_global_parallelism(Par::rayon(2));
-    let par = (ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(), lstsq_min_norm(x.as_ref(), &y, None).unwrap().params);
+    let par = (
+        ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(),
+        lstsq_min_norm(x.as_ref(), &y, None).unwrap().params,
+    );
     faer::set_global_parallelism(before);
     let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits());
     assert!(same(&seq.0, &par.0) && same(&seq.1, &par.1));

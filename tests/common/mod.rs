@@ -20,17 +20,19 @@ pub fn vectors_dir() -> PathBuf {
 
 impl Workspace {
     /// A copy of the repository's `pipeline.toml`, edited by `edit` (pairs of exact line prefix →
-    /// replacement line), with the trajectories directory linked in.
+    /// replacement line), with the inputs under `data/` linked in.
     pub fn new(edit: &[(&str, &str)]) -> Workspace {
         let dir = tempfile::tempdir().expect("temp dir");
         let text =
             std::fs::read_to_string(repo_root().join("pipeline.toml")).expect("pipeline.toml");
         let ws = Workspace { dir };
         ws.write_config(&edit_config(&text, edit));
-        let traj = repo_root().join("data/trajectories");
-        if traj.exists() {
-            std::fs::create_dir_all(ws.path().join("data")).unwrap();
-            std::os::unix::fs::symlink(&traj, ws.path().join("data/trajectories")).unwrap();
+        // The inputs under data/ (trajectories, the paper's values), but not the cache.
+        std::fs::create_dir_all(ws.path().join("data")).unwrap();
+        for entry in std::fs::read_dir(repo_root().join("data")).unwrap().flatten() {
+            if entry.file_name() != "cache" {
+                std::os::unix::fs::symlink(entry.path(), ws.path().join("data").join(entry.file_name())).unwrap();
+            }
         }
         ws
     }

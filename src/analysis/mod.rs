@@ -3,3 +3,4 @@
 //! * [`trajectories`] — the seven target trajectories: synthetic stand-ins and loaders for recordings
 pub mod trajectories;
 pub mod trajectories_stage;
+pub mod readout;

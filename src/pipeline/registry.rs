@@ -4,6 +4,7 @@ use anyhow::Result;
 
 use super::Stage;
 use crate::config::{Loaded, Net};
+use crate::analysis::readout::ReadoutStage;
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
 use crate::sim::stage::SpikesStage;
@@ -17,6 +18,7 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         for net in Net::ALL {
             out.push(Box::new(ConnectivityStage { net, ensemble_seed: seed }));
             out.push(Box::new(SpikesStage { net, ensemble_seed: seed }));
+            out.push(Box::new(ReadoutStage { net, ensemble_seed: seed }));
         }
     }
     out.push(Box::new(TrajectoriesStage));

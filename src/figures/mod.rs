@@ -6,6 +6,8 @@
 //! machine. Spike rasters are drawn as bitmaps ([`raster`]): exact pixels in the PNG, an embedded
 //! PNG image in the SVG rather than hundreds of thousands of `<rect>` elements.
 
+pub mod fig6;
+pub mod fig_s1;
 pub mod raster;
 pub mod style;
 

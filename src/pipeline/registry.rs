@@ -5,6 +5,7 @@ use anyhow::Result;
 use super::Stage;
 use crate::config::{Loaded, Net};
 use crate::analysis::readout::ReadoutStage;
+use crate::analysis::readout_summary::ReadoutSummaryStage;
 use crate::analysis::trajectories_stage::TrajectoriesStage;
 use crate::network::stage::ConnectivityStage;
 use crate::sim::stage::SpikesStage;
@@ -22,5 +23,6 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
         }
     }
     out.push(Box::new(TrajectoriesStage));
+    out.push(Box::new(ReadoutSummaryStage));
     Ok(out)
 }

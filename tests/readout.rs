@@ -32,13 +32,15 @@ fn sig(v: f64, digits: usize) -> String {
 }
 
 type Key = (String, String, u32, String);
+/// Targets, predictions and smoothed predictions of one output, in bin order.
+type Output3 = (Vec<f64>, Vec<f64>, Vec<f64>);
 
 /// (task, readout, trajectory, dim) → (targets, predictions, smoothed) in bin order.
-fn series_by_output(t: &Table) -> BTreeMap<Key, (Vec<f64>, Vec<f64>, Vec<f64>)> {
+fn series_by_output(t: &Table) -> BTreeMap<Key, Output3> {
     let (task, readout, dim) = (t.strs("task").unwrap(), t.strs("readout").unwrap(), t.strs("dim").unwrap());
     let (traj, bin) = (t.u32s("trajectory").unwrap(), t.u32s("bin").unwrap());
     let (target, pred, smooth) = (t.f64s("target_m").unwrap(), t.f64s("prediction_m").unwrap(), t.f64s("smoothed_m").unwrap());
-    let mut out: BTreeMap<Key, (Vec<f64>, Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    let mut out: BTreeMap<Key, Output3> = BTreeMap::new();
     for i in 0..t.n_rows() {
         let e = out.entry((task[i].clone(), readout[i].clone(), traj[i], dim[i].clone())).or_default();
         assert_eq!(bin[i] as usize, e.0.len(), "bins of {:?} are not 0, 1, … in order", (&task[i], &readout[i], traj[i], &dim[i]));

@@ -168,14 +168,13 @@ impl Fig6 {
             root.draw(&Text::new(label, (px - 18, py - 18), font(TICK_PX - 4))).map_err(plot_err)?;
         }
         // Group labels under the axis: the network under each pair, the task under each group.
-        for task in 0..2 {
-            for net in 0..2 {
+        for (task, task_name) in TASKS.iter().enumerate() {
+            for (net, short) in ["aniso.", "random"].iter().enumerate() {
                 let (px, py) = chart.backend_coord(&((task * 5 + net * 2) as f64 + 1.0, 0.0));
-                let short = ["aniso.", "random"][net];
-                root.draw(&Text::new(short, (px - 22, py + 6), font(TICK_PX))).map_err(plot_err)?;
+                root.draw(&Text::new(*short, (px - 22, py + 6), font(TICK_PX))).map_err(plot_err)?;
             }
             let (px, py) = chart.backend_coord(&((task * 5) as f64 + 2.0, 0.0));
-            root.draw(&Text::new(TASKS[task], (px - 62, py + 28), font(LABEL_PX))).map_err(plot_err)?;
+            root.draw(&Text::new(*task_name, (px - 62, py + 28), font(LABEL_PX))).map_err(plot_err)?;
         }
         // Legend: read-out by fill, network by colour.
         let (lx, ly) = chart.backend_coord(&(-0.1, top));

@@ -34,7 +34,7 @@ fn paper_design(cfg: &Loaded, net: Net, stride: usize) -> (Mat<f64>, Mat<f64>, V
     let kept: Vec<(u16, u32, u32)> = out
         .exc_spikes
         .iter()
-        .filter(|s| s.2 as usize % stride == 0)
+        .filter(|s| (s.2 as usize).is_multiple_of(stride))
         .map(|&(t, st, n)| (t, st, n / stride as u32))
         .collect();
     let rec = Recording { trials: c.protocol.trials as usize, steps: c.protocol.record_steps as usize, neurons: network.n_exc.div_ceil(stride) };

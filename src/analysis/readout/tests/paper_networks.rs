@@ -73,7 +73,7 @@ fn compare(stride: usize) {
         let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), rcond).unwrap();
         let worst = worst_relative(&fast.values, &svd, &ranges);
         eprintln!(
-            "{} (every {stride}th neuron): rank {}, {} dependent, max |QR − SVD| / range = {worst:.2e}",
+            "{} (E neurons with id % {stride} == 0): rank {}, {} dependent, max |QR − SVD| / range = {worst:.2e}",
             net.as_str(),
             fast.rank,
             fast.dependent_columns

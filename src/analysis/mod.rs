@@ -3,8 +3,12 @@
 //! * [`trajectories`] — the seven target trajectories: synthetic stand-ins and loaders for recordings
 //! * [`stability`] — trial-to-trial stability of one network (Fano, trial differences, Levene, PCA)
 //! * [`stability_summary`] — the between-network tests and Figs. 5, S2
+//! * [`readout`] — stage `readout[net]`: linear read-outs of the trajectories, NRMSE, tests
+//! * [`readout_summary`] — stage `readout_summary`: between-network tests, Figs. 6 and S1
 //! * [`nest_comparison`] — the Loihi-vs-NEST comparison of Fig. 3 (stage `nest_comparison`)
 pub mod nest_comparison;
+pub mod readout;
+pub mod readout_summary;
 pub mod stability;
 pub mod stability_summary;
 pub mod trajectories;

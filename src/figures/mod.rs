@@ -12,6 +12,8 @@ pub mod fig2;
 pub mod fig3;
 pub mod fig4;
 pub mod geometry;
+pub mod fig6;
+pub mod fig_s1;
 pub mod raster;
 pub mod static_stage;
 pub mod stream;

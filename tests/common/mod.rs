@@ -21,11 +21,20 @@ pub fn vectors_dir() -> PathBuf {
 impl Workspace {
     /// A copy of the repository's `pipeline.toml`, edited by `edit` (pairs of exact line prefix →
     /// replacement line), with the inputs under `data/` linked in.
+    ///
+    /// The seed ensemble is switched off (`ensemble.seeds = 0`) so that tests of other parts do not
+    /// pay for it; `tests/ensemble.rs` turns it on.
     pub fn new(edit: &[(&str, &str)]) -> Workspace {
+        Workspace::with_ensemble(0, edit)
+    }
+
+    pub fn with_ensemble(seeds: u32, edit: &[(&str, &str)]) -> Workspace {
         let dir = tempfile::tempdir().expect("temp dir");
         let text =
             std::fs::read_to_string(repo_root().join("pipeline.toml")).expect("pipeline.toml");
         let ws = Workspace { dir };
+        let seeds_line = format!("seeds = {seeds}");
+        let text = edit_config(&text, &[("seeds = ", &seeds_line)]);
         ws.write_config(&edit_config(&text, edit));
         // The inputs under data/ (trajectories, the paper's values), but not the cache.
         std::fs::create_dir_all(ws.path().join("data")).unwrap();

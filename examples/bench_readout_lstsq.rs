@@ -13,8 +13,8 @@ use std::time::Instant;
 
 use aniso::analysis::readout::features::{bin_means, design_matrix, Recording};
 use aniso::analysis::readout::lstsq::{fitted_values, svd_min_norm_predictions};
-use aniso::analysis::trajectories_stage::load_options;
 use aniso::analysis::trajectories::load_trajectory;
+use aniso::analysis::trajectories_stage::load_options;
 use aniso::config::{self, Net};
 use aniso::network::generate;
 use aniso::sim::stage::simulate_protocol;
@@ -40,8 +40,17 @@ fn main() -> anyhow::Result<()> {
         }
         let network = generate(net, c.network.generator, &c.network, c.seeds.network(net))?;
         let out = simulate_protocol(c, net, &network)?;
-        let rec = Recording { trials: c.protocol.trials as usize, steps: c.protocol.record_steps as usize, neurons: network.n_exc };
-        let binned = bin_means(&out.exc_spikes, rec, c.readout.bin_steps as usize, c.readout.n_bins as usize)?;
+        let rec = Recording {
+            trials: c.protocol.trials as usize,
+            steps: c.protocol.record_steps as usize,
+            neurons: network.n_exc,
+        };
+        let binned = bin_means(
+            &out.exc_spikes,
+            rec,
+            c.readout.bin_steps as usize,
+            c.readout.n_bins as usize,
+        )?;
         let trials: Vec<usize> = (0..rec.trials).collect();
         let x = design_matrix(&binned, &trials);
         let nb = binned.n_bins;
@@ -50,8 +59,17 @@ fn main() -> anyhow::Result<()> {
         let t = Instant::now();
         let fast = fitted_values(x.as_ref(), y.as_ref(), rcond)?;
         let qr_s = t.elapsed().as_secs_f64();
-        println!("{}: design {} × {}, {} zero columns", net.as_str(), x.nrows(), x.ncols(), fast.zero_columns);
-        println!("  QR path: {qr_s:.2} s, path {:?}, rank {}, dependent columns {}", fast.path, fast.rank, fast.dependent_columns);
+        println!(
+            "{}: design {} × {}, {} zero columns",
+            net.as_str(),
+            x.nrows(),
+            x.ncols(),
+            fast.zero_columns
+        );
+        println!(
+            "  QR path: {qr_s:.2} s, path {:?}, rank {}, dependent columns {}",
+            fast.path, fast.rank, fast.dependent_columns
+        );
         println!("  certificate: {:?}", fast.certificate);
         let t = Instant::now();
         let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), rcond)?;
@@ -60,7 +78,10 @@ fn main() -> anyhow::Result<()> {
             .map(|o| {
                 let range = targets[o].iter().cloned().fold(f64::NEG_INFINITY, f64::max)
                     - targets[o].iter().cloned().fold(f64::INFINITY, f64::min);
-                (0..x.nrows()).map(|i| (fast.values[(i, o)] - svd[(i, o)]).abs()).fold(0.0, f64::max) / range
+                (0..x.nrows())
+                    .map(|i| (fast.values[(i, o)] - svd[(i, o)]).abs())
+                    .fold(0.0, f64::max)
+                    / range
             })
             .fold(0.0, f64::max);
         println!("  max |QR − SVD| / target range over all rows and targets: {worst:.3e}");

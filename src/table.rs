@@ -228,7 +228,10 @@ impl Table {
     pub fn finite_f64s(&self, name: &str) -> Result<Vec<f64>> {
         let v = self.f64s(name)?;
         if let Some(row) = v.iter().position(|x| !x.is_finite()) {
-            bail!("column `{name}` row {row}: {} is not a finite number", v[row]);
+            bail!(
+                "column `{name}` row {row}: {} is not a finite number",
+                v[row]
+            );
         }
         Ok(v)
     }

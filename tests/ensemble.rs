@@ -7,13 +7,26 @@ use common::*;
 use aniso::table::read_parquet;
 
 fn computed(out: &std::process::Output) -> Vec<String> {
-    stdout(out).lines().filter(|l| l.contains(" computed in ")).map(|l| l.split(" computed in ").next().unwrap().trim().to_string()).collect()
+    stdout(out)
+        .lines()
+        .filter(|l| l.contains(" computed in "))
+        .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
+        .collect()
 }
 
 fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap()).unwrap();
-    read_parquet(&ws.cache().join(stage_dir).join(latest["key"].as_str().unwrap()).join(file)).unwrap().0
+    let latest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
+    )
+    .unwrap();
+    read_parquet(
+        &ws.cache()
+            .join(stage_dir)
+            .join(latest["key"].as_str().unwrap())
+            .join(file),
+    )
+    .unwrap()
+    .0
 }
 
 #[test]
@@ -38,27 +51,58 @@ fn ensemble_members_are_cached_per_seed_and_summarised() {
     let nets = e.strs("network").unwrap();
     let convs = e.strs("convention").unwrap();
     let seed_col = e.u32s("seed").unwrap();
-    let mut keys: Vec<(u32, &str, &str, &str)> =
-        (0..stats.len()).map(|i| (seed_col[i], stats[i].as_str(), nets[i].as_str(), convs[i].as_str())).collect();
+    let mut keys: Vec<(u32, &str, &str, &str)> = (0..stats.len())
+        .map(|i| {
+            (
+                seed_col[i],
+                stats[i].as_str(),
+                nets[i].as_str(),
+                convs[i].as_str(),
+            )
+        })
+        .collect();
     let n = keys.len();
     keys.sort();
     keys.dedup();
-    assert_eq!(keys.len(), n, "duplicate (seed, statistic, network, convention) rows");
-    assert!(stats.iter().any(|s| s == "fano_mean") && stats.iter().any(|s| s == "nrmse_mean_generalisation_pool"));
+    assert_eq!(
+        keys.len(),
+        n,
+        "duplicate (seed, statistic, network, convention) rows"
+    );
+    assert!(
+        stats.iter().any(|s| s == "fano_mean")
+            && stats.iter().any(|s| s == "nrmse_mean_generalisation_pool")
+    );
 
     // The summary's mean is the mean of the per-seed values.
     let s = artifact(&ws, "ensemble", "ensemble_summary.parquet");
-    let (ss, sn, sc) = (s.strs("statistic").unwrap(), s.strs("network").unwrap(), s.strs("convention").unwrap());
+    let (ss, sn, sc) = (
+        s.strs("statistic").unwrap(),
+        s.strs("network").unwrap(),
+        s.strs("convention").unwrap(),
+    );
     let means = s.f64s("mean").unwrap();
     let values = e.f64s("value").unwrap();
-    let i = (0..ss.len()).find(|&i| ss[i] == "fano_mean" && sn[i] == "anisotropic" && sc[i].is_empty()).unwrap();
-    let per_seed: Vec<f64> =
-        (0..stats.len()).filter(|&j| stats[j] == "fano_mean" && nets[j] == "anisotropic").map(|j| values[j]).collect();
+    let i = (0..ss.len())
+        .find(|&i| ss[i] == "fano_mean" && sn[i] == "anisotropic" && sc[i].is_empty())
+        .unwrap();
+    let per_seed: Vec<f64> = (0..stats.len())
+        .filter(|&j| stats[j] == "fano_mean" && nets[j] == "anisotropic")
+        .map(|j| values[j])
+        .collect();
     assert_eq!(per_seed.len(), 2);
     assert!((means[i] - (per_seed[0] + per_seed[1]) / 2.0).abs() < 1e-15);
     let report = std::fs::read_to_string(ws.path().join("REPORT.md")).unwrap();
-    assert!(report.contains("networks of the native generator (seeds 1000..1001)"), "report does not describe the ensemble");
-    assert!(report.lines().any(|l| l.contains("Fano factor, mean over trials") && l.contains("(2) |")), "no ensemble cell with n = 2");
+    assert!(
+        report.contains("networks of the native generator (seeds 1000..1001)"),
+        "report does not describe the ensemble"
+    );
+    assert!(
+        report
+            .lines()
+            .any(|l| l.contains("Fano factor, mean over trials") && l.contains("(2) |")),
+        "no ensemble cell with n = 2"
+    );
 
     // One more seed: only its chain, the ensemble and the report are computed again.
     ws.edit(&[("seeds = ", "seeds = 3")]);

@@ -21,9 +21,18 @@ const READOUTS: [&str; 2] = ["reservoir", "pool"];
 const DIMS: [&str; 3] = ["x", "y", "z"];
 
 fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> Table {
-    let latest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap()).unwrap();
-    read_parquet(&ws.cache().join(stage_dir).join(latest["key"].as_str().unwrap()).join(file)).unwrap().0
+    let latest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
+    )
+    .unwrap();
+    read_parquet(
+        &ws.cache()
+            .join(stage_dir)
+            .join(latest["key"].as_str().unwrap())
+            .join(file),
+    )
+    .unwrap()
+    .0
 }
 
 /// `v` to `digits` significant digits, as text (snapshots hold what is reported, not noise).
@@ -37,13 +46,28 @@ type Output3 = (Vec<f64>, Vec<f64>, Vec<f64>);
 
 /// (task, readout, trajectory, dim) → (targets, predictions, smoothed) in bin order.
 fn series_by_output(t: &Table) -> BTreeMap<Key, Output3> {
-    let (task, readout, dim) = (t.strs("task").unwrap(), t.strs("readout").unwrap(), t.strs("dim").unwrap());
+    let (task, readout, dim) = (
+        t.strs("task").unwrap(),
+        t.strs("readout").unwrap(),
+        t.strs("dim").unwrap(),
+    );
     let (traj, bin) = (t.u32s("trajectory").unwrap(), t.u32s("bin").unwrap());
-    let (target, pred, smooth) = (t.f64s("target_m").unwrap(), t.f64s("prediction_m").unwrap(), t.f64s("smoothed_m").unwrap());
+    let (target, pred, smooth) = (
+        t.f64s("target_m").unwrap(),
+        t.f64s("prediction_m").unwrap(),
+        t.f64s("smoothed_m").unwrap(),
+    );
     let mut out: BTreeMap<Key, Output3> = BTreeMap::new();
     for i in 0..t.n_rows() {
-        let e = out.entry((task[i].clone(), readout[i].clone(), traj[i], dim[i].clone())).or_default();
-        assert_eq!(bin[i] as usize, e.0.len(), "bins of {:?} are not 0, 1, … in order", (&task[i], &readout[i], traj[i], &dim[i]));
+        let e = out
+            .entry((task[i].clone(), readout[i].clone(), traj[i], dim[i].clone()))
+            .or_default();
+        assert_eq!(
+            bin[i] as usize,
+            e.0.len(),
+            "bins of {:?} are not 0, 1, … in order",
+            (&task[i], &readout[i], traj[i], &dim[i])
+        );
         e.0.push(target[i]);
         e.1.push(pred[i]);
         e.2.push(smooth[i]);
@@ -54,7 +78,10 @@ fn series_by_output(t: &Table) -> BTreeMap<Key, Output3> {
 fn mean_sd(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
     let m = v.iter().sum::<f64>() / n;
-    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+    (
+        m,
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt(),
+    )
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -68,9 +95,17 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
     assert!(out.status.success(), "{}\n{}", stdout(&out), stderr(&out));
 
     let targets = artifact(&ws, "trajectories", "targets.parquet");
-    let (tk, tx, ty, tz) = (targets.u32s("trajectory").unwrap(), targets.f64s("x_m").unwrap(), targets.f64s("y_m").unwrap(), targets.f64s("z_m").unwrap());
+    let (tk, tx, ty, tz) = (
+        targets.u32s("trajectory").unwrap(),
+        targets.f64s("x_m").unwrap(),
+        targets.f64s("y_m").unwrap(),
+        targets.f64s("z_m").unwrap(),
+    );
     let target_of = |traj: u32, d: usize| -> Vec<f64> {
-        (0..targets.n_rows()).filter(|&i| tk[i] == traj).map(|i| [tx[i], ty[i], tz[i]][d]).collect()
+        (0..targets.n_rows())
+            .filter(|&i| tk[i] == traj)
+            .map(|i| [tx[i], ty[i], tz[i]][d])
+            .collect()
     };
 
     let mut snapshot: BTreeMap<String, String> = BTreeMap::new();
@@ -83,19 +118,42 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
         assert_eq!(series.len(), 2 * 2 * 7 * 3);
         for ((task, readout, traj, dim), (target, pred, smooth)) in &series {
             let d = DIMS.iter().position(|x| x == dim).unwrap();
-            assert_eq!(target, &target_of(*traj, d), "{net} {task} {readout}: targets are the trajectories stage's");
+            assert_eq!(
+                target,
+                &target_of(*traj, d),
+                "{net} {task} {readout}: targets are the trajectories stage's"
+            );
             assert!(pred.iter().all(|v| v.is_finite()));
-            assert_eq!(smooth, &savgol_filter(pred, 21, 1).unwrap(), "smoothing is Savitzky–Golay (21, 1) of the prediction");
+            assert_eq!(
+                smooth,
+                &savgol_filter(pred, 21, 1).unwrap(),
+                "smoothing is Savitzky–Golay (21, 1) of the prediction"
+            );
         }
 
         let nrmse = artifact(&ws, &dir, "nrmse.parquet");
         assert_eq!(nrmse.n_rows(), 84);
-        let (task, readout, dim) = (nrmse.strs("task").unwrap(), nrmse.strs("readout").unwrap(), nrmse.strs("dim").unwrap());
-        let (traj, value) = (nrmse.u32s("trajectory").unwrap(), nrmse.f64s("nrmse").unwrap());
+        let (task, readout, dim) = (
+            nrmse.strs("task").unwrap(),
+            nrmse.strs("readout").unwrap(),
+            nrmse.strs("dim").unwrap(),
+        );
+        let (traj, value) = (
+            nrmse.u32s("trajectory").unwrap(),
+            nrmse.f64s("nrmse").unwrap(),
+        );
         for i in 0..84 {
-            let (t, p, _) = &series[&(task[i].clone(), readout[i].clone(), traj[i], dim[i].clone())];
-            assert_eq!(value[i], error_metrics(t, p).unwrap().nrmse_range, "NRMSE = RMSE / range of the target");
-            nrmse_of.entry((net.into(), task[i].clone(), readout[i].clone())).or_default().push(value[i]);
+            let (t, p, _) =
+                &series[&(task[i].clone(), readout[i].clone(), traj[i], dim[i].clone())];
+            assert_eq!(
+                value[i],
+                error_metrics(t, p).unwrap().nrmse_range,
+                "NRMSE = RMSE / range of the target"
+            );
+            nrmse_of
+                .entry((net.into(), task[i].clone(), readout[i].clone()))
+                .or_default()
+                .push(value[i]);
         }
 
         let numbers = Numbers::from_table(&artifact(&ws, &dir, "numbers.parquet")).unwrap();
@@ -108,7 +166,10 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
                 let cell = format!("{task}_{readout}");
                 let got_m = numbers.get(&format!("nrmse_mean_{cell}"), n, "").unwrap();
                 let got_sd = numbers.get(&format!("nrmse_sd_{cell}"), n, "").unwrap();
-                assert!(close(got_m, m) && close(got_sd, sd), "{net} {cell}: mean ± population SD over 21");
+                assert!(
+                    close(got_m, m) && close(got_sd, sd),
+                    "{net} {cell}: mean ± population SD over 21"
+                );
                 snapshot.insert(format!("{net}/nrmse_mean_{cell}"), sig(m, 4));
                 snapshot.insert(format!("{net}/nrmse_sd_{cell}"), sig(sd, 3));
             }
@@ -127,21 +188,58 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
             ("mwu_U", "modern", modern.statistic),
             ("mwu_p", "modern", modern.pvalue),
         ] {
-            let got = numbers.get(&name(stat), n, conv).unwrap_or_else(|| panic!("{net}: {} [{conv}] missing", name(stat)));
+            let got = numbers
+                .get(&name(stat), n, conv)
+                .unwrap_or_else(|| panic!("{net}: {} [{conv}] missing", name(stat)));
             assert_eq!(got, want, "{net} {} [{conv}]", name(stat));
             // U is a count (or half-count with ties): exact.
-            let shown = if stat.ends_with("_U") { format!("{got}") } else { sig(got, 4) };
-            snapshot.insert(format!("{net}/{}{}", name(stat), if conv.is_empty() { String::new() } else { format!(" [{conv}]") }), shown);
+            let shown = if stat.ends_with("_U") {
+                format!("{got}")
+            } else {
+                sig(got, 4)
+            };
+            snapshot.insert(
+                format!(
+                    "{net}/{}{}",
+                    name(stat),
+                    if conv.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" [{conv}]")
+                    }
+                ),
+                shown,
+            );
         }
         assert_eq!(numbers.rows.len(), 8 + 6, "{net}: no unexpected numbers");
 
         let fits = artifact(&ws, &dir, "fits.parquet");
-        let (ft, fr, fm, fs) = (fits.strs("task").unwrap(), fits.strs("readout").unwrap(), fits.strs("method").unwrap(), fits.strs("solver").unwrap());
-        let (rows, feats, sweeps) = (fits.u32s("train_rows").unwrap(), fits.u32s("features").unwrap(), fits.u32s("sweeps_max").unwrap());
+        let (ft, fr, fm, fs) = (
+            fits.strs("task").unwrap(),
+            fits.strs("readout").unwrap(),
+            fits.strs("method").unwrap(),
+            fits.strs("solver").unwrap(),
+        );
+        let (rows, feats, sweeps) = (
+            fits.u32s("train_rows").unwrap(),
+            fits.u32s("features").unwrap(),
+            fits.u32s("sweeps_max").unwrap(),
+        );
         for i in 0..4 {
             let en = ft[i] == "generalisation" && fr[i] == "reservoir";
-            assert_eq!(fm[i], if en { "elastic_net" } else { "lstsq" }, "the authors' methods (model.md §6.2)");
-            assert_eq!(rows[i], if ft[i] == "representation" { 5000 } else { 4800 });
+            assert_eq!(
+                fm[i],
+                if en { "elastic_net" } else { "lstsq" },
+                "the authors' methods (model.md §6.2)"
+            );
+            assert_eq!(
+                rows[i],
+                if ft[i] == "representation" {
+                    5000
+                } else {
+                    4800
+                }
+            );
             assert_eq!(feats[i], if fr[i] == "reservoir" { 3601 } else { 73 });
             if en {
                 assert!(sweeps[i] >= 1 && sweeps[i] <= 50);
@@ -151,18 +249,36 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
             if ft[i] == "representation" && fr[i] == "reservoir" {
                 assert_eq!(fs[i], "qr", "{net}: certified QR path expected");
             }
-            let (rank, converged) = (fits.u32s("rank").unwrap()[i], fits.u32s("converged_outputs").unwrap()[i]);
-            let detail = if en { format!("sweeps {}, converged {converged}/21", sweeps[i]) } else { format!("rank {rank}") };
-            snapshot.insert(format!("{net}/fit {} {}", ft[i], fr[i]), format!("{} {}: {detail}", fm[i], fs[i]));
+            let (rank, converged) = (
+                fits.u32s("rank").unwrap()[i],
+                fits.u32s("converged_outputs").unwrap()[i],
+            );
+            let detail = if en {
+                format!("sweeps {}, converged {converged}/21", sweeps[i])
+            } else {
+                format!("rank {rank}")
+            };
+            snapshot.insert(
+                format!("{net}/fit {} {}", ft[i], fr[i]),
+                format!("{} {}: {detail}", fm[i], fs[i]),
+            );
         }
     }
 
-    let summary = Numbers::from_table(&artifact(&ws, "readout_summary", "numbers.parquet")).unwrap();
+    let summary =
+        Numbers::from_table(&artifact(&ws, "readout_summary", "numbers.parquet")).unwrap();
     assert_eq!(summary.rows.len(), 8);
     for task in TASKS {
         for readout in READOUTS {
-            let key = |net: &str| nrmse_of[&(net.to_string(), task.to_string(), readout.to_string())].clone();
-            let t = ttest_ind(&key("random"), &key("anisotropic"), true, Alternative::TwoSided);
+            let key = |net: &str| {
+                nrmse_of[&(net.to_string(), task.to_string(), readout.to_string())].clone()
+            };
+            let t = ttest_ind(
+                &key("random"),
+                &key("anisotropic"),
+                true,
+                Alternative::TwoSided,
+            );
             for (stat, want) in [("t", t.statistic), ("p", t.pvalue)] {
                 let name = format!("ttest_{stat}_{task}_{readout}_random_vs_anisotropic");
                 assert_eq!(summary.get(&name, None, ""), Some(want), "{name}");
@@ -175,9 +291,17 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
         let png = std::fs::read(ws.path().join("figures").join(format!("{stem}.png"))).unwrap();
         let decoder = png::Decoder::new(std::io::Cursor::new(png));
         let info = decoder.read_info().unwrap().info().clone();
-        assert_eq!((info.width, info.height), (1200, 800), "{stem}.png has the configured size");
-        let svg = std::fs::read_to_string(ws.path().join("figures").join(format!("{stem}.svg"))).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("NRMSE"), "{stem}.svg");
+        assert_eq!(
+            (info.width, info.height),
+            (1200, 800),
+            "{stem}.png has the configured size"
+        );
+        let svg =
+            std::fs::read_to_string(ws.path().join("figures").join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.contains("NRMSE"),
+            "{stem}.svg"
+        );
     }
 
     insta::with_settings!({snapshot_path => "../snapshots"}, {

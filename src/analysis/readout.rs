@@ -59,13 +59,24 @@ pub fn settings(cfg: &Config) -> Settings {
 /// anisotropic one; both are emitted for both networks. Mann–Whitney in the paper's convention
 /// (old scipy without `alternative`: U = min(U1, U2), one-sided p) and the modern one (U of the
 /// reservoir sample, two-sided p).
-pub fn reservoir_vs_pool(numbers: &mut Numbers, net: Net, reservoir: &[f64], pool: &[f64]) -> Result<()> {
+pub fn reservoir_vs_pool(
+    numbers: &mut Numbers,
+    net: Net,
+    reservoir: &[f64],
+    pool: &[f64],
+) -> Result<()> {
     let name = |s: &str| format!("{s}_generalisation_reservoir_vs_pool");
     let t = ttest_ind(reservoir, pool, true, Alternative::TwoSided);
     numbers.push(&name("ttest_t"), Some(net), "", t.statistic);
     numbers.push(&name("ttest_p"), Some(net), "", t.pvalue);
     let legacy = mannwhitneyu_legacy(reservoir, pool)?;
-    let modern = mannwhitneyu(reservoir, pool, true, Alternative::TwoSided, MwuMethod::Auto)?;
+    let modern = mannwhitneyu(
+        reservoir,
+        pool,
+        true,
+        Alternative::TwoSided,
+        MwuMethod::Auto,
+    )?;
     for (conv, r) in [("paper", legacy), ("modern", modern)] {
         numbers.push(&name("mwu_U"), Some(net), conv, r.statistic);
         numbers.push(&name("mwu_p"), Some(net), conv, r.pvalue);
@@ -82,9 +93,17 @@ pub fn network_numbers(net: Net, cells: &[Cell]) -> Result<Numbers> {
         numbers.push(&format!("nrmse_sd_{cell}"), Some(net), "", c.nrmse_sd);
     }
     let find = |r: Readout| {
-        cells.iter().find(|c| c.task == Task::Generalisation && c.readout == r).context("internal: missing generalisation cell")
+        cells
+            .iter()
+            .find(|c| c.task == Task::Generalisation && c.readout == r)
+            .context("internal: missing generalisation cell")
     };
-    reservoir_vs_pool(&mut numbers, net, &find(Readout::Reservoir)?.nrmse, &find(Readout::Pool)?.nrmse)?;
+    reservoir_vs_pool(
+        &mut numbers,
+        net,
+        &find(Readout::Reservoir)?.nrmse,
+        &find(Readout::Pool)?.nrmse,
+    )?;
     Ok(numbers)
 }
 
@@ -96,9 +115,18 @@ impl ReadoutStage {
     fn binned(&self, ctx: &Ctx, file: &str, neurons: usize) -> Result<Binned> {
         let c = ctx.config();
         let spikes = spikes_from_table(&ctx.read(&self.spikes(), file)?)?;
-        let rec = Recording { trials: c.protocol.trials as usize, steps: c.protocol.record_steps as usize, neurons };
-        bin_means(&spikes, rec, c.readout.bin_steps as usize, c.readout.n_bins as usize)
-            .with_context(|| format!("{} {file}", self.spikes()))
+        let rec = Recording {
+            trials: c.protocol.trials as usize,
+            steps: c.protocol.record_steps as usize,
+            neurons,
+        };
+        bin_means(
+            &spikes,
+            rec,
+            c.readout.bin_steps as usize,
+            c.readout.n_bins as usize,
+        )
+        .with_context(|| format!("{} {file}", self.spikes()))
     }
 }
 
@@ -143,13 +171,22 @@ impl Stage for ReadoutStage {
         let names = trajectory_names(&targets_table, targets.len())?;
         let outs = outputs(&targets);
         let cells = fit_all(&reservoir, &pool, &outs, &s)?;
-        ctx.write("predictions.parquet", &tables::predictions_table(&cells, &outs, &names))?;
+        ctx.write(
+            "predictions.parquet",
+            &tables::predictions_table(&cells, &outs, &names),
+        )?;
         ctx.write("nrmse.parquet", &tables::nrmse_table(&cells, &names))?;
         ctx.write("fits.parquet", &tables::fits_table(&cells))?;
         ctx.write(numbers::FILE, &network_numbers(self.net, &cells)?.table())?;
         for cell in &cells {
             let key = format!("{} {}", cell.task.as_str(), cell.readout.as_str());
-            ctx.note(&key, format!("{:.4} ± {:.4} ({})", cell.nrmse_mean, cell.nrmse_sd, cell.info.solver));
+            ctx.note(
+                &key,
+                format!(
+                    "{:.4} ± {:.4} ({})",
+                    cell.nrmse_mean, cell.nrmse_sd, cell.info.solver
+                ),
+            );
         }
         Ok(())
     }

@@ -37,19 +37,36 @@ fn readout_id(net: Net) -> StageId {
 }
 
 fn net_index(net: Net) -> usize {
-    Net::ALL.iter().position(|&n| n == net).expect("a network of Net::ALL")
+    Net::ALL
+        .iter()
+        .position(|&n| n == net)
+        .expect("a network of Net::ALL")
 }
 
 /// The x, y, z series of one (task, read-out, trajectory) of a network's predictions.
-fn series(rows: &[PredictionRow], task: Task, readout: Readout, trajectory: u32) -> Result<[Series; 3]> {
+fn series(
+    rows: &[PredictionRow],
+    task: Task,
+    readout: Readout,
+    trajectory: u32,
+) -> Result<[Series; 3]> {
     let pick = |dim: &str| {
         let mut sel: Vec<&PredictionRow> = rows
             .iter()
-            .filter(|r| r.task == task.as_str() && r.readout == readout.as_str() && r.trajectory == trajectory && r.dim == dim)
+            .filter(|r| {
+                r.task == task.as_str()
+                    && r.readout == readout.as_str()
+                    && r.trajectory == trajectory
+                    && r.dim == dim
+            })
             .collect();
         sel.sort_by_key(|r| r.bin);
         if sel.is_empty() {
-            bail!("predictions have no rows for {} / {} / trajectory {trajectory} / {dim}", task.as_str(), readout.as_str());
+            bail!(
+                "predictions have no rows for {} / {} / trajectory {trajectory} / {dim}",
+                task.as_str(),
+                readout.as_str()
+            );
         }
         Ok(Series {
             target: sel.iter().map(|r| r.target_m).collect(),
@@ -82,7 +99,9 @@ impl Stage for ReadoutSummaryStage {
         let mut predictions = Vec::new();
         for net in Net::ALL {
             nrmse.push(ctx.read(&readout_id(net), "nrmse.parquet")?);
-            predictions.push(predictions_from_table(&ctx.read(&readout_id(net), "predictions.parquet")?)?);
+            predictions.push(predictions_from_table(
+                &ctx.read(&readout_id(net), "predictions.parquet")?,
+            )?);
         }
         let mut numbers = Numbers::new();
         let mut bars = Vec::new();
@@ -94,17 +113,44 @@ impl Stage for ReadoutSummaryStage {
                     .map(|t| nrmse_of(t, task.as_str(), readout.as_str()))
                     .collect::<Result<_>>()?;
                 let cell = format!("{}_{}", task.as_str(), readout.as_str());
-                let t = ttest_ind(&per_net[net_index(Net::Random)], &per_net[net_index(Net::Anisotropic)], true, Alternative::TwoSided);
-                numbers.push(&format!("ttest_t_{cell}_random_vs_anisotropic"), None, "", t.statistic);
-                numbers.push(&format!("ttest_p_{cell}_random_vs_anisotropic"), None, "", t.pvalue);
+                let t = ttest_ind(
+                    &per_net[net_index(Net::Random)],
+                    &per_net[net_index(Net::Anisotropic)],
+                    true,
+                    Alternative::TwoSided,
+                );
+                numbers.push(
+                    &format!("ttest_t_{cell}_random_vs_anisotropic"),
+                    None,
+                    "",
+                    t.statistic,
+                );
+                numbers.push(
+                    &format!("ttest_p_{cell}_random_vs_anisotropic"),
+                    None,
+                    "",
+                    t.pvalue,
+                );
                 for (ni, values) in per_net.iter().enumerate() {
                     let n = values.len() as f64;
                     let mean = values.iter().sum::<f64>() / n;
                     let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
-                    bars.push(Bar { task: ti, network: ni, readout: ri, mean, sd });
+                    bars.push(Bar {
+                        task: ti,
+                        network: ni,
+                        readout: ri,
+                        mean,
+                        sd,
+                    });
                     let [x, _, _] = series(&predictions[ni], task, readout, EXAMPLE_TRAJECTORY)?;
                     let nrmse_x = values[EXAMPLE_TRAJECTORY as usize * 3];
-                    panels.push(Panel { task: ti, network: ni, readout: ri, x, nrmse: nrmse_x });
+                    panels.push(Panel {
+                        task: ti,
+                        network: ni,
+                        readout: ri,
+                        x,
+                        nrmse: nrmse_x,
+                    });
                 }
             }
         }
@@ -114,18 +160,39 @@ impl Stage for ReadoutSummaryStage {
         let name = predictions[ex]
             .iter()
             .find(|r| r.trajectory == EXAMPLE_TRAJECTORY)
-            .map(|r| r.name.trim_start_matches(|c: char| c.is_ascii_digit() || c == '_').to_string())
+            .map(|r| {
+                r.name
+                    .trim_start_matches(|c: char| c.is_ascii_digit() || c == '_')
+                    .to_string()
+            })
             .context("predictions have no example trajectory")?;
         let example_nrmse = nrmse_of(&nrmse[ex], EXAMPLE_TASK.as_str(), EXAMPLE_READOUT.as_str())?;
         let base = EXAMPLE_TRAJECTORY as usize * 3;
         let fig6 = Fig6 {
             bars,
-            example_label: format!("'{name}', {} task, {} {}", EXAMPLE_TASK.as_str(), EXAMPLE_NET.as_str(), EXAMPLE_READOUT.as_str()),
-            example: series(&predictions[ex], EXAMPLE_TASK, EXAMPLE_READOUT, EXAMPLE_TRAJECTORY)?,
-            example_nrmse: [example_nrmse[base], example_nrmse[base + 1], example_nrmse[base + 2]],
+            example_label: format!(
+                "'{name}', {} task, {} {}",
+                EXAMPLE_TASK.as_str(),
+                EXAMPLE_NET.as_str(),
+                EXAMPLE_READOUT.as_str()
+            ),
+            example: series(
+                &predictions[ex],
+                EXAMPLE_TASK,
+                EXAMPLE_READOUT,
+                EXAMPLE_TRAJECTORY,
+            )?,
+            example_nrmse: [
+                example_nrmse[base],
+                example_nrmse[base + 1],
+                example_nrmse[base + 2],
+            ],
             example_colour: NET_COLOURS[ex],
         };
-        let size = (ctx.config().figures.width_px, ctx.config().figures.height_px);
+        let size = (
+            ctx.config().figures.width_px,
+            ctx.config().figures.height_px,
+        );
         crate::figures::save(ctx, "fig6", size, &fig6)?;
         crate::figures::save(ctx, "figS1", size, &FigS1 { name, panels })?;
         Ok(())

@@ -75,6 +75,8 @@ impl StabilityParams {
 
 /// Everything the stage computes for one network.
 pub struct StabilityResult {
+    /// Trials without any E spike in the recorded window.
+    pub silent_trials: usize,
     pub mean_rate: f64,
     pub trial0_active: usize,
     pub trial0_entropy: f64,
@@ -130,7 +132,13 @@ pub fn analyse(cube: &SpikeCube, p: &StabilityParams) -> Result<StabilityResult>
             })
         })
         .collect::<Result<Vec<_>>>()?;
+    // A trial without any E spike in its recorded window: the input did not ignite activity, and
+    // the per-trial statistics of that trial are undefined (NaN).
+    let silent_trials = (0..cube.trials)
+        .filter(|&t| (0..cube.neurons).all(|n| cube.train(t, n).iter().all(|&x| x == 0)))
+        .count();
     Ok(StabilityResult {
+        silent_trials,
         mean_rate: cube.mean_rate(),
         trial0_active: rs.active,
         trial0_entropy: rs.entropy,
@@ -150,6 +158,7 @@ impl StabilityResult {
         let mut n = Numbers::new();
         let net = Some(net);
         n.push("mean_rate", net, "", self.mean_rate);
+        n.push("silent_trials", net, "", self.silent_trials as f64);
         n.push("trial0_active_E", net, "", self.trial0_active as f64);
         n.push("trial0_rate_entropy", net, "", self.trial0_entropy);
         let (fm, fs) = mean_sd(&self.variability.iter().map(|v| v.fano).collect::<Vec<_>>());
@@ -198,7 +207,7 @@ impl Stage for StabilityStage {
         StageId::for_net(StageKind::Stability, self.net).with_seed(self.ensemble_seed)
     }
     fn version(&self) -> u32 {
-        2
+        3
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes()]

@@ -58,7 +58,9 @@ fn font(px: u32) -> TextStyle<'static> {
 }
 
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
     let pad = ((hi - lo) * 0.08).max(1e-6);
     (lo - pad, hi + pad)
 }
@@ -77,7 +79,13 @@ where
     DB::ErrorType: 'static,
 {
     let n = s.target.len() as f64;
-    let (lo, hi) = bounds(s.target.iter().chain(&s.prediction).chain(&s.smoothed).copied());
+    let (lo, hi) = bounds(
+        s.target
+            .iter()
+            .chain(&s.prediction)
+            .chain(&s.smoothed)
+            .copied(),
+    );
     let mut chart = ChartBuilder::on(area)
         .caption(title, font(TICK_PX + 2))
         .margin(6)
@@ -98,7 +106,12 @@ where
         .light_line_style(WHITE)
         .draw()
         .map_err(plot_err)?;
-    let pts = |v: &[f64]| v.iter().enumerate().map(|(i, &y)| (i as f64, y)).collect::<Vec<_>>();
+    let pts = |v: &[f64]| {
+        v.iter()
+            .enumerate()
+            .map(|(i, &y)| (i as f64, y))
+            .collect::<Vec<_>>()
+    };
     chart
         .draw_series(LineSeries::new(pts(&s.target), style::GREY.stroke_width(5)))
         .map_err(plot_err)?
@@ -110,7 +123,12 @@ where
         .label("prediction")
         .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(1)));
     chart
-        .draw_series(DashedLineSeries::new(pts(&s.smoothed), 6, 4, BLACK.stroke_width(2)))
+        .draw_series(DashedLineSeries::new(
+            pts(&s.smoothed),
+            6,
+            4,
+            BLACK.stroke_width(2),
+        ))
         .map_err(plot_err)?
         .label("smoothed prediction")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
@@ -128,14 +146,21 @@ where
 }
 
 impl Fig6 {
-    fn draw_bars<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, area: &DrawingArea<DB, Shift>) -> Result<()>
+    fn draw_bars<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
         let pos = |b: &Bar| (b.task * 5 + b.network * 2 + b.readout) as f64 + 0.5;
         let top = self.bars.iter().map(|b| b.mean + b.sd).fold(0.0, f64::max) * 1.18;
         let mut chart = ChartBuilder::on(area)
-            .caption("A   NRMSE on the test trial (mean ± SD over 21 outputs)", font(LABEL_PX))
+            .caption(
+                "A   NRMSE on the test trial (mean ± SD over 21 outputs)",
+                font(LABEL_PX),
+            )
             .margin(8)
             .x_label_area_size(58)
             .y_label_area_size(64)
@@ -155,26 +180,47 @@ impl Fig6 {
         for b in &self.bars {
             let (x, c) = (pos(b), NET_COLOURS[b.network]);
             let fill = if b.readout == 0 { c } else { light(c) };
-            chart.draw_series([Rectangle::new([(x - 0.42, 0.0), (x + 0.42, b.mean)], fill.filled())]).map_err(plot_err)?;
-            chart.draw_series([Rectangle::new([(x - 0.42, 0.0), (x + 0.42, b.mean)], c.stroke_width(2))]).map_err(plot_err)?;
+            chart
+                .draw_series([Rectangle::new(
+                    [(x - 0.42, 0.0), (x + 0.42, b.mean)],
+                    fill.filled(),
+                )])
+                .map_err(plot_err)?;
+            chart
+                .draw_series([Rectangle::new(
+                    [(x - 0.42, 0.0), (x + 0.42, b.mean)],
+                    c.stroke_width(2),
+                )])
+                .map_err(plot_err)?;
             let (lo, hi) = ((b.mean - b.sd).max(0.0), b.mean + b.sd);
             let whisker = BLACK.stroke_width(2);
-            chart.draw_series([PathElement::new([(x, lo), (x, hi)], whisker)]).map_err(plot_err)?;
+            chart
+                .draw_series([PathElement::new([(x, lo), (x, hi)], whisker)])
+                .map_err(plot_err)?;
             for y in [lo, hi] {
-                chart.draw_series([PathElement::new([(x - 0.15, y), (x + 0.15, y)], whisker)]).map_err(plot_err)?;
+                chart
+                    .draw_series([PathElement::new([(x - 0.15, y), (x + 0.15, y)], whisker)])
+                    .map_err(plot_err)?;
             }
-            let label = if b.mean < 0.01 { format!("{:.4}", b.mean) } else { format!("{:.3}", b.mean) };
+            let label = if b.mean < 0.01 {
+                format!("{:.4}", b.mean)
+            } else {
+                format!("{:.3}", b.mean)
+            };
             let (px, py) = chart.backend_coord(&(x, hi));
-            root.draw(&Text::new(label, (px - 18, py - 18), font(TICK_PX - 4))).map_err(plot_err)?;
+            root.draw(&Text::new(label, (px - 18, py - 18), font(TICK_PX - 4)))
+                .map_err(plot_err)?;
         }
         // Group labels under the axis: the network under each pair, the task under each group.
         for (task, task_name) in TASKS.iter().enumerate() {
             for (net, short) in ["aniso.", "random"].iter().enumerate() {
                 let (px, py) = chart.backend_coord(&((task * 5 + net * 2) as f64 + 1.0, 0.0));
-                root.draw(&Text::new(*short, (px - 22, py + 6), font(TICK_PX))).map_err(plot_err)?;
+                root.draw(&Text::new(*short, (px - 22, py + 6), font(TICK_PX)))
+                    .map_err(plot_err)?;
             }
             let (px, py) = chart.backend_coord(&((task * 5) as f64 + 2.0, 0.0));
-            root.draw(&Text::new(*task_name, (px - 62, py + 28), font(LABEL_PX))).map_err(plot_err)?;
+            root.draw(&Text::new(*task_name, (px - 62, py + 28), font(LABEL_PX)))
+                .map_err(plot_err)?;
         }
         // Legend: read-out by fill, network by colour.
         let (lx, ly) = chart.backend_coord(&(-0.1, top));
@@ -182,10 +228,16 @@ impl Fig6 {
             let (x, y) = (lx + 8, ly + 8 + 22 * i as i32);
             let c = NET_COLOURS[net];
             let fill = if ro == 0 { c } else { light(c) };
-            root.draw(&Rectangle::new([(x, y), (x + 18, y + 14)], fill.filled())).map_err(plot_err)?;
-            root.draw(&Rectangle::new([(x, y), (x + 18, y + 14)], c.stroke_width(2))).map_err(plot_err)?;
+            root.draw(&Rectangle::new([(x, y), (x + 18, y + 14)], fill.filled()))
+                .map_err(plot_err)?;
+            root.draw(&Rectangle::new(
+                [(x, y), (x + 18, y + 14)],
+                c.stroke_width(2),
+            ))
+            .map_err(plot_err)?;
             let text = format!("{} {}", NETWORKS[net], READOUTS[ro]);
-            root.draw(&Text::new(text, (x + 24, y - 1), font(TICK_PX - 2))).map_err(plot_err)?;
+            root.draw(&Text::new(text, (x + 24, y - 1), font(TICK_PX - 2)))
+                .map_err(plot_err)?;
         }
         Ok(())
     }
@@ -202,9 +254,18 @@ impl Fig6 {
         let (rx, ry, rz) = (range(x), range(y), range(z));
         // The front x axis ends where the depth (y) axis ends: leave the last x tick unlabelled.
         let x_last = rx.end - 0.15 * (rx.end - rx.start);
-        let x_ticks = move |v: &f64| if *v > x_last { String::new() } else { format!("{v:.2}") };
+        let x_ticks = move |v: &f64| {
+            if *v > x_last {
+                String::new()
+            } else {
+                format!("{v:.2}")
+            }
+        };
         let mut chart = ChartBuilder::on(area)
-            .caption("C   3-D path: target and smoothed prediction", font(LABEL_PX))
+            .caption(
+                "C   3-D path: target and smoothed prediction",
+                font(LABEL_PX),
+            )
             .margin(12)
             .build_cartesian_3d(rx.clone(), rz.clone(), ry.clone())
             .map_err(plot_err)?;
@@ -231,13 +292,19 @@ impl Fig6 {
         let path = |i: usize, pick: fn(&Series) -> &Vec<f64>| (pick(x)[i], pick(z)[i], pick(y)[i]);
         let n = x.target.len();
         chart
-            .draw_series(LineSeries::new((0..n).map(|i| path(i, |s| &s.target)), style::GREY.stroke_width(5)))
+            .draw_series(LineSeries::new(
+                (0..n).map(|i| path(i, |s| &s.target)),
+                style::GREY.stroke_width(5),
+            ))
             .map_err(plot_err)?
             .label("target")
             .legend(|(a, b)| PathElement::new([(a, b), (a + 20, b)], style::GREY.stroke_width(5)));
         let colour = self.example_colour;
         chart
-            .draw_series(LineSeries::new((0..n).map(|i| path(i, |s| &s.smoothed)), colour.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                (0..n).map(|i| path(i, |s| &s.smoothed)),
+                colour.stroke_width(2),
+            ))
             .map_err(plot_err)?
             .label("smoothed prediction")
             .legend(move |(a, b)| PathElement::new([(a, b), (a + 20, b)], colour.stroke_width(2)));
@@ -253,10 +320,15 @@ impl Fig6 {
         let names = [
             ("x [m]", (mid(&rx), rz.start, beyond(&ry, 0.35))),
             ("y [m]", (beyond(&rx, 0.3), rz.start, mid(&ry))),
-            ("z [m]", (rx.start - 0.42 * (rx.end - rx.start), mid(&rz), ry.end)),
+            (
+                "z [m]",
+                (rx.start - 0.42 * (rx.end - rx.start), mid(&rz), ry.end),
+            ),
         ];
         for (name, at) in names {
-            chart.draw_series([Text::new(name, at, font(TICK_PX))]).map_err(plot_err)?;
+            chart
+                .draw_series([Text::new(name, at, font(TICK_PX))])
+                .map_err(plot_err)?;
         }
         chart
             .configure_series_labels()
@@ -282,12 +354,23 @@ impl Figure for Fig6 {
         self.draw_3d(&c)?;
         let (header, panels) = right.split_vertically(34);
         header
-            .draw(&Text::new(format!("B   {}", self.example_label), (10, 6), font(LABEL_PX)))
+            .draw(&Text::new(
+                format!("B   {}", self.example_label),
+                (10, 6),
+                font(LABEL_PX),
+            ))
             .map_err(plot_err)?;
         for (d, area) in panels.split_evenly((3, 1)).iter().enumerate() {
             let dim = ["x", "y", "z"][d];
             let title = format!("{dim}: NRMSE {:.4}", self.example_nrmse[d]);
-            draw_series_panel(area, &title, &format!("{dim} [m]"), &self.example[d], self.example_colour, d == 0)?;
+            draw_series_panel(
+                area,
+                &title,
+                &format!("{dim} [m]"),
+                &self.example[d],
+                self.example_colour,
+                d == 0,
+            )?;
         }
         Ok(())
     }

@@ -31,8 +31,17 @@ impl Figure for FigS1 {
         DB::ErrorType: 'static,
     {
         let (header, body) = root.split_vertically(34);
-        let title = format!("x of '{}' on the test trial: every task (columns), network and read-out (rows)", self.name);
-        header.draw(&Text::new(title, (10, 6), (FONT, LABEL_PX).into_font().color(&BLACK))).map_err(plot_err)?;
+        let title = format!(
+            "x of '{}' on the test trial: every task (columns), network and read-out (rows)",
+            self.name
+        );
+        header
+            .draw(&Text::new(
+                title,
+                (10, 6),
+                (FONT, LABEL_PX).into_font().color(&BLACK),
+            ))
+            .map_err(plot_err)?;
         let areas = body.split_evenly((4, 2));
         for p in &self.panels {
             let row = p.network * 2 + p.readout;
@@ -41,7 +50,14 @@ impl Figure for FigS1 {
                 "{} {}, {}: NRMSE {:.4}",
                 NETWORKS[p.network], READOUTS[p.readout], TASKS[p.task], p.nrmse
             );
-            draw_series_panel(area, &title, "x [m]", &p.x, NET_COLOURS[p.network], row == 0 && p.task == 1)?;
+            draw_series_panel(
+                area,
+                &title,
+                "x [m]",
+                &p.x,
+                NET_COLOURS[p.network],
+                row == 0 && p.task == 1,
+            )?;
         }
         Ok(())
     }

@@ -21,16 +21,33 @@ use crate::sim::timing_stage::TimingsStage;
 pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
     let mut out: Vec<Box<dyn Stage>> = vec![Box::new(TrajectoriesStage)];
     let seeds: Vec<Option<u64>> = std::iter::once(None)
-        .chain((0..cfg.config.ensemble.seeds as u64).map(|i| Some(cfg.config.seeds.ensemble_first + i)))
+        .chain(
+            (0..cfg.config.ensemble.seeds as u64)
+                .map(|i| Some(cfg.config.seeds.ensemble_first + i)),
+        )
         .collect();
     for &seed in &seeds {
         for net in Net::ALL {
-            out.push(Box::new(ConnectivityStage { net, ensemble_seed: seed }));
-            out.push(Box::new(SpikesStage { net, ensemble_seed: seed }));
-            out.push(Box::new(StabilityStage { net, ensemble_seed: seed }));
-            out.push(Box::new(ReadoutStage { net, ensemble_seed: seed }));
+            out.push(Box::new(ConnectivityStage {
+                net,
+                ensemble_seed: seed,
+            }));
+            out.push(Box::new(SpikesStage {
+                net,
+                ensemble_seed: seed,
+            }));
+            out.push(Box::new(StabilityStage {
+                net,
+                ensemble_seed: seed,
+            }));
+            out.push(Box::new(ReadoutStage {
+                net,
+                ensemble_seed: seed,
+            }));
         }
-        out.push(Box::new(StabilitySummaryStage { ensemble_seed: seed }));
+        out.push(Box::new(StabilitySummaryStage {
+            ensemble_seed: seed,
+        }));
     }
     out.push(Box::new(ReadoutSummaryStage));
     out.push(Box::new(NestComparisonStage));
@@ -38,14 +55,20 @@ pub fn stages(cfg: &Loaded) -> Result<Vec<Box<dyn Stage>>> {
     out.push(Box::new(TimingsStage));
 
     // Every per-seed stage that reports numbers feeds the ensemble; every paper-run stage the report.
-    let members: Vec<StageId> =
-        out.iter().map(|s| s.id()).filter(|id| id.seed.is_some() && REPORTING.contains(&id.kind)).collect();
+    let members: Vec<StageId> = out
+        .iter()
+        .map(|s| s.id())
+        .filter(|id| id.seed.is_some() && REPORTING.contains(&id.kind))
+        .collect();
     let ensemble = (!members.is_empty()).then(|| StageId::new(StageKind::Ensemble));
     if ensemble.is_some() {
         out.push(Box::new(EnsembleStage { members }));
     }
-    let sources: Vec<StageId> =
-        out.iter().map(|s| s.id()).filter(|id| id.seed.is_none() && REPORTING.contains(&id.kind)).collect();
+    let sources: Vec<StageId> = out
+        .iter()
+        .map(|s| s.id())
+        .filter(|id| id.seed.is_none() && REPORTING.contains(&id.kind))
+        .collect();
     out.push(Box::new(ReportStage { sources, ensemble }));
     Ok(out)
 }

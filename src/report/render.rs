@@ -48,13 +48,15 @@ fn network_label(n: &str) -> &str {
     }
 }
 
+/// `per_seed` is the ensemble's per-seed numbers, when an ensemble ran.
 pub fn render(
     paper: &PaperValues,
     rows: &[Evaluated],
     timings: &Numbers,
     cfg: &Config,
-    ensemble: bool,
+    per_seed: Option<&Numbers>,
 ) -> String {
+    let ensemble = per_seed.is_some();
     let mut md = String::new();
     let w = &mut md;
     let _ = writeln!(w, "# REPORT — the paper's numbers beside ours\n");
@@ -68,7 +70,9 @@ pub fn render(
         if ensemble {
             format!(
                 "The ensemble column repeats the analysis on {} networks of the native generator (seeds {}..{}), \
-                 one per seed: mean ± SD over seeds, and the 95 % confidence interval of that mean.",
+                 one per seed: mean ± SD over seeds and the 95 % confidence interval of that mean; for \
+                 p-values, the median and the range over seeds. (n) counts the seeds where the number is \
+                 defined.",
                 cfg.ensemble.seeds,
                 cfg.seeds.ensemble_first,
                 cfg.seeds.ensemble_first + cfg.ensemble.seeds as u64 - 1
@@ -105,6 +109,16 @@ pub fn render(
             .ours
             .map_or("not yet computed".to_string(), |x| fmt_like(&p, x));
         let ens = match (&r.ensemble, ensemble) {
+            (Some(e), _) if r.row.scale == "log" && !e.values.is_empty() => {
+                let sci = |x: f64| format!("{x:.2e}");
+                format!(
+                    "median {} [{}, {}] ({})",
+                    sci(e.values[e.values.len() / 2]),
+                    sci(e.values[0]),
+                    sci(e.values[e.values.len() - 1]),
+                    e.values.len()
+                )
+            }
             (Some(e), _) => format!(
                 "{} ± {} [{}, {}] ({})",
                 fmt_like(&p, e.mean),
@@ -136,6 +150,9 @@ pub fn render(
             r.row.printed,
             notes.join(" ")
         );
+    }
+    if let Some(per_seed) = per_seed {
+        render_ensemble_remarks(w, per_seed, cfg.protocol.trials);
     }
     render_timings(w, paper, timings, cfg);
     let _ = writeln!(w, "\n## Notes\n");
@@ -187,5 +204,34 @@ fn render_timings(w: &mut String, paper: &PaperValues, timings: &Numbers, cfg: &
                 robot_s / t.seconds_per_trial
             );
         }
+    }
+}
+
+/// Seeds whose input did not ignite activity in some trials: their per-trial statistics are
+/// undefined and leave the ensemble's n below the number of seeds.
+fn render_ensemble_remarks(w: &mut String, per_seed: &Numbers, trials_per_seed: u32) {
+    let _ = writeln!(w, "\n## Ensemble: trials without activity\n");
+    let _ = writeln!(
+        w,
+        "Trials in which the input patch did not ignite any recorded E activity, per native seed. Their \
+         Fano factor, trial differences and PCA are undefined, so statistics over trials are left out of \
+         the ensemble for that seed (smaller n above).\n"
+    );
+    let _ = writeln!(
+        w,
+        "| network | seeds | seeds with silent trials | silent trials / all trials |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|");
+    for net in Net::ALL {
+        let silent: Vec<f64> = per_seed
+            .rows
+            .iter()
+            .filter(|r| r.statistic == "silent_trials" && r.network == net.as_str())
+            .map(|r| r.value)
+            .collect();
+        let with = silent.iter().filter(|&&x| x > 0.0).count();
+        let total: f64 = silent.iter().sum();
+        let all = silent.len() * trials_per_seed as usize;
+        let _ = writeln!(w, "| {} | {} | {with} | {total:.0} / {all} |", net.as_str(), silent.len());
     }
 }

@@ -39,6 +39,8 @@ pub struct EnsembleCell {
     pub mean: f64,
     pub sd: f64,
     pub ci95: (f64, f64),
+    /// The finite per-seed values, sorted (p-value rows show their median and range).
+    pub values: Vec<f64>,
 }
 
 impl Stage for ReportStage {
@@ -46,7 +48,7 @@ impl Stage for ReportStage {
         StageId::new(StageKind::Report)
     }
     fn version(&self) -> u32 {
-        1
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         self.sources.iter().copied().chain(self.ensemble).collect()
@@ -73,7 +75,10 @@ impl Stage for ReportStage {
             }
         }
         let ensemble = match self.ensemble {
-            Some(id) => Some(ctx.read(&id, "ensemble_summary.parquet")?),
+            Some(id) => Some((
+                ctx.read(&id, "ensemble_summary.parquet")?,
+                Numbers::from_table(&ctx.read(&id, "ensemble.parquet")?)?,
+            )),
             None => None,
         };
         let rows: Vec<Evaluated> = paper
@@ -88,7 +93,7 @@ impl Stage for ReportStage {
                     .and_then(|n| n.get(&row.statistic, net, &row.convention));
                 let ens = ensemble
                     .as_ref()
-                    .and_then(|t| ensemble_cell(t, row).ok().flatten());
+                    .and_then(|(t, per_seed)| ensemble_cell(t, per_seed, row).ok().flatten());
                 let v = ours
                     .map(|x| verdict(&row.printed_value(), x, row.tol, row.scale(), row.reference));
                 Evaluated {
@@ -103,13 +108,8 @@ impl Stage for ReportStage {
             .get(&StageKind::Timings)
             .cloned()
             .unwrap_or_default();
-        let md = render(
-            &paper,
-            &rows,
-            &timings,
-            ctx.config(),
-            self.ensemble.is_some(),
-        );
+        let per_seed = ensemble.map(|(_, n)| n);
+        let md = render(&paper, &rows, &timings, ctx.config(), per_seed.as_ref());
         ctx.write_bytes("REPORT.md", md.as_bytes())?;
         let report_path = ctx.config().paths.report_path.clone();
         ctx.publish("REPORT.md", &report_path);
@@ -120,7 +120,7 @@ impl Stage for ReportStage {
     }
 }
 
-fn ensemble_cell(t: &Table, row: &Row) -> Result<Option<EnsembleCell>> {
+fn ensemble_cell(t: &Table, per_seed: &Numbers, row: &Row) -> Result<Option<EnsembleCell>> {
     let (s, n, c) = (
         t.strs("statistic")?,
         t.strs("network")?,
@@ -137,11 +137,24 @@ fn ensemble_cell(t: &Table, row: &Row) -> Result<Option<EnsembleCell>> {
             _ => anyhow::bail!("ensemble_summary: `{name}` must be double"),
         }
     };
+    let mut values: Vec<f64> = per_seed
+        .rows
+        .iter()
+        .filter(|r| {
+            r.statistic == row.statistic
+                && r.network == row.network
+                && r.convention == row.convention
+        })
+        .map(|r| r.value)
+        .filter(|v| v.is_finite())
+        .collect();
+    values.sort_by(f64::total_cmp);
     Ok(Some(EnsembleCell {
         n: t.u32s("n")?[i],
         mean: f("mean")?,
         sd: f("sd")?,
         ci95: (f("ci95_low")?, f("ci95_high")?),
+        values,
     }))
 }
 

@@ -341,7 +341,10 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
     let mut inputs = Vec::new();
     if let Some(path) = &a.input {
         let t = table(path)?;
-        let (time, neuron) = (col(path, t.finite_f64s("time_ms"))?, col(path, t.u32s("neuron"))?);
+        let (time, neuron) = (
+            col(path, t.finite_f64s("time_ms"))?,
+            col(path, t.u32s("neuron"))?,
+        );
         let (w, d) = (
             col(path, t.finite_f64s("weight_pA"))?,
             col(path, t.finite_f64s("delay_ms"))?,
@@ -360,7 +363,10 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         None => None,
         Some(path) => {
             let t = table(path)?;
-            let (n, v) = (col(path, t.u32s("neuron"))?, col(path, t.finite_f64s("v0_mV"))?);
+            let (n, v) = (
+                col(path, t.u32s("neuron"))?,
+                col(path, t.finite_f64s("v0_mV"))?,
+            );
             check_ids(path, "neuron", &n, a.neurons)?;
             let mut v0 = vec![params.e_l_mv; a.neurons as usize];
             for (i, &id) in n.iter().enumerate() {

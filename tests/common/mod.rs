@@ -38,9 +38,16 @@ impl Workspace {
         ws.write_config(&edit_config(&text, edit));
         // The inputs under data/ (trajectories, the paper's values), but not the cache.
         std::fs::create_dir_all(ws.path().join("data")).unwrap();
-        for entry in std::fs::read_dir(repo_root().join("data")).unwrap().flatten() {
+        for entry in std::fs::read_dir(repo_root().join("data"))
+            .unwrap()
+            .flatten()
+        {
             if entry.file_name() != "cache" {
-                std::os::unix::fs::symlink(entry.path(), ws.path().join("data").join(entry.file_name())).unwrap();
+                std::os::unix::fs::symlink(
+                    entry.path(),
+                    ws.path().join("data").join(entry.file_name()),
+                )
+                .unwrap();
             }
         }
         ws

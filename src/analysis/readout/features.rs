@@ -35,7 +35,12 @@ impl Binned {
 /// Bins (trial, step, neuron) spike triples. A spike outside the recording (trial, step or
 /// neuron out of range) or a repeated (trial, step, neuron) is an error: the input is a binary
 /// train per neuron, and anything else means the spikes artifact does not belong to this config.
-pub fn bin_means(spikes: &[(u16, u32, u32)], rec: Recording, bin_steps: usize, n_bins: usize) -> Result<Binned> {
+pub fn bin_means(
+    spikes: &[(u16, u32, u32)],
+    rec: Recording,
+    bin_steps: usize,
+    n_bins: usize,
+) -> Result<Binned> {
     if bin_steps == 0 || n_bins == 0 {
         bail!("read-out binning: bin_steps ({bin_steps}) and n_bins ({n_bins}) must be at least 1");
     }
@@ -75,7 +80,12 @@ pub fn bin_means(spikes: &[(u16, u32, u32)], rec: Recording, bin_steps: usize, n
             values.push(count as f64 / bin_steps as f64);
         }
     }
-    Ok(Binned { trials: rec.trials, neurons: rec.neurons, n_bins, values })
+    Ok(Binned {
+        trials: rec.trials,
+        neurons: rec.neurons,
+        n_bins,
+        values,
+    })
 }
 
 /// Design matrix of `trials` stacked in order: row t·n_bins + i holds bin i of trial
@@ -98,5 +108,10 @@ pub fn design_matrix(binned: &Binned, trials: &[usize]) -> Mat<f64> {
 
 /// A target series repeated once per train trial (bin i of every trial is paired with sample i).
 pub fn tile(target: &[f64], times: usize) -> Vec<f64> {
-    target.iter().copied().cycle().take(target.len() * times).collect()
+    target
+        .iter()
+        .copied()
+        .cycle()
+        .take(target.len() * times)
+        .collect()
 }

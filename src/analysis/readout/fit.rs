@@ -81,7 +81,8 @@ impl Settings {
     /// unless `reservoir_representation = "elastic_net"` asks for it in representation too.
     pub fn uses_elastic_net(&self, task: Task, readout: Readout) -> bool {
         readout == Readout::Reservoir
-            && (task == Task::Generalisation || self.reservoir_representation == ReservoirFit::ElasticNet)
+            && (task == Task::Generalisation
+                || self.reservoir_representation == ReservoirFit::ElasticNet)
     }
 
     fn elastic_net_options(&self, n_coefficients: usize) -> ElasticNetOptions {
@@ -142,13 +143,28 @@ fn target_matrix(outputs: &[Vec<f64>], times: usize) -> Mat<f64> {
 }
 
 /// Predictions of the test trial for every output, and the fit's description.
-fn predict(binned: &Binned, outputs: &[Vec<f64>], task: Task, readout: Readout, s: &Settings) -> Result<(Vec<Vec<f64>>, FitInfo)> {
+fn predict(
+    binned: &Binned,
+    outputs: &[Vec<f64>],
+    task: Task,
+    readout: Readout,
+    s: &Settings,
+) -> Result<(Vec<Vec<f64>>, FitInfo)> {
     let train = s.train_trials(task);
     let x = design_matrix(binned, &train);
     let x_test = design_matrix(binned, &[s.test_trial]);
     let y = target_matrix(outputs, train.len());
     let (n, p) = x.shape();
-    let mut info = FitInfo { method: "lstsq", solver: "svd", train_rows: n, features: p, zero_features: 0, rank: 0, sweeps_max: 0, converged: 0 };
+    let mut info = FitInfo {
+        method: "lstsq",
+        solver: "svd",
+        train_rows: n,
+        features: p,
+        zero_features: 0,
+        rank: 0,
+        sweeps_max: 0,
+        converged: 0,
+    };
     info.zero_features = (0..p).filter(|&j| (0..n).all(|i| x[(i, j)] == 0.0)).count();
     let nb = binned.n_bins;
     if s.uses_elastic_net(task, readout) {
@@ -162,15 +178,26 @@ fn predict(binned: &Binned, outputs: &[Vec<f64>], task: Task, readout: Readout, 
             .collect::<Result<_>>()?;
         info.sweeps_max = fits.iter().map(|f| f.sweeps).max().unwrap_or(0);
         info.converged = fits.iter().filter(|f| f.converged == Some(true)).count();
-        return Ok((fits.iter().map(|f| apply(x_test.as_ref(), &f.params)).collect(), info));
+        return Ok((
+            fits.iter()
+                .map(|f| apply(x_test.as_ref(), &f.params))
+                .collect(),
+            info,
+        ));
     }
     if readout == Readout::Reservoir {
         // Representation: the test trial is a train trial, so its predictions are fitted values.
-        let row0 = train.iter().position(|&t| t == s.test_trial).context("internal: test trial not among the train trials")? * nb;
+        let row0 = train
+            .iter()
+            .position(|&t| t == s.test_trial)
+            .context("internal: test trial not among the train trials")?
+            * nb;
         let fit = fitted_values(x.as_ref(), y.as_ref(), s.lstsq_rcond)?;
         info.solver = fit.path.as_str();
         info.rank = fit.rank;
-        let preds = (0..outputs.len()).map(|o| (0..nb).map(|i| fit.values[(row0 + i, o)]).collect()).collect();
+        let preds = (0..outputs.len())
+            .map(|o| (0..nb).map(|i| fit.values[(row0 + i, o)]).collect())
+            .collect();
         return Ok((preds, info));
     }
     let mut preds = Vec::with_capacity(outputs.len());
@@ -183,20 +210,38 @@ fn predict(binned: &Binned, outputs: &[Vec<f64>], task: Task, readout: Readout, 
 }
 
 fn column(m: MatRef<'_, f64>, c: usize) -> &[f64] {
-    m.col(c).try_as_col_major().expect("owned matrices are column-major").as_slice()
+    m.col(c)
+        .try_as_col_major()
+        .expect("owned matrices are column-major")
+        .as_slice()
 }
 
 fn apply(x: MatRef<'_, f64>, beta: &[f64]) -> Vec<f64> {
-    (0..x.nrows()).map(|i| beta.iter().enumerate().map(|(j, b)| x[(i, j)] * b).sum()).collect()
+    (0..x.nrows())
+        .map(|i| beta.iter().enumerate().map(|(j, b)| x[(i, j)] * b).sum())
+        .collect()
 }
 
 /// Fits one cell and scores it on the test trial.
-pub fn fit_cell(binned: &Binned, outputs: &[Vec<f64>], task: Task, readout: Readout, s: &Settings) -> Result<Cell> {
+pub fn fit_cell(
+    binned: &Binned,
+    outputs: &[Vec<f64>],
+    task: Task,
+    readout: Readout,
+    s: &Settings,
+) -> Result<Cell> {
     if outputs.is_empty() || outputs.iter().any(|o| o.len() != binned.n_bins) {
-        bail!("read-out: every target needs {} samples (one per bin)", binned.n_bins);
+        bail!(
+            "read-out: every target needs {} samples (one per bin)",
+            binned.n_bins
+        );
     }
     if s.test_trial >= binned.trials || s.train_trials(task).iter().any(|&t| t >= binned.trials) {
-        bail!("read-out: trials of the {} task are outside the {} recorded trials", task.as_str(), binned.trials);
+        bail!(
+            "read-out: trials of the {} task are outside the {} recorded trials",
+            task.as_str(),
+            binned.trials
+        );
     }
     let (predictions, info) = predict(binned, outputs, task, readout, s)
         .with_context(|| format!("{} task, {} read-out", task.as_str(), readout.as_str()))?;
@@ -205,17 +250,46 @@ pub fn fit_cell(binned: &Binned, outputs: &[Vec<f64>], task: Task, readout: Read
         .iter()
         .map(|p| savgol_filter(p, s.savgol_window, s.savgol_polyorder))
         .collect::<Result<_>>()?;
-    Ok(Cell { task, readout, predictions, smoothed, nrmse: summary.nrmse_range, nrmse_mean: summary.mean, nrmse_sd: summary.sd, info })
+    Ok(Cell {
+        task,
+        readout,
+        predictions,
+        smoothed,
+        nrmse: summary.nrmse_range,
+        nrmse_mean: summary.mean,
+        nrmse_sd: summary.sd,
+        info,
+    })
 }
 
 /// All four cells of one network, in the order (representation, reservoir), (representation,
 /// pool), (generalisation, reservoir), (generalisation, pool). The cells are independent and
 /// deterministic, so they run in parallel.
-pub fn fit_all(reservoir: &Binned, pool: &Binned, outputs: &[Vec<f64>], s: &Settings) -> Result<Vec<Cell>> {
-    let cells: Vec<(Task, Readout)> = Task::ALL.iter().flat_map(|&t| Readout::ALL.map(|r| (t, r))).collect();
+pub fn fit_all(
+    reservoir: &Binned,
+    pool: &Binned,
+    outputs: &[Vec<f64>],
+    s: &Settings,
+) -> Result<Vec<Cell>> {
+    let cells: Vec<(Task, Readout)> = Task::ALL
+        .iter()
+        .flat_map(|&t| Readout::ALL.map(|r| (t, r)))
+        .collect();
     cells
         .into_par_iter()
-        .map(|(t, r)| fit_cell(if r == Readout::Reservoir { reservoir } else { pool }, outputs, t, r, s))
+        .map(|(t, r)| {
+            fit_cell(
+                if r == Readout::Reservoir {
+                    reservoir
+                } else {
+                    pool
+                },
+                outputs,
+                t,
+                r,
+                s,
+            )
+        })
         .collect()
 }
 

@@ -65,7 +65,9 @@ pub struct Fitted {
 }
 
 fn nonzero_columns(x: MatRef<'_, f64>) -> Vec<usize> {
-    (0..x.ncols()).filter(|&j| (0..x.nrows()).any(|i| x[(i, j)] != 0.0)).collect()
+    (0..x.ncols())
+        .filter(|&j| (0..x.nrows()).any(|i| x[(i, j)] != 0.0))
+        .collect()
 }
 
 fn select_columns(x: MatRef<'_, f64>, cols: &[usize]) -> Mat<f64> {
@@ -74,7 +76,11 @@ fn select_columns(x: MatRef<'_, f64>, cols: &[usize]) -> Mat<f64> {
 
 fn check(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, rcond: f64) -> Result<()> {
     if x.nrows() != ys.nrows() {
-        bail!("least squares: X has {} rows but the targets have {}", x.nrows(), ys.nrows());
+        bail!(
+            "least squares: X has {} rows but the targets have {}",
+            x.nrows(),
+            ys.nrows()
+        );
     }
     if x.nrows() == 0 || x.ncols() == 0 {
         bail!("least squares: X is empty ({} × {})", x.nrows(), x.ncols());
@@ -103,9 +109,25 @@ impl Qr {
         let (n, k) = a.shape();
         let bs = factor::recommended_block_size::<f64>(n, k);
         let mut h = Mat::<f64>::zeros(bs, n.min(k));
-        let mut mem = MemBuffer::new(factor::qr_in_place_scratch::<f64>(n, k, bs, Par::Seq, Default::default()));
-        let info = factor::qr_in_place(a.as_mut(), h.as_mut(), Par::Seq, MemStack::new(&mut mem), Default::default());
-        Qr { factors: a, h, rank: info.rank }
+        let mut mem = MemBuffer::new(factor::qr_in_place_scratch::<f64>(
+            n,
+            k,
+            bs,
+            Par::Seq,
+            Default::default(),
+        ));
+        let info = factor::qr_in_place(
+            a.as_mut(),
+            h.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        Qr {
+            factors: a,
+            h,
+            rank: info.rank,
+        }
     }
 
     /// Pivot columns, found by replaying faer's skip rule on the stored staircase: column j is
@@ -117,7 +139,9 @@ impl Qr {
         let mut pivots = Vec::with_capacity(self.rank);
         for (j, norm) in col_norms.iter().enumerate().take(k) {
             let i = pivots.len();
-            if i < self.rank && self.factors[(i, j)].abs() > 16.0 * (m - i) as f64 * f64::EPSILON * norm {
+            if i < self.rank
+                && self.factors[(i, j)].abs() > 16.0 * (m - i) as f64 * f64::EPSILON * norm
+            {
                 pivots.push(j);
             }
         }
@@ -127,16 +151,33 @@ impl Qr {
     /// The r × r upper-triangular R of the pivot columns.
     fn r_of_pivots(&self, pivots: &[usize]) -> Mat<f64> {
         let r = pivots.len();
-        Mat::from_fn(r, r, |t, c| if t <= c { self.factors[(t, pivots[c])] } else { 0.0 })
+        Mat::from_fn(r, r, |t, c| {
+            if t <= c {
+                self.factors[(t, pivots[c])]
+            } else {
+                0.0
+            }
+        })
     }
 
     /// Q_r·(first r rows of Z): applies the r reflectors to Z padded with zeros.
     fn apply_q(&self, z: &mut Mat<f64>) {
         let (n, r) = (self.factors.nrows(), self.rank);
         let bs = self.h.nrows();
-        let mut mem = MemBuffer::new(householder::apply_block_householder_sequence_on_the_left_in_place_scratch::<f64>(n, bs, z.ncols()));
+        let mut mem = MemBuffer::new(
+            householder::apply_block_householder_sequence_on_the_left_in_place_scratch::<f64>(
+                n,
+                bs,
+                z.ncols(),
+            ),
+        );
         householder::apply_block_householder_sequence_on_the_left_in_place_with_conj(
-            self.factors.as_ref().subcols(0, r), self.h.as_ref().subcols(0, r), Conj::No, z.as_mut(), Par::Seq, MemStack::new(&mut mem),
+            self.factors.as_ref().subcols(0, r),
+            self.h.as_ref().subcols(0, r),
+            Conj::No,
+            z.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut mem),
         );
     }
 
@@ -145,10 +186,18 @@ impl Qr {
         let (n, r) = (self.factors.nrows(), self.rank);
         let bs = self.h.nrows();
         let mut z = b.to_owned();
-        let req = householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<f64>(n, bs, z.ncols());
+        let req =
+            householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
+                f64,
+            >(n, bs, z.ncols());
         let mut mem = MemBuffer::new(StackReq::any_of(&[req]));
         householder::apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
-            self.factors.as_ref().subcols(0, r), self.h.as_ref().subcols(0, r), Conj::No, z.as_mut(), Par::Seq, MemStack::new(&mut mem),
+            self.factors.as_ref().subcols(0, r),
+            self.h.as_ref().subcols(0, r),
+            Conj::No,
+            z.as_mut(),
+            Par::Seq,
+            MemStack::new(&mut mem),
         );
         for c in 0..z.ncols() {
             for i in r..n {
@@ -189,7 +238,14 @@ pub fn fitted_values(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, rcond: f64) -> Res
     let kept = nonzero_columns(x);
     let zero_columns = x.ncols() - kept.len();
     if kept.is_empty() {
-        return Ok(Fitted { values: Mat::zeros(x.nrows(), ys.ncols()), path: LstsqPath::Qr, zero_columns, dependent_columns: 0, rank: 0, certificate: None });
+        return Ok(Fitted {
+            values: Mat::zeros(x.nrows(), ys.ncols()),
+            path: LstsqPath::Qr,
+            zero_columns,
+            dependent_columns: 0,
+            rank: 0,
+            certificate: None,
+        });
     }
     let xk = select_columns(x, &kept);
     let mut certificate = None;
@@ -198,13 +254,27 @@ pub fn fitted_values(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, rcond: f64) -> Res
         if let Some(c) = cert {
             if c.holds() {
                 let values = qr.project(ys);
-                return Ok(Fitted { values, path: LstsqPath::Qr, zero_columns, dependent_columns: c.dependent, rank: qr.rank, certificate: Some(c) });
+                return Ok(Fitted {
+                    values,
+                    path: LstsqPath::Qr,
+                    zero_columns,
+                    dependent_columns: c.dependent,
+                    rank: qr.rank,
+                    certificate: Some(c),
+                });
             }
             certificate = Some(c);
         }
     }
     let (values, rank) = svd_min_norm(x, ys, x, rcond)?;
-    Ok(Fitted { values, path: LstsqPath::Svd, zero_columns, dependent_columns: 0, rank, certificate })
+    Ok(Fitted {
+        values,
+        path: LstsqPath::Svd,
+        zero_columns,
+        dependent_columns: 0,
+        rank,
+        certificate,
+    })
 }
 
 /// The quantities of the QR path's certificate (module docs).
@@ -239,9 +309,13 @@ impl Certificate {
 /// Factors the non-zero columns and computes the certificate (`None` if the pivots could not
 /// be recovered).
 fn certify_qr(xk: MatRef<'_, f64>, rcond: f64) -> (Qr, Option<Certificate>) {
-    let col_norms: Vec<f64> = (0..xk.ncols()).map(|j| frobenius(xk.subcols(j, 1))).collect();
+    let col_norms: Vec<f64> = (0..xk.ncols())
+        .map(|j| frobenius(xk.subcols(j, 1)))
+        .collect();
     let qr = Qr::new(xk.to_owned());
-    let Some(pivots) = qr.pivots(&col_norms) else { return (qr, None) };
+    let Some(pivots) = qr.pivots(&col_norms) else {
+        return (qr, None);
+    };
     let mut is_pivot = vec![false; xk.ncols()];
     for &p in &pivots {
         is_pivot[p] = true;
@@ -257,7 +331,9 @@ fn certify_qr(xk: MatRef<'_, f64>, rcond: f64) -> (Qr, Option<Certificate>) {
     let r = qr.r_of_pivots(&pivots);
     let frob = frobenius(xk);
     // A fixed, non-special w (no zero entries, no symmetry).
-    let w: Vec<f64> = (0..pivots.len()).map(|c| 1.0 + ((c * 7919) % 1000) as f64 / 1000.0).collect();
+    let w: Vec<f64> = (0..pivots.len())
+        .map(|c| 1.0 + ((c * 7919) % 1000) as f64 / 1000.0)
+        .collect();
     let w_norm = w.iter().map(|v| v * v).sum::<f64>().sqrt();
     let mut qrw = Mat::<f64>::zeros(xk.nrows(), 1);
     for t in 0..pivots.len() {
@@ -287,14 +363,28 @@ fn certify_qr(xk: MatRef<'_, f64>, rcond: f64) -> (Qr, Option<Certificate>) {
 /// `x_test`: zero columns of X removed, thin SVD, singular values ≤ rcond·s_max cut,
 /// β = V·diag(1/s)·Uᵀy, predictions X_test·β (loops in the same order as `lstsq_min_norm`, so
 /// β is bit-identical to it). The reference the QR path is tested against.
-pub fn svd_min_norm_predictions(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, x_test: MatRef<'_, f64>, rcond: f64) -> Result<Mat<f64>> {
+pub fn svd_min_norm_predictions(
+    x: MatRef<'_, f64>,
+    ys: MatRef<'_, f64>,
+    x_test: MatRef<'_, f64>,
+    rcond: f64,
+) -> Result<Mat<f64>> {
     Ok(svd_min_norm(x, ys, x_test, rcond)?.0)
 }
 
-fn svd_min_norm(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, x_test: MatRef<'_, f64>, rcond: f64) -> Result<(Mat<f64>, usize)> {
+fn svd_min_norm(
+    x: MatRef<'_, f64>,
+    ys: MatRef<'_, f64>,
+    x_test: MatRef<'_, f64>,
+    rcond: f64,
+) -> Result<(Mat<f64>, usize)> {
     check(x, ys, rcond)?;
     if x_test.ncols() != x.ncols() {
-        bail!("least squares: X_test has {} columns but X has {}", x_test.ncols(), x.ncols());
+        bail!(
+            "least squares: X_test has {} columns but X has {}",
+            x_test.ncols(),
+            x.ncols()
+        );
     }
     let n = x.nrows();
     let kept = nonzero_columns(x);
@@ -306,10 +396,18 @@ fn svd_min_norm(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, x_test: MatRef<'_, f64>
     let cutoff = rcond * s[0];
     let rank = s.iter().filter(|&&sv| sv > cutoff).count();
     for d in 0..ys.ncols() {
-        let coef: Vec<f64> = (0..rank).map(|c| (0..n).map(|i| u[(i, c)] * ys[(i, d)]).sum::<f64>() / s[c]).collect();
-        let beta: Vec<f64> = (0..kept.len()).map(|col| (0..rank).map(|c| v[(col, c)] * coef[c]).sum()).collect();
+        let coef: Vec<f64> = (0..rank)
+            .map(|c| (0..n).map(|i| u[(i, c)] * ys[(i, d)]).sum::<f64>() / s[c])
+            .collect();
+        let beta: Vec<f64> = (0..kept.len())
+            .map(|col| (0..rank).map(|c| v[(col, c)] * coef[c]).sum())
+            .collect();
         for i in 0..x_test.nrows() {
-            out[(i, d)] = kept.iter().zip(&beta).map(|(&j, b)| x_test[(i, j)] * b).sum();
+            out[(i, d)] = kept
+                .iter()
+                .zip(&beta)
+                .map(|(&j, b)| x_test[(i, j)] * b)
+                .sum();
         }
     }
     Ok((out, rank))

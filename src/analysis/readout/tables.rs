@@ -105,9 +105,18 @@ pub struct PredictionRow {
 }
 
 pub fn predictions_from_table(t: &Table) -> Result<Vec<PredictionRow>> {
-    let (task, readout, name, dim) = (t.strs("task")?, t.strs("readout")?, t.strs("name")?, t.strs("dim")?);
+    let (task, readout, name, dim) = (
+        t.strs("task")?,
+        t.strs("readout")?,
+        t.strs("name")?,
+        t.strs("dim")?,
+    );
     let (traj, bin) = (t.u32s("trajectory")?, t.u32s("bin")?);
-    let (target, pred, smooth) = (t.f64s("target_m")?, t.f64s("prediction_m")?, t.f64s("smoothed_m")?);
+    let (target, pred, smooth) = (
+        t.f64s("target_m")?,
+        t.f64s("prediction_m")?,
+        t.f64s("smoothed_m")?,
+    );
     Ok((0..t.n_rows())
         .map(|i| PredictionRow {
             task: task[i].clone(),
@@ -126,7 +135,10 @@ pub fn predictions_from_table(t: &Table) -> Result<Vec<PredictionRow>> {
 /// The NRMSE values of one (task, read-out) cell, in output order.
 pub fn nrmse_of(t: &Table, task: &str, readout: &str) -> Result<Vec<f64>> {
     let (tk, rd, v) = (t.strs("task")?, t.strs("readout")?, t.f64s("nrmse")?);
-    let out: Vec<f64> = (0..t.n_rows()).filter(|&i| tk[i] == task && rd[i] == readout).map(|i| v[i]).collect();
+    let out: Vec<f64> = (0..t.n_rows())
+        .filter(|&i| tk[i] == task && rd[i] == readout)
+        .map(|i| v[i])
+        .collect();
     if out.is_empty() {
         bail!("nrmse table has no rows for task {task}, read-out {readout}");
     }

@@ -10,7 +10,11 @@ use faer::Mat;
 use rand::{RngExt, SeedableRng};
 
 fn rec(trials: usize, steps: usize, neurons: usize) -> Recording {
-    Recording { trials, steps, neurons }
+    Recording {
+        trials,
+        steps,
+        neurons,
+    }
 }
 
 #[test]
@@ -25,7 +29,9 @@ fn bins_are_forward_window_means_and_the_last_steps_are_unused() {
     assert_eq!(b.series(0, 0), &[0.3, 0.2]);
     // bin_steps = 1: the bins are the spike train itself.
     let b = bin_means(&spikes, rec(1, 12, 1), 1, 12).unwrap();
-    let train: Vec<f64> = (0..12).map(|s| if [0, 3, 4, 11].contains(&s) { 1.0 } else { 0.0 }).collect();
+    let train: Vec<f64> = (0..12)
+        .map(|s| if [0, 3, 4, 11].contains(&s) { 1.0 } else { 0.0 })
+        .collect();
     assert_eq!(b.series(0, 0), &train[..]);
 }
 
@@ -34,7 +40,9 @@ fn binning_matches_a_direct_mean_on_random_trains() {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
     let (trials, steps, neurons) = (3, 210, 5);
     let spikes: Vec<(u16, u32, u32)> = (0..trials)
-        .flat_map(|t| (0..steps).flat_map(move |s| (0..neurons).map(move |n| (t as u16, s as u32, n as u32))))
+        .flat_map(|t| {
+            (0..steps).flat_map(move |s| (0..neurons).map(move |n| (t as u16, s as u32, n as u32)))
+        })
         .filter(|_| rng.random::<f64>() < 0.15)
         .collect();
     let b = bin_means(&spikes, rec(trials, steps, neurons), 10, 200).unwrap();
@@ -44,7 +52,9 @@ fn binning_matches_a_direct_mean_on_random_trains() {
                 .map(|s| f64::from(u8::from(spikes.contains(&(t as u16, s as u32, n as u32)))))
                 .collect();
             // numpy's mean of the 0/1 window: exact sum, one division.
-            let direct: Vec<f64> = (0..200).map(|i| train[i..i + 10].iter().sum::<f64>() / 10.0).collect();
+            let direct: Vec<f64> = (0..200)
+                .map(|i| train[i..i + 10].iter().sum::<f64>() / 10.0)
+                .collect();
             assert_eq!(b.series(t, n), &direct[..], "trial {t}, neuron {n}");
         }
     }
@@ -55,16 +65,25 @@ fn binning_edge_cases_are_errors_or_zeros() {
     // The last usable window ends exactly at the last recorded step.
     let b = bin_means(&[(0, 209, 0)], rec(1, 210, 2), 10, 201).unwrap();
     assert_eq!(b.series(0, 0)[200], 0.1);
-    assert!(b.series(0, 1).iter().all(|&v| v == 0.0), "a silent neuron has all-zero bins");
-    let too_many = bin_means(&[], rec(1, 210, 1), 10, 202).unwrap_err().to_string();
+    assert!(
+        b.series(0, 1).iter().all(|&v| v == 0.0),
+        "a silent neuron has all-zero bins"
+    );
+    let too_many = bin_means(&[], rec(1, 210, 1), 10, 202)
+        .unwrap_err()
+        .to_string();
     assert!(too_many.contains("need 211 recorded steps"), "{too_many}");
     assert!(bin_means(&[], rec(1, 210, 1), 0, 200).is_err());
     assert!(bin_means(&[], rec(1, 210, 1), 10, 0).is_err());
     for bad in [(1u16, 0u32, 0u32), (0, 210, 0), (0, 0, 3)] {
-        let e = bin_means(&[bad], rec(1, 210, 3), 10, 200).unwrap_err().to_string();
+        let e = bin_means(&[bad], rec(1, 210, 3), 10, 200)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("outside the recording"), "{e}");
     }
-    let e = bin_means(&[(0, 5, 1), (0, 5, 1)], rec(1, 210, 3), 10, 200).unwrap_err().to_string();
+    let e = bin_means(&[(0, 5, 1), (0, 5, 1)], rec(1, 210, 3), 10, 200)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("appears twice"), "{e}");
 }
 
@@ -107,20 +126,43 @@ fn repeated_spikes(trials: usize, neurons: usize, seed: u64) -> Vec<(u16, u32, u
         .flat_map(|s| (0..neurons as u32).map(move |n| (s, n)))
         .filter(|_| rng.random::<f64>() < 0.2)
         .collect();
-    (0..trials as u16).flat_map(|t| pattern.iter().map(move |&(s, n)| (t, s, n))).collect()
+    (0..trials as u16)
+        .flat_map(|t| pattern.iter().map(move |&(s, n)| (t, s, n)))
+        .collect()
 }
 
 #[test]
 fn a_feature_equal_to_the_target_gives_zero_error_and_a_shuffled_one_the_closed_form() {
     let trials = 4;
-    let b = bin_means(&repeated_spikes(trials, 3, 11), rec(trials, 210, 3), 10, 200).unwrap();
+    let b = bin_means(
+        &repeated_spikes(trials, 3, 11),
+        rec(trials, 210, 3),
+        10,
+        200,
+    )
+    .unwrap();
     let s = settings(trials);
     let feature = b.series(0, 0).to_vec();
     // 21 outputs, each an affine image of neuron 0's bin series (in metres).
-    let outputs: Vec<Vec<f64>> = (0..21).map(|o| feature.iter().map(|v| 0.3 + 0.01 * o as f64 + (0.05 + 0.002 * o as f64) * v).collect()).collect();
-    for (task, readout) in [(Task::Representation, Readout::Pool), (Task::Generalisation, Readout::Pool), (Task::Representation, Readout::Reservoir)] {
+    let outputs: Vec<Vec<f64>> = (0..21)
+        .map(|o| {
+            feature
+                .iter()
+                .map(|v| 0.3 + 0.01 * o as f64 + (0.05 + 0.002 * o as f64) * v)
+                .collect()
+        })
+        .collect();
+    for (task, readout) in [
+        (Task::Representation, Readout::Pool),
+        (Task::Generalisation, Readout::Pool),
+        (Task::Representation, Readout::Reservoir),
+    ] {
         let cell = fit_cell(&b, &outputs, task, readout, &s).unwrap();
-        assert!(cell.nrmse.iter().all(|&e| e < 1e-12), "{task:?} {readout:?}: {:?}", cell.nrmse);
+        assert!(
+            cell.nrmse.iter().all(|&e| e < 1e-12),
+            "{task:?} {readout:?}: {:?}",
+            cell.nrmse
+        );
         assert_eq!(cell.nrmse.len(), 21);
     }
     // The target is the feature in a shuffled time order; with only an intercept and neuron 0
@@ -131,23 +173,59 @@ fn a_feature_equal_to_the_target_gives_zero_error_and_a_shuffled_one_the_closed_
         order.swap(i, rng.random_range(0..=i));
     }
     let shuffled: Vec<f64> = order.iter().map(|&i| 0.4 + 0.05 * feature[i]).collect();
-    let only_neuron0: Vec<(u16, u32, u32)> = repeated_spikes(trials, 3, 11).into_iter().filter(|s| s.2 == 0).collect();
+    let only_neuron0: Vec<(u16, u32, u32)> = repeated_spikes(trials, 3, 11)
+        .into_iter()
+        .filter(|s| s.2 == 0)
+        .collect();
     let b0 = bin_means(&only_neuron0, rec(trials, 210, 1), 10, 200).unwrap();
-    let cell = fit_cell(&b0, &vec![shuffled.clone(); 21], Task::Representation, Readout::Pool, &s).unwrap();
+    let cell = fit_cell(
+        &b0,
+        &vec![shuffled.clone(); 21],
+        Task::Representation,
+        Readout::Pool,
+        &s,
+    )
+    .unwrap();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (ms, my) = (mean(&feature), mean(&shuffled));
-    let cov: f64 = feature.iter().zip(&shuffled).map(|(a, c)| (a - ms) * (c - my)).sum();
+    let cov: f64 = feature
+        .iter()
+        .zip(&shuffled)
+        .map(|(a, c)| (a - ms) * (c - my))
+        .sum();
     let var: f64 = feature.iter().map(|a| (a - ms).powi(2)).sum();
-    let resid: Vec<f64> = feature.iter().zip(&shuffled).map(|(a, c)| c - my - cov / var * (a - ms)).collect();
-    let range = shuffled.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - shuffled.iter().cloned().fold(f64::INFINITY, f64::min);
+    let resid: Vec<f64> = feature
+        .iter()
+        .zip(&shuffled)
+        .map(|(a, c)| c - my - cov / var * (a - ms))
+        .collect();
+    let range = shuffled.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - shuffled.iter().cloned().fold(f64::INFINITY, f64::min);
     let expected = (resid.iter().map(|r| r * r).sum::<f64>() / 200.0).sqrt() / range;
-    assert!(expected > 0.15, "a shuffled feature explains little: closed form {expected}");
+    assert!(
+        expected > 0.15,
+        "a shuffled feature explains little: closed form {expected}"
+    );
     for e in &cell.nrmse {
-        assert!((e - expected).abs() < 1e-12 * expected, "{e} vs closed form {expected}");
+        assert!(
+            (e - expected).abs() < 1e-12 * expected,
+            "{e} vs closed form {expected}"
+        );
     }
     // The generalisation reservoir (elastic net) on the shuffled feature is no better.
-    let cell = fit_cell(&b0, &vec![shuffled; 21], Task::Generalisation, Readout::Reservoir, &s).unwrap();
-    assert!(cell.nrmse.iter().all(|&e| e > 0.9 * expected), "{:?}", cell.nrmse);
+    let cell = fit_cell(
+        &b0,
+        &vec![shuffled; 21],
+        Task::Generalisation,
+        Readout::Reservoir,
+        &s,
+    )
+    .unwrap();
+    assert!(
+        cell.nrmse.iter().all(|&e| e > 0.9 * expected),
+        "{:?}",
+        cell.nrmse
+    );
 }
 
 #[test]
@@ -157,19 +235,32 @@ fn elastic_net_cells_are_the_stats_modules_fits() {
     // Trial-to-trial variable spikes of 40 neurons, a few of them silent.
     let spikes: Vec<(u16, u32, u32)> = (0..trials as u16)
         .flat_map(|t| (0..210u32).flat_map(move |st| (0..40u32).map(move |n| (t, st, n))))
-        .filter(|&(_, st, n)| n % 9 != 8 && rng.random::<f64>() < 0.1 + 0.1 * ((st as f64 / 30.0 + n as f64).sin()))
+        .filter(|&(_, st, n)| {
+            n % 9 != 8 && rng.random::<f64>() < 0.1 + 0.1 * ((st as f64 / 30.0 + n as f64).sin())
+        })
         .collect();
     let b = bin_means(&spikes, rec(trials, 210, 40), 10, 200).unwrap();
-    let outputs: Vec<Vec<f64>> = (0..21).map(|o| (0..200).map(|i| 0.3 + 0.1 * ((i as f64) * 0.02 + o as f64).sin()).collect()).collect();
+    let outputs: Vec<Vec<f64>> = (0..21)
+        .map(|o| {
+            (0..200)
+                .map(|i| 0.3 + 0.1 * ((i as f64) * 0.02 + o as f64).sin())
+                .collect()
+        })
+        .collect();
     let mut s = settings(trials);
     let x = design_matrix(&b, &[0, 1, 2, 3]);
     let x_test = design_matrix(&b, &[4]);
     let opts = ElasticNetOptions::statsmodels(0.001, 0.05, x.ncols());
     let cell = fit_cell(&b, &outputs, Task::Generalisation, Readout::Reservoir, &s).unwrap();
-    assert_eq!((cell.info.method, cell.info.solver), ("elastic_net", "coordinate_descent"));
+    assert_eq!(
+        (cell.info.method, cell.info.solver),
+        ("elastic_net", "coordinate_descent")
+    );
     for o in [0, 7, 20] {
         let fit = fit_regularized(x.as_ref(), &tile(&outputs[o], 4), &opts).unwrap();
-        let direct: Vec<f64> = (0..200).map(|i| (0..x.ncols()).map(|j| x_test[(i, j)] * fit.params[j]).sum()).collect();
+        let direct: Vec<f64> = (0..200)
+            .map(|i| (0..x.ncols()).map(|j| x_test[(i, j)] * fit.params[j]).sum())
+            .collect();
         assert_eq!(cell.predictions[o], direct, "output {o}");
     }
     // reservoir_representation = "elastic_net" switches the representation reservoir too, and
@@ -178,9 +269,21 @@ fn elastic_net_cells_are_the_stats_modules_fits() {
     let rep = fit_cell(&b, &outputs, Task::Representation, Readout::Reservoir, &s).unwrap();
     let xr = design_matrix(&b, &[0, 1, 2, 3, 4]);
     let fit = fit_regularized(xr.as_ref(), &tile(&outputs[3], 5), &opts).unwrap();
-    let direct: Vec<f64> = (0..200).map(|i| (0..xr.ncols()).map(|j| x_test[(i, j)] * fit.params[j]).sum()).collect();
+    let direct: Vec<f64> = (0..200)
+        .map(|i| {
+            (0..xr.ncols())
+                .map(|j| x_test[(i, j)] * fit.params[j])
+                .sum()
+        })
+        .collect();
     assert_eq!(rep.predictions[3], direct);
-    assert_eq!(fit_cell(&b, &outputs, Task::Representation, Readout::Pool, &s).unwrap().info.method, "lstsq");
+    assert_eq!(
+        fit_cell(&b, &outputs, Task::Representation, Readout::Pool, &s)
+            .unwrap()
+            .info
+            .method,
+        "lstsq"
+    );
 }
 
 /// A paper-like design with silent neurons, duplicated columns and one column that is the sum
@@ -188,13 +291,21 @@ fn elastic_net_cells_are_the_stats_modules_fits() {
 fn structured_design(seed: u64) -> (Mat<f64>, Mat<f64>) {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
     let (n, p) = (600, 61);
-    let mut x = Mat::<f64>::from_fn(n, p, |_, j| if j == 0 { 1.0 } else { f64::from(rng.random_range(0u8..=10)) / 10.0 });
+    let mut x = Mat::<f64>::from_fn(n, p, |_, j| {
+        if j == 0 {
+            1.0
+        } else {
+            f64::from(rng.random_range(0u8..=10)) / 10.0
+        }
+    });
     for i in 0..n {
         x[(i, 5)] = 0.0; // silent
         x[(i, 9)] = x[(i, 3)]; // duplicate
         x[(i, 20)] = x[(i, 11)] + x[(i, 12)]; // sum
     }
-    let y = Mat::<f64>::from_fn(n, 3, |i, c| ((i % 200) as f64 * 0.05 * (c + 1) as f64).sin() + 0.1 * x[(i, 7)]);
+    let y = Mat::<f64>::from_fn(n, 3, |i, c| {
+        ((i % 200) as f64 * 0.05 * (c + 1) as f64).sin() + 0.1 * x[(i, 7)]
+    });
     (x, y)
 }
 
@@ -229,9 +340,16 @@ fn qr_path_finds_the_dependencies_and_agrees_with_the_svd() {
     let (x, y) = structured_design(2);
     let fit = fitted_values(x.as_ref(), y.as_ref(), 1e-10).unwrap();
     assert_eq!(fit.path, LstsqPath::Qr);
-    assert_eq!((fit.zero_columns, fit.dependent_columns, fit.rank), (1, 2, 58));
+    assert_eq!(
+        (fit.zero_columns, fit.dependent_columns, fit.rank),
+        (1, 2, 58)
+    );
     let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), 1e-10).unwrap();
-    assert!(max_abs_diff(&fit.values, &svd) < 1e-12, "{:e}", max_abs_diff(&fit.values, &svd));
+    assert!(
+        max_abs_diff(&fit.values, &svd) < 1e-12,
+        "{:e}",
+        max_abs_diff(&fit.values, &svd)
+    );
 }
 
 #[test]
@@ -246,7 +364,12 @@ fn a_small_but_not_rounding_level_singular_value_falls_back_to_the_svd() {
     }
     for rcond in [1e-10, 1e-3] {
         let fit = fitted_values(x.as_ref(), y.as_ref(), rcond).unwrap();
-        assert_eq!(fit.path, LstsqPath::Svd, "rcond {rcond}: {:?}", fit.certificate);
+        assert_eq!(
+            fit.path,
+            LstsqPath::Svd,
+            "rcond {rcond}: {:?}",
+            fit.certificate
+        );
         let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), rcond).unwrap();
         assert_eq!(max_abs_diff(&fit.values, &svd), 0.0);
     }

@@ -22,7 +22,8 @@ use crate::sim::stage::simulate_protocol;
 const TOLERANCE_OF_RANGE: f64 = 1e-9;
 
 fn repo_config() -> Loaded {
-    config::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).expect("pipeline.toml")
+    config::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml"))
+        .expect("pipeline.toml")
 }
 
 /// The representation design of `net` restricted to every `stride`-th E neuron, and the 21
@@ -37,8 +38,18 @@ fn paper_design(cfg: &Loaded, net: Net, stride: usize) -> (Mat<f64>, Mat<f64>, V
         .filter(|s| (s.2 as usize).is_multiple_of(stride))
         .map(|&(t, st, n)| (t, st, n / stride as u32))
         .collect();
-    let rec = Recording { trials: c.protocol.trials as usize, steps: c.protocol.record_steps as usize, neurons: network.n_exc.div_ceil(stride) };
-    let binned = bin_means(&kept, rec, c.readout.bin_steps as usize, c.readout.n_bins as usize).unwrap();
+    let rec = Recording {
+        trials: c.protocol.trials as usize,
+        steps: c.protocol.record_steps as usize,
+        neurons: network.n_exc.div_ceil(stride),
+    };
+    let binned = bin_means(
+        &kept,
+        rec,
+        c.readout.bin_steps as usize,
+        c.readout.n_bins as usize,
+    )
+    .unwrap();
     let x = design_matrix(&binned, &(0..rec.trials).collect::<Vec<_>>());
     let opts = load_options(cfg);
     let targets: Vec<Vec<f64>> = c
@@ -49,7 +60,10 @@ fn paper_design(cfg: &Loaded, net: Net, stride: usize) -> (Mat<f64>, Mat<f64>, V
         .collect();
     let ranges = targets
         .iter()
-        .map(|t| t.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - t.iter().cloned().fold(f64::INFINITY, f64::min))
+        .map(|t| {
+            t.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                - t.iter().cloned().fold(f64::INFINITY, f64::min)
+        })
         .collect();
     let nb = binned.n_bins;
     let y = Mat::from_fn(x.nrows(), targets.len(), |r, o| targets[o][r % nb]);
@@ -59,7 +73,12 @@ fn paper_design(cfg: &Loaded, net: Net, stride: usize) -> (Mat<f64>, Mat<f64>, V
 /// max over targets of (max over rows |a − b|) / range.
 fn worst_relative(a: &Mat<f64>, b: &Mat<f64>, ranges: &[f64]) -> f64 {
     (0..a.ncols())
-        .map(|o| (0..a.nrows()).map(|i| (a[(i, o)] - b[(i, o)]).abs()).fold(0.0, f64::max) / ranges[o])
+        .map(|o| {
+            (0..a.nrows())
+                .map(|i| (a[(i, o)] - b[(i, o)]).abs())
+                .fold(0.0, f64::max)
+                / ranges[o]
+        })
         .fold(0.0, f64::max)
 }
 
@@ -69,7 +88,13 @@ fn compare(stride: usize) {
     for net in Net::ALL {
         let (x, y, ranges) = paper_design(&cfg, net, stride);
         let fast = fitted_values(x.as_ref(), y.as_ref(), rcond).unwrap();
-        assert_eq!(fast.path, LstsqPath::Qr, "{}: the certificate should hold: {:?}", net.as_str(), fast.certificate);
+        assert_eq!(
+            fast.path,
+            LstsqPath::Qr,
+            "{}: the certificate should hold: {:?}",
+            net.as_str(),
+            fast.certificate
+        );
         let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), rcond).unwrap();
         let worst = worst_relative(&fast.values, &svd, &ranges);
         eprintln!(
@@ -81,11 +106,18 @@ fn compare(stride: usize) {
         assert!(worst <= TOLERANCE_OF_RANGE, "{}: {worst:e}", net.as_str());
         // The tolerance discriminates: without the last non-zero neuron the fit is a different
         // one, and the change is far above it.
-        let last = (0..x.ncols()).rev().find(|&j| (0..x.nrows()).any(|i| x[(i, j)] != 0.0)).unwrap();
+        let last = (0..x.ncols())
+            .rev()
+            .find(|&j| (0..x.nrows()).any(|i| x[(i, j)] != 0.0))
+            .unwrap();
         let fewer = x.as_ref().subcols(0, last).to_owned();
         let other = fitted_values(fewer.as_ref(), y.as_ref(), rcond).unwrap();
         let change = worst_relative(&other.values, &svd, &ranges);
-        assert!(change > 1e3 * TOLERANCE_OF_RANGE, "{}: dropping a feature changed predictions by only {change:e}", net.as_str());
+        assert!(
+            change > 1e3 * TOLERANCE_OF_RANGE,
+            "{}: dropping a feature changed predictions by only {change:e}",
+            net.as_str()
+        );
     }
 }
 

@@ -44,7 +44,7 @@ fn every_documented_figure_exists_with_its_size_and_content() {
             std::fs::File::open(&png).unwrap_or_else(|_| panic!("{stem}.png missing")),
         ));
         let mut reader = decoder.read_info().unwrap();
-        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let mut buf = vec![0; reader.output_buffer_size()];
         let info = reader.next_frame(&mut buf).unwrap();
         assert_eq!((info.width, info.height), (*w, *h), "{stem}.png size");
         let bytes = &buf[..info.buffer_size()];

@@ -94,7 +94,8 @@ pub fn render(
          4. **differs** — anything else.\n\n\
          `not yet computed` marks a number the pipeline does not produce yet. Source `notebook` means the value \
          was printed in the authors' notebooks (the hardware run), not in the paper's text. Where the paper's \
-         old-scipy convention and the modern one differ, both rows are shown, labelled.\n"
+         old-scipy convention and the modern one differ, both rows are shown, labelled; \
+         `primary` marks the one `stats.convention` selects.\n"
     );
     let mut section = String::new();
     for r in rows {
@@ -133,7 +134,13 @@ pub fn render(
         let label = if r.row.convention.is_empty() {
             r.row.label.clone()
         } else {
-            format!("{} ({} convention)", r.row.label, r.row.convention)
+            // `stats.convention` selects the primary convention; both are always shown.
+            let primary = serde_json::to_value(cfg.stats.convention)
+                .ok()
+                .and_then(|v| v.as_str().map(|c| c == r.row.convention))
+                .unwrap_or(false);
+            let mark = if primary { ", primary" } else { "" };
+            format!("{} ({} convention{mark})", r.row.label, r.row.convention)
         };
         let tol = if r.row.scale == "log" {
             format!("{} dec", r.row.tol)

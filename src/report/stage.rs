@@ -48,7 +48,7 @@ impl Stage for ReportStage {
         StageId::new(StageKind::Report)
     }
     fn version(&self) -> u32 {
-        2
+        3
     }
     fn inputs(&self) -> Vec<StageId> {
         self.sources.iter().copied().chain(self.ensemble).collect()

@@ -4,19 +4,6 @@
 mod common;
 use common::*;
 
-use aniso::table::read_parquet;
-
-fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    let key = latest["key"].as_str().unwrap();
-    read_parquet(&ws.cache().join(stage_dir).join(key).join(file))
-        .unwrap()
-        .0
-}
-
 #[test]
 fn default_config_builds_the_seed2_networks() {
     let ws = Workspace::new(&[]);
@@ -31,7 +18,7 @@ fn default_config_builds_the_seed2_networks() {
         ("connectivity-random", "random_seed2"),
     ] {
         let expected = &checks["networks"][name];
-        let d = artifact(&ws, stage_dir, "degrees.parquet");
+        let d = ws.artifact(stage_dir, "degrees.parquet");
         let blocks = d.strs("block").unwrap();
         let nnz = d.ints("nnz").unwrap();
         let mut total = 0;
@@ -61,7 +48,7 @@ fn default_config_builds_the_seed2_networks() {
         );
     }
     // The landscape's realised directions (null = Perlin index 0, no shift).
-    let n = artifact(&ws, "connectivity-anisotropic", "neurons.parquet");
+    let n = ws.artifact("connectivity-anisotropic", "neurons.parquet");
     let dirs = match n.column("direction").unwrap() {
         aniso::table::Column::OptU8(d) => d.clone(),
         _ => panic!("direction must be nullable u8"),

@@ -4,29 +4,12 @@
 mod common;
 use common::*;
 
-use aniso::table::read_parquet;
-
 fn computed(out: &std::process::Output) -> Vec<String> {
     stdout(out)
         .lines()
         .filter(|l| l.contains(" computed in "))
         .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
         .collect()
-}
-
-fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    read_parquet(
-        &ws.cache()
-            .join(stage_dir)
-            .join(latest["key"].as_str().unwrap())
-            .join(file),
-    )
-    .unwrap()
-    .0
 }
 
 #[test]
@@ -43,7 +26,7 @@ fn ensemble_members_are_cached_per_seed_and_summarised() {
             }
         }
     }
-    let e = artifact(&ws, "ensemble", "ensemble.parquet");
+    let e = ws.artifact("ensemble", "ensemble.parquet");
     let seeds: std::collections::BTreeSet<u32> = e.u32s("seed").unwrap().into_iter().collect();
     assert_eq!(seeds, [1000, 1001].into_iter().collect());
     // One row per seed and (statistic, network, convention).
@@ -75,7 +58,7 @@ fn ensemble_members_are_cached_per_seed_and_summarised() {
     );
 
     // The summary's mean is the mean of the per-seed values.
-    let s = artifact(&ws, "ensemble", "ensemble_summary.parquet");
+    let s = ws.artifact("ensemble", "ensemble_summary.parquet");
     let (ss, sn, sc) = (
         s.strs("statistic").unwrap(),
         s.strs("network").unwrap(),

@@ -9,22 +9,6 @@ use std::collections::HashSet;
 
 use aniso::figures::static_stage::figure_sizes;
 use aniso::numbers::Numbers;
-use aniso::table::read_parquet;
-
-fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    read_parquet(
-        &ws.cache()
-            .join(stage_dir)
-            .join(latest["key"].as_str().unwrap())
-            .join(file),
-    )
-    .unwrap()
-    .0
-}
 
 /// Width, height and the RGB(A) pixels of a PNG, as 8-bit RGB triples.
 fn decode_png(path: &std::path::Path) -> (u32, u32, Vec<[u8; 3]>) {
@@ -88,7 +72,7 @@ fn figures_1_2_4_are_drawn_and_the_stream_rate_is_reported() {
     // The stream: every bin rate is a count / 50 within the refractory limit of one spike per
     // 2 steps, and the bins (which tile all 2000 recorded steps) average to the reported mean.
     let f = &cfg.config.figures;
-    let rates = artifact(&ws, "figures_static", "stream_rates.parquet");
+    let rates = ws.artifact("figures_static", "stream_rates.parquet");
     let r = rates.f64s("rate_per_step").unwrap();
     let n_bins = (f.stream_steps / f.stream_bin_steps) as usize;
     assert_eq!(r.len(), n_bins * 3600);
@@ -98,7 +82,7 @@ fn figures_1_2_4_are_drawn_and_the_stream_rate_is_reported() {
             .all(|&v| (0.0..=0.5).contains(&v) && ((v * bs).round() / bs - v).abs() < 1e-15),
         "rates are counts / {bs}"
     );
-    let numbers = Numbers::from_table(&artifact(&ws, "figures_static", "numbers.parquet")).unwrap();
+    let numbers = Numbers::from_table(&ws.artifact("figures_static", "numbers.parquet")).unwrap();
     let mean = numbers
         .get(
             "stream_rate_mean",
@@ -130,7 +114,7 @@ fn stream_run_with_table_s1_decays_reproduces_reference_trial_0() {
     ]);
     let out = ws.aniso(&["run", "figures_static"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let t = artifact(&ws, "figures_static", "stream_rates.parquet");
+    let t = ws.artifact("figures_static", "stream_rates.parquet");
     let (bin, neuron, rate) = (
         t.u32s("bin").unwrap(),
         t.u32s("neuron").unwrap(),

@@ -13,27 +13,12 @@ use aniso::stats::metrics::error_metrics;
 use aniso::stats::savgol::savgol_filter;
 use aniso::stats::ttest::ttest_ind;
 use aniso::stats::Alternative;
-use aniso::table::{read_parquet, Table};
+use aniso::table::Table;
 
 const NETS: [&str; 2] = ["anisotropic", "random"];
 const TASKS: [&str; 2] = ["representation", "generalisation"];
 const READOUTS: [&str; 2] = ["reservoir", "pool"];
 const DIMS: [&str; 3] = ["x", "y", "z"];
-
-fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> Table {
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    read_parquet(
-        &ws.cache()
-            .join(stage_dir)
-            .join(latest["key"].as_str().unwrap())
-            .join(file),
-    )
-    .unwrap()
-    .0
-}
 
 /// `v` to `digits` significant digits, as text (snapshots hold what is reported, not noise).
 fn sig(v: f64, digits: usize) -> String {
@@ -94,7 +79,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
     let out = ws.aniso(&["run", "readout_summary"]);
     assert!(out.status.success(), "{}\n{}", stdout(&out), stderr(&out));
 
-    let targets = artifact(&ws, "trajectories", "targets.parquet");
+    let targets = ws.artifact("trajectories", "targets.parquet");
     let (tk, tx, ty, tz) = (
         targets.u32s("trajectory").unwrap(),
         targets.f64s("x_m").unwrap(),
@@ -112,7 +97,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
     let mut nrmse_of: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
     for net in NETS {
         let dir = format!("readout-{net}");
-        let preds = artifact(&ws, &dir, "predictions.parquet");
+        let preds = ws.artifact(&dir, "predictions.parquet");
         assert_eq!(preds.n_rows(), 2 * 2 * 7 * 3 * 200);
         let series = series_by_output(&preds);
         assert_eq!(series.len(), 2 * 2 * 7 * 3);
@@ -131,7 +116,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
             );
         }
 
-        let nrmse = artifact(&ws, &dir, "nrmse.parquet");
+        let nrmse = ws.artifact(&dir, "nrmse.parquet");
         assert_eq!(nrmse.n_rows(), 84);
         let (task, readout, dim) = (
             nrmse.strs("task").unwrap(),
@@ -156,7 +141,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
                 .push(value[i]);
         }
 
-        let numbers = Numbers::from_table(&artifact(&ws, &dir, "numbers.parquet")).unwrap();
+        let numbers = Numbers::from_table(&ws.artifact(&dir, "numbers.parquet")).unwrap();
         let n = aniso::config::Net::parse(net);
         for task in TASKS {
             for readout in READOUTS {
@@ -213,7 +198,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
         }
         assert_eq!(numbers.rows.len(), 8 + 6, "{net}: no unexpected numbers");
 
-        let fits = artifact(&ws, &dir, "fits.parquet");
+        let fits = ws.artifact(&dir, "fits.parquet");
         let (ft, fr, fm, fs) = (
             fits.strs("task").unwrap(),
             fits.strs("readout").unwrap(),
@@ -265,8 +250,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
         }
     }
 
-    let summary =
-        Numbers::from_table(&artifact(&ws, "readout_summary", "numbers.parquet")).unwrap();
+    let summary = Numbers::from_table(&ws.artifact("readout_summary", "numbers.parquet")).unwrap();
     assert_eq!(summary.rows.len(), 8);
     for task in TASKS {
         for readout in READOUTS {

@@ -5,22 +5,6 @@ mod common;
 use common::*;
 
 use aniso::sim::stage::spikes_from_table;
-use aniso::table::read_parquet;
-
-fn artifact(ws: &Workspace, stage_dir: &str, file: &str) -> aniso::table::Table {
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage_dir).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    read_parquet(
-        &ws.cache()
-            .join(stage_dir)
-            .join(latest["key"].as_str().unwrap())
-            .join(file),
-    )
-    .unwrap()
-    .0
-}
 
 fn reference_spikes() -> Vec<(u16, u32, u32)> {
     let text =
@@ -40,7 +24,7 @@ fn anisotropic_trials_0_to_2_equal_the_reference_spikes() {
     let out = ws.aniso(&["run", "spikes"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let ours: Vec<(u16, u32, u32)> =
-        spikes_from_table(&artifact(&ws, "spikes-anisotropic", "spikes_exc.parquet"))
+        spikes_from_table(&ws.artifact("spikes-anisotropic", "spikes_exc.parquet"))
             .unwrap()
             .into_iter()
             .filter(|s| s.0 < 3)
@@ -57,15 +41,11 @@ fn anisotropic_trials_0_to_2_equal_the_reference_spikes() {
     // Every E neuron feeds exactly 2 pool neurons, so pool activity exists in both networks, and
     // all recorded steps lie inside the recorded window.
     for net in ["anisotropic", "random"] {
-        let pool = spikes_from_table(&artifact(
-            &ws,
-            &format!("spikes-{net}"),
-            "spikes_pool.parquet",
-        ))
-        .unwrap();
+        let pool = spikes_from_table(&ws.artifact(&format!("spikes-{net}"), "spikes_pool.parquet"))
+            .unwrap();
         assert!(!pool.is_empty(), "{net}: pool is silent");
         assert!(pool.iter().all(|s| s.1 < 210 && s.2 < 72 && s.0 < 25));
-        let rates = artifact(&ws, &format!("spikes-{net}"), "rates.parquet");
+        let rates = ws.artifact(&format!("spikes-{net}"), "rates.parquet");
         assert_eq!(rates.n_rows(), 25 * 210 * 2);
     }
 }

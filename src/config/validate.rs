@@ -225,7 +225,7 @@ impl Config {
         let sides: std::collections::BTreeSet<u32> =
             Net::ALL.iter().map(|&n| self.exc_side(n)).collect();
         c.require(
-            w >= 2 && w % 2 == 0 && sides.iter().all(|s| s % w == 0),
+            w >= 2 && w.is_multiple_of(2) && sides.iter().all(|s| s.is_multiple_of(w)),
             "pooling.window_grid_units",
             format!(
                 "{w} must be even and divide the E grid side ({})",
@@ -347,7 +347,7 @@ impl Config {
         let side = self.network.anisotropic.exc_side;
         let g = n.group_grid_units;
         c.require(
-            g >= 1 && side % g == 0,
+            g >= 1 && side.is_multiple_of(g),
             "nest.group_grid_units",
             format!("{g} must divide the E grid side {side}"),
         );

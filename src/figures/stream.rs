@@ -11,7 +11,8 @@ use anyhow::{ensure, Result};
 
 use crate::config::{Config, Net};
 use crate::network::Network;
-use crate::sim::protocol::{run_protocol, ProtocolParams, Reservoir};
+use crate::sim::protocol::{run_protocol, ProtocolParams};
+use crate::sim::stage::ReservoirEdges;
 use crate::sim::stage::{compartment, protocol_params};
 
 /// The E activity of the stream run, binned.
@@ -42,16 +43,8 @@ pub fn run_stream(cfg: &Config, network: &Network) -> Result<StreamRun> {
     let mut neuron = compartment(cfg.loihi.get(Net::Anisotropic));
     neuron.decay_u_4096 = f.stream_decay_u_4096 as u16;
     neuron.decay_v_4096 = f.stream_decay_v_4096 as u16;
-    let edges: Vec<(u32, u32, i16)> = network
-        .edges
-        .iter()
-        .map(|e| (e.source, e.target, e.weight_mantissa))
-        .collect();
-    let reservoir = Reservoir {
-        edges: &edges,
-        n_neurons: network.n_neurons() as u32,
-        n_exc: network.n_exc as u32,
-    };
+    let edges = ReservoirEdges::of(network);
+    let reservoir = edges.reservoir();
     // The stream figure shows the reservoir only; the pool does not project back, so leaving it out
     // does not change the E spikes.
     let out = run_protocol(&reservoir, &neuron, None, &stream_protocol(cfg))?;

@@ -135,7 +135,7 @@ impl PaperValues {
             if !["", "paper", "modern"].contains(&r.convention.as_str()) {
                 bail!("{}: convention must be \"\", \"paper\" or \"modern\"", at());
             }
-            if !["linear", "log"].contains(&r.scale.as_str()) || !(r.tol >= 0.0) {
+            if !["linear", "log"].contains(&r.scale.as_str()) || r.tol.is_nan() || r.tol < 0.0 {
                 bail!("{}: scale must be \"linear\" or \"log\" and tol >= 0", at());
             }
             for n in &r.notes {

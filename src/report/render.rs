@@ -239,6 +239,11 @@ fn render_ensemble_remarks(w: &mut String, per_seed: &Numbers, trials_per_seed: 
         let with = silent.iter().filter(|&&x| x > 0.0).count();
         let total: f64 = silent.iter().sum();
         let all = silent.len() * trials_per_seed as usize;
-        let _ = writeln!(w, "| {} | {} | {with} | {total:.0} / {all} |", net.as_str(), silent.len());
+        let _ = writeln!(
+            w,
+            "| {} | {} | {with} | {total:.0} / {all} |",
+            net.as_str(),
+            silent.len()
+        );
     }
 }

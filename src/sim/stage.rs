@@ -62,20 +62,40 @@ pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
     }
 }
 
+/// A network as the Loihi simulator takes it: (source, target, mantissa) triples and sizes.
+pub struct ReservoirEdges {
+    edges: Vec<(u32, u32, i16)>,
+    n_neurons: u32,
+    n_exc: u32,
+}
+
+impl ReservoirEdges {
+    pub fn of(network: &Network) -> Self {
+        ReservoirEdges {
+            edges: network
+                .edges
+                .iter()
+                .map(|e| (e.source, e.target, e.weight_mantissa))
+                .collect(),
+            n_neurons: network.n_neurons() as u32,
+            n_exc: network.n_exc as u32,
+        }
+    }
+
+    pub fn reservoir(&self) -> Reservoir<'_> {
+        Reservoir {
+            edges: &self.edges,
+            n_neurons: self.n_neurons,
+            n_exc: self.n_exc,
+        }
+    }
+}
+
 /// Runs the protocol of `cfg` on `network` (what the stage does, also used by benchmarks).
 pub fn simulate_protocol(cfg: &Config, net: Net, network: &Network) -> Result<ProtocolOutput> {
-    let edges: Vec<(u32, u32, i16)> = network
-        .edges
-        .iter()
-        .map(|e| (e.source, e.target, e.weight_mantissa))
-        .collect();
-    let reservoir = Reservoir {
-        edges: &edges,
-        n_neurons: network.n_neurons() as u32,
-        n_exc: network.n_exc as u32,
-    };
+    let edges = ReservoirEdges::of(network);
     run_protocol(
-        &reservoir,
+        &edges.reservoir(),
         &compartment(cfg.loihi.get(net)),
         Some(&pool_params(cfg, net)),
         &protocol_params(cfg, net),

@@ -18,7 +18,8 @@ use std::time::Instant;
 use anyhow::Result;
 use serde_json::json;
 
-use super::protocol::{PreparedProtocol, Reservoir};
+use super::protocol::PreparedProtocol;
+use super::stage::ReservoirEdges;
 use super::stage::{compartment, pool_params, protocol_params};
 use crate::config::{Loaded, Net};
 use crate::network::stage::network_from_tables;
@@ -71,16 +72,8 @@ impl Stage for TimingsStage {
                 &ctx.read(&conn, "neurons.parquet")?,
                 &ctx.read(&conn, "edges.parquet")?,
             )?;
-            let edges: Vec<(u32, u32, i16)> = network
-                .edges
-                .iter()
-                .map(|e| (e.source, e.target, e.weight_mantissa))
-                .collect();
-            let reservoir = Reservoir {
-                edges: &edges,
-                n_neurons: network.n_neurons() as u32,
-                n_exc: network.n_exc as u32,
-            };
+            let edges = ReservoirEdges::of(&network);
+            let reservoir = edges.reservoir();
             let mut prepared = PreparedProtocol::new(
                 &reservoir,
                 &compartment(cfg.loihi.get(net)),

@@ -89,6 +89,24 @@ impl Workspace {
     pub fn cache(&self) -> PathBuf {
         self.path().join("data/cache")
     }
+
+    /// The current artifact directory of a stage (`latest.json` names its key).
+    pub fn artifact_dir(&self, stage_dir: &str) -> PathBuf {
+        let latest = self.cache().join(stage_dir).join("latest.json");
+        let text = std::fs::read_to_string(&latest)
+            .unwrap_or_else(|_| panic!("{} missing", latest.display()));
+        let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+        self.cache()
+            .join(stage_dir)
+            .join(m["key"].as_str().unwrap())
+    }
+
+    /// A Parquet file of a stage's current artifact.
+    pub fn artifact(&self, stage_dir: &str, file: &str) -> aniso::table::Table {
+        aniso::table::read_parquet(&self.artifact_dir(stage_dir).join(file))
+            .unwrap()
+            .0
+    }
 }
 
 /// Replaces each line starting with one of the prefixes by its replacement; panics if a prefix

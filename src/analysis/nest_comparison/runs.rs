@@ -30,8 +30,9 @@ use crate::sim::nest::{
     pulse_packet_inputs, simulate_partitioned, Edge, IafPscAlphaParams, NestNetwork, PacketSharing,
     PulsePacket, RunSpec,
 };
-use crate::sim::protocol::{patch_neurons, run_protocol, ProtocolParams, Reservoir};
+use crate::sim::protocol::{patch_neurons, run_protocol, ProtocolParams};
 use crate::sim::stage::compartment;
+use crate::sim::stage::ReservoirEdges;
 
 /// The two variations of Fig. 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -220,16 +221,8 @@ pub fn simulate_run(
     let steps = cfg.nest.loihi_steps as usize;
 
     let protocol = loihi_protocol(cfg, plan);
-    let edges: Vec<(u32, u32, i16)> = network
-        .edges
-        .iter()
-        .map(|e| (e.source, e.target, e.weight_mantissa))
-        .collect();
-    let reservoir = Reservoir {
-        edges: &edges,
-        n_neurons: network.n_neurons() as u32,
-        n_exc,
-    };
+    let edges = ReservoirEdges::of(network);
+    let reservoir = edges.reservoir();
     let out = run_protocol(
         &reservoir,
         &compartment(&cfg.loihi.anisotropic),

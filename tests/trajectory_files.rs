@@ -4,7 +4,11 @@ use aniso::analysis::trajectories::{load_trajectory, LoadOptions};
 use aniso::table::{write_parquet, Column, Table};
 
 fn options() -> LoadOptions {
-    LoadOptions { n_samples: 200, bin_rate_hz: 100.0, sample_rate_hz: Some(100.0) }
+    LoadOptions {
+        n_samples: 200,
+        bin_rate_hz: 100.0,
+        sample_rate_hz: Some(100.0),
+    }
 }
 
 #[test]
@@ -14,7 +18,10 @@ fn parquet_recordings_load_their_last_200_rows() {
     let n = 250;
     let x: Vec<f64> = (0..n).map(|i| 0.3 + 0.001 * i as f64).collect();
     let t = Table::new()
-        .with("t_s", Column::F64((0..n).map(|i| i as f64 / 100.0).collect()))
+        .with(
+            "t_s",
+            Column::F64((0..n).map(|i| i as f64 / 100.0).collect()),
+        )
         .with("x_m", Column::F64(x.clone()))
         .with("y_m", Column::F64(vec![0.6; n]))
         .with("z_m", Column::F64(vec![0.1; n]));
@@ -29,7 +36,9 @@ fn parquet_recordings_load_their_last_200_rows() {
 fn bad_parquet_recordings_name_the_file_and_problem() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("missing_z.parquet");
-    let t = Table::new().with("x_m", Column::F64(vec![0.0; 300])).with("y_m", Column::F64(vec![0.0; 300]));
+    let t = Table::new()
+        .with("x_m", Column::F64(vec![0.0; 300]))
+        .with("y_m", Column::F64(vec![0.0; 300]));
     write_parquet(&missing, &t, &[]).unwrap();
     let e = format!("{:#}", load_trajectory(&missing, &options()).unwrap_err());
     assert!(e.contains("missing_z.parquet") && e.contains("z_m"), "{e}");

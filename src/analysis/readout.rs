@@ -170,7 +170,9 @@ impl Stage for ReadoutStage {
         let targets = targets_from_table(&targets_table)?;
         let names = trajectory_names(&targets_table, targets.len())?;
         let outs = outputs(&targets);
-        let cells = fit_all(&reservoir, &pool, &outs, &s)?;
+        let bar = ctx.progress_bar(4, "fits");
+        let cells = fit_all(&reservoir, &pool, &outs, &s, &|| bar.inc(1))?;
+        bar.finish_and_clear();
         ctx.write(
             "predictions.parquet",
             &tables::predictions_table(&cells, &outs, &names),

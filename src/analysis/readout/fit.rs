@@ -265,11 +265,13 @@ pub fn fit_cell(
 /// All four cells of one network, in the order (representation, reservoir), (representation,
 /// pool), (generalisation, reservoir), (generalisation, pool). The cells are independent and
 /// deterministic, so they run in parallel.
+/// Fits the four (task, read-out) cells in parallel; `done` is called after each (progress).
 pub fn fit_all(
     reservoir: &Binned,
     pool: &Binned,
     outputs: &[Vec<f64>],
     s: &Settings,
+    done: &(dyn Fn() + Sync),
 ) -> Result<Vec<Cell>> {
     let cells: Vec<(Task, Readout)> = Task::ALL
         .iter()
@@ -278,7 +280,7 @@ pub fn fit_all(
     cells
         .into_par_iter()
         .map(|(t, r)| {
-            fit_cell(
+            let cell = fit_cell(
                 if r == Readout::Reservoir {
                     reservoir
                 } else {
@@ -288,7 +290,9 @@ pub fn fit_all(
                 t,
                 r,
                 s,
-            )
+            );
+            done();
+            cell
         })
         .collect()
 }

@@ -109,7 +109,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Command::Status => {
             let p = Pipeline::new(&loaded, cli.quiet)?;
             for (id, state, why) in p.status()? {
-                println!("{:<34} {:<8} {}", id.to_string(), state, why.join("; "));
+                println!("{:<38} {:<8} {}", id.to_string(), state, why.join("; "));
             }
         }
         Command::Clean { stale } => {

@@ -361,7 +361,7 @@ fn summary_line(r: &StageReport) -> String {
     let mut detail = files;
     detail.extend(notes);
     format!(
-        "{:<34} {:<20} {}",
+        "{:<38} {:<20} {}",
         r.id.to_string(),
         what,
         detail.join(", ")

@@ -7,6 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::config::Net;
+use crate::figures::raster::draw_density_raster;
 use crate::figures::style::{ANISO, FONT, LABEL_PX, RANDOM, TICK_PX, TITLE_PX};
 use crate::figures::{plot_err, Figure};
 use crate::table::Table;
@@ -58,59 +59,6 @@ fn trial_label(trials: &[u16]) -> String {
         .map(|t| t.to_string())
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// Share of spiking neurons at which a raster pixel reaches the full network colour.
-const FULL_SHADE_SHARE: f64 = 1.0 / 3.0;
-
-/// A spike raster as a bitmap in which each pixel's shade is the share of the (step, neuron)
-/// cells it covers that hold a spike, reaching full colour at [`FULL_SHADE_SHARE`]. With 3600
-/// neurons on a few hundred pixel rows a black-if-any-spike raster is saturated everywhere;
-/// the shade keeps the structure visible. A neuron (or step) wider than a pixel fills its rows.
-fn draw_density_raster<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    spikes: impl Iterator<Item = (u32, u32)>,
-    n_cols: u32,
-    n_rows: u32,
-    color: RGBColor,
-) -> Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    let (xr, yr) = chart.plotting_area().get_pixel_range();
-    let (w, h) = (
-        (xr.end - xr.start).max(1) as u64,
-        (yr.end - yr.start).max(1) as u64,
-    );
-    // Cells per pixel along each axis (at least one: a wide cell gives each pixel one cell).
-    let capacity = (n_cols as f64 / w as f64).max(1.0) * (n_rows as f64 / h as f64).max(1.0);
-    let mut share = vec![0.0f64; (w * h) as usize];
-    let span = |i: u64, n: u64, px: u64| {
-        let start = i * px / n;
-        start..((i + 1) * px / n).max(start + 1).min(px)
-    };
-    for (col, row) in spikes {
-        if col >= n_cols || row >= n_rows {
-            continue;
-        }
-        for x in span(col as u64, n_cols as u64, w) {
-            // Row 0 at the bottom.
-            for y in span((n_rows - 1 - row) as u64, n_rows as u64, h) {
-                share[(y * w + x) as usize] += 1.0 / capacity;
-            }
-        }
-    }
-    let mut buf = Vec::with_capacity(share.len() * 3);
-    for &s in &share {
-        let a = (s / FULL_SHADE_SHARE).min(1.0);
-        for c in [color.0, color.1, color.2] {
-            buf.push((255.0 * (1.0 - a) + c as f64 * a).round() as u8);
-        }
-    }
-    let element = BitMapElement::with_owned_buffer((0.0, n_rows as f64), (w as u32, h as u32), buf)
-        .ok_or_else(|| anyhow::anyhow!("internal: raster buffer size"))?;
-    chart.plotting_area().draw(&element).map_err(plot_err)?;
-    Ok(())
 }
 
 /// Draws a polyline as separate two-point segments: plotters joins thick polylines with mitres,

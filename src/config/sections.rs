@@ -71,6 +71,16 @@ pub enum Generator {
     Native,
 }
 
+impl Generator {
+    /// The spelling in `pipeline.toml`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Generator::Pelenet => "pelenet",
+            Generator::Native => "native",
+        }
+    }
+}
+
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NetworkSection {
@@ -233,6 +243,16 @@ pub struct ReadoutSection {
 pub enum Convention {
     Paper,
     Modern,
+}
+
+impl Convention {
+    /// The spelling in `pipeline.toml` and in the `convention` column of `numbers.parquet`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Convention::Paper => "paper",
+            Convention::Modern => "modern",
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

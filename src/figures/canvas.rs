@@ -45,6 +45,20 @@ where
     area.draw_text(s, style, at).map_err(plot_err)
 }
 
+/// The figure's title, centred at the top of `root`.
+pub fn figure_title<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (w, _) = root.dim_in_pixel();
+    label(
+        root,
+        title,
+        (w as i32 / 2, 8),
+        &bold(super::style::TITLE_PX, BLACK, HPos::Center, VPos::Top),
+    )
+}
+
 /// A panel letter and title in the top-left corner of `area`; returns the area below it.
 pub fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,

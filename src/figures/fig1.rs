@@ -9,10 +9,12 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::canvas::{arrow, bold, cell_outline, draw_cells, grid_chart, label, panel, text};
+use super::canvas::{
+    arrow, bold, cell_outline, draw_cells, figure_title, grid_chart, label, panel, text,
+};
 use super::geometry::PoolWindow;
 use super::plot_err;
-use super::style::{ANISO, GREY, LABEL_PX, RANDOM, RED, TICK_PX, TITLE_PX};
+use super::style::{ANISO, GREY, LABEL_PX, RANDOM, RED, TICK_PX};
 use super::Figure;
 
 pub struct Fig1 {
@@ -41,12 +43,7 @@ impl Figure for Fig1 {
         DB::ErrorType: 'static,
     {
         let (w, _) = root.dim_in_pixel();
-        label(
-            root,
-            "Figure 1 — network architecture",
-            (w as i32 / 2, 8),
-            &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top),
-        )?;
+        figure_title(root, "Figure 1 — network architecture")?;
         let body = root.margin(44, 0, 0, 0);
         let (left, rest) = body.split_horizontally(w * 35 / 100);
         let (middle, right) = rest.split_horizontally(w * 35 / 100);

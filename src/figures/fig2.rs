@@ -8,13 +8,13 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::canvas::{
-    arrow, bold, cell_outline, colorbar, diverging, draw_cells, grid_chart, label, panel,
-    plot_rows, text, viridis,
+    arrow, bold, cell_outline, colorbar, diverging, draw_cells, figure_title, grid_chart, label,
+    panel, plot_rows, text, viridis,
 };
 use super::geometry::{displacement_density, Profile, DIRECTION_NAMES};
 use super::plot_err;
 use super::stream::StreamRun;
-use super::style::{ANISO, FONT, GREY, LABEL_PX, TICK_PX, TITLE_PX};
+use super::style::{ANISO, FONT, GREY, LABEL_PX, TICK_PX};
 use super::Figure;
 use crate::network::landscape::MOVES_ROW_COL;
 
@@ -72,11 +72,9 @@ impl Figure for Fig2 {
         DB::ErrorType: 'static,
     {
         let (w, h) = root.dim_in_pixel();
-        label(
+        figure_title(
             root,
             "Figure 2 — anisotropic connectivity and the activity stream",
-            (w as i32 / 2, 8),
-            &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top),
         )?;
         let body = root.margin(44, 0, 0, 0);
         let (top, bottom) = body.split_vertically(h * 50 / 100);

@@ -8,9 +8,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::canvas::{arrow, bold, label, panel, text};
+use super::canvas::{arrow, bold, figure_title, label, panel, text};
 use super::plot_err;
-use super::style::{ANISO, FONT, GREY, LABEL_PX, RED, TICK_PX, TITLE_PX};
+use super::style::{ANISO, FONT, GREY, LABEL_PX, RED, TICK_PX};
 use super::Figure;
 use crate::sim::protocol::ProtocolParams;
 
@@ -31,13 +31,8 @@ impl Figure for Fig4 {
     where
         DB::ErrorType: 'static,
     {
-        let (w, h) = root.dim_in_pixel();
-        label(
-            root,
-            "Figure 4 — trial protocol",
-            (w as i32 / 2, 8),
-            &bold(TITLE_PX, BLACK, HPos::Center, VPos::Top),
-        )?;
+        let (_, h) = root.dim_in_pixel();
+        figure_title(root, "Figure 4 — trial protocol")?;
         let body = root.margin(44, 0, 10, 30);
         let (a, rest) = body.split_vertically(h * 27 / 100);
         let (b, c) = rest.split_vertically(h * 36 / 100);

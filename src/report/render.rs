@@ -66,7 +66,7 @@ pub fn render(
          (2020), *Robust trajectory generation for robotic control on the neuromorphic research chip Loihi*. \
          \"ours\" is computed on the authors' exact seed-2 networks (`network.generator = \"{}\"`) with the \
          bit-accurate Loihi emulation. {}\n",
-        serde_json::to_value(cfg.network.generator).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+        cfg.network.generator.as_str(),
         if ensemble {
             format!(
                 "The ensemble column repeats the analysis on {} networks of the native generator (seeds {}..{}), \
@@ -135,10 +135,7 @@ pub fn render(
             r.row.label.clone()
         } else {
             // `stats.convention` selects the primary convention; both are always shown.
-            let primary = serde_json::to_value(cfg.stats.convention)
-                .ok()
-                .and_then(|v| v.as_str().map(|c| c == r.row.convention))
-                .unwrap_or(false);
+            let primary = cfg.stats.convention.as_str() == r.row.convention;
             let mark = if primary { ", primary" } else { "" };
             format!("{} ({} convention{mark})", r.row.label, r.row.convention)
         };

@@ -46,7 +46,7 @@ pub enum Command {
     },
     /// Simulate a user-supplied network with the Loihi or the NEST backend (see README).
     Simulate(crate::sim::simulate_cli::SimulateArgs),
-    /// Compute every statistics case of a cases file (schema of ../shared/vectors/stats/cases.json)
+    /// Compute every statistics case of a cases file (schema of tests/vectors/stats/cases.json)
     /// and write the results JSON; unknown kinds are reported and skipped.
     StatsCases {
         cases: PathBuf,

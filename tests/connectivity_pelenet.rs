@@ -1,5 +1,5 @@
 //! `aniso run connectivity` with the default config writes the authors' seed-2 networks: the
-//! degrees artifact equals every per-block check value of ../shared/vectors/pelenet.
+//! degrees artifact equals every per-block check value of tests/vectors/pelenet.
 
 mod common;
 use common::*;

@@ -103,7 +103,7 @@ fn figures_1_2_4_are_drawn_and_the_stream_rate_is_reported() {
 }
 
 /// With the read-out decays, 210 steps and 1-step bins, the stream run is trial 0 of the protocol:
-/// its spikes must equal the reference E spikes of trial 0 (../shared/vectors/pelenet).
+/// its spikes must equal the reference E spikes of trial 0 (tests/vectors/pelenet).
 #[test]
 fn stream_run_with_table_s1_decays_reproduces_reference_trial_0() {
     let ws = Workspace::new(&[

@@ -1,5 +1,5 @@
 //! Every Parquet artifact is readable by Python's pyarrow with exactly the columns and types the
-//! README's schema table documents. Needs a Python with pyarrow: `$ANISO_PYTHON`, or the
+//! docs/artifacts.md documents. Needs a Python with pyarrow: `$ANISO_PYTHON`, or the
 //! repository's `.venv` (README: `python3 -m venv .venv && .venv/bin/pip install pyarrow`).
 
 mod common;
@@ -36,7 +36,7 @@ fn pyarrow_reads_every_artifact_as_documented() {
     let check = std::process::Command::new(py)
         .arg(repo_root().join("tests/pyarrow_schema.py"))
         .arg(ws.cache())
-        .arg(repo_root().join("README.md"))
+        .arg(repo_root().join("docs/artifacts.md"))
         .output()
         .unwrap();
     assert!(

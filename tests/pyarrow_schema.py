@@ -1,6 +1,6 @@
-"""Reads every Parquet artifact of a cache with pyarrow and checks it against README.md's schema table.
+"""Reads every Parquet artifact of a cache with pyarrow and checks it against docs/artifacts.md's schema table.
 
-Usage: python pyarrow_schema.py CACHE_DIR README.md
+Usage: python pyarrow_schema.py CACHE_DIR docs/artifacts.md
 
 For each stage directory's current artifact (latest.json), every .parquet file must be documented
 in the table between <!-- schema:start --> and <!-- schema:end -->, with exactly the documented
@@ -18,7 +18,7 @@ import pyarrow.parquet as pq
 def schema_table(readme: str):
     m = re.search(r"<!-- schema:start -->(.*?)<!-- schema:end -->", readme, re.S)
     if not m:
-        sys.exit("README.md has no schema table between <!-- schema:start --> and <!-- schema:end -->")
+        sys.exit("docs/artifacts.md has no schema table between <!-- schema:start --> and <!-- schema:end -->")
     doc = {}
     for line in m.group(1).splitlines():
         cells = [c.strip().strip("`") for c in line.strip().strip("|").split("|")]
@@ -47,11 +47,11 @@ def main():
             checked += 1
             want = doc.get((kind, f["name"]))
             if want is None:
-                problems.append(f"{kind}/{f['name']}: not documented in README.md")
+                problems.append(f"{kind}/{f['name']}: not documented in docs/artifacts.md")
                 continue
             got = [(fld.name, str(fld.type) + ("?" if fld.nullable else "")) for fld in table.schema]
             if got != want:
-                problems.append(f"{kind}/{f['name']}: columns {got} but README documents {want}")
+                problems.append(f"{kind}/{f['name']}: columns {got} but docs/artifacts.md documents {want}")
             if table.num_rows != f["rows"]:
                 problems.append(f"{kind}/{f['name']}: {table.num_rows} rows, manifest says {f['rows']}")
             meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
@@ -66,7 +66,7 @@ def main():
     if problems:
         print("\n".join(problems))
         sys.exit(1)
-    print(f"{checked} Parquet files match README.md")
+    print(f"{checked} Parquet files match docs/artifacts.md")
 
 
 main()

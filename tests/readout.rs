@@ -215,7 +215,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
             assert_eq!(
                 fm[i],
                 if en { "elastic_net" } else { "lstsq" },
-                "the authors' methods (model.md §6.2)"
+                "the authors' methods (docs/model.md §6.2)"
             );
             assert_eq!(
                 rows[i],

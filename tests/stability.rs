@@ -1,5 +1,5 @@
 //! The stability analysis on the default config (the authors' exact seed-2 networks) against the
-//! hardware statistics the authors' notebook printed (`../shared/vectors/pelenet/check_values.json`):
+//! hardware statistics the authors' notebook printed (`tests/vectors/pelenet/check_values.json`):
 //! `exact` entries to every printed digit, `float` entries to 1e-12 relative of the full-precision
 //! emulation; `no` entries (LAPACK eigenvector signs) are printed, not compared.
 

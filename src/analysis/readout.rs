@@ -1,5 +1,5 @@
 //! Stage `readout[net]`: linear read-outs of the seven target trajectories from one network's
-//! spikes, computed the way the authors' code did (model.md §6, §10 items 10–11).
+//! spikes, computed the way the authors' code did (docs/model.md §6, §10 items 10–11).
 //!
 //! * [`features`] — 10-step forward bin means, intercept column, stacked train trials
 //! * [`lstsq`] — minimum-norm least squares for many targets: certified QR projection, SVD fallback
@@ -54,7 +54,7 @@ pub fn settings(cfg: &Config) -> Settings {
     }
 }
 
-/// Reservoir-vs-pool tests on the generalisation NRMSEs (n = 21 vs 21), model.md §6.4: the paper
+/// Reservoir-vs-pool tests on the generalisation NRMSEs (n = 21 vs 21), docs/model.md §6.4: the paper
 /// reports the Student t-test for the random network and the Mann–Whitney U for the
 /// anisotropic one; both are emitted for both networks. Mann–Whitney in the paper's convention
 /// (old scipy without `alternative`: U = min(U1, U2), one-sided p) and the modern one (U of the

@@ -4,7 +4,7 @@
 //! Numbers (`numbers.parquet`, network empty): for every task × read-out cell, Student's t-test
 //! of the random network's 21 NRMSEs against the anisotropic network's
 //! (`ttest_t_<task>_<readout>_random_vs_anisotropic`, `ttest_p_…`), as the authors' notebook
-//! printed them (model.md §6.4; not in the paper).
+//! printed them (docs/model.md §6.4; not in the paper).
 //!
 //! Figures: `fig6` (A: NRMSE bars; B, C: trajectory 0 — `hide` — in the generalisation task on
 //! the anisotropic pool, the example the paper shows) and `figS1` (x of trajectory 0 in all

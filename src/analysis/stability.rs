@@ -1,4 +1,4 @@
-//! Stage `stability[net]`: how similar the 25 noisy trials of one network are (model.md §7,
+//! Stage `stability[net]`: how similar the 25 noisy trials of one network are (docs/model.md §7,
 //! Fig. 5), computed the way the authors' notebook computed it.
 //!
 //! | file | columns |

@@ -1,5 +1,5 @@
 //! Stage `stability_summary`: the between-network Mann–Whitney tests of the stability measures
-//! and Figures 5 and S2 (model.md §7).
+//! and Figures 5 and S2 (docs/model.md §7).
 //!
 //! Every test is run as `x` = random network, `y` = anisotropic network, in both conventions:
 //! `paper` = scipy < 1.7 called without `alternative` (U = min(U₁, U₂), one-sided asymptotic p;

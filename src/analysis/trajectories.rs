@@ -1,4 +1,4 @@
-//! Target trajectories of the read-out (model.md §9, §6.1): seven 3-D robot-arm paths, each 200 samples
+//! Target trajectories of the read-out (docs/model.md §9, §6.1): seven 3-D robot-arm paths, each 200 samples
 //! at 100 Hz, one sample per 10 ms bin, stacked into the (7, 3, 200) target array.
 //!
 //! The authors' Kuka recordings are not public, so [`synth`] builds deterministic minimum-jerk stand-ins
@@ -16,11 +16,11 @@ use anyhow::{bail, Context};
 pub use load::{from_columns, load_trajectory, LoadOptions};
 pub use synth::{synthesize_all, write_synthetic_csvs};
 
-/// Samples per trajectory = bins of the read-out (model.md §6.1).
+/// Samples per trajectory = bins of the read-out (docs/model.md §6.1).
 pub const N_SAMPLES: usize = 200;
 /// Bin rate of the read-out: one bin = 10 simulation steps of 1 ms = 10 ms.
 pub const BIN_RATE_HZ: f64 = 100.0;
-/// The paper's seven tasks in the index order of the authors' notebook (model.md §9).
+/// The paper's seven tasks in the index order of the authors' notebook (docs/model.md §9).
 pub const TRAJECTORY_NAMES: [&str; 7] = [
     "hide",
     "move_up",

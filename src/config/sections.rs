@@ -113,7 +113,7 @@ pub struct RandomNetwork {
     pub weight_inh_mant: i32,
 }
 
-/// Loihi compartment parameters (NxSDK conventions, loihi.md §2).
+/// Loihi compartment parameters (NxSDK conventions, docs/loihi.md §2).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LoihiNeuron {

@@ -88,7 +88,7 @@ impl Fig1 {
             });
             chart.draw_series(lines).map_err(plot_err)?;
         }
-        // I neuron (r, c) sits on E cell (r·es/is, c·es/is) of the same torus (model.md §1.1).
+        // I neuron (r, c) sits on E cell (r·es/is, c·es/is) of the same torus (docs/model.md §1.1).
         let scale = es as f64 / is as f64;
         let dots = (0..is)
             .flat_map(|r| (0..is).map(move |c| (r, c)))

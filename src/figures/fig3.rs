@@ -1,4 +1,4 @@
-//! Figure 3: Loihi vs NEST on the same connectivity (model.md §8).
+//! Figure 3: Loihi vs NEST on the same connectivity (docs/model.md §8).
 //!
 //! A — E rasters of run `ks_run` of the networks case (Loihi steps; NEST in the authors' 1 ms bins
 //! from the first NEST spike). B — the normalised 10×10-group rates of that run as 6×6 maps, with

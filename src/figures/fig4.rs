@@ -1,4 +1,4 @@
-//! Figure 4: the trial protocol (`reference/model.md` §4, §6.1). A, one trial block: reset, the
+//! Figure 4: the trial protocol (`docs/model.md` §4, §6.1). A, one trial block: reset, the
 //! input step, the unrecorded relaxation and the recorded window; B, the read-out bins (forward
 //! windows of `bin_steps` over the recorded steps); C, the session of 25 blocks, each omitting one
 //! patch neuron.

@@ -39,7 +39,7 @@ fn split_on_ring(start: i64, len: u32, side: u32) -> Vec<(u32, u32)> {
 }
 
 /// The 2·(side/window)² pool windows in id order, as in `sim::pooling::pool_edges`
-/// (`reference/model.md` §5): k = 2(g·i + j) covers rows window·i.. × cols window·j.., k + 1 the
+/// (`docs/model.md` §5): k = 2(g·i + j) covers rows window·i.. × cols window·j.., k + 1 the
 /// same window moved by (−window/2, −window/2) with torus wrap.
 pub fn pool_windows(p: &PoolParams) -> Result<Vec<PoolWindow>> {
     p.validate()?;
@@ -280,7 +280,7 @@ mod tests {
             assert_eq!(drawn, wired, "pool {}", w.id);
             assert_eq!(drawn.len(), 100);
         }
-        // model.md §5: pool 1 wraps into all four corners, pool 13 across the left/right seam.
+        // docs/model.md §5: pool 1 wraps into all four corners, pool 13 across the left/right seam.
         assert_eq!(windows[1].pieces.len(), 4);
         assert_eq!(windows[13].pieces.len(), 2);
         assert_eq!(
@@ -312,7 +312,7 @@ mod tests {
         // Integer counts only, so plain serde_json parses them exactly.
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../shared/vectors/pelenet/check_values.json"
+            "/tests/vectors/pelenet/check_values.json"
         );
         let cv: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

@@ -139,7 +139,7 @@ impl Stage for FiguresStaticStage {
             sigma: a.sigma_exc_grid_units,
             profile_note: match cfg.network.generator {
                 Generator::Pelenet => format!(
-                    "authors' generator: the source row is fractional (row + col/{side} = {:.2}, model.md §1.3), which moves the cloud south; the shift acts in id space",
+                    "authors' generator: the source row is fractional (row + col/{side} = {:.2}, docs/model.md §1.3), which moves the cloud south; the shift acts in id space",
                     source.0 as f64 + source.1 as f64 / side as f64
                 ),
                 Generator::Native => "native generator: integer source row, shift on the 2-D torus".to_string(),

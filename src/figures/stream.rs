@@ -1,4 +1,4 @@
-//! The Fig. 2C "stream" run: PeleNet's `Stream` experiment (`reference/model.md` §0 and §10 item
+//! The Fig. 2C "stream" run: PeleNet's `Stream` experiment (`docs/model.md` §0 and §10 item
 //! 15) on the anisotropic reservoir.
 //!
 //! One trial of the protocol (reset, the patch input of trial 0, i.e. patch neuron 0 omitted) with

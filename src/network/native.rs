@@ -1,4 +1,4 @@
-//! Our own generator: the structure of the authors' networks (model.md §1–2) without their
+//! Our own generator: the structure of the authors' networks (docs/model.md §1–2) without their
 //! numerical quirks, on seeded ChaCha8 streams. Used for seed ensembles and for anyone who wants a
 //! clean torus model.
 //!

@@ -1,6 +1,6 @@
 //! The authors' (PeleNet, branch `neurorobotics`) reservoir generators, reproduced draw for draw.
 //!
-//! Spec: `shared/reference/model.md` §1 (anisotropic network) and §2 (random control). With the
+//! Spec: `docs/model.md` §1 (anisotropic network) and §2 (random control). With the
 //! paper's parameters and seed 2 these regenerate the exact masks the paper ran on Loihi. The
 //! quirks of the original (un-normalised Perlin index, fractional source row, id-space wraps,
 //! draws with replacement collapsed to a 0/1 mask, RNG order) are kept on purpose; each is
@@ -40,7 +40,7 @@ pub struct PelenetAnisoParams {
 }
 
 impl PelenetAnisoParams {
-    /// The paper's `ReadoutExperiment` (model.md §0 and §1).
+    /// The paper's `ReadoutExperiment` (docs/model.md §0 and §1).
     pub fn paper() -> Self {
         PelenetAnisoParams {
             seed: 2,
@@ -70,7 +70,7 @@ pub struct PelenetRandomParams {
 }
 
 impl PelenetRandomParams {
-    /// The paper's `ReadoutRandomExperiment` (model.md §2).
+    /// The paper's `ReadoutRandomExperiment` (docs/model.md §2).
     pub fn paper() -> Self {
         PelenetRandomParams {
             seed: 2,
@@ -282,7 +282,7 @@ fn push_unique(
     }));
 }
 
-/// The anisotropic (Perlin-landscape) reservoir of model.md §1, in the original RNG order:
+/// The anisotropic (Perlin-landscape) reservoir of docs/model.md §1, in the original RNG order:
 /// for every E source E→E then E→I, then for every I source I→E then I→I.
 pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
     validate_aniso(p)?;
@@ -363,7 +363,7 @@ fn square_side(n: usize) -> Option<usize> {
     (s * s == n).then_some(s)
 }
 
-/// The random control of model.md §2: for each target row i, a Bernoulli(p) vector of length
+/// The random control of docs/model.md §2: for each target row i, a Bernoulli(p) vector of length
 /// N − 1 from legacy `choice([0, 1])`, with a 0 inserted at the diagonal.
 pub fn generate_random(p: &PelenetRandomParams) -> Result<Network> {
     check_probability("p_conn", p.p_conn)?;

@@ -1,4 +1,4 @@
-//! Checks the seed-2 networks against `shared/vectors/pelenet/check_values.json`.
+//! Checks the seed-2 networks against `tests/vectors/pelenet/check_values.json`.
 
 use faer::Par;
 use serde_json::Value;

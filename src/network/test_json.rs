@@ -8,10 +8,10 @@
 
 use serde_json::Value;
 
-/// Parses `path` (relative to `shared/vectors/`) with float literals kept as strings.
+/// Parses `path` (relative to `tests/vectors/`) with float literals kept as strings.
 pub fn read_vectors(relative: &str) -> Value {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/vectors")
+        .join("tests/vectors")
         .join(relative);
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));

@@ -3,7 +3,7 @@
 //! ```toml
 //! [[note]]
 //! id = "ff_binary"            # referenced by rows
-//! text = "..."                # a paper-vs-code difference (model.md §10) or a finding
+//! text = "..."                # a paper-vs-code difference (docs/model.md §10) or a finding
 //!
 //! [[row]]
 //! section = "Activity and stability (Fig. 5)"
@@ -64,7 +64,7 @@ fn default_scale() -> String {
     "linear".into()
 }
 
-/// The chip's wall time per trial (model.md §4.3), for the timing table.
+/// The chip's wall time per trial (docs/model.md §4.3), for the timing table.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChipTiming {

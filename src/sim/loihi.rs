@@ -1,4 +1,4 @@
-//! Bit-accurate Loihi-1 LIF compartment step (`reference/loihi.md` §2), event-driven over a CSR.
+//! Bit-accurate Loihi-1 LIF compartment step (`docs/loihi.md` §2), event-driven over a CSR.
 //!
 //! Per step k, in this order, for every compartment:
 //! 1. `A` = sum of the weight mantissas of the synapses whose source (neuron or generator) spiked

@@ -12,7 +12,7 @@ const CASES: [&str; 4] = [
 
 fn case_dir(case: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/vectors/loihi")
+        .join("tests/vectors/loihi")
         .join(case)
 }
 

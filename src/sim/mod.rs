@@ -1,9 +1,9 @@
 //! Simulators and the `spikes` stage.
 //!
-//! * [`loihi`] — the bit-accurate Loihi-1 compartment step (`reference/loihi.md` §2) over a CSR
+//! * [`loihi`] — the bit-accurate Loihi-1 compartment step (`docs/loihi.md` §2) over a CSR
 //!   synapse store, plus [`loihi::simulate`] for user networks
-//! * [`pooling`] — the 72-neuron pooling layer's E→pool edges (`reference/model.md` §5)
-//! * [`protocol`] — the 25-trial reset / input / record protocol (`reference/model.md` §4); trials
+//! * [`pooling`] — the 72-neuron pooling layer's E→pool edges (`docs/model.md` §5)
+//! * [`protocol`] — the 25-trial reset / input / record protocol (`docs/model.md` §4); trials
 //!   run in parallel with bit-identical output for any thread count
 //! * [`nest`] — NEST's grid-based exact integration of `iaf_psc_alpha` (the reference of Fig. 3)
 //! * [`stage`] — the `spikes` stage: the protocol on each reservoir, as Parquet

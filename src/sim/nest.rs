@@ -1,5 +1,5 @@
-//! NEST-equivalent simulator of `iaf_psc_alpha` networks (grid-based exact integration, nest.md §6)
-//! and NEST's input generators (nest.md §5).
+//! NEST-equivalent simulator of `iaf_psc_alpha` networks (grid-based exact integration, docs/nest.md §6)
+//! and NEST's input generators (docs/nest.md §5).
 //!
 //! Use: [`NestNetwork::build`] validates the edges and builds the delivery CSR once; [`simulate`] runs
 //! it for given parameters, external input rows, initial V_m and duration. [`PulsePacket`] and

@@ -1,4 +1,4 @@
-//! The pooling layer of `reference/model.md` §5 (PeleNet `network/output.py`): two interleaved
+//! The pooling layer of `docs/model.md` §5 (PeleNet `network/output.py`): two interleaved
 //! grids of square windows over the E grid, each window summed by one pool compartment.
 //!
 //! With T[r, c] = side·r + c and i, j = 0..side/window, k = 2·(grid·i + j):
@@ -162,7 +162,7 @@ mod tests {
         let edges = pool_edges(&PoolParams::paper_random(), 0).unwrap();
         assert!(edges.iter().all(|e| e.2 == 1));
         assert_eq!(inputs_of(&edges, 0), rect(0..10, 0..10));
-        // model.md §5: pool 1 gets rows {55..59, 0..4} × cols {55..59, 0..4}.
+        // docs/model.md §5: pool 1 gets rows {55..59, 0..4} × cols {55..59, 0..4}.
         assert_eq!(
             inputs_of(&edges, 1),
             rect((55..60).chain(0..5), (55..60).chain(0..5))

@@ -1,4 +1,4 @@
-//! The trial protocol of `reference/model.md` §4 (PeleNet `ReadoutExperiment`).
+//! The trial protocol of `docs/model.md` §4 (PeleNet `ReadoutExperiment`).
 //!
 //! Trial k occupies one block of `record_start_step + record_steps` (245) steps, s = 0..244:
 //!

@@ -245,7 +245,7 @@ fn input_neurons_burst_as_model_md_4_1_describes() {
 #[test]
 fn trial_k_omits_patch_neuron_k_in_row_major_order() {
     let protocol = ProtocolParams::paper();
-    // model.md §4.1: ids [1484..1488, 1544..1548, 1604..1608, 1664..1668, 1724..1728].
+    // docs/model.md §4.1: ids [1484..1488, 1544..1548, 1604..1608, 1664..1668, 1724..1728].
     let expected: Vec<u32> = [1484u32, 1544, 1604, 1664, 1724]
         .iter()
         .flat_map(|&start| start..start + 5)

@@ -1,4 +1,4 @@
-//! Runs the statistics cases of `shared/vectors/stats/cases.json` (schema in its README) and
+//! Runs the statistics cases of `tests/vectors/stats/cases.json` (schema in its README) and
 //! compares outputs with the expected values by the README's rule. `aniso stats-cases` is a thin
 //! wrapper over [`run_cases`].
 

@@ -1,4 +1,4 @@
-//! Fano factor as the authors computed it (`utils.fano`, stats.md §0 and §8, model.md §7).
+//! Fano factor as the authors computed it (`utils.fano`, docs/statistics.md §0 and §8, docs/model.md §7).
 
 use super::{mean, var};
 use serde::Serialize;

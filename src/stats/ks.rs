@@ -1,4 +1,4 @@
-//! Two-sample Kolmogorov–Smirnov: `scipy.stats.ks_2samp` (scipy 1.17, stats.md §4) and the
+//! Two-sample Kolmogorov–Smirnov: `scipy.stats.ks_2samp` (scipy 1.17, docs/statistics.md §4) and the
 //! pre-1.3 asymptotic p-value with Stephens' correction that the paper's notebook printed (§4b).
 
 use super::{

@@ -1,4 +1,4 @@
-//! `scipy.stats.levene(*samples, center=..., proportiontocut=0.05)` (stats.md §1).
+//! `scipy.stats.levene(*samples, center=..., proportiontocut=0.05)` (docs/statistics.md §1).
 
 use super::{distributions::f_sf, mean, TestResult};
 

@@ -1,4 +1,4 @@
-//! Mann–Whitney U: `scipy.stats.mannwhitneyu` (scipy 1.17, stats.md §2) and the pre-1.7 call
+//! Mann–Whitney U: `scipy.stats.mannwhitneyu` (scipy 1.17, docs/statistics.md §2) and the pre-1.7 call
 //! without `alternative` that produced the paper's numbers (§2b).
 
 use super::{

@@ -1,4 +1,4 @@
-//! Error metrics between a target series and a prediction (model.md §6.3). The paper's NRMSE is
+//! Error metrics between a target series and a prediction (docs/model.md §6.3). The paper's NRMSE is
 //! RMSE divided by the range of the target; the other normalisations are provided so that any
 //! reading of "normalised MSE" can be computed.
 

@@ -1,5 +1,5 @@
 //! Statistics with the exact semantics of scipy 1.17 / statsmodels 0.15 / numpy 2.4
-//! (see `shared/reference/stats.md`), plus the legacy conventions the paper used
+//! (see `docs/statistics.md`), plus the legacy conventions the paper used
 //! (scipy < 1.7 Mann–Whitney, scipy < 1.3 KS) and the authors' own helpers (Fano, per-trial PCA).
 //!
 //! Every p-value is computed from a survival function directly, so tail values such as 1e-85

@@ -1,4 +1,4 @@
-//! Principal components (stats.md §7): the conventional SVD form with scikit-learn ≥ 1.5's sign
+//! Principal components (docs/statistics.md §7): the conventional SVD form with scikit-learn ≥ 1.5's sign
 //! rule, and the authors' per-trial `utils.pca` (centre, `np.cov` with ddof 1, `eigh`, sort
 //! descending, scores = centred data · eigenvectors).
 //!

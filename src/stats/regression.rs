@@ -1,4 +1,4 @@
-//! Linear regression as the paper's read-out used it (stats.md §6, model.md §6.2):
+//! Linear regression as the paper's read-out used it (docs/statistics.md §6, docs/model.md §6.2):
 //! statsmodels `OLS(y, X).fit_regularized(method='elastic_net', alpha, L1_wt)` (coordinate
 //! descent, or the SVD ridge when L1_wt = 0), `OLS.fit()` with an added intercept, and a
 //! minimum-norm least-squares solve with an rcond cutoff.

@@ -1,5 +1,5 @@
 //! `scipy.signal.savgol_filter(x, window_length, polyorder)` with deriv = 0, delta = 1 and
-//! mode = 'interp' (stats.md §5), for any window length (odd or even) and polyorder < window.
+//! mode = 'interp' (docs/statistics.md §5), for any window length (odd or even) and polyorder < window.
 
 use faer::Mat;
 

@@ -1,4 +1,4 @@
-//! `scipy.stats.ttest_ind(a, b, equal_var, alternative)` (stats.md §3).
+//! `scipy.stats.ttest_ind(a, b, equal_var, alternative)` (docs/statistics.md §3).
 
 use super::{
     distributions::{t_cdf, t_sf},

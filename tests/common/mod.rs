@@ -15,7 +15,7 @@ pub fn repo_root() -> PathBuf {
 }
 
 pub fn vectors_dir() -> PathBuf {
-    repo_root().join("../shared/vectors")
+    repo_root().join("tests/vectors")
 }
 
 impl Workspace {

@@ -1,6 +1,6 @@
 //! NEST spike times → 1 ms binary bins, and the per-run statistics of a binned series.
 //!
-//! **The authors' rule** (`nest-comparison-multiple.ipynb#cell4-5`, model.md §8, §10 item 16):
+//! **The authors' rule** (`nest-comparison-multiple.ipynb#cell4-5`, docs/model.md §8, §10 item 16):
 //! 1. keep the spikes with time < 509 ms, and then drop the last of them as well (an off-by-one
 //!    in their slicing; "last" = the last row of the time-ordered recorder output);
 //! 2. for every integer ms t from floor(min time) to ceil(max time) − 1 of the kept spikes, mark

@@ -1,6 +1,6 @@
 //! The Fig. 3B group rates: per-neuron rates averaged over non-overlapping square groups of the E
 //! grid, ordered row-major (group index = (side / g)·(r div g) + (c div g); 6·(r div 10) + (c div
-//! 10) in the paper), then normalised to sum 1 (model.md §8).
+//! 10) in the paper), then normalised to sum 1 (docs/model.md §8).
 
 use anyhow::{ensure, Result};
 

@@ -1,4 +1,4 @@
-//! Stage `nest_comparison` (Fig. 3, model.md §8): the anisotropic connectivity simulated on Loihi
+//! Stage `nest_comparison` (Fig. 3, docs/model.md §8): the anisotropic connectivity simulated on Loihi
 //! and in NEST, for 15 input locations of one network and for 15 networks at one location.
 //!
 //! | file | columns |

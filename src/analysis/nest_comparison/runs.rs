@@ -10,7 +10,7 @@
 //! draws come from `seeds.nest_comparison` streams, one per purpose, and the NEST input train of
 //! run r of a case from its own stream, so no draw depends on scheduling.
 //!
-//! **Loihi** (model.md §8): one block of the protocol — `reset_steps` reset steps, the generator input
+//! **Loihi** (docs/model.md §8): one block of the protocol — `reset_steps` reset steps, the generator input
 //! (`gens_per_neuron` × `input_weight_mant`) into every patch neuron (none omitted) at `input_step`,
 //! `loihi_steps` steps stored from the input step — with the anisotropic compartment parameters.
 //! **NEST**: `iaf_psc_alpha` with the `[nest]` parameters, weight `weight_exc_pA` / `weight_inh_pA`

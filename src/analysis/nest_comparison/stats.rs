@@ -31,7 +31,7 @@ use crate::sim::nest::{min_firing_weight_pa, packet_response, PacketRealisation,
 use crate::stats::ks::{ks_2samp, ks_2samp_legacy, KsMethod};
 use crate::stats::Alternative;
 
-/// The paper's stated input (nest.md §5): 500 spikes of 1 pA per input neuron.
+/// The paper's stated input (docs/nest.md §5): 500 spikes of 1 pA per input neuron.
 pub const PAPER_INPUT_SPIKES: u32 = 500;
 pub const PAPER_INPUT_WEIGHT_PA: f64 = 1.0;
 
@@ -260,7 +260,7 @@ pub fn summarise(
     })
 }
 
-/// nest.md §5: how strong must the packet be for a resting neuron to fire?
+/// docs/nest.md §5: how strong must the packet be for a resting neuron to fire?
 fn input_numbers(cfg: &Config, numbers: &mut Numbers) -> Result<()> {
     let n = &cfg.nest;
     let params = nest_params(cfg);

@@ -1,4 +1,4 @@
-//! Read-out features (model.md §6.1, the authors' `prepareDataset`): per trial, bin i is the
+//! Read-out features (docs/model.md §6.1, the authors' `prepareDataset`): per trial, bin i is the
 //! mean of each neuron's binary spike train over the recorded steps i..i+bin_steps−1 (a forward
 //! window of *means*, so values are k/bin_steps), for i = 0..n_bins. Train matrices stack the
 //! train trials (n_bins rows each) behind a leading intercept column of ones.

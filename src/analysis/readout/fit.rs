@@ -1,4 +1,4 @@
-//! The read-out fits of one network (model.md §6.2–6.4): two tasks × two read-outs, one linear
+//! The read-out fits of one network (docs/model.md §6.2–6.4): two tasks × two read-outs, one linear
 //! fit per output (trajectory × dimension), NRMSE on the test trial, and the reservoir-vs-pool
 //! tests of the generalisation task.
 
@@ -77,7 +77,7 @@ impl Settings {
         }
     }
 
-    /// The authors' choice (model.md §6.2): elastic net only for the generalisation reservoir,
+    /// The authors' choice (docs/model.md §6.2): elastic net only for the generalisation reservoir,
     /// unless `reservoir_representation = "elastic_net"` asks for it in representation too.
     pub fn uses_elastic_net(&self, task: Task, readout: Readout) -> bool {
         readout == Readout::Reservoir

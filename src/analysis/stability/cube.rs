@@ -52,7 +52,7 @@ impl SpikeCube {
         self.data.iter().map(|&v| v as u64).sum()
     }
 
-    /// Mean rate in spikes per neuron and step over every trial and recorded step (model.md §7:
+    /// Mean rate in spikes per neuron and step over every trial and recorded step (docs/model.md §7:
     /// aniso 0.110, rand 0.145).
     pub fn mean_rate(&self) -> f64 {
         self.total_spikes() as f64 / self.data.len() as f64

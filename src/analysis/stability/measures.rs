@@ -1,4 +1,4 @@
-//! Trial-to-trial variability as the authors measured it (model.md §7): Fano factor and CV of
+//! Trial-to-trial variability as the authors measured it (docs/model.md §7): Fano factor and CV of
 //! the binary trains, and the pairwise differences of sliding-mean activity between trials.
 
 use anyhow::Result;

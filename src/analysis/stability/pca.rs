@@ -1,4 +1,4 @@
-//! PCA of the binned E activity (model.md §7, Fig. 5C) and the two numbers the paper derives
+//! PCA of the binned E activity (docs/model.md §7, Fig. 5C) and the two numbers the paper derives
 //! from PC1: the normalised MSE between trials and the mean SD of PC1 across trials.
 //!
 //! Two variants, both labelled in every artifact:
@@ -6,7 +6,7 @@
 //!   ddof-1 covariance, eigh, top components), so each trial has its own basis. LAPACK's
 //!   eigenvector sign is arbitrary and not portable; we fix it with the max-|loading|-positive
 //!   rule (scikit-learn ≥ 1.5). The anisotropic numbers do not depend on the sign; the random
-//!   network's do (model.md §7, §11).
+//!   network's do (docs/model.md §7, §11).
 //! * `common_basis` — one PCA of all trials' bins stacked (25·21 × 3600), every trial projected
 //!   on the same components: sign-stable, and a trajectory difference means a different path.
 
@@ -116,7 +116,7 @@ fn is_constant(x: &Mat<f64>) -> bool {
 }
 
 /// The paper's "normalised MSE" of two PC1 series: mean over bins of (a − b)² divided by the
-/// joint range max − min of both series (MSE/range, not range², model.md §10 item 14).
+/// joint range max − min of both series (MSE/range, not range², docs/model.md §10 item 14).
 pub fn normalised_mse(a: &[f64], b: &[f64]) -> f64 {
     let mse = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64;
     let (lo, hi) = a

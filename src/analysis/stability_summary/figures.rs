@@ -1,4 +1,4 @@
-//! Figures 5 A–C and S2 (model.md §7): spike rasters of three trials with the population rate,
+//! Figures 5 A–C and S2 (docs/model.md §7): spike rasters of three trials with the population rate,
 //! the pairwise trial differences, the PC1–PC2 trajectories, and E vs pool rasters.
 
 use anyhow::Result;

@@ -1,4 +1,4 @@
-//! Synthetic stand-ins for the paper's seven Kuka trajectories (the recordings are not public, model.md §9).
+//! Synthetic stand-ins for the paper's seven Kuka trajectories (the recordings are not public, docs/model.md §9).
 //!
 //! Each coordinate (x, y, z separately) is a chain of minimum-jerk segments between *knots*
 //! `(step, value_m)`, where `step` is a sample index (one step = 1 / `sample_rate_hz` = 10 ms). Between

@@ -22,7 +22,7 @@ pub struct IafPscAlphaParams {
 }
 
 impl IafPscAlphaParams {
-    /// NEST column of the paper's Table S1 (nest.md §4): C_m 250 pF, g_L 25 nS (tau_m 10 ms),
+    /// NEST column of the paper's Table S1 (docs/nest.md §4): C_m 250 pF, g_L 25 nS (tau_m 10 ms),
     /// E_L −70, V_th −55, V_reset −70 mV, t_ref 2 ms, tau_syn_ex = tau_syn_in = 5 ms, I_e 0.
     pub fn paper() -> Self {
         let c_m_pf = 250.0;

@@ -1,7 +1,7 @@
-//! Exact one-step propagators of `iaf_psc_alpha` (nest.md §6; Rotter & Diesmann 1999).
+//! Exact one-step propagators of `iaf_psc_alpha` (docs/nest.md §6; Rotter & Diesmann 1999).
 //!
 //! Arithmetic follows NEST's own expression forms (`iaf_psc_alpha::pre_run_hook`,
-//! `IAFPropagatorAlpha::evaluate`), which are the formulas of nest.md §6 evaluated in a fixed order:
+//! `IAFPropagatorAlpha::evaluate`), which are the formulas of docs/nest.md §6 evaluated in a fixed order:
 //! `exp(-h/tau_s)` for P11/P22, `exp(-h * (1/tau_s))` inside P31/P32, and
 //! `inv_beta = (tau_m - tau_s)/(tau_s tau_m)` (= 1/tau_s − 1/tau_m).
 
@@ -149,7 +149,7 @@ mod tests {
         assert_eq!(p.ex.p21, h * e_s);
         assert!(rel_err(p.p30, tm / c * (1.0 - e_m)) < 1e-13);
         assert!(rel_err(1.0 + p.expm1_m, e_m) < 1e-15);
-        // The parenthesised forms of nest.md §6 (beta = 10, gamma = 0.04 here).
+        // The parenthesised forms of docs/nest.md §6 (beta = 10, gamma = 0.04 here).
         let beta = ts * tm / (tm - ts);
         assert_eq!(beta, 10.0);
         assert_eq!(beta / c, 0.04);
@@ -167,7 +167,7 @@ mod tests {
         assert_eq!(p.v_min_rel_mv, f64::NEG_INFINITY);
     }
 
-    /// nest.md writes exp(−h/τs) and inv_beta = 1/τs − 1/τm where NEST's code evaluates
+    /// docs/nest.md writes exp(−h/τs) and inv_beta = 1/τs − 1/τm where NEST's code evaluates
     /// exp(−h·(1/τs)) and (τm − τs)/(τs τm); for the paper's constants both give the same bits.
     #[test]
     fn nest_md_literal_forms_give_the_same_bits_for_the_paper() {

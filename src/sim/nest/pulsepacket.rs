@@ -1,4 +1,4 @@
-//! NEST `pulsepacket_generator` equivalent and the input-strength analysis of nest.md §5.
+//! NEST `pulsepacket_generator` equivalent and the input-strength analysis of docs/nest.md §5.
 //!
 //! NEST semantics (models/pulsepacket_generator.cpp): for each pulse time t0 and each of `activity`
 //! spikes, x = sdev·z + t0 with z ~ N(0, 1); x becomes a step via `Time(Time::ms(x)).get_steps()`

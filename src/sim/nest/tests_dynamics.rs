@@ -1,4 +1,4 @@
-//! Single-neuron dynamics against closed forms and nest.md's NEST-verified numbers, delivery timing,
+//! Single-neuron dynamics against closed forms and docs/nest.md's NEST-verified numbers, delivery timing,
 //! channel/multapse semantics, determinism across threads, and error handling.
 
 use rand::{RngExt, SeedableRng};
@@ -452,7 +452,7 @@ fn pulse_packet_sharing_drop_before_zero_and_expected_counts() {
     );
 }
 
-/// nest.md §5: 500 × 1 pA with sd 1 ms peak at ≈ 11.0 mV from rest, below the 15 mV to threshold; the
+/// docs/nest.md §5: 500 × 1 pA with sd 1 ms peak at ≈ 11.0 mV from rest, below the 15 mV to threshold; the
 /// threshold weight is then ≈ 15/11 pA. Uses the expected (smooth) input, so it is deterministic.
 #[test]
 fn paper_input_is_subthreshold_and_threshold_weight_follows_linearity() {

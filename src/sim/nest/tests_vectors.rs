@@ -1,4 +1,4 @@
-//! Reproduces every case of `shared/vectors/nest/` (NEST 3.10 references): spikes exactly, V_m to
+//! Reproduces every case of `tests/vectors/nest/` (NEST 3.10 references): spikes exactly, V_m to
 //! 1e-9 mV absolute on every recorded row.
 
 use std::collections::HashMap;
@@ -9,7 +9,7 @@ use crate::sim::nest::{
 };
 
 fn vectors_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/vectors/nest")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/nest")
 }
 
 /// Rows of a headed numeric CSV, checked against the expected header.

@@ -2,7 +2,7 @@ use super::*;
 
 fn load_cases() -> Value {
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/vectors/stats/cases.json");
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/stats/cases.json");
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     serde_json::from_str(&text).expect("cases.json is valid JSON")

@@ -1,4 +1,4 @@
-//! README.md documents what the code does: every config key with its current default.
+//! docs/config.md documents what the code does: every config key with its current default.
 
 mod common;
 
@@ -25,7 +25,7 @@ fn readme_config_table_lists_every_key_with_its_default() {
         toml::from_str(&std::fs::read_to_string(root.join("pipeline.toml")).unwrap()).unwrap();
     let mut keys = Vec::new();
     leaf_keys(&config, "", &mut keys);
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(root.join("docs/config.md")).unwrap();
     let table = readme
         .split("<!-- config:start -->")
         .nth(1)
@@ -48,20 +48,20 @@ fn readme_config_table_lists_every_key_with_its_default() {
     for (key, value) in &keys {
         let (default, meaning) = documented
             .get(key)
-            .unwrap_or_else(|| panic!("README config table lacks `{key}`"));
-        assert!(!meaning.is_empty(), "README gives no meaning for `{key}`");
+            .unwrap_or_else(|| panic!("docs/config.md config table lacks `{key}`"));
+        assert!(!meaning.is_empty(), "docs/config.md gives no meaning for `{key}`");
         if default != "[…]" {
             let parsed: toml::Value =
                 toml::from_str::<toml::Table>(&format!("x = {default}")).unwrap()["x"].clone();
             assert_eq!(
                 &parsed, value,
-                "README default of `{key}` is {default}, pipeline.toml has {value}"
+                "docs/config.md default of `{key}` is {default}, pipeline.toml has {value}"
             );
         }
     }
     assert_eq!(
         documented.len(),
         keys.len(),
-        "README documents keys that pipeline.toml does not have"
+        "docs/config.md documents keys that pipeline.toml does not have"
     );
 }

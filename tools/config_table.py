@@ -1,4 +1,4 @@
-"""Regenerates the configuration table in README.md from the comments in pipeline.toml.
+"""Regenerates the configuration table in docs/config.md from the comments in pipeline.toml.
 
 Run from the repository root after editing pipeline.toml: python3 tools/readme_config_table.py
 (tests/readme.rs fails when the table and pipeline.toml disagree)."""
@@ -24,6 +24,6 @@ while i < len(lines):
         rows.append((table+'.'+key,val,c))
     i+=1
 out=['| key | default | meaning |','|---|---|---|']+[f'| `{k}` | `{v}` | {c} |' for k,v,c in rows]
-r=open('README.md').read()
+r=open('docs/config.md').read()
 a,b=r.split('<!-- config:start -->'); _,b=b.split('<!-- config:end -->')
-open('README.md','w').write(a+'<!-- config:start -->\n'+'\n'.join(out)+'\n<!-- config:end -->'+b)
+open('docs/config.md','w').write(a+'<!-- config:start -->\n'+'\n'.join(out)+'\n<!-- config:end -->'+b)

@@ -37,8 +37,24 @@ pub enum Command {
         #[arg(required = true)]
         stages: Vec<String>,
     },
-    /// Show every stage as fresh, stale or missing, and why.
-    Status,
+    /// Show every stage as fresh, stale or missing, and why (the base run and the ensemble; a
+    /// sweep's instances with `--sweep NAME`, every instance with `--all`).
+    Status {
+        /// The instances of this sweep (its chains and `sweep[NAME]`).
+        #[arg(long, value_name = "NAME")]
+        sweep: Option<String>,
+        /// Every instance the config defines (base run, ensemble, all sweeps).
+        #[arg(long, conflicts_with = "sweep")]
+        all: bool,
+        /// Also list each fresh artifact's files, rows and notes.
+        #[arg(long, short)]
+        verbose: bool,
+        /// Where the last run's time went, per stage (from its log and manifests).
+        #[arg(long)]
+        times: bool,
+    },
+    /// Run a parameter sweep (`[sweeps.NAME]`): locally, one shard of it, or as a Slurm job array.
+    Sweep(SweepArgs),
     /// Delete the cache (`--stale`: only artifacts the current config no longer uses).
     Clean {
         #[arg(long)]
@@ -58,6 +74,36 @@ pub enum Command {
         #[command(subcommand)]
         action: TrajectoriesCommand,
     },
+}
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// The sweep's name, as in `[sweeps.NAME]`.
+    pub name: String,
+    /// Compute only shard I of N of the sweep's chains (0-based; what a Slurm array task runs).
+    /// Without it, every chain and then the sweep's summaries, figure and SWEEPS.md section.
+    #[arg(long, value_name = "I/N", conflicts_with = "slurm")]
+    pub shard: Option<String>,
+    /// Write `sweep_NAME.sbatch` (a job array, one task per shard) and
+    /// `sweep_NAME.collect.sbatch` (runs after it) next to the config, instead of running.
+    #[arg(long)]
+    pub slurm: bool,
+    /// With `--slurm`: also submit both scripts with `sbatch` and print the job ids.
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
+    /// With `--slurm`: array tasks (shards).
+    #[arg(long, default_value_t = 8, requires = "slurm")]
+    pub shards: usize,
+    /// With `--slurm`: at most this many array tasks at once (`--array=0-(N-1)%M`).
+    #[arg(long, value_name = "M", requires = "slurm")]
+    pub max_running: Option<usize>,
+    /// With `--slurm`: CPUs per array task (its `--jobs`); default: `--jobs`, else 2.
+    #[arg(long, requires = "slurm")]
+    pub cpus_per_task: Option<usize>,
+    /// With `--slurm`: an extra `#SBATCH` option, e.g. `--sbatch-arg=--partition=short`
+    /// (repeatable: partition, account, time, qos …).
+    #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true, requires = "slurm")]
+    pub sbatch_args: Vec<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -98,20 +144,47 @@ pub fn main_with(cli: Cli) -> Result<()> {
     match cli.command {
         Command::All => {
             let p = Pipeline::new(&loaded, cli.quiet)?;
-            let all = p.stage_ids();
-            finish(&p, p.run(&all)?);
+            let all = p.all_ids();
+            finish(&p, &p.run(&all)?);
         }
         Command::Run { stages } => {
             let p = Pipeline::new(&loaded, cli.quiet)?;
             let ids = p.select(&stages)?;
-            finish(&p, p.run(&ids)?);
+            finish(&p, &p.run(&ids)?);
         }
-        Command::Status => {
+        Command::Status {
+            sweep,
+            all,
+            verbose,
+            times,
+        } => {
             let p = Pipeline::new(&loaded, cli.quiet)?;
-            for (id, state, why) in p.status()? {
-                println!("{:<38} {:<8} {}", id.to_string(), state, why.join("; "));
+            if times {
+                for line in p.times()? {
+                    println!("{line}");
+                }
+                return Ok(());
+            }
+            let ids = match (&sweep, all) {
+                (Some(name), _) => sweep_plan(&p, &loaded, name)?.0,
+                (None, true) => p.every_id(),
+                (None, false) => p.all_ids(),
+            };
+            for l in p.status(&ids)? {
+                println!(
+                    "{:<44} {:<8} {}",
+                    crate::pipeline::progress::fit(&l.id.to_string(), 44),
+                    l.state,
+                    l.why.join("; ")
+                );
+                if let (true, Some(m)) = (verbose, &l.manifest) {
+                    for d in crate::pipeline::runner::detail_lines(m) {
+                        println!("{d}");
+                    }
+                }
             }
         }
+        Command::Sweep(args) => crate::sweep_cli::run(&loaded, &args, cli.jobs, cli.quiet)?,
         Command::Clean { stale } => {
             let p = Pipeline::new(&loaded, cli.quiet)?;
             let removed = p.clean(stale)?;
@@ -129,7 +202,20 @@ pub fn main_with(cli: Cli) -> Result<()> {
     Ok(())
 }
 
-fn finish(p: &Pipeline, reports: Vec<crate::pipeline::runner::StageReport>) {
+/// Every instance of a sweep (its chains and its stage), and the sweep stage's id.
+fn sweep_plan(
+    p: &Pipeline,
+    loaded: &config::Loaded,
+    name: &str,
+) -> Result<(Vec<crate::pipeline::StageId>, crate::pipeline::StageId)> {
+    loaded.sweep(name)?;
+    let plan = p.graph.sweep(name).expect("every defined sweep is in the graph");
+    let mut ids: Vec<_> = plan.units.iter().flat_map(|u| u.targets.clone()).collect();
+    ids.push(plan.stage);
+    Ok((ids, plan.stage))
+}
+
+pub fn finish(p: &Pipeline, reports: &[crate::pipeline::runner::StageReport]) {
     use crate::pipeline::runner::Outcome;
     let computed = reports
         .iter()

@@ -23,4 +23,5 @@ pub mod report;
 pub mod rng;
 pub mod sim;
 pub mod stats;
+pub mod sweep_cli;
 pub mod table;

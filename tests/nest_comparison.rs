@@ -18,11 +18,7 @@ use aniso::sim::stage::{compartment, simulate_protocol};
 use aniso::table::{read_parquet, Table};
 
 fn stage_dir(ws: &Workspace, stage: &str) -> std::path::PathBuf {
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    ws.cache().join(stage).join(latest["key"].as_str().unwrap())
+    ws.artifact_dir(stage)
 }
 
 fn artifact(ws: &Workspace, stage: &str, file: &str) -> Table {

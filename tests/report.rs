@@ -11,14 +11,7 @@ fn report_rows_are_computed_and_pinned() {
     let ws = Workspace::new(&[]);
     let out = ws.aniso(&["all"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join("report/latest.json")).unwrap(),
-    )
-    .unwrap();
-    let dir = ws
-        .cache()
-        .join("report")
-        .join(latest["key"].as_str().unwrap());
+    let dir = ws.artifact_dir("report");
     let (t, _) = read_parquet(&dir.join("summary.parquet")).unwrap();
     let report = std::fs::read_to_string(ws.path().join("REPORT.md")).unwrap();
     assert_eq!(

@@ -21,11 +21,7 @@ use faer::Mat;
 use serde_json::Value;
 
 fn stage_dir(ws: &Workspace, stage: &str) -> PathBuf {
-    let latest: Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join(stage).join("latest.json")).unwrap(),
-    )
-    .unwrap();
-    ws.cache().join(stage).join(latest["key"].as_str().unwrap())
+    ws.artifact_dir(stage)
 }
 
 fn table(ws: &Workspace, stage: &str, file: &str) -> Table {

@@ -1,18 +1,19 @@
 """Regenerates the configuration table in docs/config.md from the comments in pipeline.toml.
 
-Run from the repository root after editing pipeline.toml: python3 tools/readme_config_table.py
-(tests/readme.rs fails when the table and pipeline.toml disagree)."""
+Run from the repository root after editing pipeline.toml: python3 tools/config_table.py
+(tests/config_doc.rs fails when the table and pipeline.toml disagree)."""
 import re
 table=''; rows=[]; comments={}
 lines=open('pipeline.toml').read().splitlines()
 i=0
 while i < len(lines):
     s=lines[i].strip()
-    if s.startswith('[') and '=' not in s:
-        table=s.split('#')[0].strip().strip('[]'); i+=1; continue
-    m=re.match(r'^([A-Za-z_0-9]+)\s*=\s*(.*)$', s)
+    code=s.split('#')[0].strip()
+    if code.startswith('[') and '=' not in code:
+        table=code.strip('[]'); i+=1; continue
+    m=re.match(r'^([A-Za-z_0-9]+|"[^"]+")\s*=\s*(.*)$', s)
     if m:
-        key,rest=m.groups()
+        key,rest=m.groups(); key=key.strip('"')
         if rest.startswith('[') and not rest.split('#')[0].strip().endswith(']'):
             val='[…]'; c=rest.split('#',1)[1].strip() if '#' in rest else ''
             while not lines[i].strip().startswith(']'): i+=1

@@ -25,7 +25,7 @@ use self::fit::{fit_all, outputs, Cell, Readout, Settings, Task};
 use crate::analysis::trajectories_stage::targets_from_table;
 use crate::config::{Config, Loaded, Net};
 use crate::numbers::{self, Numbers};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
 use crate::sim::stage::{pool_params, spikes_from_table};
 use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
 use crate::stats::ttest::ttest_ind;
@@ -33,7 +33,7 @@ use crate::stats::Alternative;
 
 pub struct ReadoutStage {
     pub net: Net,
-    pub ensemble_seed: Option<u64>,
+    pub variant: VariantName,
 }
 
 pub fn settings(cfg: &Config) -> Settings {
@@ -108,8 +108,12 @@ pub fn network_numbers(net: Net, cells: &[Cell]) -> Result<Numbers> {
 }
 
 impl ReadoutStage {
+    fn trajectories(&self) -> StageId {
+        StageId::new(StageKind::Trajectories).in_variant(self.variant)
+    }
+
     fn spikes(&self) -> StageId {
-        StageId::for_net(StageKind::Spikes, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Spikes, self.net).in_variant(self.variant)
     }
 
     fn binned(&self, ctx: &Ctx, file: &str, neurons: usize) -> Result<Binned> {
@@ -132,13 +136,13 @@ impl ReadoutStage {
 
 impl Stage for ReadoutStage {
     fn id(&self) -> StageId {
-        StageId::for_net(StageKind::Readout, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Readout, self.net).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         1
     }
     fn inputs(&self) -> Vec<StageId> {
-        vec![self.spikes(), StageId::new(StageKind::Trajectories)]
+        vec![self.spikes(), self.trajectories()]
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
@@ -166,7 +170,7 @@ impl Stage for ReadoutStage {
         let s = settings(c);
         let reservoir = self.binned(ctx, "spikes_exc.parquet", n_exc)?;
         let pool = self.binned(ctx, "spikes_pool.parquet", n_pool)?;
-        let targets_table = ctx.read(&StageId::new(StageKind::Trajectories), "targets.parquet")?;
+        let targets_table = ctx.read(&self.trajectories(), "targets.parquet")?;
         let targets = targets_from_table(&targets_table)?;
         let names = trajectory_names(&targets_table, targets.len())?;
         let outs = outputs(&targets);

@@ -30,7 +30,7 @@ use self::measures::{
 use self::pca::{pair_mses, pc1_sd_per_bin, trial_scores, PcaVariant, TrialScores};
 use crate::config::{Loaded, Net};
 use crate::numbers::{self, Numbers};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
 use crate::sim::stage::spikes_from_table;
 use crate::stats::levene::LeveneCenter;
 use crate::table::{Column, Table};
@@ -43,7 +43,7 @@ pub const TRIAL_DIFF_SD_STEP: usize = 150;
 
 pub struct StabilityStage {
     pub net: Net,
-    pub ensemble_seed: Option<u64>,
+    pub variant: VariantName,
 }
 
 /// What the stage reads from the config.
@@ -198,13 +198,13 @@ impl StabilityResult {
 
 impl StabilityStage {
     fn spikes(&self) -> StageId {
-        StageId::for_net(StageKind::Spikes, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Spikes, self.net).in_variant(self.variant)
     }
 }
 
 impl Stage for StabilityStage {
     fn id(&self) -> StageId {
-        StageId::for_net(StageKind::Stability, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Stability, self.net).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         3

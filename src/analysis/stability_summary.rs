@@ -22,25 +22,25 @@ use self::figures::{
 };
 use crate::config::{Loaded, Net};
 use crate::numbers::{self, Numbers};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
 use crate::sim::stage::{pool_params, spikes_from_table};
 use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
 use crate::stats::{Alternative, TestResult};
 use crate::table::Table;
 
-/// The between-network tests; for the paper's run (`ensemble_seed = None`) also Figs. 5 and S2.
+/// The between-network tests; for the base config's run also Figs. 5 and S2.
 /// Ensemble members compute the tests only (their figures would overwrite the paper's).
 pub struct StabilitySummaryStage {
-    pub ensemble_seed: Option<u64>,
+    pub variant: VariantName,
 }
 
 impl StabilitySummaryStage {
     fn stability(&self, net: Net) -> StageId {
-        StageId::for_net(StageKind::Stability, net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Stability, net).in_variant(self.variant)
     }
 
     fn spikes(&self, net: Net) -> StageId {
-        StageId::for_net(StageKind::Spikes, net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Spikes, net).in_variant(self.variant)
     }
 }
 
@@ -106,7 +106,7 @@ pub fn mann_whitney_both(x: &[f64], y: &[f64]) -> [(&'static str, TestResult); 2
 
 impl Stage for StabilitySummaryStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::StabilitySummary).with_seed(self.ensemble_seed)
+        StageId::new(StageKind::StabilitySummary).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         1
@@ -125,6 +125,8 @@ impl Stage for StabilitySummaryStage {
                 "raster_trials": c.figures.raster_trials, "raster_steps": c.figures.raster_steps,
             },
             "figures_dir": c.paths.figures_dir,
+            // Only the base run draws Figs. 5 and S2 (a variant's figures would overwrite them).
+            "draws_figures": self.variant.is_base(),
             "n_exc": Net::ALL.map(|n| (c.exc_side(n) as usize).pow(2)),
             "n_pool": Net::ALL.map(|n| pool_params(c, n).n_pool()),
         }))
@@ -167,7 +169,7 @@ impl Stage for StabilitySummaryStage {
         };
         ctx.note("MWU p trial diff", format!("{:.3e}", p("mean_trialdiff")));
         ctx.note("MWU p FF", format!("{:.3e}", p("fano")));
-        if self.ensemble_seed.is_some() {
+        if !self.variant.is_base() {
             return Ok(());
         }
         self.draw_figures(ctx)

@@ -12,10 +12,12 @@ use serde_json::json;
 use super::trajectories::{load_trajectory, LoadOptions, Trajectory};
 use crate::config::Loaded;
 use crate::pipeline::manifest::hash_file;
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
 use crate::table::{Column, Table};
 
-pub struct TrajectoriesStage;
+pub struct TrajectoriesStage {
+    pub variant: VariantName,
+}
 
 /// One read-out bin stands for `bin_steps` Loihi steps of 1 ms (the robot's 10 ms samples).
 pub fn bin_rate_hz(cfg: &Loaded) -> f64 {
@@ -32,7 +34,7 @@ pub fn load_options(cfg: &Loaded) -> LoadOptions {
 
 impl Stage for TrajectoriesStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::Trajectories)
+        StageId::new(StageKind::Trajectories).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         1
@@ -58,19 +60,29 @@ impl Stage for TrajectoriesStage {
             json!({ "files": files, "n_bins": r.n_bins, "bin_steps": r.bin_steps, "sample_rate_hz": r.sample_rate_hz }),
         )
     }
+    fn preflight(&self, cfg: &Loaded) -> Result<()> {
+        load_all(cfg).map(|_| ())
+    }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
-        let opts = load_options(ctx.cfg);
-        let trajs: Vec<Trajectory> = ctx
-            .config()
-            .readout
-            .trajectories
-            .iter()
-            .map(|p| load_trajectory(&ctx.cfg.resolve(p), &opts))
-            .collect::<Result<_>>()?;
+        let trajs = load_all(ctx.cfg)?;
         ctx.write("targets.parquet", &targets_table(&trajs))?;
         ctx.note("trajectories", trajs.len());
         Ok(())
     }
+}
+
+/// Every file of `readout.trajectories`, resolved against the config's directory.
+fn load_all(cfg: &Loaded) -> Result<Vec<Trajectory>> {
+    let opts = load_options(cfg);
+    cfg.config
+        .readout
+        .trajectories
+        .iter()
+        .map(|p| {
+            load_trajectory(&cfg.resolve(p), &opts)
+                .with_context(|| format!("trajectory file `{p}` (key `readout.trajectories`)"))
+        })
+        .collect()
 }
 
 pub fn targets_table(trajs: &[Trajectory]) -> Table {

@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 
+#[derive(Debug)]
 pub struct KeyLocator {
     lines: HashMap<String, usize>,
 }

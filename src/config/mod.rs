@@ -7,15 +7,20 @@
 
 mod locate;
 mod sections;
+pub mod sweeps;
 mod validate;
 
 pub use locate::KeyLocator;
 pub use sections::*;
+pub use sweeps::{ChainStage, EnsembleSection, Sweep, SweepSection};
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// One reservoir of the paper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Net {
     Anisotropic,
@@ -55,6 +60,9 @@ pub enum ConfigError {
 }
 
 /// The whole configuration plus where it came from.
+///
+/// A *variant* (an ensemble seed, a sweep point) is a `Loaded` whose `config` is the base config
+/// with `overrides` applied; every variant shares the base's [`Source`].
 #[derive(Clone, Debug)]
 pub struct Loaded {
     pub config: Config,
@@ -62,6 +70,18 @@ pub struct Loaded {
     pub path: PathBuf,
     /// Directory relative paths are resolved against.
     pub base_dir: PathBuf,
+    /// The parsed file, for building variants and naming lines.
+    pub source: Arc<Source>,
+    /// Dotted key → value that make this variant; empty for the base config.
+    pub overrides: Vec<(String, toml::Value)>,
+}
+
+/// The config file as parsed: its TOML document, where each key stands, and its sweeps.
+#[derive(Debug)]
+pub struct Source {
+    pub doc: toml::Table,
+    pub locator: KeyLocator,
+    pub sweeps: Vec<Sweep>,
 }
 
 impl Loaded {
@@ -82,15 +102,53 @@ impl Loaded {
     pub fn figures_dir(&self) -> PathBuf {
         self.resolve(&self.config.paths.figures_dir)
     }
+
+    /// The sweep called `name`, or an error listing the defined ones.
+    pub fn sweep(&self, name: &str) -> anyhow::Result<&Sweep> {
+        self.source
+            .sweeps
+            .iter()
+            .find(|s| s.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = self.source.sweeps.iter().map(|s| s.name.as_str()).collect();
+                anyhow::anyhow!(
+                    "{}: no sweep `{name}` ([sweeps.{name}]); defined: {}",
+                    self.path.display(),
+                    if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                )
+            })
+    }
+
+    /// This config with `overrides` applied on top of the base file (a variant).
+    pub fn variant(&self, overrides: Vec<(String, toml::Value)>) -> anyhow::Result<Loaded> {
+        let config = sweeps::apply_overrides(&self.source.doc, &overrides, &self.source.locator)
+            .map_err(|p| {
+                anyhow::anyhow!(
+                    "{}: the variant {} is invalid: {}",
+                    self.path.display(),
+                    overrides
+                        .iter()
+                        .map(|(k, v)| format!("{k} = {v}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    p.join("; ")
+                )
+            })?;
+        Ok(Loaded {
+            config,
+            overrides,
+            ..self.clone()
+        })
+    }
 }
 
-/// Reads, parses and validates a config file.
+/// Reads, parses and validates a config file (sweeps and their points included).
 pub fn load(path: &Path) -> Result<Loaded, ConfigError> {
     let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    let config = parse_str(&text, path)?;
+    let (config, source) = parse_source(&text, path)?;
     let base_dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -99,25 +157,41 @@ pub fn load(path: &Path) -> Result<Loaded, ConfigError> {
         config,
         path: path.to_path_buf(),
         base_dir,
+        source: Arc::new(source),
+        overrides: Vec::new(),
     })
 }
 
 /// Parses and validates config text; `path` is only used in messages.
 pub fn parse_str(text: &str, path: &Path) -> Result<Config, ConfigError> {
-    let config: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
+    parse_source(text, path).map(|(c, _)| c)
+}
+
+fn parse_source(text: &str, path: &Path) -> Result<(Config, Source), ConfigError> {
+    let parse_error = |e: toml::de::Error| ConfigError::Parse {
         path: path.to_path_buf(),
         message: format_toml_error(&e, text),
-    })?;
+    };
+    let doc: toml::Table = toml::from_str(text).map_err(parse_error)?;
+    let config: Config = toml::from_str(text).map_err(parse_error)?;
     let locator = KeyLocator::new(text);
+    let invalid = |problems| ConfigError::Invalid {
+        path: path.to_path_buf(),
+        problems,
+    };
     let problems = config.validate(&locator);
-    if problems.is_empty() {
-        Ok(config)
-    } else {
-        Err(ConfigError::Invalid {
-            path: path.to_path_buf(),
-            problems,
-        })
+    if !problems.is_empty() {
+        return Err(invalid(problems));
     }
+    let sweeps = sweeps::build_sweeps(&config, &doc, &locator).map_err(invalid)?;
+    Ok((
+        config,
+        Source {
+            doc,
+            locator,
+            sweeps,
+        },
+    ))
 }
 
 /// toml's messages carry a span; turn it into "line N" up front so the key is easy to find.

@@ -1,8 +1,11 @@
 //! The sections of `pipeline.toml`. Field names are the keys; `pipeline.toml` documents each one.
 //! Every struct denies unknown fields, so a typo is an error rather than a silently ignored key.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
+use super::sweeps::{EnsembleSection, SweepSection};
 use super::Net;
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -19,6 +22,9 @@ pub struct Config {
     pub stats: StatsSection,
     pub figures: FiguresSection,
     pub ensemble: EnsembleSection,
+    /// Parameter sweeps by name (`[sweeps.NAME]`); none by default.
+    #[serde(default)]
+    pub sweeps: BTreeMap<String, SweepSection>,
 }
 
 /// A section with one table per reservoir, e.g. `[loihi.anisotropic]` and `[loihi.random]`.
@@ -44,6 +50,7 @@ pub struct Paths {
     pub data_dir: String,
     pub figures_dir: String,
     pub report_path: String,
+    pub sweeps_path: String,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -276,10 +283,4 @@ pub struct FiguresSection {
     pub stream_decay_v_4096: u32,
     pub stream_steps: u32,
     pub stream_bin_steps: u32,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct EnsembleSection {
-    pub seeds: u32,
 }

@@ -3,7 +3,7 @@
 
 use std::fmt::Display;
 
-use super::{Config, KeyLocator, LoihiNeuron, Net};
+use super::{Config, Generator, KeyLocator, LoihiNeuron, Net};
 
 struct Checker<'a> {
     loc: &'a KeyLocator,
@@ -66,9 +66,26 @@ impl Config {
             self.ensemble.seeds,
             0,
             1000,
-            "number of native seeds",
+            "number of ensemble seeds",
         );
+        self.check_seed_range(&mut c, "ensemble.seeds", self.ensemble.generator, self.ensemble.seeds);
+        for (name, sweep) in &self.sweeps {
+            self.check_seed_range(&mut c, &format!("sweeps.{name}.seeds"), sweep.generator, sweep.seeds);
+        }
         c.problems
+    }
+
+    /// The authors' generator seeds numpy's RandomState, which takes 32-bit seeds.
+    fn check_seed_range(&self, c: &mut Checker, key: &str, generator: Generator, seeds: u32) {
+        let last = self.seeds.ensemble_first.saturating_add(seeds as u64);
+        c.require(
+            generator != Generator::Pelenet || seeds == 0 || last - 1 <= u32::MAX as u64,
+            key,
+            format!(
+                "seeds.ensemble_first + {seeds} - 1 = {} exceeds 2^32 - 1, the largest seed of the `pelenet` generator",
+                last - 1
+            ),
+        );
     }
 
     fn check_network(&self, c: &mut Checker) {

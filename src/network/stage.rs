@@ -13,30 +13,27 @@ use serde_json::json;
 use super::degrees::block_degrees;
 use super::{generate, Edge, Network};
 use crate::config::{Generator, Loaded, Net};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
 use crate::table::{Column, Table};
 
 pub struct ConnectivityStage {
     pub net: Net,
-    /// `Some(seed)`: an ensemble member, always drawn with the native generator.
-    pub ensemble_seed: Option<u64>,
+    /// The config variant (an ensemble seed or sweep point sets the generator and the seeds).
+    pub variant: VariantName,
 }
 
 impl ConnectivityStage {
     fn generator_and_seed(&self, cfg: &Loaded) -> (Generator, u64) {
-        match self.ensemble_seed {
-            Some(s) => (Generator::Native, s),
-            None => (
-                cfg.config.network.generator,
-                cfg.config.seeds.network(self.net),
-            ),
-        }
+        (
+            cfg.config.network.generator,
+            cfg.config.seeds.network(self.net),
+        )
     }
 }
 
 impl Stage for ConnectivityStage {
     fn id(&self) -> StageId {
-        StageId::for_net(StageKind::Connectivity, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Connectivity, self.net).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         2

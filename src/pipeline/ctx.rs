@@ -64,7 +64,8 @@ impl<'a> Ctx<'a> {
     /// Writes a table as `file` (Parquet) with `aniso.*` provenance metadata.
     pub fn write(&mut self, file: &str, table: &Table) -> Result<()> {
         let meta = vec![
-            ("aniso.stage".to_string(), self.id.to_string()),
+            // The stage directory, not the instance name: variants sharing a key share the bytes.
+            ("aniso.stage".to_string(), self.id.dir_name()),
             ("aniso.key".to_string(), self.key.clone()),
             ("aniso.version".to_string(), self.version.to_string()),
             ("aniso.config".to_string(), self.slice_json.clone()),

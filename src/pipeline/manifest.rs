@@ -32,8 +32,8 @@ pub struct Manifest {
     pub key: String,
     pub version: u32,
     pub config_slice: serde_json::Value,
-    /// Upstream stage name → its artifact hash, as used in the key.
-    pub inputs: BTreeMap<String, String>,
+    /// The upstream artifacts, in the order the stage declares them: (stage directory, key).
+    pub inputs: Vec<(String, String)>,
     pub files: Vec<FileEntry>,
     pub publications: Vec<Publication>,
     /// blake3 over the (name, blake3) list: what downstream keys depend on.
@@ -43,15 +43,18 @@ pub struct Manifest {
     pub summary: BTreeMap<String, String>,
 }
 
-/// The stage key: everything the output depends on, hashed.
+/// The stage key: everything the output depends on, hashed — the stage's directory (kind and
+/// network, never the variant's name), its code version, its config slice and its inputs' keys in
+/// declared order. Like a Nix derivation it is known before anything runs, so equal instances of
+/// different variants are recognised (and computed once) up front.
 pub fn stage_key(
     stage: &str,
     version: u32,
     slice: &serde_json::Value,
-    inputs: &BTreeMap<String, String>,
+    inputs: &[(String, String)],
 ) -> String {
     let mut h = blake3::Hasher::new();
-    h.update(b"aniso stage key v1\n");
+    h.update(b"aniso stage key v2\n");
     h.update(stage.as_bytes());
     h.update(format!("\nversion {version}\n").as_bytes());
     // serde_json's Map is a BTreeMap (no preserve_order feature), so this is canonical:
@@ -61,8 +64,8 @@ pub fn stage_key(
             .expect("JSON value serialises")
             .as_bytes(),
     );
-    for (name, hash) in inputs {
-        h.update(format!("\ninput {name}={hash}").as_bytes());
+    for (name, key) in inputs {
+        h.update(format!("\ninput {name}={key}").as_bytes());
     }
     h.finalize().to_hex().to_string()
 }
@@ -181,7 +184,7 @@ mod tests {
 
     #[test]
     fn key_is_canonical_and_sensitive() {
-        let inputs = BTreeMap::new();
+        let inputs = Vec::new();
         let a = stage_key("s", 1, &json!({"b": 1, "a": 0.1}), &inputs);
         let b = stage_key(
             "s",
@@ -192,8 +195,7 @@ mod tests {
         assert_eq!(a, b, "key order must not matter");
         assert_ne!(a, stage_key("s", 2, &json!({"b": 1, "a": 0.1}), &inputs));
         assert_ne!(a, stage_key("s", 1, &json!({"b": 2, "a": 0.1}), &inputs));
-        let mut up = BTreeMap::new();
-        up.insert("u".to_string(), "h".to_string());
+        let up = vec![("u".to_string(), "h".to_string())];
         assert_ne!(a, stage_key("s", 1, &json!({"b": 1, "a": 0.1}), &up));
     }
 

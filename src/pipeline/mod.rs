@@ -1,25 +1,37 @@
-//! The stage DAG: content-addressed, verified, atomic, locked.
+//! The stage DAG: content-addressed, verified, atomic, shared by many writers.
 //!
 //! A [`Stage`] declares its upstream stages and the slice of the config it reads. Its key is
-//! blake3(stage name ‖ code version ‖ canonical JSON of the slice ‖ the artifact hashes of its
-//! inputs) — so, like cargo's fingerprints, a stage reruns exactly when something it reads
-//! changed. Artifacts live in `data/cache/<stage-dir>/<key>/` with a `manifest.json` listing every
-//! file's blake3, size and row count; a file that fails verification is reported and recomputed,
-//! never read. A stage writes into a temporary directory that is renamed into place only after
-//! the manifest is written, and one exclusive lock file serialises processes sharing a cache.
+//! blake3(stage directory ‖ code version ‖ canonical JSON of the slice ‖ its inputs' keys) — so,
+//! like cargo's fingerprints, a stage reruns exactly when something it reads changed, and like a
+//! Nix derivation the key is known before anything runs. Instances are (kind, network, variant):
+//! the ensemble's seeds and a sweep's points are variants of the config, and instances of
+//! different variants with equal keys share one artifact. Artifacts live in
+//! `data/cache/<stage-dir>/<key>/` with a `manifest.json` listing every file's blake3, size and
+//! row count; a file that fails verification is reported and recomputed, never read. A stage
+//! writes into a temporary directory that is fsynced and renamed into place; writers on several
+//! hosts may share one cache (first writer wins, see [`cache`]).
 //!
+//! * [`registry`] — every instance the config defines (base run, ensemble, sweeps)
+//! * [`plan`] — keys and jobs (instances with equal keys run once) before anything runs
+//! * [`scheduler`] — a ready queue: a job starts as soon as its own inputs are done
+//! * [`runner`] — running a plan, `status`, `clean`, `status --times`
+//! * [`cache`] — directories, verification, key locks, atomic and durable commits
 //! * [`manifest`] — the manifest and hashing helpers
-//! * [`cache`] — directories, verification, atomic commit, the lock
 //! * [`ctx`] — what a running stage sees: its config, its inputs' tables, its output writer
-//! * [`runner`] — planning, running (independent stages in parallel) and `status`
-//! * [`progress`] — progress bars and the one summary line per stage
+//! * [`shard`] — a deterministic partition of a sweep's chains (`--shard I/N`)
+//! * [`slurm`] — the sbatch scripts of a sweep, and submitting them
+//! * [`progress`] — progress bars, the running-stages line and the one line per stage
 
 pub mod cache;
 pub mod ctx;
 pub mod manifest;
+pub mod plan;
 pub mod progress;
 pub mod registry;
 pub mod runner;
+pub mod scheduler;
+pub mod shard;
+pub mod slurm;
 
 use std::fmt;
 
@@ -44,13 +56,15 @@ pub enum StageKind {
     FiguresStatic,
     /// Wall-clock time per trial (the one non-reproducible artifact).
     Timings,
-    /// Numbers of every native-seed run, and their summary.
+    /// Numbers of every ensemble seed's run, and their summary.
     Ensemble,
     Report,
+    /// One sweep's table, summary, figure and SWEEPS.md section.
+    Sweep,
 }
 
 impl StageKind {
-    pub const ALL: [StageKind; 12] = [
+    pub const ALL: [StageKind; 13] = [
         StageKind::Connectivity,
         StageKind::Spikes,
         StageKind::Stability,
@@ -63,6 +77,7 @@ impl StageKind {
         StageKind::Timings,
         StageKind::Ensemble,
         StageKind::Report,
+        StageKind::Sweep,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -79,17 +94,47 @@ impl StageKind {
             StageKind::Timings => "timings",
             StageKind::Ensemble => "ensemble",
             StageKind::Report => "report",
+            StageKind::Sweep => "sweep",
         }
     }
 }
 
-/// One stage instance: a kind, optionally for one network and one ensemble seed.
+/// Which config a stage instance runs with: the base config (`""`) or a variant of it, named like
+/// `seed 1003` (an ensemble member) or `anisotropy p2 seed 1003` (a sweep point). For the `sweep`
+/// kind it is the sweep's name. Names are interned, so ids stay `Copy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VariantName(&'static str);
+
+impl VariantName {
+    pub const BASE: VariantName = VariantName("");
+
+    pub fn new(name: &str) -> VariantName {
+        static NAMES: std::sync::Mutex<std::collections::BTreeSet<&'static str>> =
+            std::sync::Mutex::new(std::collections::BTreeSet::new());
+        let mut names = NAMES.lock().expect("variant names");
+        if let Some(n) = names.get(name) {
+            return VariantName(n);
+        }
+        let leaked: &'static str = Box::leak(name.to_string().into_boxed_str());
+        names.insert(leaked);
+        VariantName(leaked)
+    }
+
+    pub fn is_base(self) -> bool {
+        self.0.is_empty()
+    }
+
+    pub fn as_str(self) -> &'static str {
+        self.0
+    }
+}
+
+/// One stage instance: a kind, optionally for one network, in one variant of the config.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct StageId {
     pub kind: StageKind,
     pub net: Option<Net>,
-    /// `Some(seed)` for a seed-ensemble member (native generator); `None` for the paper's run.
-    pub seed: Option<u64>,
+    pub variant: VariantName,
 }
 
 impl StageId {
@@ -97,44 +142,61 @@ impl StageId {
         StageId {
             kind,
             net: None,
-            seed: None,
+            variant: VariantName::BASE,
         }
     }
     pub fn for_net(kind: StageKind, net: Net) -> Self {
         StageId {
             kind,
             net: Some(net),
-            seed: None,
+            variant: VariantName::BASE,
         }
     }
-    pub fn with_seed(self, seed: Option<u64>) -> Self {
-        StageId { seed, ..self }
+    pub fn in_variant(self, variant: VariantName) -> Self {
+        StageId { variant, ..self }
     }
 
-    /// Directory name under `data/cache/`, e.g. `connectivity-anisotropic` or
-    /// `spikes-random-seed1003`.
+    /// The config variant the instance runs with (a sweep's own stage runs with the base config;
+    /// its `variant` field names the sweep).
+    pub fn variant_config(&self) -> VariantName {
+        if self.kind == StageKind::Sweep {
+            VariantName::BASE
+        } else {
+            self.variant
+        }
+    }
+
+    /// Directory name under `data/cache/`, e.g. `connectivity-anisotropic` or `sweep-anisotropy`.
+    /// Variants share their kind's directory: an artifact is found by its key, so variants whose
+    /// config slices agree share one artifact.
     pub fn dir_name(&self) -> String {
         let mut s = self.kind.as_str().to_string();
         if let Some(n) = self.net {
             s.push('-');
             s.push_str(n.as_str());
         }
-        if let Some(seed) = self.seed {
-            s.push_str(&format!("-seed{seed}"));
+        if self.kind == StageKind::Sweep {
+            s.push('-');
+            s.push_str(self.variant.as_str());
         }
         s
     }
 }
 
 impl fmt::Display for StageId {
-    /// `connectivity[anisotropic]`, `spikes[random, seed 1003]`, `report`.
+    /// `connectivity[anisotropic]`, `spikes[random, seed 1003]`, `sweep[anisotropy]`, `report`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.kind.as_str())?;
-        match (self.net, self.seed) {
-            (None, None) => Ok(()),
-            (Some(n), None) => write!(f, "[{}]", n.as_str()),
-            (None, Some(s)) => write!(f, "[seed {s}]"),
-            (Some(n), Some(s)) => write!(f, "[{}, seed {s}]", n.as_str()),
+        let parts: Vec<&str> = self
+            .net
+            .map(|n| n.as_str())
+            .into_iter()
+            .chain((!self.variant.is_base()).then_some(self.variant.as_str()))
+            .collect();
+        if parts.is_empty() {
+            Ok(())
+        } else {
+            write!(f, "[{}]", parts.join(", "))
         }
     }
 }
@@ -149,4 +211,9 @@ pub trait Stage: Send + Sync {
     /// Only what the stage reads, as JSON (object keys are sorted when hashed).
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value>;
     fn run(&self, ctx: &mut Ctx) -> Result<()>;
+    /// Checks the stage's own input files (outside the cache) before anything runs; the pipeline
+    /// calls it for every planned instance, so a missing or malformed file stops the run first.
+    fn preflight(&self, _cfg: &Loaded) -> Result<()> {
+        Ok(())
+    }
 }

@@ -1,4 +1,4 @@
-//! Planning and running stages, and `aniso status`.
+//! Bringing stage instances up to date, and `aniso status`, `clean`, `status --times`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
@@ -6,27 +6,35 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context, Result};
-use rayon::prelude::*;
 
-use super::cache::{write_atomic, Cache};
-use super::manifest::{artifact_hash, hash_file, slice_diff, stage_key, Manifest, MANIFEST_FILE};
-use super::progress::Progress;
-use super::{registry, Ctx, Stage, StageId};
-use crate::config::Loaded;
+use super::cache::{write_atomic, Cache, Latest, LockState};
+use super::manifest::{artifact_hash, hash_file, slice_diff, Manifest, MANIFEST_FILE};
+use super::plan::{Job, Plan};
+use super::progress::{fit, Progress, LINE_WIDTH};
+use super::registry::Graph;
+use super::scheduler::{execute, Attempt};
+use super::{Ctx, Stage, StageId};
+use crate::config::{Loaded, Net};
 
 /// Test hook: `ANISO_TEST_ABORT_IN_STAGE=<stage-dir>` aborts the process after that stage has
 /// written its files but before it is committed — exactly what a kill at that moment leaves.
 const ABORT_HOOK: &str = "ANISO_TEST_ABORT_IN_STAGE";
+/// Test hook: `ANISO_TEST_STAGE_DELAY_MS=<ms>` makes every computed stage take at least that long,
+/// so tests can kill or cancel a writer while it is computing.
+const DELAY_HOOK: &str = "ANISO_TEST_STAGE_DELAY_MS";
+/// Where the last run's timeline is kept (for `aniso status --times`).
+const LAST_RUN: &str = ".last_run.json";
 
 pub struct Pipeline<'a> {
     cfg: &'a Loaded,
-    stages: Vec<Box<dyn Stage>>,
+    pub graph: Graph,
     cache: Cache,
     pub progress: Progress,
 }
 
 /// How a stage was brought up to date.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Outcome {
     Cached,
     Computed,
@@ -35,180 +43,208 @@ pub enum Outcome {
 #[derive(Clone, Debug)]
 pub struct StageReport {
     pub id: StageId,
+    /// Every instance this artifact serves (variants with the same key).
+    pub ids: Vec<StageId>,
     pub outcome: Outcome,
     pub seconds: f64,
     pub manifest: Manifest,
+    /// Seconds since the start of the run when the stage started and ended.
+    pub started_s: f64,
+    pub ended_s: f64,
+}
+
+/// One line of `aniso status`.
+pub struct StatusLine {
+    pub id: StageId,
+    pub state: &'static str,
+    pub why: Vec<String>,
+    pub manifest: Option<Manifest>,
 }
 
 impl<'a> Pipeline<'a> {
     pub fn new(cfg: &'a Loaded, quiet: bool) -> Result<Self> {
         Ok(Pipeline {
             cfg,
-            stages: registry::stages(cfg)?,
+            graph: Graph::new(cfg)?,
             cache: Cache::new(cfg.cache_dir()),
             progress: Progress::new(quiet),
         })
     }
 
-    pub fn stage_ids(&self) -> Vec<StageId> {
-        self.stages.iter().map(|s| s.id()).collect()
+    /// What `aniso all` builds.
+    pub fn all_ids(&self) -> Vec<StageId> {
+        self.graph.all.clone()
     }
 
     fn stage(&self, id: &StageId) -> Result<&dyn Stage> {
-        self.stages
-            .iter()
-            .find(|s| s.id() == *id)
+        self.graph
+            .stages
+            .get(id)
             .map(|s| s.as_ref())
             .ok_or_else(|| anyhow!("internal: no stage {id}"))
     }
 
-    /// Resolves CLI names: `connectivity` (every instance of the kind), `connectivity[random]`
-    /// or `connectivity.random` (one network).
+    fn cfg_of(&self, id: &StageId) -> &Loaded {
+        &self.graph.configs[&id.variant_config()]
+    }
+
+    /// Resolves CLI names: `connectivity` (every base instance of the kind), `connectivity[random]`
+    /// or `connectivity.random` (one network), `spikes[random, seed 1003]` (a variant), or
+    /// `sweep[anisotropy]`.
     pub fn select(&self, names: &[String]) -> Result<Vec<StageId>> {
-        let all = self.stage_ids();
         let mut out = Vec::new();
         for name in names {
-            let norm = name.replace(['[', '.'], " ").replace(']', "");
-            let mut parts = norm.split_whitespace();
-            let kind = parts.next().unwrap_or("");
-            let net = parts.next();
-            let hits: Vec<StageId> = all
-                .iter()
-                .filter(|id| id.kind.as_str() == kind && id.seed.is_none())
-                .filter(|id| net.is_none_or(|n| id.net.map(|x| x.as_str()) == Some(n)))
+            let (kind, rest) = match name.split_once(['[', '.']) {
+                Some((k, r)) => (k.trim(), r.trim_end_matches(']')),
+                None => (name.trim(), ""),
+            };
+            let mut parts: Vec<String> = rest
+                .split(',')
+                .map(|p| p.split_whitespace().collect::<Vec<_>>().join(" "))
+                .filter(|p| !p.is_empty())
+                .collect();
+            let net = parts.first().and_then(|p| Net::parse(p));
+            if net.is_some() {
+                parts.remove(0);
+            }
+            let variant = parts.join(", ");
+            let hits: Vec<StageId> = self
+                .graph
+                .stages
+                .keys()
+                .filter(|id| id.kind.as_str() == kind)
+                .filter(|id| net.is_none() || id.net == net)
+                .filter(|id| id.variant.as_str() == variant)
                 .copied()
                 .collect();
             if hits.is_empty() {
-                let mut kinds: Vec<&str> = all.iter().map(|i| i.kind.as_str()).collect();
+                let mut kinds: Vec<&str> = self.graph.stages.keys().map(|i| i.kind.as_str()).collect();
                 kinds.dedup();
-                bail!("unknown stage `{name}`; stages are: {} (optionally with [anisotropic] or [random])", kinds.join(", "));
+                bail!(
+                    "unknown stage `{name}`; stages are: {} (optionally with [anisotropic] or [random], \
+                     and a variant such as [random, seed 1003]; `aniso status --all` lists every instance)",
+                    kinds.join(", ")
+                );
             }
             out.extend(hits);
         }
         Ok(out)
     }
 
-    /// `targets` and everything upstream of them, grouped into levels: every stage's inputs are
-    /// in earlier levels, so the stages of one level can run in parallel.
-    pub fn levels(&self, targets: &[StageId]) -> Result<Vec<Vec<StageId>>> {
-        let mut needed = BTreeSet::new();
-        let mut todo: Vec<StageId> = targets.to_vec();
-        while let Some(id) = todo.pop() {
-            if needed.insert(id) {
-                todo.extend(self.stage(&id)?.inputs());
-            }
+    /// Keys every needed instance and checks the inputs outside the cache (trajectory files, …)
+    /// before anything runs.
+    pub fn plan(&self, targets: &[StageId]) -> Result<Plan> {
+        let plan = Plan::new(&self.graph, targets)?;
+        for job in &plan.jobs {
+            self.stage(&job.id)?
+                .preflight(self.cfg_of(&job.id))
+                .with_context(|| format!("stage {}", job.id))?;
         }
-        let mut depth: BTreeMap<StageId, usize> = BTreeMap::new();
-        fn depth_of(
-            p: &Pipeline,
-            id: StageId,
-            memo: &mut BTreeMap<StageId, usize>,
-            guard: usize,
-        ) -> Result<usize> {
-            if let Some(&d) = memo.get(&id) {
-                return Ok(d);
-            }
-            if guard > 64 {
-                bail!("internal: stage graph has a cycle at {id}");
-            }
-            let mut d = 0;
-            for up in p.stage(&id)?.inputs() {
-                d = d.max(depth_of(p, up, memo, guard + 1)? + 1);
-            }
-            memo.insert(id, d);
-            Ok(d)
-        }
-        let mut levels: Vec<Vec<StageId>> = Vec::new();
-        for id in &needed {
-            let d = depth_of(self, *id, &mut depth, 0)?;
-            if levels.len() <= d {
-                levels.resize(d + 1, Vec::new());
-            }
-            levels[d].push(*id);
-        }
-        Ok(levels)
+        Ok(plan)
     }
 
     /// Brings `targets` (and their inputs) up to date.
     pub fn run(&self, targets: &[StageId]) -> Result<Vec<StageReport>> {
-        let _lock = self.cache.lock(self.progress.quiet)?;
-        self.cache.remove_orphans()?;
-        let done: Mutex<BTreeMap<StageId, (PathBuf, Manifest)>> = Mutex::new(BTreeMap::new());
-        let mut reports = Vec::new();
-        for level in self.levels(targets)? {
-            let results: Vec<Result<StageReport>> = level
-                .par_iter()
-                .map(|id| {
-                    let inputs = {
-                        let d = done.lock().expect("lock");
-                        self.stage(id)?
-                            .inputs()
-                            .iter()
-                            .map(|u| (*u, d[u].clone()))
-                            .collect()
-                    };
-                    let r = self
-                        .ensure(id, inputs)
-                        .with_context(|| format!("stage {id} failed"))?;
-                    let dir = self.cache.artifact_dir(id, &r.manifest.key);
-                    done.lock()
-                        .expect("lock")
-                        .insert(*id, (dir, r.manifest.clone()));
-                    self.progress.line(&summary_line(&r));
-                    Ok(r)
-                })
-                .collect();
-            for r in results {
-                reports.push(r?);
-            }
+        let plan = self.plan(targets)?;
+        self.run_plan(&plan)
+    }
+
+    pub fn run_plan(&self, plan: &Plan) -> Result<Vec<StageReport>> {
+        let start = Instant::now();
+        let removed = self.cache.remove_orphans()?;
+        if removed > 0 && !self.progress.quiet {
+            self.progress.line(&format!(
+                "removed {removed} leftover temporary director{} of killed runs",
+                if removed == 1 { "y" } else { "ies" }
+            ));
         }
+        let done: Mutex<Vec<Option<(PathBuf, Manifest)>>> =
+            Mutex::new(vec![None; plan.jobs.len()]);
+        self.progress.start_run(plan.jobs.len() as u64);
+        let workers = rayon::current_num_threads();
+        let run_job = |j: usize| -> Result<Attempt<StageReport>> {
+            let job = &plan.jobs[j];
+            let inputs: BTreeMap<StageId, (PathBuf, Manifest)> = {
+                let d = done.lock().expect("results");
+                job.inputs
+                    .iter()
+                    .map(|(id, u)| (*id, d[*u].clone().expect("inputs are done")))
+                    .collect()
+            };
+            let started_s = start.elapsed().as_secs_f64();
+            let attempt = self
+                .ensure(job, plan, inputs)
+                .with_context(|| format!("stage {} failed", job.id))?;
+            let Attempt::Done((outcome, seconds, manifest)) = attempt else {
+                return Ok(Attempt::Busy);
+            };
+            let dir = self.cache.artifact_dir(&job.id, &job.key);
+            done.lock().expect("results")[j] = Some((dir, manifest.clone()));
+            let report = StageReport {
+                id: job.id,
+                ids: job.ids.clone(),
+                outcome,
+                seconds,
+                manifest,
+                started_s,
+                ended_s: start.elapsed().as_secs_f64(),
+            };
+            self.progress.stage_finished(&job.id.to_string());
+            self.progress.line(&summary_line(&report));
+            Ok(Attempt::Done(report))
+        };
+        let started = |j: usize| self.progress.stage_started(&plan.jobs[j].id.to_string());
+        let result = execute(plan, workers, &run_job, &started);
+        self.progress.finish_run();
+        let reports = result?;
+        self.write_last_run(&reports, start.elapsed().as_secs_f64())?;
         Ok(reports)
     }
 
-    fn key_of(
-        &self,
-        stage: &dyn Stage,
-        inputs: &BTreeMap<StageId, (PathBuf, Manifest)>,
-    ) -> Result<(serde_json::Value, BTreeMap<String, String>, String)> {
-        let slice = stage.config_slice(self.cfg)?;
-        let hashes: BTreeMap<String, String> = inputs
-            .iter()
-            .map(|(id, (_, m))| (id.to_string(), m.artifact_hash.clone()))
-            .collect();
-        let key = stage_key(&stage.id().to_string(), stage.version(), &slice, &hashes);
-        Ok((slice, hashes, key))
-    }
-
+    /// A job's artifact: found in the cache, or computed and committed. `Busy` when another
+    /// process is computing the same key.
     fn ensure(
         &self,
-        id: &StageId,
+        job: &Job,
+        plan: &Plan,
         inputs: BTreeMap<StageId, (PathBuf, Manifest)>,
-    ) -> Result<StageReport> {
-        let stage = self.stage(id)?;
-        let (slice, hashes, key) = self.key_of(stage, &inputs)?;
-        match self.cache.lookup(id, &key) {
-            Ok(Some(manifest)) => {
-                self.publish(id, &manifest)?;
-                return Ok(StageReport {
-                    id: *id,
-                    outcome: Outcome::Cached,
-                    seconds: 0.0,
-                    manifest,
-                });
+    ) -> Result<Attempt<(Outcome, f64, Manifest)>> {
+        let id = &job.id;
+        let corrupted = match self.cache.lookup(id, &job.key) {
+            Ok(Some(manifest)) => return self.cached(job, plan, manifest),
+            Ok(None) => None,
+            Err(reason) => Some(reason),
+        };
+        let lock = match self.cache.try_lock_key(&id.dir_name(), &job.key)? {
+            LockState::Busy => return Ok(Attempt::Busy),
+            LockState::Unsupported => None,
+            LockState::Acquired(l) => Some(l),
+        };
+        // Another writer may have committed between our lookup and our lock.
+        if corrupted.is_none() {
+            if let Ok(Some(manifest)) = self.cache.lookup(id, &job.key) {
+                return self.cached(job, plan, manifest);
             }
-            Ok(None) => {}
-            Err(reason) => self.progress.warn(&format!(
-                "{id}: cached artifact failed verification ({reason}); recomputing"
-            )),
         }
-        let tmp = self.cache.temp_dir(id, &key)?;
+        if let Some(reason) = corrupted {
+            self.progress.warn(&format!(
+                "{id}: cached artifact failed verification ({reason}); recomputing"
+            ));
+            self.cache.discard(id, &job.key);
+        }
+        if lock.is_some() {
+            // We hold the key: any temporary directory of it belongs to a writer that died.
+            self.cache.remove_temps_of(id, &job.key);
+        }
+        let stage = self.stage(id)?;
+        let tmp = self.cache.temp_dir(id, &job.key)?;
         let start = Instant::now();
         let mut ctx = Ctx {
             id: *id,
-            key: key.clone(),
-            version: stage.version(),
-            cfg: self.cfg,
-            slice_json: serde_json::to_string(&slice)?,
+            key: job.key.clone(),
+            version: job.version,
+            cfg: self.cfg_of(id),
+            slice_json: serde_json::to_string(&job.slice)?,
             tmp_dir: tmp.clone(),
             inputs,
             files: Vec::new(),
@@ -220,17 +256,24 @@ impl<'a> Pipeline<'a> {
             std::fs::remove_dir_all(&tmp).ok();
             return Err(e);
         }
+        if let Some(ms) = std::env::var(DELAY_HOOK).ok().and_then(|v| v.parse().ok()) {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+        }
         if std::env::var(ABORT_HOOK).ok().as_deref() == Some(id.dir_name().as_str()) {
             std::process::abort();
         }
         let seconds = start.elapsed().as_secs_f64();
         ctx.files.sort_by(|a, b| a.name.cmp(&b.name));
         let manifest = Manifest {
-            stage: id.to_string(),
-            key: key.clone(),
-            version: stage.version(),
-            config_slice: slice,
-            inputs: hashes,
+            stage: id.dir_name(),
+            key: job.key.clone(),
+            version: job.version,
+            config_slice: job.slice.clone(),
+            inputs: job
+                .inputs
+                .iter()
+                .map(|(u, j)| (u.dir_name(), plan.jobs[*j].key.clone()))
+                .collect(),
             artifact_hash: artifact_hash(&ctx.files),
             files: ctx.files,
             publications: ctx.publications,
@@ -241,17 +284,49 @@ impl<'a> Pipeline<'a> {
             &tmp.join(MANIFEST_FILE),
             &serde_json::to_vec_pretty(&manifest)?,
         )?;
-        self.cache.commit(id, &key, &tmp, &manifest)?;
-        self.publish(id, &manifest)?;
-        Ok(StageReport {
-            id: *id,
-            outcome: Outcome::Computed,
-            seconds,
-            manifest,
-        })
+        let dest = self.cache.commit(id, &job.key, &tmp)?;
+        drop(lock);
+        // If another writer won the commit, its manifest is the one on disk.
+        let manifest = Manifest::read(&dest)?;
+        self.after_up_to_date(job, plan, &manifest)?;
+        Ok(Attempt::Done((Outcome::Computed, seconds, manifest)))
     }
 
-    /// Copies published files (figures, REPORT.md) out of the cache when the copy is missing or differs.
+    fn cached(
+        &self,
+        job: &Job,
+        plan: &Plan,
+        manifest: Manifest,
+    ) -> Result<Attempt<(Outcome, f64, Manifest)>> {
+        self.after_up_to_date(job, plan, &manifest)?;
+        Ok(Attempt::Done((Outcome::Cached, 0.0, manifest)))
+    }
+
+    /// Publishes the artifact's files and remembers each instance's key for `status`.
+    fn after_up_to_date(&self, job: &Job, plan: &Plan, m: &Manifest) -> Result<()> {
+        self.publish(&job.id, m)?;
+        for id in &job.ids {
+            let stage = self.stage(id)?;
+            let inputs = stage
+                .inputs()
+                .iter()
+                .map(|u| (u.to_string(), plan.jobs[plan.job_of[u]].key.clone()))
+                .collect();
+            self.cache.record_latest(
+                id,
+                &Latest {
+                    key: job.key.clone(),
+                    version: job.version,
+                    config_slice: job.slice.clone(),
+                    inputs,
+                },
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Copies published files (figures, REPORT.md) out of the cache when the copy is missing or
+    /// differs. Only base-config instances publish: a variant's figures would overwrite them.
     fn publish(&self, id: &StageId, m: &Manifest) -> Result<()> {
         let dir = self.cache.artifact_dir(id, &m.key);
         for p in &m.publications {
@@ -270,102 +345,233 @@ impl<'a> Pipeline<'a> {
         Ok(())
     }
 
-    /// One line per stage: fresh / stale / missing, and why.
-    pub fn status(&self) -> Result<Vec<(StageId, String, Vec<String>)>> {
-        let mut fresh: BTreeMap<StageId, (PathBuf, Manifest)> = BTreeMap::new();
+    /// The path of a committed artifact file of instance `id` (for readers outside a stage).
+    pub fn artifact_dir(&self, plan: &Plan, id: &StageId) -> PathBuf {
+        let job = &plan.jobs[plan.job_of[id]];
+        self.cache.artifact_dir(&job.id, &job.key)
+    }
+
+    /// One line per instance of `targets` (and their inputs): fresh / stale / missing, and why.
+    pub fn status(&self, targets: &[StageId]) -> Result<Vec<StatusLine>> {
+        let plan = Plan::new(&self.graph, targets)?;
         let mut out = Vec::new();
-        for level in self.levels(&self.stage_ids())? {
-            for id in level {
-                let stage = self.stage(&id)?;
-                let ups = stage.inputs();
-                let not_fresh: Vec<String> = ups
-                    .iter()
-                    .filter(|u| !fresh.contains_key(u))
-                    .map(|u| u.to_string())
-                    .collect();
-                if !not_fresh.is_empty() {
-                    let why = vec![format!("input not fresh: {}", not_fresh.join(", "))];
-                    let state = if self.cache.latest(&id).is_some() {
-                        "stale"
-                    } else {
-                        "missing"
-                    };
-                    out.push((id, state.to_string(), why));
-                    continue;
-                }
-                let inputs: BTreeMap<StageId, (PathBuf, Manifest)> =
-                    ups.iter().map(|u| (*u, fresh[u].clone())).collect();
-                let (slice, hashes, key) = self.key_of(stage, &inputs)?;
-                match self.cache.lookup(&id, &key) {
-                    Ok(Some(m)) => {
-                        fresh.insert(id, (self.cache.artifact_dir(&id, &key), m));
-                        out.push((id, "fresh".into(), vec![format!("key {}", &key[..12])]));
-                    }
-                    Err(reason) => out.push((
-                        id,
-                        "stale".into(),
-                        vec![format!("artifact failed verification: {reason}")],
-                    )),
-                    Ok(None) => match self.cache.latest(&id) {
-                        None => out.push((id, "missing".into(), vec!["never computed".into()])),
-                        Some(last) => {
-                            let mut why: Vec<String> = slice_diff(&last.config_slice, &slice)
-                                .into_iter()
-                                .map(|d| format!("config {d}"))
-                                .collect();
-                            if last.version != stage.version() {
-                                why.push(format!(
-                                    "code version {} → {}",
-                                    last.version,
-                                    stage.version()
-                                ));
-                            }
-                            for (name, h) in &hashes {
-                                if last.inputs.get(name) != Some(h) {
-                                    why.push(format!("input {name} changed"));
-                                }
-                            }
-                            if why.is_empty() {
-                                why.push("artifact for the current key is missing".into());
-                            }
-                            out.push((id, "stale".into(), why));
-                        }
+        for (id, &j) in &plan.job_of {
+            let job = &plan.jobs[j];
+            let line = match self.cache.lookup(id, &job.key) {
+                Ok(Some(m)) => StatusLine {
+                    id: *id,
+                    state: "fresh",
+                    why: vec![format!("key {}", &job.key[..12])],
+                    manifest: Some(m),
+                },
+                Err(reason) => StatusLine {
+                    id: *id,
+                    state: "stale",
+                    why: vec![format!("artifact failed verification: {reason}")],
+                    manifest: None,
+                },
+                Ok(None) => match self.cache.latest(id) {
+                    None => StatusLine {
+                        id: *id,
+                        state: "missing",
+                        why: vec!["never computed".into()],
+                        manifest: None,
                     },
+                    Some(last) => {
+                        let stage = self.stage(id)?;
+                        let mut why: Vec<String> = slice_diff(&last.config_slice, &job.slice)
+                            .into_iter()
+                            .map(|d| format!("config {d}"))
+                            .collect();
+                        if last.version != stage.version() {
+                            why.push(format!(
+                                "code version {} → {}",
+                                last.version,
+                                stage.version()
+                            ));
+                        }
+                        for u in stage.inputs() {
+                            let now = &plan.jobs[plan.job_of[&u]].key;
+                            if last.inputs.get(&u.to_string()) != Some(now) {
+                                why.push(format!("input {u} changed"));
+                            }
+                        }
+                        if why.is_empty() {
+                            why.push("artifact for the current key is missing".into());
+                        }
+                        StatusLine {
+                            id: *id,
+                            state: "stale",
+                            why,
+                            manifest: None,
+                        }
+                    }
+                },
+            };
+            out.push(line);
+        }
+        Ok(out)
+    }
+
+    /// Every instance the config defines: the base run, the ensemble and every sweep.
+    pub fn every_id(&self) -> Vec<StageId> {
+        self.graph.stages.keys().copied().collect()
+    }
+
+    /// Removes cached artifacts: all of them, or (`stale_only`) every artifact that is not the
+    /// current one of some instance the config defines (sweeps included). Temporary directories
+    /// of live writers — on any host — are never touched. Returns the artifact directories removed.
+    pub fn clean(&self, stale_only: bool) -> Result<usize> {
+        let keep: BTreeSet<PathBuf> = if stale_only {
+            let plan = Plan::new(&self.graph, &self.every_id())?;
+            plan.jobs
+                .iter()
+                .map(|j| self.cache.artifact_dir(&j.id, &j.key))
+                .collect()
+        } else {
+            BTreeSet::new()
+        };
+        self.cache.remove_orphans()?;
+        let mut removed = 0;
+        let Ok(stages) = std::fs::read_dir(&self.cache.root) else {
+            return Ok(0);
+        };
+        for stage in stages.flatten().filter(|e| e.path().is_dir()) {
+            let name = stage.file_name().to_string_lossy().to_string();
+            if name.starts_with('.') {
+                continue;
+            }
+            for entry in std::fs::read_dir(stage.path())?.flatten() {
+                let path = entry.path();
+                let file = entry.file_name().to_string_lossy().to_string();
+                if path.is_dir() && !file.starts_with(".tmp-") && !keep.contains(&path) {
+                    std::fs::remove_dir_all(&path)
+                        .with_context(|| format!("cannot remove {}", path.display()))?;
+                    removed += 1;
                 }
             }
+            // An empty stage directory goes too (a live writer's temp directory keeps it).
+            std::fs::remove_dir(stage.path()).ok();
+        }
+        if !stale_only {
+            std::fs::remove_dir_all(self.cache.root.join(".latest")).ok();
+        }
+        Ok(removed)
+    }
+
+    fn write_last_run(&self, reports: &[StageReport], wall_s: f64) -> Result<()> {
+        let stages: Vec<serde_json::Value> = reports
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "stage": r.id.to_string(), "instances": r.ids.len(), "outcome": r.outcome,
+                    "seconds": r.seconds, "started_s": r.started_s, "ended_s": r.ended_s,
+                    "key": r.manifest.key,
+                })
+            })
+            .collect();
+        let log = serde_json::json!({
+            "wall_s": wall_s,
+            "threads": rayon::current_num_threads(),
+            "host": super::cache::host_name(),
+            "stages": stages,
+        });
+        std::fs::create_dir_all(&self.cache.root)?;
+        write_atomic(
+            &self.cache.root.join(LAST_RUN),
+            &serde_json::to_vec_pretty(&log)?,
+        )
+    }
+
+    /// Where the last run's time went, per stage, longest first (from its log and manifests).
+    pub fn times(&self) -> Result<Vec<String>> {
+        let path = self.cache.root.join(LAST_RUN);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "no run recorded in {} yet (`aniso all` writes it)",
+                self.cache.root.display()
+            )
+        })?;
+        let log: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not valid JSON", path.display()))?;
+        let mut rows: Vec<(String, String, f64, f64)> = log["stages"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|s| {
+                (
+                    s["stage"].as_str().unwrap_or("?").to_string(),
+                    s["outcome"].as_str().unwrap_or("?").to_string(),
+                    s["seconds"].as_f64().unwrap_or(0.0),
+                    s["started_s"].as_f64().unwrap_or(0.0),
+                )
+            })
+            .collect();
+        rows.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
+        let total: f64 = rows.iter().map(|r| r.2).sum();
+        let wall = log["wall_s"].as_f64().unwrap_or(f64::NAN);
+        let mut out = vec![format!(
+            "last run: {wall:.1} s wall on {} thread(s), {total:.1} s of stage time, {} stages",
+            log["threads"].as_u64().unwrap_or(0),
+            rows.len()
+        )];
+        out.push(format!(
+            "{:<48} {:>9} {:>7} {:>9}",
+            "stage", "seconds", "share", "start s"
+        ));
+        for (stage, outcome, secs, start) in rows {
+            let share = if total > 0.0 { 100.0 * secs / total } else { 0.0 };
+            out.push(if outcome == "cached" {
+                format!("{:<48} {:>9} {:>7} {start:>9.1}", fit(&stage, 48), "cached", "")
+            } else {
+                format!(
+                    "{:<48} {secs:>9.2} {share:>6.1}% {start:>9.1}",
+                    fit(&stage, 48)
+                )
+            });
         }
         Ok(out)
     }
 }
 
-fn summary_line(r: &StageReport) -> String {
+/// `spikes[random, seed 1003]   computed in 0.72 s   E rate 0.1453, pool rate 0.1960` — at most
+/// [`LINE_WIDTH`] columns; the full detail is in the manifest and `aniso status --verbose`.
+pub fn summary_line(r: &StageReport) -> String {
+    let mut name = r.id.to_string();
+    if r.ids.len() > 1 {
+        name.push_str(&format!(" (+{})", r.ids.len() - 1));
+    }
     let what = match r.outcome {
         Outcome::Cached => "cached".to_string(),
         Outcome::Computed => format!("computed in {:.2} s", r.seconds),
     };
-    let files: Vec<String> = r
-        .manifest
-        .files
-        .iter()
-        .filter_map(|f| {
-            f.rows
-                .map(|n| format!("{} {} rows", f.name, group_digits(n)))
-        })
-        .collect();
     let notes: Vec<String> = r
         .manifest
         .summary
         .iter()
         .map(|(k, v)| format!("{k} {v}"))
         .collect();
-    let mut detail = files;
-    detail.extend(notes);
-    format!(
-        "{:<38} {:<20} {}",
-        r.id.to_string(),
-        what,
-        detail.join(", ")
+    // Names of sweep instances are long; keep them whole and give the notes what is left.
+    let head = format!("{:<40} {:<19}", fit(&name, 60), what);
+    fit(
+        format!("{head} {}", notes.join(", ")).trim_end(),
+        LINE_WIDTH,
     )
+}
+
+/// Every file of an artifact with its rows, and its notes (for `status --verbose`).
+pub fn detail_lines(m: &Manifest) -> Vec<String> {
+    let mut out: Vec<String> = m
+        .files
+        .iter()
+        .map(|f| match f.rows {
+            Some(n) => format!("    {} — {} rows, {} bytes", f.name, group_digits(n), group_digits(f.bytes)),
+            None => format!("    {} — {} bytes", f.name, group_digits(f.bytes)),
+        })
+        .collect();
+    out.extend(m.summary.iter().map(|(k, v)| format!("    {k}: {v}")));
+    out.push(format!("    computed in {:.2} s", m.compute_seconds));
+    out
 }
 
 pub fn group_digits(n: u64) -> String {
@@ -378,43 +584,4 @@ pub fn group_digits(n: u64) -> String {
         out.push(c);
     }
     out
-}
-
-impl Pipeline<'_> {
-    /// Removes cached artifacts: all of them, or (`stale_only`) every artifact that is not the
-    /// current, verified one of its stage. Returns how many artifact directories were removed.
-    pub fn clean(&self, stale_only: bool) -> Result<usize> {
-        let keep: BTreeSet<PathBuf> = if stale_only {
-            self.status()?
-                .into_iter()
-                .filter(|(_, state, _)| state == "fresh")
-                .filter_map(|(id, _, _)| {
-                    self.cache
-                        .latest(&id)
-                        .map(|m| self.cache.artifact_dir(&id, &m.key))
-                })
-                .collect()
-        } else {
-            BTreeSet::new()
-        };
-        let _lock = self.cache.lock(self.progress.quiet)?;
-        let mut removed = 0;
-        let Ok(stages) = std::fs::read_dir(&self.cache.root) else {
-            return Ok(0);
-        };
-        for stage in stages.flatten().filter(|e| e.path().is_dir()) {
-            for entry in std::fs::read_dir(stage.path())?.flatten() {
-                let path = entry.path();
-                if path.is_dir() && !keep.contains(&path) {
-                    std::fs::remove_dir_all(&path)
-                        .with_context(|| format!("cannot remove {}", path.display()))?;
-                    removed += 1;
-                }
-            }
-            if !stale_only {
-                std::fs::remove_dir_all(stage.path()).ok();
-            }
-        }
-        Ok(removed)
-    }
 }

@@ -1,8 +1,9 @@
-//! Stage `ensemble`: the numbers of every native-seed run in one table, and their summary.
+//! Stage `ensemble`: the numbers of every ensemble seed's run in one table, and their summary.
 //!
-//! With `[ensemble] seeds = N`, the registry adds, for each seed s = ensemble_first + i, the whole
-//! chain connectivity → spikes → stability / readout for both networks with the native generator
-//! (each cached under its own key). This stage collects their `numbers.parquet`.
+//! With `[ensemble] seeds = N`, the registry adds, for each seed s = ensemble_first + i, a config
+//! variant (`ensemble.generator`, both network seeds = s) and its whole chain connectivity →
+//! spikes → stability / readout for both networks, each cached under its own key. This stage
+//! collects their `numbers.parquet`.
 //!
 //! * `ensemble.parquet`: `seed: u64`, `statistic`, `network`, `convention: str`, `value: f64`
 //! * `ensemble_summary.parquet`: `statistic`, `network`, `convention`, `n: u32`, `mean`, `sd` (ddof 1),
@@ -21,8 +22,8 @@ use crate::pipeline::{Ctx, Stage, StageId, StageKind};
 use crate::table::{Column, Table};
 
 pub struct EnsembleStage {
-    /// Every per-seed stage that writes `numbers.parquet`.
-    pub members: Vec<StageId>,
+    /// Every per-seed stage that writes `numbers.parquet`, with its seed.
+    pub members: Vec<(u64, StageId)>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -70,17 +71,17 @@ impl Stage for EnsembleStage {
         1
     }
     fn inputs(&self) -> Vec<StageId> {
-        self.members.clone()
+        self.members.iter().map(|(_, id)| *id).collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
-        Ok(json!({ "seeds": cfg.config.ensemble.seeds, "first": cfg.config.seeds.ensemble_first }))
+        let seeds: Vec<u64> = self.members.iter().map(|(s, _)| *s).collect();
+        Ok(json!({ "seeds": seeds, "generator": cfg.config.ensemble.generator }))
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let mut rows = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut groups: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
-        for id in &self.members {
-            let seed = id.seed.expect("ensemble members carry a seed");
-            for r in Numbers::from_table(&ctx.read(id, NUMBERS)?)?.rows {
+        for &(seed, id) in &self.members {
+            for r in Numbers::from_table(&ctx.read(&id, NUMBERS)?)?.rows {
                 groups
                     .entry((r.statistic.clone(), r.network.clone(), r.convention.clone()))
                     .or_default()
@@ -138,7 +139,7 @@ impl Stage for EnsembleStage {
             "seeds",
             self.members
                 .iter()
-                .filter_map(|m| m.seed)
+                .map(|(seed, _)| seed)
                 .collect::<std::collections::BTreeSet<_>>()
                 .len(),
         );

@@ -15,12 +15,12 @@ use super::protocol::{run_protocol, ProtocolOutput, ProtocolParams, Reservoir};
 use crate::config::{Config, Loaded, LoihiNeuron, Net};
 use crate::network::stage::network_from_tables;
 use crate::network::Network;
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
 use crate::table::{Column, Table};
 
 pub struct SpikesStage {
     pub net: Net,
-    pub ensemble_seed: Option<u64>,
+    pub variant: VariantName,
 }
 
 /// The config's compartment section as simulator parameters (ranges were validated on load).
@@ -124,13 +124,13 @@ pub fn spikes_from_table(t: &Table) -> Result<Vec<(u16, u32, u32)>> {
 
 impl SpikesStage {
     fn connectivity(&self) -> StageId {
-        StageId::for_net(StageKind::Connectivity, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Connectivity, self.net).in_variant(self.variant)
     }
 }
 
 impl Stage for SpikesStage {
     fn id(&self) -> StageId {
-        StageId::for_net(StageKind::Spikes, self.net).with_seed(self.ensemble_seed)
+        StageId::for_net(StageKind::Spikes, self.net).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         1

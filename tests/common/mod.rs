@@ -29,7 +29,10 @@ impl Workspace {
     }
 
     pub fn with_ensemble(seeds: u32, edit: &[(&str, &str)]) -> Workspace {
-        let dir = tempfile::tempdir().expect("temp dir");
+        Workspace::with_ensemble_in(tempfile::tempdir().expect("temp dir"), seeds, edit)
+    }
+
+    fn with_ensemble_in(dir: tempfile::TempDir, seeds: u32, edit: &[(&str, &str)]) -> Workspace {
         let text =
             std::fs::read_to_string(repo_root().join("pipeline.toml")).expect("pipeline.toml");
         let ws = Workspace { dir };
@@ -50,6 +53,34 @@ impl Workspace {
                 .unwrap();
             }
         }
+        ws
+    }
+
+    /// A workspace with 30 × 30 E / 15 × 15 I networks (a quarter of the paper's, connection
+    /// probabilities × 4 so that every neuron keeps the paper's number of inputs) and the small
+    /// sweep `tiny` (shift 0 and 1 × 2 seeds × both networks): cheap enough to run a sweep many
+    /// times in a test, with every stage of the real pipeline.
+    pub fn small(edit: &[(&str, &str)]) -> Workspace {
+        Workspace::small_in(tempfile::tempdir().expect("temp dir"), edit)
+    }
+
+    /// [`Workspace::small`] in a given (temporary) directory, e.g. one under the target dir for
+    /// a workspace that lives as long as the test binary.
+    pub fn small_in(dir: tempfile::TempDir, edit: &[(&str, &str)]) -> Workspace {
+        let mut all: Vec<(&str, &str)> = vec![
+            ("exc_side = 60", "exc_side = 30"),
+            ("inh_side = 30", "inh_side = 15"),
+            ("exc_side = 60", "exc_side = 30"),
+            ("inh_side = 30", "inh_side = 15"),
+            ("p_conn = 0.05", "p_conn = 0.2"),
+            ("p_conn = 0.035", "p_conn = 0.14"),
+            ("patch_row = 24", "patch_row = 12"),
+            ("patch_col = 44", "patch_col = 20"),
+        ];
+        all.extend_from_slice(edit);
+        let ws = Workspace::with_ensemble_in(dir, 0, &all);
+        let text = std::fs::read_to_string(ws.config()).unwrap();
+        ws.write_config(&format!("{text}{TINY_SWEEP}"));
         ws
     }
 
@@ -90,9 +121,9 @@ impl Workspace {
         self.path().join("data/cache")
     }
 
-    /// The current artifact directory of a stage (`latest.json` names its key).
+    /// The current artifact directory of a base-config stage (`.latest/` names its key).
     pub fn artifact_dir(&self, stage_dir: &str) -> PathBuf {
-        let latest = self.cache().join(stage_dir).join("latest.json");
+        let latest = self.cache().join(".latest").join(stage_dir).join("base.json");
         let text = std::fs::read_to_string(&latest)
             .unwrap_or_else(|_| panic!("{} missing", latest.display()));
         let m: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -108,6 +139,17 @@ impl Workspace {
             .0
     }
 }
+
+/// The sweep of [`Workspace::small`].
+pub const TINY_SWEEP: &str = r#"
+[sweeps.tiny]
+seeds = 2
+networks = ["anisotropic", "random"]
+stages = ["stability", "readout"]
+
+[sweeps.tiny.axes]
+"network.anisotropic.shift_grid_units" = [0, 1]
+"#;
 
 /// Replaces each line starting with one of the prefixes by its replacement; panics if a prefix
 /// matches no line (a test that edits nothing would test nothing).

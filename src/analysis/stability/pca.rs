@@ -176,12 +176,21 @@ pub fn pca_gram(x: MatRef<'_, f64>, k: usize) -> Result<Vec<Vec<f64>>> {
         Par::Seq,
     );
     let (vals, u) = crate::stats::linalg::eigh(gram.as_ref())?;
-    // eigh sorts ascending: the top components are the last columns.
+    // eigh sorts ascending: the top components are the last columns. A component without
+    // variance (activity of rank < k, e.g. a network that falls silent) has no direction: its
+    // scores are NaN, so every number built on it is NaN rather than an arbitrary eigenvector's.
     let top: Vec<usize> = (0..k).map(|c| n - 1 - c).collect();
-    if vals[top[k - 1]] <= f64::EPSILON * n as f64 * vals[n - 1].abs() {
-        bail!("PCA: component {k} has zero variance (the binned activity has rank < {k})");
-    }
-    let u_top = Mat::<f64>::from_fn(n, k, |i, c| u[(i, top[c])] / (dof * vals[top[c]]).sqrt());
+    let defined: Vec<bool> = top
+        .iter()
+        .map(|&t| vals[t] > f64::EPSILON * n as f64 * vals[n - 1].abs() && vals[t] > 0.0)
+        .collect();
+    let u_top = Mat::<f64>::from_fn(n, k, |i, c| {
+        if defined[c] {
+            u[(i, top[c])] / (dof * vals[top[c]]).sqrt()
+        } else {
+            0.0
+        }
+    });
     let mut v = Mat::<f64>::zeros(p, k);
     matmul(
         v.as_mut(),
@@ -214,6 +223,10 @@ pub fn pca_gram(x: MatRef<'_, f64>, k: usize) -> Result<Vec<Vec<f64>>> {
         Par::Seq,
     );
     Ok((0..k)
-        .map(|c| (0..n).map(|i| scores[(i, c)]).collect())
+        .map(|c| {
+            (0..n)
+                .map(|i| if defined[c] { scores[(i, c)] } else { f64::NAN })
+                .collect()
+        })
         .collect())
 }

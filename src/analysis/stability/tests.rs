@@ -200,6 +200,15 @@ fn pca_routes_agree_on_wide_binned_spikes() {
 }
 
 #[test]
+fn a_component_without_variance_has_nan_scores() {
+    // Rank 1: every row is a multiple of one pattern, so PC2 has no direction.
+    let x = Mat::<f64>::from_fn(6, 4, |i, j| (i as f64) * [1.0, 2.0, 0.0, 1.0][j]);
+    let s = pca_gram(x.as_ref(), 2).unwrap();
+    assert!(s[0].iter().all(|v| v.is_finite()));
+    assert!(s[1].iter().all(|v| v.is_nan()));
+}
+
+#[test]
 fn identical_trials_have_zero_pca_spread_in_both_variants() {
     let one = random_cube(1, 60, 210, 0.2, 9);
     let spikes: Vec<(u16, u32, u32)> = (0..5u16)

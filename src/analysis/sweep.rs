@@ -1,0 +1,157 @@
+//! Stage `sweep[NAME]`: every chain of one sweep in one long table, its summary per point, the
+//! figure and the sweep's section of SWEEPS.md.
+//!
+//! | file | what |
+//! |---|---|
+//! | `sweep.parquet` | one row per (point, seed, network, metric, convention): `point: u32`, one column per axis (named by its dotted key), `seed: u64`, `network`, `metric`, `convention: str`, `value: f64` |
+//! | `sweep_summary.parquet` | one row per (point, network, metric, convention): `n`, `mean`, `sd`, 95 % CI, and Mann–Whitney (both conventions) and Welch p-values against the default point and against the random network |
+//! | `sweep_NAME.png/.svg` | one panel per metric: mean ± 95 % CI against the axis, seeds as dots, the random control as a band |
+//! | `section.md` | the sweep's section of SWEEPS.md: a table and one sentence per metric by a stated rule |
+
+mod figure;
+mod markdown;
+mod summary;
+
+use anyhow::Result;
+use serde_json::json;
+
+pub use markdown::{sweeps_markdown, RULES};
+pub use summary::{metric_values, MetricRow, SummaryRow, METRICS};
+
+use crate::config::{Loaded, Net, Sweep};
+use crate::numbers::{Numbers, FILE as NUMBERS};
+use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
+use crate::table::{Column, Table};
+
+/// One chain stage the sweep reads: which point and seed it belongs to.
+#[derive(Clone, Debug)]
+pub struct SweepMember {
+    pub point: usize,
+    pub seed: u64,
+    pub id: StageId,
+}
+
+pub struct SweepStage {
+    pub sweep: Sweep,
+    pub members: Vec<SweepMember>,
+}
+
+impl Stage for SweepStage {
+    fn id(&self) -> StageId {
+        StageId::new(StageKind::Sweep).in_variant(VariantName::new(&self.sweep.name))
+    }
+    fn version(&self) -> u32 {
+        1
+    }
+    fn inputs(&self) -> Vec<StageId> {
+        self.members.iter().map(|m| m.id).collect()
+    }
+    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
+        let s = &self.sweep;
+        let c = &cfg.config;
+        Ok(json!({
+            "name": s.name,
+            "axes": s.axes.iter().map(|(k, v)| json!({"key": k, "values": v})).collect::<Vec<_>>(),
+            "points": s.points.len(),
+            "default_point": s.default_point,
+            "seeds": s.seeds(c),
+            "generator": s.def.generator,
+            "networks": s.def.networks,
+            "stages": s.def.stages,
+            "convention": c.stats.convention,
+            "figures": { "width_px": c.figures.width_px, "height_px": c.figures.height_px },
+            "figures_dir": c.paths.figures_dir,
+        }))
+    }
+    fn run(&self, ctx: &mut Ctx) -> Result<()> {
+        let mut rows = Vec::new();
+        for m in &self.members {
+            let numbers = Numbers::from_table(&ctx.read(&m.id, NUMBERS)?)?;
+            rows.extend(metric_values(&numbers, m.id.kind, m.point, m.seed));
+        }
+        rows.sort_by(|a, b| a.sort_key().cmp(&b.sort_key()));
+        ctx.write("sweep.parquet", &self.long_table(&rows))?;
+        let summary = summary::summarise_points(&rows, self.sweep.default_point);
+        ctx.write("sweep_summary.parquet", &self.summary_table(&summary))?;
+        let convention = ctx.config().stats.convention;
+        let fig = figure::SweepFigure::new(&self.sweep, &rows, &summary, convention);
+        let f = &ctx.config().figures;
+        let size = (f.width_px * 2, f.height_px * 2);
+        crate::figures::save(ctx, &format!("sweep_{}", self.sweep.name), size, &fig)?;
+        let section =
+            markdown::section(&self.sweep, &ctx.config().seeds, &summary, convention);
+        ctx.write_bytes("section.md", section.as_bytes())?;
+        ctx.note("chains", self.chains());
+        ctx.note("rows", rows.len());
+        Ok(())
+    }
+}
+
+impl SweepStage {
+    fn chains(&self) -> usize {
+        let mut c: Vec<(usize, u64, Option<Net>)> = self
+            .members
+            .iter()
+            .map(|m| (m.point, m.seed, m.id.net))
+            .collect();
+        c.sort();
+        c.dedup();
+        c.len()
+    }
+
+    /// The axis columns of a table whose rows belong to `points`.
+    fn axis_columns(&self, points: &[usize], mut t: Table) -> Table {
+        for (a, (key, values)) in self.sweep.axes.iter().enumerate() {
+            let at = |p: usize| &self.sweep.points[p].values[a].1;
+            let col = if values.iter().all(|v| v.is_integer()) {
+                Column::I64(points.iter().map(|&p| at(p).as_integer().unwrap_or(0)).collect())
+            } else if values.iter().all(|v| v.is_integer() || v.is_float()) {
+                Column::F64(
+                    points
+                        .iter()
+                        .map(|&p| {
+                            let v = at(p);
+                            v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap_or(f64::NAN)
+                        })
+                        .collect(),
+                )
+            } else {
+                Column::Str(points.iter().map(|&p| crate::config::sweeps::show(at(p))).collect())
+            };
+            t = t.with(key, col);
+        }
+        t
+    }
+
+    fn long_table(&self, rows: &[MetricRow]) -> Table {
+        let points: Vec<usize> = rows.iter().map(|r| r.point).collect();
+        let t = Table::new().with("point", Column::U32(points.iter().map(|&p| p as u32).collect()));
+        self.axis_columns(&points, t)
+            .with("seed", Column::U64(rows.iter().map(|r| r.seed).collect()))
+            .with("network", Column::Str(rows.iter().map(|r| r.network.as_str().to_string()).collect()))
+            .with("metric", Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()))
+            .with("convention", Column::Str(rows.iter().map(|r| r.convention.clone()).collect()))
+            .with("value", Column::F64(rows.iter().map(|r| r.value).collect()))
+    }
+
+    fn summary_table(&self, rows: &[SummaryRow]) -> Table {
+        let points: Vec<usize> = rows.iter().map(|r| r.point).collect();
+        let f = |g: &dyn Fn(&SummaryRow) -> f64| Column::F64(rows.iter().map(g).collect());
+        let t = Table::new().with("point", Column::U32(points.iter().map(|&p| p as u32).collect()));
+        self.axis_columns(&points, t)
+            .with("network", Column::Str(rows.iter().map(|r| r.network.as_str().to_string()).collect()))
+            .with("metric", Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()))
+            .with("convention", Column::Str(rows.iter().map(|r| r.convention.clone()).collect()))
+            .with("n", Column::U32(rows.iter().map(|r| r.stats.n as u32).collect()))
+            .with("mean", f(&|r| r.stats.mean))
+            .with("sd", f(&|r| r.stats.sd))
+            .with("ci95_low", f(&|r| r.stats.ci95.0))
+            .with("ci95_high", f(&|r| r.stats.ci95.1))
+            .with("mwu_p_vs_default_paper", f(&|r| r.vs_default.mwu_paper))
+            .with("mwu_p_vs_default_modern", f(&|r| r.vs_default.mwu_modern))
+            .with("welch_p_vs_default", f(&|r| r.vs_default.welch))
+            .with("mwu_p_vs_random_paper", f(&|r| r.vs_random.mwu_paper))
+            .with("mwu_p_vs_random_modern", f(&|r| r.vs_random.mwu_modern))
+            .with("welch_p_vs_random", f(&|r| r.vs_random.welch))
+    }
+}

@@ -1,0 +1,266 @@
+//! `figures/sweep_NAME.png/.svg`: one panel per metric — the anisotropic network's mean ± 95 % CI
+//! against the axis with its seeds as dots, the random control as a shaded band (mean ± CI).
+
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::summary::{metric, MetricRow, SummaryRow};
+use crate::config::{Convention, Net, Sweep};
+use crate::figures::canvas::figure_title;
+use crate::figures::style::{self, FONT, TICK_PX};
+use crate::figures::{plot_err, Figure};
+
+pub struct SweepFigure {
+    title: String,
+    x_label: String,
+    /// x position and tick label of every point.
+    xs: Vec<(f64, String)>,
+    panels: Vec<Panel>,
+}
+
+struct Panel {
+    label: String,
+    /// Per network: per point (mean, ci_low, ci_high) and the seeds' values.
+    series: Vec<(Net, Vec<(f64, f64, f64)>, Vec<Vec<f64>>)>,
+}
+
+fn font(px: u32) -> TextStyle<'static> {
+    (FONT, px).into_font().color(&BLACK)
+}
+
+impl SweepFigure {
+    pub fn new(
+        sweep: &Sweep,
+        rows: &[MetricRow],
+        summary: &[SummaryRow],
+        convention: Convention,
+    ) -> SweepFigure {
+        let numeric_axis = sweep.axes.len() == 1
+            && sweep.axes[0]
+                .1
+                .iter()
+                .all(|v| v.is_integer() || v.is_float());
+        let xs: Vec<(f64, String)> = sweep
+            .points
+            .iter()
+            .map(|p| {
+                let v = &p.values[0].1;
+                let x = if numeric_axis {
+                    v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap_or(0.0)
+                } else {
+                    p.index as f64
+                };
+                let label = if sweep.axes.len() == 1 {
+                    crate::config::sweeps::show(v)
+                } else {
+                    format!("p{}", p.index)
+                };
+                (x, label)
+            })
+            .collect();
+        let x_label = if sweep.axes.len() == 1 {
+            sweep.axes[0].0.clone()
+        } else {
+            sweep
+                .points
+                .iter()
+                .map(|p| format!("p{}: {}", p.index, p.label()))
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        let mut names: Vec<&'static str> = rows.iter().map(|r| r.metric).collect();
+        names.dedup();
+        names.sort_by_key(|n| super::METRICS.iter().position(|m| m.name == *n));
+        names.dedup();
+        let panels = names
+            .into_iter()
+            .filter_map(|name| {
+                let m = metric(name)?;
+                let conv_of = |r: &SummaryRow| r.convention.is_empty() || r.convention == convention.as_str();
+                let tf = |v: f64| if m.log10 { v.log10() } else { v };
+                let series: Vec<_> = Net::ALL
+                    .into_iter()
+                    .filter_map(|net| {
+                        let mut per_point: Vec<&SummaryRow> = summary
+                            .iter()
+                            .filter(|r| r.metric == name && r.network == net && conv_of(r))
+                            .collect();
+                        per_point.sort_by_key(|r| r.point);
+                        if per_point.is_empty() {
+                            return None;
+                        }
+                        let stats = per_point
+                            .iter()
+                            .map(|r| {
+                                if m.log10 {
+                                    // The CI of a log makes no sense for p-values; show the median's
+                                    // log and the range of the seeds instead.
+                                    let logs: Vec<f64> = r.values.iter().map(|&v| tf(v)).filter(|v| v.is_finite()).collect();
+                                    let lo = logs.iter().copied().fold(f64::INFINITY, f64::min);
+                                    let hi = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                                    (median(&logs), lo, hi)
+                                } else {
+                                    (r.stats.mean, r.stats.ci95.0, r.stats.ci95.1)
+                                }
+                            })
+                            .collect();
+                        let dots = per_point
+                            .iter()
+                            .map(|r| r.values.iter().map(|&v| tf(v)).collect())
+                            .collect();
+                        Some((net, stats, dots))
+                    })
+                    .collect();
+                let conv = if summary.iter().any(|r| r.metric == name && !r.convention.is_empty()) {
+                    format!(" ({} convention)", convention.as_str())
+                } else {
+                    String::new()
+                };
+                Some(Panel {
+                    label: format!("{}{conv}", m.label),
+                    series,
+                })
+            })
+            .collect();
+        SweepFigure {
+            title: format!(
+                "Sweep `{}`: {} seeds per point ({} generator)",
+                sweep.name,
+                sweep.def.seeds,
+                sweep.def.generator.as_str()
+            ),
+            x_label,
+            xs,
+            panels,
+        }
+    }
+}
+
+fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+fn colour(net: Net) -> RGBColor {
+    match net {
+        Net::Anisotropic => style::ANISO,
+        Net::Random => style::RANDOM,
+    }
+}
+
+impl Figure for SweepFigure {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        figure_title(root, &self.title)?;
+        let (w, h) = root.dim_in_pixel();
+        let body = root.margin(48, 40, 10, 10);
+        let n = self.panels.len().max(1);
+        let cols = (n as f64).sqrt().ceil() as usize;
+        let rows = n.div_ceil(cols);
+        let cells = body.split_evenly((rows, cols));
+        for (panel, area) in self.panels.iter().zip(&cells) {
+            self.draw_panel(panel, area)?;
+        }
+        let legend = format!(
+            "x: {}   ·   ● seeds, line: mean ± 95 % CI (p-values: median and range of seeds)   ·   anisotropic (blue), random control (orange band)",
+            self.x_label
+        );
+        root.draw_text(
+            &crate::pipeline::progress::fit(&legend, (w as usize / 9).max(40)),
+            &font(TICK_PX),
+            (10, h as i32 - 30),
+        )
+        .map_err(plot_err)?;
+        Ok(())
+    }
+}
+
+impl SweepFigure {
+    fn draw_panel<DB: DrawingBackend>(&self, p: &Panel, area: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let xs: Vec<f64> = self.xs.iter().map(|x| x.0).collect();
+        let (x0, x1) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let pad = ((x1 - x0) * 0.1).max(0.5);
+        let all: Vec<f64> = p
+            .series
+            .iter()
+            .flat_map(|(_, s, d)| s.iter().flat_map(|t| [t.0, t.1, t.2]).chain(d.iter().flatten().copied()))
+            .filter(|v| v.is_finite())
+            .collect();
+        let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let ypad = ((hi - lo) * 0.08).max(1e-9 + hi.abs() * 1e-3);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&p.label, font(TICK_PX + 2))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0 - pad)..(x1 + pad), (lo - ypad)..(hi + ypad))
+            .map_err(plot_err)?;
+        let ticks = self.xs.clone();
+        chart
+            .configure_mesh()
+            .x_labels(self.xs.len().min(12))
+            .x_label_formatter(&|v| {
+                ticks
+                    .iter()
+                    .find(|t| (t.0 - v).abs() < 1e-9)
+                    .map(|t| t.1.clone())
+                    .unwrap_or_default()
+            })
+            .y_labels(5)
+            .y_label_formatter(&|v| super::markdown::sig(*v))
+            .label_style(font(TICK_PX))
+            .light_line_style(WHITE)
+            .draw()
+            .map_err(plot_err)?;
+        // Random first, as a band underneath.
+        for (net, stats, dots) in p.series.iter().rev() {
+            let c = colour(*net);
+            let pts: Vec<(f64, (f64, f64, f64))> = xs.iter().copied().zip(stats.iter().copied()).filter(|(_, s)| s.0.is_finite()).collect();
+            if *net == Net::Random {
+                let mut poly: Vec<(f64, f64)> = pts.iter().filter(|(_, s)| s.1.is_finite()).map(|(x, s)| (*x, s.1)).collect();
+                poly.extend(pts.iter().rev().filter(|(_, s)| s.2.is_finite()).map(|(x, s)| (*x, s.2)));
+                if poly.len() >= 2 {
+                    chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.25).filled()))).map_err(plot_err)?;
+                }
+            } else {
+                for (x, s) in &pts {
+                    if s.1.is_finite() && s.2.is_finite() {
+                        chart
+                            .draw_series(std::iter::once(PathElement::new(vec![(*x, s.1), (*x, s.2)], c.stroke_width(2))))
+                            .map_err(plot_err)?;
+                    }
+                }
+            }
+            chart
+                .draw_series(LineSeries::new(pts.iter().map(|(x, s)| (*x, s.0)), c.stroke_width(2)))
+                .map_err(plot_err)?;
+            let jitter = (x1 - x0).max(1.0) * 0.015;
+            for (x, seeds) in xs.iter().zip(dots) {
+                let k = seeds.len().max(1) as f64;
+                chart
+                    .draw_series(seeds.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
+                        let dx = (i as f64 - (k - 1.0) / 2.0) / k * 2.0 * jitter;
+                        Circle::new((x + dx, v), 3, c.mix(0.6).filled())
+                    }))
+                    .map_err(plot_err)?;
+            }
+        }
+        Ok(())
+    }
+}

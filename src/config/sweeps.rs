@@ -1,0 +1,445 @@
+//! `[sweeps.NAME]` and `[ensemble]`: families of networks as *variants* of the base config.
+//!
+//! A variant is the base config with a few keys overridden (dotted key → TOML value). The seed
+//! ensemble is one variant per seed; a sweep is one variant per (point, seed), where a point sets
+//! every axis key to one of its values (the full grid, or the axes paired with `zip = true`).
+//! Every variant is built and validated when the config is loaded, so a bad axis value stops the
+//! run before anything is computed, with the axis's line.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::{Config, Generator, KeyLocator, Net};
+
+/// How far each chain of a sweep runs.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum ChainStage {
+    Connectivity,
+    Spikes,
+    Stability,
+    Readout,
+}
+
+impl ChainStage {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ChainStage::Connectivity => "connectivity",
+            ChainStage::Spikes => "spikes",
+            ChainStage::Stability => "stability",
+            ChainStage::Readout => "readout",
+        }
+    }
+}
+
+fn pelenet() -> Generator {
+    Generator::Pelenet
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// Seeds per point: `seeds.ensemble_first`, `+1`, … (both networks get the same seed).
+    pub seeds: u32,
+    /// Generator of the sweep's networks (default: the authors' `pelenet`).
+    #[serde(default = "pelenet")]
+    pub generator: Generator,
+    pub networks: Vec<Net>,
+    pub stages: Vec<ChainStage>,
+    /// Pair the axes' values (all axes equally long) instead of taking the full grid.
+    #[serde(default)]
+    pub zip: bool,
+    /// Dotted config key → the values it takes.
+    pub axes: toml::Table,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EnsembleSection {
+    pub seeds: u32,
+    /// Generator of the ensemble's networks (default: the authors' `pelenet`).
+    #[serde(default = "pelenet")]
+    pub generator: Generator,
+}
+
+/// One point of a sweep: a value for every axis, in axis order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepPoint {
+    pub index: usize,
+    pub values: Vec<(String, toml::Value)>,
+}
+
+impl SweepPoint {
+    /// `shift_grid_units=2, omitted_per_trial=4`: the last part of each key and its value.
+    pub fn label(&self) -> String {
+        self.values
+            .iter()
+            .map(|(k, v)| format!("{}={}", k.rsplit('.').next().unwrap_or(k), show(v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A TOML scalar as a user wrote it (strings without quotes).
+pub fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// A sweep with its axes in the order the config file lists them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    pub name: String,
+    pub def: SweepSection,
+    pub axes: Vec<(String, Vec<toml::Value>)>,
+    pub points: Vec<SweepPoint>,
+    /// The point whose values equal the base config's (what "against the default" compares with).
+    pub default_point: Option<usize>,
+}
+
+impl Sweep {
+    pub fn seeds(&self, cfg: &Config) -> Vec<u64> {
+        (0..self.def.seeds as u64)
+            .map(|i| cfg.seeds.ensemble_first + i)
+            .collect()
+    }
+}
+
+/// The overrides that give both networks seed `seed` from `generator`.
+pub fn seed_overrides(generator: Generator, seed: u64) -> Vec<(String, toml::Value)> {
+    vec![
+        (
+            "network.generator".into(),
+            toml::Value::String(generator.as_str().into()),
+        ),
+        (
+            "seeds.network_anisotropic".into(),
+            toml::Value::Integer(seed as i64),
+        ),
+        (
+            "seeds.network_random".into(),
+            toml::Value::Integer(seed as i64),
+        ),
+    ]
+}
+
+/// Sections an axis may not vary: they name files, define the families themselves, or are set
+/// per variant by the seeds.
+const NOT_AN_AXIS: [&str; 4] = ["paths.", "sweeps.", "ensemble.", "seeds."];
+
+/// Looks up a dotted key in a TOML document.
+pub fn get_dotted<'a>(doc: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let mut parts = key.split('.');
+    let mut cur = doc.get(parts.next()?)?;
+    for p in parts {
+        cur = cur.as_table()?.get(p)?;
+    }
+    Some(cur)
+}
+
+/// Sets an existing dotted key in a TOML document.
+pub fn set_dotted(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, path) = parts.split_last().ok_or("empty key")?;
+    let mut cur = doc;
+    for p in path {
+        cur = cur
+            .get_mut(*p)
+            .and_then(|v| v.as_table_mut())
+            .ok_or_else(|| format!("`{key}` is not a key of the config"))?;
+    }
+    match cur.get(*last) {
+        Some(v) if !v.is_table() => {
+            cur.insert(last.to_string(), value);
+            Ok(())
+        }
+        Some(_) => Err(format!("`{key}` is a table, not a value")),
+        None => Err(format!("`{key}` is not a key of the config")),
+    }
+}
+
+/// The base config with `overrides` applied, deserialized and validated. Errors are plain
+/// messages; the caller says which sweep point they belong to.
+pub fn apply_overrides(
+    doc: &toml::Table,
+    overrides: &[(String, toml::Value)],
+    loc: &KeyLocator,
+) -> Result<Config, Vec<String>> {
+    let mut doc = doc.clone();
+    for (k, v) in overrides {
+        set_dotted(&mut doc, k, v.clone()).map_err(|e| vec![e])?;
+    }
+    let config: Config = toml::Value::Table(doc)
+        .try_into()
+        .map_err(|e: toml::de::Error| vec![e.message().trim().to_string()])?;
+    let problems = config.validate(loc);
+    if problems.is_empty() {
+        Ok(config)
+    } else {
+        Err(problems.iter().map(|p| p.trim().to_string()).collect())
+    }
+}
+
+fn numeric(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    }
+}
+
+/// Equal as config values: numbers by value (1 == 1.0), everything else structurally.
+pub fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
+    match (numeric(a), numeric(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Builds every sweep of `config`, checking each definition and every point's config. Problems
+/// are `line N: `key`: …` lines like the rest of validation.
+pub fn build_sweeps(
+    config: &Config,
+    doc: &toml::Table,
+    loc: &KeyLocator,
+) -> Result<Vec<Sweep>, Vec<String>> {
+    let mut problems = Vec::new();
+    let mut sweeps = Vec::new();
+    for (name, def) in &config.sweeps {
+        match build_sweep(name, def, doc, loc) {
+            Ok(s) => sweeps.push(s),
+            Err(p) => problems.extend(p),
+        }
+    }
+    if problems.is_empty() {
+        Ok(sweeps)
+    } else {
+        Err(problems)
+    }
+}
+
+fn build_sweep(
+    name: &str,
+    def: &SweepSection,
+    doc: &toml::Table,
+    loc: &KeyLocator,
+) -> Result<Sweep, Vec<String>> {
+    let base = format!("sweeps.{name}");
+    let mut p = Vec::new();
+    let mut fail = |key: &str, msg: String| p.push(format!("  {}: {msg}", loc.describe(key)));
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        fail(
+            &base,
+            format!("sweep name `{name}` may use only letters, digits, `_` and `-` (it names files)"),
+        );
+    }
+    if def.seeds == 0 || def.seeds > 1000 {
+        fail(
+            &format!("{base}.seeds"),
+            format!("{} is outside 1..=1000 (seeds per point)", def.seeds),
+        );
+    }
+    if def.networks.is_empty() || has_duplicates(&def.networks) {
+        fail(
+            &format!("{base}.networks"),
+            "must list `anisotropic` and/or `random`, each once".into(),
+        );
+    }
+    if def.stages.is_empty() || has_duplicates(&def.stages) {
+        fail(
+            &format!("{base}.stages"),
+            "must list chain stages (connectivity, spikes, stability, readout), each once".into(),
+        );
+    }
+    // Axes in the order of their lines in the file (toml tables are sorted by key).
+    let mut axes: Vec<(String, Vec<toml::Value>)> = Vec::new();
+    let axis_key = |k: &str| format!("{base}.axes.{k}");
+    let mut keyed: Vec<(&String, &toml::Value)> = def.axes.iter().collect();
+    keyed.sort_by_key(|(k, _)| loc.line(&axis_key(k)).unwrap_or(usize::MAX));
+    if keyed.is_empty() {
+        fail(
+            &format!("{base}.axes"),
+            "a sweep needs at least one axis (`\"section.key\" = [values]`)".into(),
+        );
+    }
+    for (key, values) in keyed {
+        let at = axis_key(key);
+        if NOT_AN_AXIS.iter().any(|s| key.starts_with(s)) {
+            fail(
+                &at,
+                format!("`{key}` cannot be an axis (paths, seeds, ensemble and sweeps are not swept)"),
+            );
+            continue;
+        }
+        let Some(current) = get_dotted(doc, key) else {
+            fail(&at, format!("`{key}` is not a key of the config"));
+            continue;
+        };
+        if current.is_table() || current.is_array() {
+            fail(&at, format!("`{key}` is not a number or string; only those can be swept"));
+            continue;
+        }
+        let Some(list) = values.as_array() else {
+            fail(&at, "an axis is a list of values, e.g. `[0, 1, 2]`".into());
+            continue;
+        };
+        if list.is_empty() {
+            fail(&at, "the axis has no values".into());
+            continue;
+        }
+        if let Some(bad) = list
+            .iter()
+            .find(|v| !(v.is_integer() || v.is_float() || v.is_str()))
+        {
+            fail(&at, format!("{bad} is not a number or string"));
+            continue;
+        }
+        axes.push((key.clone(), list.clone()));
+    }
+    if def.zip && axes.windows(2).any(|w| w[0].1.len() != w[1].1.len()) {
+        fail(
+            &format!("{base}.zip"),
+            format!(
+                "zip = true pairs the axes' values, so they must be equally long (lengths {})",
+                axes.iter()
+                    .map(|a| a.1.len().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        );
+    }
+    if !p.is_empty() {
+        return Err(p);
+    }
+    let points = points(&axes, def.zip);
+    let mut problems = Vec::new();
+    for (i, a) in points.iter().enumerate() {
+        if let Some(b) = points[..i].iter().find(|b| {
+            a.values
+                .iter()
+                .zip(&b.values)
+                .all(|((_, x), (_, y))| same_value(x, y))
+        }) {
+            problems.push(format!(
+                "  {}: duplicate point: points {} and {} are both ({})",
+                loc.describe(&format!("{base}.axes")),
+                b.index,
+                a.index,
+                a.label()
+            ));
+        }
+        if let Err(errs) = apply_overrides(doc, &a.values, loc) {
+            let line = loc.describe(&axis_key(&a.values[0].0));
+            for e in errs {
+                problems.push(format!("  {line}: point {} ({}): {e}", a.index, a.label()));
+            }
+        }
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let default_point = points.iter().position(|pt| {
+        pt.values
+            .iter()
+            .all(|(k, v)| get_dotted(doc, k).is_some_and(|cur| same_value(cur, v)))
+    });
+    Ok(Sweep {
+        name: name.to_string(),
+        def: def.clone(),
+        axes,
+        points,
+        default_point,
+    })
+}
+
+fn has_duplicates<T: Ord + Clone>(v: &[T]) -> bool {
+    let mut s = v.to_vec();
+    s.sort();
+    s.windows(2).any(|w| w[0] == w[1])
+}
+
+/// The full grid (first axis varying slowest) or, with `zip`, the i-th value of every axis.
+fn points(axes: &[(String, Vec<toml::Value>)], zip: bool) -> Vec<SweepPoint> {
+    let combos: Vec<Vec<usize>> = if zip {
+        (0..axes.first().map_or(0, |a| a.1.len()))
+            .map(|i| vec![i; axes.len()])
+            .collect()
+    } else {
+        axes.iter().fold(vec![vec![]], |acc, (_, vals)| {
+            acc.into_iter()
+                .flat_map(|prefix| {
+                    (0..vals.len()).map(move |i| {
+                        let mut p = prefix.clone();
+                        p.push(i);
+                        p
+                    })
+                })
+                .collect()
+        })
+    };
+    combos
+        .into_iter()
+        .enumerate()
+        .map(|(index, idx)| SweepPoint {
+            index,
+            values: axes
+                .iter()
+                .zip(idx)
+                .map(|((k, vals), i)| (k.clone(), vals[i].clone()))
+                .collect(),
+        })
+        .collect()
+}
+
+/// The ensemble's seeds (`[ensemble] seeds` from `seeds.ensemble_first`).
+pub fn ensemble_seeds(cfg: &Config) -> Vec<u64> {
+    (0..cfg.ensemble.seeds as u64)
+        .map(|i| cfg.seeds.ensemble_first + i)
+        .collect()
+}
+
+/// Groups of values by key, for the few places that want a map.
+pub fn as_map(values: &[(String, toml::Value)]) -> BTreeMap<String, toml::Value> {
+    values.iter().cloned().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(i: i64) -> toml::Value {
+        toml::Value::Integer(i)
+    }
+
+    #[test]
+    fn grid_varies_the_first_axis_slowest_and_zip_pairs() {
+        let axes = vec![
+            ("a.x".to_string(), vec![v(1), v(2)]),
+            ("a.y".to_string(), vec![v(10), v(20)]),
+        ];
+        let grid = points(&axes, false);
+        assert_eq!(grid.len(), 4);
+        assert_eq!(grid[1].values[0].1, v(1));
+        assert_eq!(grid[1].values[1].1, v(20));
+        let zipped = points(&axes, true);
+        assert_eq!(zipped.len(), 2);
+        assert_eq!(zipped[1].label(), "x=2, y=20");
+    }
+
+    #[test]
+    fn dotted_keys_are_set_only_where_they_exist() {
+        let mut doc: toml::Table = toml::from_str("[a]\nx = 1\n[a.b]\ny = 2\n").unwrap();
+        set_dotted(&mut doc, "a.b.y", v(5)).unwrap();
+        assert_eq!(get_dotted(&doc, "a.b.y"), Some(&v(5)));
+        assert!(set_dotted(&mut doc, "a.z", v(1)).is_err());
+        assert!(set_dotted(&mut doc, "a.b", v(1)).is_err());
+        assert!(same_value(&v(1), &toml::Value::Float(1.0)));
+    }
+}

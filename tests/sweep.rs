@@ -1,0 +1,295 @@
+//! Sweeps: one stage graph with variants, shards whose union is the local run, many writers on
+//! one cache, a writer killed mid-stage, config errors, and the summary numbers (snapshot).
+
+mod common;
+use common::*;
+
+use std::collections::BTreeMap;
+use std::process::{Command, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// One sequential run of the tiny sweep that every test compares with (computed once per
+/// test binary), and what it printed.
+fn reference() -> &'static (Workspace, std::process::Output) {
+    static REF: OnceLock<(Workspace, std::process::Output)> = OnceLock::new();
+    REF.get_or_init(|| {
+        // Statics are never dropped: keep the workspace under the target dir (not /tmp), and
+        // remove the previous run's.
+        let parent = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("sweep-reference");
+        std::fs::remove_dir_all(&parent).ok();
+        std::fs::create_dir_all(&parent).unwrap();
+        let ws = Workspace::small_in(tempfile::tempdir_in(&parent).unwrap(), &[]);
+        let out = run_ok(&ws, &["sweep", "tiny"]);
+        (ws, out)
+    })
+}
+
+/// Whether any temporary directory exists in the cache (tolerates directories vanishing while
+/// it looks, as they do under a running writer).
+fn has_temp_dir(cache: &std::path::Path) -> bool {
+    let Ok(stages) = std::fs::read_dir(cache) else { return false };
+    stages.flatten().any(|s| {
+        std::fs::read_dir(s.path()).is_ok_and(|mut e| {
+            e.any(|x| x.is_ok_and(|x| x.file_name().to_string_lossy().starts_with(".tmp-")))
+        })
+    })
+}
+
+fn run_ok(ws: &Workspace, args: &[&str]) -> std::process::Output {
+    let out = ws.aniso(args);
+    assert!(
+        out.status.success(),
+        "aniso {args:?} failed:\n{}\n{}",
+        stdout(&out),
+        stderr(&out)
+    );
+    out
+}
+
+/// Stage names of the `computed in` lines (the name may contain spaces: `x[net, variant]`).
+fn computed(out: &std::process::Output) -> Vec<String> {
+    stdout(out)
+        .lines()
+        .filter(|l| l.contains(" computed in "))
+        .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
+        .collect()
+}
+
+/// Every artifact file of a cache (`<stage>/<key>/<file>` → bytes), manifests excluded (they
+/// record compute times).
+pub fn artifacts(ws: &Workspace) -> BTreeMap<String, Vec<u8>> {
+    all_files(&ws.cache())
+        .into_iter()
+        .filter(|(k, _)| {
+            let parts: Vec<&str> = k.split('/').collect();
+            parts.len() == 3
+                && !parts[0].starts_with('.')
+                && !parts[1].starts_with('.')
+                && parts[2] != "manifest.json"
+        })
+        .collect()
+}
+
+fn assert_same_artifacts(a: &Workspace, b: &Workspace) {
+    let (fa, fb) = (artifacts(a), artifacts(b));
+    assert_eq!(
+        fa.keys().collect::<Vec<_>>(),
+        fb.keys().collect::<Vec<_>>(),
+        "the two caches hold different artifacts"
+    );
+    for (k, v) in &fa {
+        assert!(&fb[k] == v, "{k} differs");
+    }
+}
+
+#[test]
+fn a_local_sweep_shares_stages_and_its_shards_add_up_to_it() {
+    let (local, out) = reference();
+    let done = computed(out);
+    // The random network does not read the anisotropic shift: one chain per seed serves both
+    // points, so each random stage line stands for two instances.
+    for seed in [1000, 1001] {
+        for stage in ["connectivity", "spikes", "stability", "readout"] {
+            let line = format!("{stage}[random, tiny p0 seed {seed}] (+1)");
+            assert!(done.contains(&line), "{line} not in {done:?}");
+        }
+    }
+    assert_eq!(
+        done.iter().filter(|l| l.contains("[random")).count(),
+        8,
+        "{done:?}"
+    );
+    assert!(done.contains(&"sweep[tiny]".to_string()));
+    let sweeps_md = std::fs::read_to_string(local.path().join("SWEEPS.md")).unwrap();
+    assert!(sweeps_md.contains("## `tiny`") && sweeps_md.contains("What it says"));
+    assert!(sweeps_md.contains("Not computed yet for the current config: run `aniso sweep anisotropy`"));
+    assert!(local.path().join("figures/sweep_tiny.png").exists());
+    assert!(local.path().join("figures/sweep_tiny.svg").exists());
+
+    let long = local.artifact("sweep-tiny", "sweep.parquet");
+    // 2 points × 2 seeds × 2 networks, every chain reports metrics.
+    let mut chains: Vec<(u32, u64, String)> = (0..long.n_rows())
+        .map(|i| {
+            (
+                long.u32s("point").unwrap()[i],
+                long.ints("seed").unwrap()[i] as u64,
+                long.strs("network").unwrap()[i].clone(),
+            )
+        })
+        .collect();
+    chains.sort();
+    chains.dedup();
+    assert_eq!(chains.len(), 8);
+    assert!(long.has("network.anisotropic.shift_grid_units"));
+
+    // Shards into a second cache, then the collect step: it computes only the sweep stage, and
+    // the cache equals the local run's byte for byte.
+    let sharded = Workspace::small(&[]);
+    for shard in ["0/3", "1/3", "2/3"] {
+        let out = run_ok(&sharded, &["sweep", "tiny", "--shard", shard]);
+        assert!(stdout(&out).contains(&format!("shard {shard}: units")), "{}", stdout(&out));
+        assert!(!computed(&out).contains(&"sweep[tiny]".to_string()));
+    }
+    let collect = run_ok(&sharded, &["sweep", "tiny"]);
+    assert_eq!(computed(&collect), vec!["sweep[tiny]".to_string()]);
+    assert_same_artifacts(local, &sharded);
+
+    // `status --sweep` sees every instance fresh; `run` accepts a variant instance.
+    let status = stdout(&run_ok(&sharded, &["status", "--sweep", "tiny"]));
+    assert!(status.lines().all(|l| l.contains(" fresh ")), "{status}");
+    let again = run_ok(&sharded, &["run", "readout[anisotropic, tiny p1 seed 1001]"]);
+    assert!(computed(&again).is_empty());
+}
+
+#[test]
+fn the_default_point_reuses_the_ensembles_artifacts() {
+    let ws = Workspace::small(&[("seeds = 0", "seeds = 2")]);
+    run_ok(&ws, &["run", "ensemble"]);
+    let out = run_ok(&ws, &["sweep", "tiny"]);
+    let done = computed(&out);
+    // Only the shift-0 anisotropic chains and the sweep stage are new.
+    assert!(
+        done.iter()
+            .all(|l| l.contains("[anisotropic, tiny p0 seed") || l == "sweep[tiny]"),
+        "{done:?}"
+    );
+    assert_eq!(done.len(), 2 * 4 + 1, "{done:?}");
+}
+
+#[test]
+fn four_overlapping_writers_leave_the_sequential_result() {
+    let sequential = &reference().0;
+    let shared = Workspace::small(&[]);
+    let spawn = |shard: &str| {
+        Command::new(env!("CARGO_BIN_EXE_aniso"))
+            .arg("--config")
+            .arg(shared.config())
+            .args(["--jobs", "1", "--quiet", "sweep", "tiny", "--shard", shard])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let writers: Vec<_> = ["0/2", "1/2", "0/3", "2/3"].iter().map(|s| spawn(s)).collect();
+    for w in writers {
+        let out = w.wait_with_output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let collect = run_ok(&shared, &["sweep", "tiny"]);
+    assert_eq!(computed(&collect), vec!["sweep[tiny]".to_string()]);
+    let status = stdout(&run_ok(&shared, &["status", "--sweep", "tiny"]));
+    assert!(status.lines().all(|l| l.contains(" fresh ")), "{status}");
+    assert_same_artifacts(sequential, &shared);
+    // No leftovers: no temporary directories, no lock files.
+    let leftovers: Vec<String> = all_files(&shared.cache())
+        .into_keys()
+        .filter(|k| k.contains("/.tmp-") || k.starts_with(".locks/"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn a_writer_killed_mid_stage_loses_nothing_another_writer_needs() {
+    let sequential = &reference().0;
+    let ws = Workspace::small(&[]);
+    // The victim computes slowly (every stage lasts at least 2 s) and is killed while it holds
+    // a stage's lock with a half-written temporary directory.
+    let mut victim = Command::new(env!("CARGO_BIN_EXE_aniso"))
+        .arg("--config")
+        .arg(ws.config())
+        .args(["--jobs", "1", "--quiet", "sweep", "tiny"])
+        .env("ANISO_TEST_STAGE_DELAY_MS", "2000")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        if has_temp_dir(&ws.cache()) || Instant::now() > deadline {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A second writer starts while the victim holds its lock, and the victim dies (SIGKILL).
+    let survivor = Command::new(env!("CARGO_BIN_EXE_aniso"))
+        .arg("--config")
+        .arg(ws.config())
+        .args(["--jobs", "1", "sweep", "tiny"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    victim.kill().unwrap();
+    victim.wait().unwrap();
+    let out = survivor.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let status = stdout(&run_ok(&ws, &["status", "--sweep", "tiny"]));
+    assert!(status.lines().all(|l| l.contains(" fresh ")), "{status}");
+    assert_same_artifacts(sequential, &ws);
+}
+
+#[test]
+fn sweep_config_errors_are_named_and_nothing_is_written() {
+    let cases: [(&str, &str); 6] = [
+        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.no_such_key\" = [0, 1]"),
+        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = [0, 999]"),
+        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = []"),
+        ("seeds = 2", "seeds = 0"),
+        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = [1, 1]"),
+        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = [0.5, 1]"),
+    ];
+    let expected = [
+        "`network.anisotropic.no_such_key` is not a key of the config",
+        "999 is outside 0..=30",
+        "the axis has no values",
+        "`sweeps.tiny.seeds`: 0 is outside 1..=1000",
+        "duplicate point: points 0 and 1",
+        "invalid type: floating point `0.5`, expected u32",
+    ];
+    for ((from, to), want) in cases.iter().zip(expected) {
+        let ws = Workspace::small(&[]);
+        let text = std::fs::read_to_string(ws.config()).unwrap();
+        let at = text.find("[sweeps.tiny]").unwrap();
+        let (head, tail) = text.split_at(at);
+        ws.write_config(&format!("{head}{}", tail.replacen(from, to, 1)));
+        let out = ws.aniso(&["sweep", "tiny"]);
+        assert_eq!(out.status.code(), Some(2), "{to}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(err.contains(want) && err.contains("line "), "{to}: expected `{want}` with a line in:\n{err}");
+        assert!(!ws.cache().exists(), "{to}: something was written");
+    }
+}
+
+#[test]
+fn the_small_sweeps_summary_numbers() {
+    let ws = &reference().0;
+    let t = ws.artifact("sweep-tiny", "sweep_summary.parquet");
+    let round = |v: f64| -> serde_json::Value {
+        if v.is_finite() {
+            serde_json::json!(format!("{v:.4e}"))
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    let cols = ["mean", "sd", "mwu_p_vs_default_paper", "mwu_p_vs_random_paper", "welch_p_vs_random"];
+    let rows: Vec<serde_json::Value> = (0..t.n_rows())
+        .map(|i| {
+            let mut r = serde_json::json!({
+                "point": t.u32s("point").unwrap()[i],
+                "network": t.strs("network").unwrap()[i],
+                "metric": t.strs("metric").unwrap()[i],
+                "convention": t.strs("convention").unwrap()[i],
+                "n": t.u32s("n").unwrap()[i],
+            });
+            for c in cols {
+                r[c] = round(t.f64s(c).unwrap()[i]);
+            }
+            r
+        })
+        .collect();
+    insta::with_settings!({ snapshot_path => "../snapshots" }, {
+        insta::assert_json_snapshot!("tiny_sweep_summary", rows);
+    });
+}

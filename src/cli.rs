@@ -44,7 +44,7 @@ pub enum Command {
         #[arg(long)]
         stale: bool,
     },
-    /// Simulate a user-supplied network with the Loihi or the NEST backend (see README).
+    /// Simulate a user-supplied network with the Loihi or the NEST backend (see docs/cli.md).
     Simulate(crate::sim::simulate_cli::SimulateArgs),
     /// Compute every statistics case of a cases file (schema of tests/vectors/stats/cases.json)
     /// and write the results JSON; unknown kinds are reported and skipped.

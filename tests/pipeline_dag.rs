@@ -164,7 +164,7 @@ fn same_config_gives_identical_bytes_for_one_and_two_threads() {
     run_ok(&b, &["--jobs", "2", "all"]);
     let (fa, fb) = (all_files(&a.cache()), all_files(&b.cache()));
     // `timings` holds wall-clock measurements and `report` prints them: the two documented
-    // exceptions to bit-reproducibility (README "Determinism"). Everything else must be identical.
+    // exceptions to bit-reproducibility (docs/design.md, "Determinism"). Everything else must be identical.
     let parquet: Vec<&String> = fa
         .keys()
         .filter(|k| {

@@ -9,7 +9,7 @@
 //! `scipy.sparse.linalg.eigs(W/255, k=1, which='LM')` (ARPACK, `utils/weights.py`) stopped at
 //! the pair −0.3137 ± 1.1445i (|λ| = 1.18674, printed 1.187), while the dense spectrum has two
 //! larger pairs, 1.1492 ± 0.3192i (|λ| = 1.19272) and −0.5990 ± 1.0297i (|λ| = 1.19126).
-//! See NOTES.md; the tests check that the authors' eigenvalue is in our spectrum.
+//! See docs/model.md §1.3; the tests check that the authors' eigenvalue is in our spectrum.
 
 use anyhow::{anyhow, ensure, Result};
 use faer::diag::Diag;
@@ -24,7 +24,7 @@ pub const MAX_DENSE_NEURONS: usize = 20_000;
 
 /// max |λ| of W/255 over all eigenvalues λ, from a dense eigenvalue decomposition.
 ///
-/// Single-threaded, so the result cannot depend on the thread count (see NOTES.md for timing).
+/// Single-threaded, so the result cannot depend on the thread count (about a minute per network, docs/model.md §1.3).
 pub fn spectral_radius(net: &Network) -> Result<f64> {
     spectral_radius_with(net, Par::Seq)
 }

@@ -1,4 +1,4 @@
-//! The Parquet tables of `nest_comparison` (columns documented in the README schema table).
+//! The Parquet tables of `nest_comparison` (columns documented in docs/artifacts.md).
 
 use anyhow::Result;
 

@@ -19,7 +19,8 @@
 //!
 //! The knots are data, in `data/trajectories/via_points.toml`, compiled in with `include_str!` so the
 //! generator needs no file at run time and cannot drift from the table; they were fitted to the paper's
-//! pictures (NOTES.md). The table also records each picture's axis limits, which the tests check.
+//! pictures (data/trajectories/README.md says how). The table also records each picture's axis limits,
+//! which the tests check.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};

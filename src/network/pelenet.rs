@@ -1,6 +1,6 @@
 //! The authors' (PeleNet, branch `neurorobotics`) reservoir generators, reproduced draw for draw.
 //!
-//! Spec: `docs/model.md` §1 (anisotropic network) and §2 (random control). With the
+//! Described in `docs/model.md` §1 (anisotropic network) and §2 (random control). With the
 //! paper's parameters and seed 2 these regenerate the exact masks the paper ran on Loihi. The
 //! quirks of the original (un-normalised Perlin index, fractional source row, id-space wraps,
 //! draws with replacement collapsed to a 0/1 mask, RNG order) are kept on purpose; each is

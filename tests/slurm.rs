@@ -81,14 +81,18 @@ fn computed_lines(log: &str) -> Vec<String> {
 
 fn log_of(ws: &Workspace, needle: &str) -> Vec<String> {
     let dir = ws.path().join("data/slurm");
-    let mut logs: Vec<String> = std::fs::read_dir(&dir)
+    let mut logs: Vec<(String, String)> = std::fs::read_dir(&dir)
         .unwrap()
         .flatten()
         .filter(|e| e.file_name().to_string_lossy().contains(needle))
-        .map(|e| std::fs::read_to_string(e.path()).unwrap())
+        .map(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            (name, std::fs::read_to_string(e.path()).unwrap())
+        })
         .collect();
+    // By file name: `tiny_<array>_<task>.out`, so task order for up to 10 tasks.
     logs.sort();
-    logs
+    logs.into_iter().map(|(_, text)| text).collect()
 }
 
 fn sweep_files(ws: &Workspace) -> Vec<(String, Vec<u8>)> {

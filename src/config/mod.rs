@@ -45,7 +45,7 @@ impl Net {
 /// A bad `pipeline.toml`: every message names the file, the key and (where known) the line.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    #[error("cannot read config {path}: {source}")]
+    #[error("cannot read config {path}")]
     Read {
         path: PathBuf,
         source: std::io::Error,

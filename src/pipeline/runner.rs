@@ -118,8 +118,14 @@ impl<'a> Pipeline<'a> {
                 .copied()
                 .collect();
             if hits.is_empty() {
-                let mut kinds: Vec<&str> = self.graph.stages.keys().map(|i| i.kind.as_str()).collect();
-                kinds.dedup();
+                let kinds: Vec<&str> = self
+                    .graph
+                    .stages
+                    .keys()
+                    .map(|i| i.kind.as_str())
+                    .collect::<BTreeSet<_>>()
+                    .into_iter()
+                    .collect();
                 bail!(
                     "unknown stage `{name}`; stages are: {} (optionally with [anisotropic] or [random], \
                      and a variant such as [random, seed 1003]; `aniso status --all` lists every instance)",

@@ -102,7 +102,12 @@ pub struct SweepArgs {
     pub cpus_per_task: Option<usize>,
     /// With `--slurm`: an extra `#SBATCH` option, e.g. `--sbatch-arg=--partition=short`
     /// (repeatable: partition, account, time, qos …).
-    #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true, requires = "slurm")]
+    #[arg(
+        long = "sbatch-arg",
+        value_name = "ARG",
+        allow_hyphen_values = true,
+        requires = "slurm"
+    )]
     pub sbatch_args: Vec<String>,
 }
 
@@ -209,7 +214,10 @@ fn sweep_plan(
     name: &str,
 ) -> Result<(Vec<crate::pipeline::StageId>, crate::pipeline::StageId)> {
     loaded.sweep(name)?;
-    let plan = p.graph.sweep(name).expect("every defined sweep is in the graph");
+    let plan = p
+        .graph
+        .sweep(name)
+        .expect("every defined sweep is in the graph");
     let mut ids: Vec<_> = plan.units.iter().flat_map(|u| u.targets.clone()).collect();
     ids.push(plan.stage);
     Ok((ids, plan.stage))

@@ -37,7 +37,10 @@ pub fn run(loaded: &Loaded, args: &SweepArgs, jobs: Option<usize>, quiet: bool) 
             return Ok(());
         }
         let reports = p.run(&targets)?;
-        let computed = reports.iter().filter(|r| r.outcome == Outcome::Computed).count();
+        let computed = reports
+            .iter()
+            .filter(|r| r.outcome == Outcome::Computed)
+            .count();
         p.progress.line(&format!(
             "shard {spec}: units {}..{} of {}, {computed} of {} stages computed",
             range.start,
@@ -107,7 +110,10 @@ fn write_slurm(
     if args.submit {
         let (array, collect) = slurm::submit(&scripts)?;
         // Always printed: a script driving aniso needs the ids.
-        println!("submitted array job {array} ({} tasks) and collect job {collect} (afterok:{array})", args.shards);
+        println!(
+            "submitted array job {array} ({} tasks) and collect job {collect} (afterok:{array})",
+            args.shards
+        );
     } else {
         say(format!(
             "submit with:\n  array=$(sbatch --parsable {})\n  sbatch --dependency=afterok:${{array%%;*}} {}\nor run `aniso sweep {} --slurm --submit`",

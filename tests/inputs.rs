@@ -17,7 +17,10 @@ fn no_stage_ran(ws: &Workspace, out: &std::process::Output) {
         .into_keys()
         .filter(|k| k.ends_with("manifest.json"))
         .collect();
-    assert!(artifacts.is_empty(), "artifacts were written: {artifacts:?}");
+    assert!(
+        artifacts.is_empty(),
+        "artifacts were written: {artifacts:?}"
+    );
 }
 
 #[test]
@@ -38,10 +41,7 @@ fn a_missing_trajectory_file_stops_the_run_before_any_stage() {
 
 #[test]
 fn a_malformed_trajectory_file_stops_the_run_before_any_stage() {
-    let ws = Workspace::small(&[(
-        "  \"data/trajectories/0_hide.csv\",",
-        "  \"broken.csv\",",
-    )]);
+    let ws = Workspace::small(&[("  \"data/trajectories/0_hide.csv\",", "  \"broken.csv\",")]);
     let good = std::fs::read_to_string(repo_root().join("data/trajectories/0_hide.csv")).unwrap();
     let mut lines: Vec<&str> = good.lines().collect();
     lines[5] = "0.05,0.4,not-a-number,0.1";
@@ -49,7 +49,10 @@ fn a_malformed_trajectory_file_stops_the_run_before_any_stage() {
     let out = ws.aniso(&["run", "readout"]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
-    assert!(err.contains("broken.csv") && err.contains("not-a-number"), "{err}");
+    assert!(
+        err.contains("broken.csv") && err.contains("not-a-number"),
+        "{err}"
+    );
     no_stage_ran(&ws, &out);
 }
 
@@ -80,7 +83,13 @@ fn a_config_in_another_directory_runs_through_to_the_report() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(elsewhere.path().join("REPORT.md").exists(), "REPORT.md goes next to the config");
+    assert!(
+        elsewhere.path().join("REPORT.md").exists(),
+        "REPORT.md goes next to the config"
+    );
     assert!(data.path().join("cache").is_dir());
-    assert!(std::fs::read_dir(cwd.path()).unwrap().next().is_none(), "nothing is written to the working directory");
+    assert!(
+        std::fs::read_dir(cwd.path()).unwrap().next().is_none(),
+        "nothing is written to the working directory"
+    );
 }

@@ -125,8 +125,18 @@ fn a_sweep_through_slurm_equals_the_local_run() {
     let out = run_ok(
         &ws,
         &[
-            "--jobs", "1", "sweep", "tiny", "--slurm", "--submit", "--shards", "3",
-            "--max-running", "2", "--cpus-per-task", "1",
+            "--jobs",
+            "1",
+            "sweep",
+            "tiny",
+            "--slurm",
+            "--submit",
+            "--shards",
+            "3",
+            "--max-running",
+            "2",
+            "--cpus-per-task",
+            "1",
         ],
     );
     let text = stdout(&out);
@@ -135,27 +145,58 @@ fn a_sweep_through_slurm_equals_the_local_run() {
     let (array, collect) = (id_after("array"), id_after("collect"));
     let script = std::fs::read_to_string(ws.path().join("sweep_tiny.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --array=0-2%2"), "{script}");
-    assert!(script.contains("--shard \"$SLURM_ARRAY_TASK_ID/3\""), "{script}");
+    assert!(
+        script.contains("--shard \"$SLURM_ARRAY_TASK_ID/3\""),
+        "{script}"
+    );
     wait_for(&[&array, &collect], Duration::from_secs(600));
     assert_eq!(job_state(&collect), "COMPLETED", "collect job {collect}");
     let task_logs = log_of(&ws, &format!("tiny_{array}_"));
     assert_eq!(task_logs.len(), 3, "one log per array task");
     for (i, log) in task_logs.iter().enumerate() {
-        assert!(log.contains(&format!("shard {i}/3: units")), "task {i} did not run:\n{log}");
+        assert!(
+            log.contains(&format!("shard {i}/3: units")),
+            "task {i} did not run:\n{log}"
+        );
     }
     let collect_log = log_of(&ws, "tiny_collect_").join("\n");
-    assert_eq!(computed_lines(&collect_log), vec!["sweep[tiny]".to_string()], "{collect_log}");
-    assert_eq!(sweep_files(&ws), sweep_files(&local), "Slurm and local sweep artifacts differ");
+    assert_eq!(
+        computed_lines(&collect_log),
+        vec!["sweep[tiny]".to_string()],
+        "{collect_log}"
+    );
+    assert_eq!(
+        sweep_files(&ws),
+        sweep_files(&local),
+        "Slurm and local sweep artifacts differ"
+    );
 
     // Cancel one task mid-run, resubmit it alone: it recomputes only its own stages.
     let ws = Workspace::small(&[]);
     run_ok(
         &ws,
-        &["--jobs", "1", "sweep", "tiny", "--slurm", "--shards", "2", "--cpus-per-task", "1"],
+        &[
+            "--jobs",
+            "1",
+            "sweep",
+            "tiny",
+            "--slurm",
+            "--shards",
+            "2",
+            "--cpus-per-task",
+            "1",
+        ],
     );
     let script = ws.path().join("sweep_tiny.sbatch");
     let script = script.to_str().unwrap();
-    let array = sh("sbatch", &["--parsable", "--export=ALL,ANISO_TEST_STAGE_DELAY_MS=1500", script]);
+    let array = sh(
+        "sbatch",
+        &[
+            "--parsable",
+            "--export=ALL,ANISO_TEST_STAGE_DELAY_MS=1500",
+            script,
+        ],
+    );
     let array = array.split(';').next().unwrap().to_string();
     let task1 = format!("{array}_1");
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -176,9 +217,15 @@ fn a_sweep_through_slurm_equals_the_local_run() {
     let log = log_of(&ws, &format!("tiny_{again}_1")).join("\n");
     let recomputed = computed_lines(&log);
     assert!(log.contains("shard 1/2: units"), "{log}");
-    assert!(!recomputed.is_empty(), "the cancelled task left work undone:\n{log}");
+    assert!(
+        !recomputed.is_empty(),
+        "the cancelled task left work undone:\n{log}"
+    );
     for name in &recomputed {
-        assert!(!shard0.contains(name), "{name} was computed by shard 0 already, yet recomputed");
+        assert!(
+            !shard0.contains(name),
+            "{name} was computed by shard 0 already, yet recomputed"
+        );
         assert!(
             name.contains("seed 1001") || name.starts_with("trajectories"),
             "{name} is not one of shard 1's stages (seed 1001)"

@@ -28,7 +28,9 @@ fn reference() -> &'static (Workspace, std::process::Output) {
 /// Whether any temporary directory exists in the cache (tolerates directories vanishing while
 /// it looks, as they do under a running writer).
 fn has_temp_dir(cache: &std::path::Path) -> bool {
-    let Ok(stages) = std::fs::read_dir(cache) else { return false };
+    let Ok(stages) = std::fs::read_dir(cache) else {
+        return false;
+    };
     stages.flatten().any(|s| {
         std::fs::read_dir(s.path()).is_ok_and(|mut e| {
             e.any(|x| x.is_ok_and(|x| x.file_name().to_string_lossy().starts_with(".tmp-")))
@@ -103,7 +105,9 @@ fn a_local_sweep_shares_stages_and_its_shards_add_up_to_it() {
     assert!(done.contains(&"sweep[tiny]".to_string()));
     let sweeps_md = std::fs::read_to_string(local.path().join("SWEEPS.md")).unwrap();
     assert!(sweeps_md.contains("## `tiny`") && sweeps_md.contains("What it says"));
-    assert!(sweeps_md.contains("Not computed yet for the current config: run `aniso sweep anisotropy`"));
+    assert!(
+        sweeps_md.contains("Not computed yet for the current config: run `aniso sweep anisotropy`")
+    );
     assert!(local.path().join("figures/sweep_tiny.png").exists());
     assert!(local.path().join("figures/sweep_tiny.svg").exists());
 
@@ -128,7 +132,11 @@ fn a_local_sweep_shares_stages_and_its_shards_add_up_to_it() {
     let sharded = Workspace::small(&[]);
     for shard in ["0/3", "1/3", "2/3"] {
         let out = run_ok(&sharded, &["sweep", "tiny", "--shard", shard]);
-        assert!(stdout(&out).contains(&format!("shard {shard}: units")), "{}", stdout(&out));
+        assert!(
+            stdout(&out).contains(&format!("shard {shard}: units")),
+            "{}",
+            stdout(&out)
+        );
         assert!(!computed(&out).contains(&"sweep[tiny]".to_string()));
     }
     let collect = run_ok(&sharded, &["sweep", "tiny"]);
@@ -138,7 +146,10 @@ fn a_local_sweep_shares_stages_and_its_shards_add_up_to_it() {
     // `status --sweep` sees every instance fresh; `run` accepts a variant instance.
     let status = stdout(&run_ok(&sharded, &["status", "--sweep", "tiny"]));
     assert!(status.lines().all(|l| l.contains(" fresh ")), "{status}");
-    let again = run_ok(&sharded, &["run", "readout[anisotropic, tiny p1 seed 1001]"]);
+    let again = run_ok(
+        &sharded,
+        &["run", "readout[anisotropic, tiny p1 seed 1001]"],
+    );
     assert!(computed(&again).is_empty());
 }
 
@@ -171,10 +182,17 @@ fn four_overlapping_writers_leave_the_sequential_result() {
             .spawn()
             .unwrap()
     };
-    let writers: Vec<_> = ["0/2", "1/2", "0/3", "2/3"].iter().map(|s| spawn(s)).collect();
+    let writers: Vec<_> = ["0/2", "1/2", "0/3", "2/3"]
+        .iter()
+        .map(|s| spawn(s))
+        .collect();
     for w in writers {
         let out = w.wait_with_output().unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     let collect = run_ok(&shared, &["sweep", "tiny"]);
     assert_eq!(computed(&collect), vec!["sweep[tiny]".to_string()]);
@@ -224,7 +242,11 @@ fn a_writer_killed_mid_stage_loses_nothing_another_writer_needs() {
     victim.kill().unwrap();
     victim.wait().unwrap();
     let out = survivor.wait_with_output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let status = stdout(&run_ok(&ws, &["status", "--sweep", "tiny"]));
     assert!(status.lines().all(|l| l.contains(" fresh ")), "{status}");
     assert_same_artifacts(sequential, &ws);
@@ -233,12 +255,27 @@ fn a_writer_killed_mid_stage_loses_nothing_another_writer_needs() {
 #[test]
 fn sweep_config_errors_are_named_and_nothing_is_written() {
     let cases: [(&str, &str); 6] = [
-        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.no_such_key\" = [0, 1]"),
-        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = [0, 999]"),
-        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = []"),
+        (
+            "\"network.anisotropic.shift_grid_units\" = [0, 1]",
+            "\"network.anisotropic.no_such_key\" = [0, 1]",
+        ),
+        (
+            "\"network.anisotropic.shift_grid_units\" = [0, 1]",
+            "\"network.anisotropic.shift_grid_units\" = [0, 999]",
+        ),
+        (
+            "\"network.anisotropic.shift_grid_units\" = [0, 1]",
+            "\"network.anisotropic.shift_grid_units\" = []",
+        ),
         ("seeds = 2", "seeds = 0"),
-        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = [1, 1]"),
-        ("\"network.anisotropic.shift_grid_units\" = [0, 1]", "\"network.anisotropic.shift_grid_units\" = [0.5, 1]"),
+        (
+            "\"network.anisotropic.shift_grid_units\" = [0, 1]",
+            "\"network.anisotropic.shift_grid_units\" = [1, 1]",
+        ),
+        (
+            "\"network.anisotropic.shift_grid_units\" = [0, 1]",
+            "\"network.anisotropic.shift_grid_units\" = [0.5, 1]",
+        ),
     ];
     let expected = [
         "`network.anisotropic.no_such_key` is not a key of the config",
@@ -257,7 +294,10 @@ fn sweep_config_errors_are_named_and_nothing_is_written() {
         let out = ws.aniso(&["sweep", "tiny"]);
         assert_eq!(out.status.code(), Some(2), "{to}: {}", stderr(&out));
         let err = stderr(&out);
-        assert!(err.contains(want) && err.contains("line "), "{to}: expected `{want}` with a line in:\n{err}");
+        assert!(
+            err.contains(want) && err.contains("line "),
+            "{to}: expected `{want}` with a line in:\n{err}"
+        );
         assert!(!ws.cache().exists(), "{to}: something was written");
     }
 }
@@ -273,7 +313,13 @@ fn the_small_sweeps_summary_numbers() {
             serde_json::Value::Null
         }
     };
-    let cols = ["mean", "sd", "mwu_p_vs_default_paper", "mwu_p_vs_random_paper", "welch_p_vs_random"];
+    let cols = [
+        "mean",
+        "sd",
+        "mwu_p_vs_default_paper",
+        "mwu_p_vs_random_paper",
+        "welch_p_vs_random",
+    ];
     let rows: Vec<serde_json::Value> = (0..t.n_rows())
         .map(|i| {
             let mut r = serde_json::json!({

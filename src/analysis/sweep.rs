@@ -69,7 +69,7 @@ impl Stage for SweepStage {
             let numbers = Numbers::from_table(&ctx.read(&m.id, NUMBERS)?)?;
             rows.extend(metric_values(&numbers, m.id.kind, m.point, m.seed));
         }
-        rows.sort_by(|a, b| a.sort_key().cmp(&b.sort_key()));
+        rows.sort_by_key(|r| r.sort_key());
         ctx.write("sweep.parquet", &self.long_table(&rows))?;
         let summary = summary::summarise_points(&rows, self.sweep.default_point);
         ctx.write("sweep_summary.parquet", &self.summary_table(&summary))?;
@@ -78,8 +78,7 @@ impl Stage for SweepStage {
         let f = &ctx.config().figures;
         let size = (f.width_px * 2, f.height_px * 2);
         crate::figures::save(ctx, &format!("sweep_{}", self.sweep.name), size, &fig)?;
-        let section =
-            markdown::section(&self.sweep, &ctx.config().seeds, &summary, convention);
+        let section = markdown::section(&self.sweep, &ctx.config().seeds, &summary, convention);
         ctx.write_bytes("section.md", section.as_bytes())?;
         ctx.note("chains", self.chains());
         ctx.note("rows", rows.len());
@@ -104,19 +103,31 @@ impl SweepStage {
         for (a, (key, values)) in self.sweep.axes.iter().enumerate() {
             let at = |p: usize| &self.sweep.points[p].values[a].1;
             let col = if values.iter().all(|v| v.is_integer()) {
-                Column::I64(points.iter().map(|&p| at(p).as_integer().unwrap_or(0)).collect())
+                Column::I64(
+                    points
+                        .iter()
+                        .map(|&p| at(p).as_integer().unwrap_or(0))
+                        .collect(),
+                )
             } else if values.iter().all(|v| v.is_integer() || v.is_float()) {
                 Column::F64(
                     points
                         .iter()
                         .map(|&p| {
                             let v = at(p);
-                            v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap_or(f64::NAN)
+                            v.as_float()
+                                .or(v.as_integer().map(|i| i as f64))
+                                .unwrap_or(f64::NAN)
                         })
                         .collect(),
                 )
             } else {
-                Column::Str(points.iter().map(|&p| crate::config::sweeps::show(at(p))).collect())
+                Column::Str(
+                    points
+                        .iter()
+                        .map(|&p| crate::config::sweeps::show(at(p)))
+                        .collect(),
+                )
             };
             t = t.with(key, col);
         }
@@ -125,24 +136,59 @@ impl SweepStage {
 
     fn long_table(&self, rows: &[MetricRow]) -> Table {
         let points: Vec<usize> = rows.iter().map(|r| r.point).collect();
-        let t = Table::new().with("point", Column::U32(points.iter().map(|&p| p as u32).collect()));
+        let t = Table::new().with(
+            "point",
+            Column::U32(points.iter().map(|&p| p as u32).collect()),
+        );
         self.axis_columns(&points, t)
             .with("seed", Column::U64(rows.iter().map(|r| r.seed).collect()))
-            .with("network", Column::Str(rows.iter().map(|r| r.network.as_str().to_string()).collect()))
-            .with("metric", Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()))
-            .with("convention", Column::Str(rows.iter().map(|r| r.convention.clone()).collect()))
+            .with(
+                "network",
+                Column::Str(
+                    rows.iter()
+                        .map(|r| r.network.as_str().to_string())
+                        .collect(),
+                ),
+            )
+            .with(
+                "metric",
+                Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()),
+            )
+            .with(
+                "convention",
+                Column::Str(rows.iter().map(|r| r.convention.clone()).collect()),
+            )
             .with("value", Column::F64(rows.iter().map(|r| r.value).collect()))
     }
 
     fn summary_table(&self, rows: &[SummaryRow]) -> Table {
         let points: Vec<usize> = rows.iter().map(|r| r.point).collect();
         let f = |g: &dyn Fn(&SummaryRow) -> f64| Column::F64(rows.iter().map(g).collect());
-        let t = Table::new().with("point", Column::U32(points.iter().map(|&p| p as u32).collect()));
+        let t = Table::new().with(
+            "point",
+            Column::U32(points.iter().map(|&p| p as u32).collect()),
+        );
         self.axis_columns(&points, t)
-            .with("network", Column::Str(rows.iter().map(|r| r.network.as_str().to_string()).collect()))
-            .with("metric", Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()))
-            .with("convention", Column::Str(rows.iter().map(|r| r.convention.clone()).collect()))
-            .with("n", Column::U32(rows.iter().map(|r| r.stats.n as u32).collect()))
+            .with(
+                "network",
+                Column::Str(
+                    rows.iter()
+                        .map(|r| r.network.as_str().to_string())
+                        .collect(),
+                ),
+            )
+            .with(
+                "metric",
+                Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()),
+            )
+            .with(
+                "convention",
+                Column::Str(rows.iter().map(|r| r.convention.clone()).collect()),
+            )
+            .with(
+                "n",
+                Column::U32(rows.iter().map(|r| r.stats.n as u32).collect()),
+            )
             .with("mean", f(&|r| r.stats.mean))
             .with("sd", f(&|r| r.stats.sd))
             .with("ci95_low", f(&|r| r.stats.ci95.0))

@@ -114,7 +114,11 @@ impl Loaded {
                 anyhow::anyhow!(
                     "{}: no sweep `{name}` ([sweeps.{name}]); defined: {}",
                     self.path.display(),
-                    if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
                 )
             })
     }

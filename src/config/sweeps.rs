@@ -237,7 +237,9 @@ fn build_sweep(
     {
         fail(
             &base,
-            format!("sweep name `{name}` may use only letters, digits, `_` and `-` (it names files)"),
+            format!(
+                "sweep name `{name}` may use only letters, digits, `_` and `-` (it names files)"
+            ),
         );
     }
     if def.seeds == 0 || def.seeds > 1000 {
@@ -274,7 +276,9 @@ fn build_sweep(
         if NOT_AN_AXIS.iter().any(|s| key.starts_with(s)) {
             fail(
                 &at,
-                format!("`{key}` cannot be an axis (paths, seeds, ensemble and sweeps are not swept)"),
+                format!(
+                    "`{key}` cannot be an axis (paths, seeds, ensemble and sweeps are not swept)"
+                ),
             );
             continue;
         }
@@ -283,7 +287,10 @@ fn build_sweep(
             continue;
         };
         if current.is_table() || current.is_array() {
-            fail(&at, format!("`{key}` is not a number or string; only those can be swept"));
+            fail(
+                &at,
+                format!("`{key}` is not a number or string; only those can be swept"),
+            );
             continue;
         }
         let Some(list) = values.as_array() else {

@@ -68,9 +68,19 @@ impl Config {
             1000,
             "number of ensemble seeds",
         );
-        self.check_seed_range(&mut c, "ensemble.seeds", self.ensemble.generator, self.ensemble.seeds);
+        self.check_seed_range(
+            &mut c,
+            "ensemble.seeds",
+            self.ensemble.generator,
+            self.ensemble.seeds,
+        );
         for (name, sweep) in &self.sweeps {
-            self.check_seed_range(&mut c, &format!("sweeps.{name}.seeds"), sweep.generator, sweep.seeds);
+            self.check_seed_range(
+                &mut c,
+                &format!("sweeps.{name}.seeds"),
+                sweep.generator,
+                sweep.seeds,
+            );
         }
         c.problems
     }

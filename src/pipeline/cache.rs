@@ -67,7 +67,9 @@ impl Cache {
     }
 
     fn lock_path(&self, dir_name: &str, key: &str) -> PathBuf {
-        self.root.join(".locks").join(format!("{dir_name}-{key}.lock"))
+        self.root
+            .join(".locks")
+            .join(format!("{dir_name}-{key}.lock"))
     }
 
     /// Tries to take the lock of `key` without waiting.
@@ -176,9 +178,11 @@ impl Cache {
                     }
                     // A corrupted artifact under the same key: move it aside so that the rename is
                     // the only moment the directory changes.
-                    let trash = self
-                        .stage_dir(id)
-                        .join(format!(".tmp-{key}-trash-{}-{}", host_name(), std::process::id()));
+                    let trash = self.stage_dir(id).join(format!(
+                        ".tmp-{key}-trash-{}-{}",
+                        host_name(),
+                        std::process::id()
+                    ));
                     fs::rename(&dest, &trash).ok();
                     fs::remove_dir_all(&trash).ok();
                 }
@@ -189,7 +193,10 @@ impl Cache {
                 }
             }
         }
-        anyhow::bail!("cannot commit {}: the destination keeps changing", dest.display())
+        anyhow::bail!(
+            "cannot commit {}: the destination keeps changing",
+            dest.display()
+        )
     }
 
     fn latest_path(&self, id: &StageId) -> PathBuf {
@@ -241,9 +248,11 @@ impl Cache {
     /// Moves a corrupted artifact out of the way (call with its key lock held).
     pub fn discard(&self, id: &StageId, key: &str) {
         let dest = self.artifact_dir(id, key);
-        let trash = self
-            .stage_dir(id)
-            .join(format!(".tmp-{key}-trash-{}-{}", host_name(), std::process::id()));
+        let trash = self.stage_dir(id).join(format!(
+            ".tmp-{key}-trash-{}-{}",
+            host_name(),
+            std::process::id()
+        ));
         if fs::rename(&dest, &trash).is_ok() {
             fs::remove_dir_all(&trash).ok();
         }
@@ -352,7 +361,10 @@ mod tests {
         };
         // flock locks belong to the open file description: a second open in the same process
         // conflicts just like another process would.
-        assert!(matches!(cache.try_lock_key("s", &key).unwrap(), LockState::Busy));
+        assert!(matches!(
+            cache.try_lock_key("s", &key).unwrap(),
+            LockState::Busy
+        ));
         drop(held);
         assert!(matches!(
             cache.try_lock_key("s", &key).unwrap(),

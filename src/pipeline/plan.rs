@@ -62,18 +62,20 @@ impl Plan {
                 .collect();
             let key = stage_key(&id.dir_name(), stage.version(), &slice, &input_keys);
             keys.insert(id, key.clone());
-            let j = *by_key.entry((id.dir_name(), key.clone())).or_insert_with(|| {
-                jobs.push(Job {
-                    id,
-                    ids: Vec::new(),
-                    key,
-                    version: stage.version(),
-                    slice,
-                    inputs: inputs.iter().map(|u| (*u, job_of[u])).collect(),
-                    priority: 0.0,
+            let j = *by_key
+                .entry((id.dir_name(), key.clone()))
+                .or_insert_with(|| {
+                    jobs.push(Job {
+                        id,
+                        ids: Vec::new(),
+                        key,
+                        version: stage.version(),
+                        slice,
+                        inputs: inputs.iter().map(|u| (*u, job_of[u])).collect(),
+                        priority: 0.0,
+                    });
+                    jobs.len() - 1
                 });
-                jobs.len() - 1
-            });
             jobs[j].ids.push(id);
             job_of.insert(id, j);
         }

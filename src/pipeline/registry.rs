@@ -73,7 +73,11 @@ impl Graph {
             sweeps: Vec::new(),
         };
         g.configs.insert(VariantName::BASE, cfg.clone());
-        g.add_chain(VariantName::BASE, &Net::ALL, &[ChainStage::Stability, ChainStage::Readout]);
+        g.add_chain(
+            VariantName::BASE,
+            &Net::ALL,
+            &[ChainStage::Stability, ChainStage::Readout],
+        );
         g.add(Box::new(StabilitySummaryStage {
             variant: VariantName::BASE,
         }));
@@ -91,7 +95,11 @@ impl Graph {
         let generator = cfg.config.ensemble.generator;
         let mut members = Vec::new();
         for seed in ensemble_seeds(&cfg.config) {
-            let v = g.variant(cfg, &format!("seed {seed}"), seed_overrides(generator, seed))?;
+            let v = g.variant(
+                cfg,
+                &format!("seed {seed}"),
+                seed_overrides(generator, seed),
+            )?;
             g.add_chain(v, &Net::ALL, &[ChainStage::Stability, ChainStage::Readout]);
             g.add(Box::new(StabilitySummaryStage { variant: v }));
             members.extend(
@@ -126,8 +134,8 @@ impl Graph {
         overrides: Vec<(String, toml::Value)>,
     ) -> Result<VariantName> {
         let v = VariantName::new(name);
-        if !self.configs.contains_key(&v) {
-            self.configs.insert(v, base.variant(overrides)?);
+        if let std::collections::btree_map::Entry::Vacant(e) = self.configs.entry(v) {
+            e.insert(base.variant(overrides)?);
         }
         Ok(v)
     }

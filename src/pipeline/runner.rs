@@ -164,8 +164,7 @@ impl<'a> Pipeline<'a> {
                 if removed == 1 { "y" } else { "ies" }
             ));
         }
-        let done: Mutex<Vec<Option<(PathBuf, Manifest)>>> =
-            Mutex::new(vec![None; plan.jobs.len()]);
+        let done: Mutex<Vec<Option<(PathBuf, Manifest)>>> = Mutex::new(vec![None; plan.jobs.len()]);
         self.progress.start_run(plan.jobs.len() as u64);
         let workers = rayon::current_num_threads();
         let run_job = |j: usize| -> Result<Attempt<StageReport>> {
@@ -526,9 +525,18 @@ impl<'a> Pipeline<'a> {
             "stage", "seconds", "share", "start s"
         ));
         for (stage, outcome, secs, start) in rows {
-            let share = if total > 0.0 { 100.0 * secs / total } else { 0.0 };
+            let share = if total > 0.0 {
+                100.0 * secs / total
+            } else {
+                0.0
+            };
             out.push(if outcome == "cached" {
-                format!("{:<48} {:>9} {:>7} {start:>9.1}", fit(&stage, 48), "cached", "")
+                format!(
+                    "{:<48} {:>9} {:>7} {start:>9.1}",
+                    fit(&stage, 48),
+                    "cached",
+                    ""
+                )
             } else {
                 format!(
                     "{:<48} {secs:>9.2} {share:>6.1}% {start:>9.1}",
@@ -571,7 +579,12 @@ pub fn detail_lines(m: &Manifest) -> Vec<String> {
         .files
         .iter()
         .map(|f| match f.rows {
-            Some(n) => format!("    {} — {} rows, {} bytes", f.name, group_digits(n), group_digits(f.bytes)),
+            Some(n) => format!(
+                "    {} — {} rows, {} bytes",
+                f.name,
+                group_digits(n),
+                group_digits(f.bytes)
+            ),
             None => format!("    {} — {} bytes", f.name, group_digits(f.bytes)),
         })
         .collect();

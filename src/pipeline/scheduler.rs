@@ -155,5 +155,8 @@ pub fn execute<R: Send>(
     if let Some(e) = s.error {
         return Err(e);
     }
-    Ok(s.results.into_iter().map(|r| r.expect("every job ran")).collect())
+    Ok(s.results
+        .into_iter()
+        .map(|r| r.expect("every job ran"))
+        .collect())
 }

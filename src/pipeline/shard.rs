@@ -50,7 +50,11 @@ mod tests {
                 for index in 0..count {
                     covered.extend(Shard { index, count }.range(units));
                 }
-                assert_eq!(covered, (0..units).collect::<Vec<_>>(), "{units} units, {count} shards");
+                assert_eq!(
+                    covered,
+                    (0..units).collect::<Vec<_>>(),
+                    "{units} units, {count} shards"
+                );
             }
         }
     }

@@ -57,7 +57,10 @@ pub fn write_scripts(
     );
     let array_file = dir.join(format!("sweep_{sweep}.sbatch"));
     let collect_file = dir.join(format!("sweep_{sweep}.collect.sbatch"));
-    let throttle = opts.max_running.map(|m| format!("%{m}")).unwrap_or_default();
+    let throttle = opts
+        .max_running
+        .map(|m| format!("%{m}"))
+        .unwrap_or_default();
     let extra: String = opts
         .sbatch_args
         .iter()
@@ -127,7 +130,11 @@ fn sbatch(args: &[String], script: &Path) -> Result<String> {
     let text = String::from_utf8_lossy(&out.stdout);
     let id = text.trim().split(';').next().unwrap_or("").to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-        bail!("sbatch printed no job id for {}: `{}`", script.display(), text.trim());
+        bail!(
+            "sbatch printed no job id for {}: `{}`",
+            script.display(),
+            text.trim()
+        );
     }
     Ok(id)
 }

@@ -123,7 +123,11 @@ impl Workspace {
 
     /// The current artifact directory of a base-config stage (`.latest/` names its key).
     pub fn artifact_dir(&self, stage_dir: &str) -> PathBuf {
-        let latest = self.cache().join(".latest").join(stage_dir).join("base.json");
+        let latest = self
+            .cache()
+            .join(".latest")
+            .join(stage_dir)
+            .join("base.json");
         let text = std::fs::read_to_string(&latest)
             .unwrap_or_else(|_| panic!("{} missing", latest.display()));
         let m: serde_json::Value = serde_json::from_str(&text).unwrap();

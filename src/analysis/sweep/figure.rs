@@ -19,10 +19,13 @@ pub struct SweepFigure {
     panels: Vec<Panel>,
 }
 
+/// (centre, low, high) of one point: mean and 95 % CI, or for p-values the median and range.
+type Band = (f64, f64, f64);
+
 struct Panel {
     label: String,
-    /// Per network: per point (mean, ci_low, ci_high) and the seeds' values.
-    series: Vec<(Net, Vec<(f64, f64, f64)>, Vec<Vec<f64>>)>,
+    /// Per network: per point its band and the seeds' values.
+    series: Vec<(Net, Vec<Band>, Vec<Vec<f64>>)>,
 }
 
 fn font(px: u32) -> TextStyle<'static> {
@@ -47,7 +50,9 @@ impl SweepFigure {
             .map(|p| {
                 let v = &p.values[0].1;
                 let x = if numeric_axis {
-                    v.as_float().or(v.as_integer().map(|i| i as f64)).unwrap_or(0.0)
+                    v.as_float()
+                        .or(v.as_integer().map(|i| i as f64))
+                        .unwrap_or(0.0)
                 } else {
                     p.index as f64
                 };
@@ -77,7 +82,8 @@ impl SweepFigure {
             .into_iter()
             .filter_map(|name| {
                 let m = metric(name)?;
-                let conv_of = |r: &SummaryRow| r.convention.is_empty() || r.convention == convention.as_str();
+                let conv_of =
+                    |r: &SummaryRow| r.convention.is_empty() || r.convention == convention.as_str();
                 let tf = |v: f64| if m.log10 { v.log10() } else { v };
                 let series: Vec<_> = Net::ALL
                     .into_iter()
@@ -96,7 +102,12 @@ impl SweepFigure {
                                 if m.log10 {
                                     // The CI of a log makes no sense for p-values; show the median's
                                     // log and the range of the seeds instead.
-                                    let logs: Vec<f64> = r.values.iter().map(|&v| tf(v)).filter(|v| v.is_finite()).collect();
+                                    let logs: Vec<f64> = r
+                                        .values
+                                        .iter()
+                                        .map(|&v| tf(v))
+                                        .filter(|v| v.is_finite())
+                                        .collect();
                                     let lo = logs.iter().copied().fold(f64::INFINITY, f64::min);
                                     let hi = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                                     (median(&logs), lo, hi)
@@ -112,7 +123,10 @@ impl SweepFigure {
                         Some((net, stats, dots))
                     })
                     .collect();
-                let conv = if summary.iter().any(|r| r.metric == name && !r.convention.is_empty()) {
+                let conv = if summary
+                    .iter()
+                    .any(|r| r.metric == name && !r.convention.is_empty())
+                {
                     format!(" ({} convention)", convention.as_str())
                 } else {
                     String::new()
@@ -193,15 +207,27 @@ impl SweepFigure {
         DB::ErrorType: 'static,
     {
         let xs: Vec<f64> = self.xs.iter().map(|x| x.0).collect();
-        let (x0, x1) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let (x0, x1) = xs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
         let pad = ((x1 - x0) * 0.1).max(0.5);
         let all: Vec<f64> = p
             .series
             .iter()
-            .flat_map(|(_, s, d)| s.iter().flat_map(|t| [t.0, t.1, t.2]).chain(d.iter().flatten().copied()))
+            .flat_map(|(_, s, d)| {
+                s.iter()
+                    .flat_map(|t| [t.0, t.1, t.2])
+                    .chain(d.iter().flatten().copied())
+            })
             .filter(|v| v.is_finite())
             .collect();
-        let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        let (lo, hi) = all
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
         let ypad = ((hi - lo) * 0.08).max(1e-9 + hi.abs() * 1e-3);
         let mut chart = ChartBuilder::on(area)
@@ -231,33 +257,57 @@ impl SweepFigure {
         // Random first, as a band underneath.
         for (net, stats, dots) in p.series.iter().rev() {
             let c = colour(*net);
-            let pts: Vec<(f64, (f64, f64, f64))> = xs.iter().copied().zip(stats.iter().copied()).filter(|(_, s)| s.0.is_finite()).collect();
+            let pts: Vec<(f64, (f64, f64, f64))> = xs
+                .iter()
+                .copied()
+                .zip(stats.iter().copied())
+                .filter(|(_, s)| s.0.is_finite())
+                .collect();
             if *net == Net::Random {
-                let mut poly: Vec<(f64, f64)> = pts.iter().filter(|(_, s)| s.1.is_finite()).map(|(x, s)| (*x, s.1)).collect();
-                poly.extend(pts.iter().rev().filter(|(_, s)| s.2.is_finite()).map(|(x, s)| (*x, s.2)));
+                let mut poly: Vec<(f64, f64)> = pts
+                    .iter()
+                    .filter(|(_, s)| s.1.is_finite())
+                    .map(|(x, s)| (*x, s.1))
+                    .collect();
+                poly.extend(
+                    pts.iter()
+                        .rev()
+                        .filter(|(_, s)| s.2.is_finite())
+                        .map(|(x, s)| (*x, s.2)),
+                );
                 if poly.len() >= 2 {
-                    chart.draw_series(std::iter::once(Polygon::new(poly, c.mix(0.25).filled()))).map_err(plot_err)?;
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.25).filled())))
+                        .map_err(plot_err)?;
                 }
             } else {
                 for (x, s) in &pts {
                     if s.1.is_finite() && s.2.is_finite() {
                         chart
-                            .draw_series(std::iter::once(PathElement::new(vec![(*x, s.1), (*x, s.2)], c.stroke_width(2))))
+                            .draw_series(std::iter::once(PathElement::new(
+                                vec![(*x, s.1), (*x, s.2)],
+                                c.stroke_width(2),
+                            )))
                             .map_err(plot_err)?;
                     }
                 }
             }
             chart
-                .draw_series(LineSeries::new(pts.iter().map(|(x, s)| (*x, s.0)), c.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    pts.iter().map(|(x, s)| (*x, s.0)),
+                    c.stroke_width(2),
+                ))
                 .map_err(plot_err)?;
             let jitter = (x1 - x0).max(1.0) * 0.015;
             for (x, seeds) in xs.iter().zip(dots) {
                 let k = seeds.len().max(1) as f64;
                 chart
-                    .draw_series(seeds.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
-                        let dx = (i as f64 - (k - 1.0) / 2.0) / k * 2.0 * jitter;
-                        Circle::new((x + dx, v), 3, c.mix(0.6).filled())
-                    }))
+                    .draw_series(seeds.iter().enumerate().filter(|(_, v)| v.is_finite()).map(
+                        |(i, &v)| {
+                            let dx = (i as f64 - (k - 1.0) / 2.0) / k * 2.0 * jitter;
+                            Circle::new((x + dx, v), 3, c.mix(0.6).filled())
+                        },
+                    ))
                     .map_err(plot_err)?;
             }
         }

@@ -62,7 +62,12 @@ fn cell(r: &SummaryRow, pvalue_like: bool) -> String {
         let (m, lo, hi) = median_range(&r.values);
         format!("{} [{}, {}] ({})", sig(m), sig(lo), sig(hi), r.stats.n)
     } else {
-        format!("{} ± {} ({})", sig(r.stats.mean), sig(r.stats.sd), r.stats.n)
+        format!(
+            "{} ± {} ({})",
+            sig(r.stats.mean),
+            sig(r.stats.sd),
+            r.stats.n
+        )
     }
 }
 
@@ -95,7 +100,11 @@ fn sentence(
     let (first, last) = (rows.first()?, rows.last()?);
     let point = |p: usize| sweep.points[p].label();
     let conv = convention.as_str();
-    let mut s = format!("**{}** ({}): ", m.label.trim_start_matches("log10 "), net.as_str());
+    let mut s = format!(
+        "**{}** ({}): ",
+        m.label.trim_start_matches("log10 "),
+        net.as_str()
+    );
     if rows.len() < 2 {
         s.push_str("one point only");
     } else {
@@ -148,10 +157,14 @@ fn sentence(
     if net == Net::Anisotropic {
         let random = series(summary, name, Net::Random, convention);
         if !random.is_empty() {
-            let tested: Vec<&&SummaryRow> =
-                rows.iter().filter(|r| r.vs_random.mwu(conv).is_finite()).collect();
-            let sig_rows: Vec<&&&SummaryRow> =
-                tested.iter().filter(|r| r.vs_random.mwu(conv) < 0.05).collect();
+            let tested: Vec<&&SummaryRow> = rows
+                .iter()
+                .filter(|r| r.vs_random.mwu(conv).is_finite())
+                .collect();
+            let sig_rows: Vec<&&&SummaryRow> = tested
+                .iter()
+                .filter(|r| r.vs_random.mwu(conv) < 0.05)
+                .collect();
             let below = sig_rows
                 .iter()
                 .filter(|r| {
@@ -176,7 +189,12 @@ fn sentence(
 }
 
 /// The section of one sweep.
-pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow], convention: Convention) -> String {
+pub fn section(
+    sweep: &Sweep,
+    seeds: &Seeds,
+    summary: &[SummaryRow],
+    convention: Convention,
+) -> String {
     let mut out = String::new();
     let axes: Vec<String> = sweep
         .axes
@@ -184,7 +202,10 @@ pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow], convention:
         .map(|(k, v)| {
             format!(
                 "`{k}` = {}",
-                v.iter().map(crate::config::sweeps::show).collect::<Vec<_>>().join(", ")
+                v.iter()
+                    .map(crate::config::sweeps::show)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )
         })
         .collect();
@@ -195,14 +216,30 @@ pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow], convention:
         "{}{}; {} seeds per point ({}–{}, `{}` generator, the same seed for both networks); \
          networks: {}; chains up to {}. Default point: {}. Figure: `figures/sweep_{}.png`. \
          Data: stage `sweep[{}]`, files `sweep.parquet` and `sweep_summary.parquet`.\n",
-        axes.join(if sweep.def.zip { " paired with " } else { " × " }),
+        axes.join(if sweep.def.zip {
+            " paired with "
+        } else {
+            " × "
+        }),
         if sweep.def.zip { " (zipped)" } else { "" },
         sweep.def.seeds,
         first,
         first + sweep.def.seeds as u64 - 1,
         sweep.def.generator.as_str(),
-        sweep.def.networks.iter().map(|n| n.as_str()).collect::<Vec<_>>().join(", "),
-        sweep.def.stages.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", "),
+        sweep
+            .def
+            .networks
+            .iter()
+            .map(|n| n.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        sweep
+            .def
+            .stages
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
         sweep
             .default_point
             .map(|d| format!("p{d} ({})", sweep.points[d].label()))
@@ -214,7 +251,11 @@ pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow], convention:
         .points
         .iter()
         .map(|p| {
-            let d = if Some(p.index) == sweep.default_point { " (default)" } else { "" };
+            let d = if Some(p.index) == sweep.default_point {
+                " (default)"
+            } else {
+                ""
+            };
             format!("p{}: {}{d}", p.index, p.label())
         })
         .collect();
@@ -238,7 +279,12 @@ pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow], convention:
                 })
                 .collect();
             let label = m.label.trim_start_matches("log10 ");
-            let _ = writeln!(out, "| {label} | {} | {} |", net.as_str(), cells.join(" | "));
+            let _ = writeln!(
+                out,
+                "| {label} | {} | {} |",
+                net.as_str(),
+                cells.join(" | ")
+            );
             if let Some(s) = sentence(sweep, m.name, net, &rows, summary, convention) {
                 sentences.push(s);
             }

@@ -40,20 +40,104 @@ const fn m(
 
 /// Every metric a sweep reports, in display order.
 pub const METRICS: [Metric; 14] = [
-    m("mean_E_rate", StageKind::Stability, "mean_rate", "mean E rate (spikes/neuron/step)", false),
-    m("silent_trials", StageKind::Stability, "silent_trials", "silent trials (of 25)", false),
-    m("fano_mean", StageKind::Stability, "fano_mean", "Fano factor, mean over trials", false),
-    m("levene_W", StageKind::Stability, "levene_W", "Levene W (trial differences)", false),
-    m("levene_p", StageKind::Stability, "levene_p", "log10 Levene p", true),
-    m("trialdiff_sd_t150", StageKind::Stability, "trialdiff_sd_t150", "SD of trial differences, t = 150", false),
-    m("pca_nmse", StageKind::Stability, "pca_norm_mse_mean_per_trial", "PCA nMSE of PC1 (per trial)", false),
-    m("pca_sigma", StageKind::Stability, "pca_pc1_sd_mean_per_trial", "PCA σ-bar: SD of PC1 over trials (per trial)", false),
-    m("nrmse_representation_reservoir", StageKind::Readout, "nrmse_mean_representation_reservoir", "NRMSE representation, reservoir", false),
-    m("nrmse_representation_pool", StageKind::Readout, "nrmse_mean_representation_pool", "NRMSE representation, pool", false),
-    m("nrmse_generalisation_reservoir", StageKind::Readout, "nrmse_mean_generalisation_reservoir", "NRMSE generalisation, reservoir", false),
-    m("nrmse_generalisation_pool", StageKind::Readout, "nrmse_mean_generalisation_pool", "NRMSE generalisation, pool", false),
-    m("synapses", StageKind::Connectivity, "synapses", "synapses", false),
-    m("out_degree_EE", StageKind::Connectivity, "out_degree_mean_EE", "distinct E→E targets per E neuron", false),
+    m(
+        "mean_E_rate",
+        StageKind::Stability,
+        "mean_rate",
+        "mean E rate (spikes/neuron/step)",
+        false,
+    ),
+    m(
+        "silent_trials",
+        StageKind::Stability,
+        "silent_trials",
+        "silent trials (of 25)",
+        false,
+    ),
+    m(
+        "fano_mean",
+        StageKind::Stability,
+        "fano_mean",
+        "Fano factor, mean over trials",
+        false,
+    ),
+    m(
+        "levene_W",
+        StageKind::Stability,
+        "levene_W",
+        "Levene W (trial differences)",
+        false,
+    ),
+    m(
+        "levene_p",
+        StageKind::Stability,
+        "levene_p",
+        "log10 Levene p",
+        true,
+    ),
+    m(
+        "trialdiff_sd_t150",
+        StageKind::Stability,
+        "trialdiff_sd_t150",
+        "SD of trial differences, t = 150",
+        false,
+    ),
+    m(
+        "pca_nmse",
+        StageKind::Stability,
+        "pca_norm_mse_mean_per_trial",
+        "PCA nMSE of PC1 (per trial)",
+        false,
+    ),
+    m(
+        "pca_sigma",
+        StageKind::Stability,
+        "pca_pc1_sd_mean_per_trial",
+        "PCA σ-bar: SD of PC1 over trials (per trial)",
+        false,
+    ),
+    m(
+        "nrmse_representation_reservoir",
+        StageKind::Readout,
+        "nrmse_mean_representation_reservoir",
+        "NRMSE representation, reservoir",
+        false,
+    ),
+    m(
+        "nrmse_representation_pool",
+        StageKind::Readout,
+        "nrmse_mean_representation_pool",
+        "NRMSE representation, pool",
+        false,
+    ),
+    m(
+        "nrmse_generalisation_reservoir",
+        StageKind::Readout,
+        "nrmse_mean_generalisation_reservoir",
+        "NRMSE generalisation, reservoir",
+        false,
+    ),
+    m(
+        "nrmse_generalisation_pool",
+        StageKind::Readout,
+        "nrmse_mean_generalisation_pool",
+        "NRMSE generalisation, pool",
+        false,
+    ),
+    m(
+        "synapses",
+        StageKind::Connectivity,
+        "synapses",
+        "synapses",
+        false,
+    ),
+    m(
+        "out_degree_EE",
+        StageKind::Connectivity,
+        "out_degree_mean_EE",
+        "distinct E→E targets per E neuron",
+        false,
+    ),
 ];
 
 pub fn metric(name: &str) -> Option<&'static Metric> {
@@ -73,17 +157,33 @@ pub struct MetricRow {
 
 impl MetricRow {
     pub fn sort_key(&self) -> (usize, u64, Net, usize, String) {
-        let order = METRICS.iter().position(|m| m.name == self.metric).unwrap_or(usize::MAX);
-        (self.point, self.seed, self.network, order, self.convention.clone())
+        let order = METRICS
+            .iter()
+            .position(|m| m.name == self.metric)
+            .unwrap_or(usize::MAX);
+        (
+            self.point,
+            self.seed,
+            self.network,
+            order,
+            self.convention.clone(),
+        )
     }
 }
 
 /// The sweep metrics among a chain stage's numbers.
-pub fn metric_values(numbers: &Numbers, kind: StageKind, point: usize, seed: u64) -> Vec<MetricRow> {
+pub fn metric_values(
+    numbers: &Numbers,
+    kind: StageKind,
+    point: usize,
+    seed: u64,
+) -> Vec<MetricRow> {
     let mut out = Vec::new();
     for m in METRICS.iter().filter(|m| m.kind == kind) {
         for r in numbers.rows.iter().filter(|r| r.statistic == m.statistic) {
-            let Some(network) = Net::parse(&r.network) else { continue };
+            let Some(network) = Net::parse(&r.network) else {
+                continue;
+            };
             out.push(MetricRow {
                 point,
                 seed,
@@ -158,7 +258,12 @@ type Group = (usize, Net, &'static str, String);
 /// Summary rows in (point, network, metric order, convention) order.
 pub fn summarise_points(rows: &[MetricRow], default_point: Option<usize>) -> Vec<SummaryRow> {
     let mut groups: BTreeMap<(usize, Net, usize, String), Vec<f64>> = BTreeMap::new();
-    let order = |name: &str| METRICS.iter().position(|m| m.name == name).unwrap_or(usize::MAX);
+    let order = |name: &str| {
+        METRICS
+            .iter()
+            .position(|m| m.name == name)
+            .unwrap_or(usize::MAX)
+    };
     for r in rows {
         groups
             .entry((r.point, r.network, order(r.metric), r.convention.clone()))
@@ -220,15 +325,27 @@ mod tests {
         }
         let s = summarise_points(&rows, Some(0));
         assert_eq!(s.len(), 4);
-        let a1 = s.iter().find(|r| r.point == 1 && r.network == Net::Anisotropic).unwrap();
+        let a1 = s
+            .iter()
+            .find(|r| r.point == 1 && r.network == Net::Anisotropic)
+            .unwrap();
         assert_eq!(a1.stats.n, 6);
         assert!((a1.stats.mean - 2.025).abs() < 1e-12);
         // Complete separation of 6 vs 6: the exact two-sided p is 2/C(12, 6) = 2/924.
         assert!((a1.vs_default.mwu_modern - 2.0 / 924.0).abs() < 1e-12);
         assert!(a1.vs_random.welch < 1e-6);
-        let a0 = s.iter().find(|r| r.point == 0 && r.network == Net::Anisotropic).unwrap();
-        assert!(a0.vs_default.welch.is_nan(), "the default point is not tested against itself");
-        let r1 = s.iter().find(|r| r.point == 1 && r.network == Net::Random).unwrap();
+        let a0 = s
+            .iter()
+            .find(|r| r.point == 0 && r.network == Net::Anisotropic)
+            .unwrap();
+        assert!(
+            a0.vs_default.welch.is_nan(),
+            "the default point is not tested against itself"
+        );
+        let r1 = s
+            .iter()
+            .find(|r| r.point == 1 && r.network == Net::Random)
+            .unwrap();
         assert!(r1.vs_random.mwu_paper.is_nan());
         // The same values at both points: equal means, t = 0, p = 1.
         assert!((r1.vs_default.welch - 1.0).abs() < 1e-12);

@@ -16,7 +16,7 @@ name="${1:?usage: tools/venv.sh pyarrow|nest|loihi|stats}"
 case "$name" in
   pyarrow) venv="$dir/.venv";             imports="import pyarrow, polars, duckdb";                 pkgs=(pyarrow polars duckdb) ;;
   nest)    venv="$dir/.venv-nest";        imports="import nest, numpy, pyarrow";                    pkgs=("nest-simulator==3.10.*" numpy pyarrow) ;;
-  loihi)   venv="$dir/.venv-brian2loihi"; imports="import brian2, brian2_loihi, numpy, pyarrow";    pkgs=("numpy<2" "brian2==2.9.0" "brian2-loihi==0.5.2" pyarrow) ;;
+  loihi)   venv="$dir/.venv-brian2loihi"; imports="import brian2, brian2_loihi, numpy, pyarrow";    pkgs=("numpy<2" "brian2==2.9.0" "brian2-loihi==0.5.2" "pyarrow<22") ;;
   stats)   venv="$dir/.venv-stats";       imports="import scipy, statsmodels, numpy, pyarrow";      pkgs=(numpy scipy statsmodels pyarrow) ;;
   *) echo "tools/venv.sh: unknown environment '$name' (expected pyarrow, nest, loihi or stats)" >&2; exit 2 ;;
 esac

@@ -181,11 +181,34 @@ impl PoolingSection {
     }
 }
 
+/// Which simulator computes the NEST side of the Fig. 3 comparison.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum NestEngine {
+    /// Our `iaf_psc_alpha` simulator (`crate::sim::nest`).
+    Builtin,
+    /// NEST itself, run through `nest.python` on the same inputs.
+    NestSimulator,
+}
+
+impl NestEngine {
+    /// The spelling in `pipeline.toml`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NestEngine::Builtin => "builtin",
+            NestEngine::NestSimulator => "nest-simulator",
+        }
+    }
+}
+
 /// NEST iaf_psc_alpha and the Fig. 3 comparison; NEST's own parameter names.
 #[allow(non_snake_case)]
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NestSection {
+    pub engine: NestEngine,
+    /// The Python that imports NEST (for `engine = "nest-simulator"`); relative to the config file.
+    pub python: String,
     pub C_m_pF: f64,
     pub tau_m_ms: f64,
     pub E_L_mV: f64,

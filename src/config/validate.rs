@@ -3,7 +3,7 @@
 
 use std::fmt::Display;
 
-use super::{Config, KeyLocator, LoihiNeuron, Net};
+use super::{Config, KeyLocator, LoihiNeuron, NestEngine, Net};
 
 struct Checker<'a> {
     loc: &'a KeyLocator,
@@ -249,6 +249,11 @@ impl Config {
 
     fn check_nest(&self, c: &mut Checker) {
         let n = &self.nest;
+        c.require(
+            n.engine != NestEngine::NestSimulator || !n.python.trim().is_empty(),
+            "nest.python",
+            "engine = \"nest-simulator\" needs the path of a Python that imports NEST",
+        );
         c.positive("nest.C_m_pF", n.C_m_pF, "capacitance");
         c.positive("nest.tau_m_ms", n.tau_m_ms, "membrane time constant");
         c.positive(

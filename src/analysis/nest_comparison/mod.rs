@@ -12,6 +12,7 @@
 //! | `numbers.parquet` | see [`crate::numbers`]; the statistics are listed in [`stats`] |
 //!
 //! * [`runs`] — which runs, and one run of both simulators
+//! * [`engine`] — `nest.engine`: the NEST side in our simulator or in NEST itself
 //! * [`binning`] — the authors' 1 ms binning of NEST spikes and the per-run statistics
 //! * [`groups`] — the Fig. 3B group rates
 //! * [`stats`] — summaries over runs, the KS test and the input analysis (numbers.parquet)
@@ -22,6 +23,7 @@
 //! for any thread count.
 
 pub mod binning;
+pub mod engine;
 pub mod groups;
 pub mod runs;
 pub mod stats;
@@ -31,11 +33,12 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::config::{Config, Loaded, Net};
+use crate::config::{Config, Loaded, NestEngine, Net};
 use crate::network::stage::network_from_tables;
 use crate::network::{generate, Network};
 use crate::pipeline::{Ctx, Stage, StageId, StageKind};
-use runs::{nest_network, plan, simulate_run, RunOutput, RunPlan};
+use engine::Engine;
+use runs::{plan, simulate_run_with, RunOutput, RunPlan};
 
 pub struct NestComparisonStage;
 
@@ -43,20 +46,24 @@ fn connectivity() -> StageId {
     StageId::for_net(StageKind::Connectivity, Net::Anisotropic)
 }
 
-/// Every run of the plan, in plan order. The network of `seeds.network_anisotropic` is `paper`
-/// (the connectivity stage's), built for NEST once and shared by its runs; the other networks are
-/// generated here.
+/// Every run of the plan, in plan order, with the NEST side on `engine`. The network of
+/// `seeds.network_anisotropic` is `paper` (the connectivity stage's), prepared for NEST once and
+/// shared by its runs; the other networks are generated here.
 pub fn run_all(
     cfg: &Config,
     paper: &Network,
+    engine: &Engine,
     on_done: impl Fn() + Sync,
 ) -> Result<Vec<(RunPlan, RunOutput)>> {
-    let paper_nest = nest_network(cfg, paper)?;
+    let paper_nest = engine.network(cfg, paper, "paper")?;
     plan(cfg)?
         .into_par_iter()
         .map(|p| {
+            let tag = format!("{}-{}", p.case.as_str(), p.run);
             let out = if p.network_seed == cfg.seeds.network_anisotropic {
-                simulate_run(cfg, paper, &paper_nest, &p)
+                simulate_run_with(cfg, paper, &p, |spec| {
+                    engine.simulate(&paper_nest, spec, &tag)
+                })
             } else {
                 generate(
                     Net::Anisotropic,
@@ -64,7 +71,10 @@ pub fn run_all(
                     &cfg.network,
                     p.network_seed,
                 )
-                .and_then(|net| simulate_run(cfg, &net, &nest_network(cfg, &net)?, &p))
+                .and_then(|net| {
+                    let nest_net = engine.network(cfg, &net, &tag)?;
+                    simulate_run_with(cfg, &net, &p, |spec| engine.simulate(&nest_net, spec, &tag))
+                })
             }
             .with_context(|| format!("nest_comparison: {} run {}", p.case.as_str(), p.run))?;
             on_done();
@@ -86,8 +96,18 @@ impl Stage for NestComparisonStage {
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
         let p = &c.protocol;
+        // The engine and NEST's version are part of the key; the interpreter's path is not.
+        let mut nest = serde_json::to_value(&c.nest)?;
+        let fields = nest
+            .as_object_mut()
+            .expect("a struct serialises to an object");
+        fields.remove("python");
+        if c.nest.engine == NestEngine::NestSimulator {
+            let version = engine::nest_version(&engine::nest_python(cfg))?;
+            fields.insert("nest_version".into(), json!(version));
+        }
         Ok(json!({
-            "nest": c.nest,
+            "nest": nest,
             "seeds": { "nest_comparison": c.seeds.nest_comparison, "network_anisotropic": c.seeds.network_anisotropic },
             "network": { "generator": c.network.generator, "anisotropic": c.network.anisotropic },
             "loihi": c.loihi.anisotropic,
@@ -106,9 +126,21 @@ impl Stage for NestComparisonStage {
         )?;
         let cfg = ctx.config().clone();
         let n_runs = 2 * cfg.nest.runs as u64;
+        // The NEST engine's files live beside the artifacts while the stage runs, never in them.
+        let work_dir = ctx.tmp_dir().join("nest-simulator");
+        let engine = Engine::new(ctx.cfg, &work_dir)?;
         let bar = ctx.progress_bar(n_runs, "runs");
-        let results = run_all(&cfg, &paper, || bar.inc(1))?;
+        let results = run_all(&cfg, &paper, &engine, || bar.inc(1));
         bar.finish_and_clear();
+        if work_dir.exists() {
+            std::fs::remove_dir_all(&work_dir)
+                .with_context(|| format!("cannot remove {}", work_dir.display()))?;
+        }
+        let results = results?;
+        if cfg.nest.engine == NestEngine::NestSimulator {
+            let version = engine::nest_version(&engine::nest_python(ctx.cfg))?;
+            ctx.note("NEST", version);
+        }
 
         let summary = stats::summarise(&cfg, paper.n_exc, paper.exc_side, &results)?;
         for (file, table) in tables::all(&cfg, &results, &summary)? {

@@ -209,13 +209,33 @@ pub fn nest_network(cfg: &Config, network: &Network) -> Result<NestNetwork> {
     )
 }
 
-/// Runs both simulators for `plan` on `network`, whose NEST form is `nest_net` (single-threaded;
-/// runs are the parallel unit).
+/// Runs both simulators for `plan` on `network`, whose NEST form is `nest_net` (builtin NEST engine,
+/// single-threaded; runs are the parallel unit).
 pub fn simulate_run(
     cfg: &Config,
     network: &Network,
     nest_net: &NestNetwork,
     plan: &RunPlan,
+) -> Result<RunOutput> {
+    simulate_run_with(cfg, network, plan, |spec| builtin_spikes(nest_net, spec))
+}
+
+/// Every spike of our NEST simulator's run `spec` on `net`, (time_ms, neuron) in time order, one thread.
+pub fn builtin_spikes(net: &NestNetwork, spec: &RunSpec) -> Result<Vec<(f64, u32)>> {
+    Ok(simulate_partitioned(net, spec, 1)?
+        .spikes
+        .iter()
+        .map(|s| (s.time_ms, s.neuron))
+        .collect())
+}
+
+/// Runs both simulators for `plan` on `network`; `nest` simulates the NEST run it is given and
+/// returns every spike, (time_ms, neuron) in time order (see [`super::engine`]).
+pub fn simulate_run_with(
+    cfg: &Config,
+    network: &Network,
+    plan: &RunPlan,
+    nest: impl FnOnce(&RunSpec) -> Result<Vec<(f64, u32)>>,
 ) -> Result<RunOutput> {
     let n_exc = network.n_exc as u32;
     let steps = cfg.nest.loihi_steps as usize;
@@ -255,12 +275,9 @@ pub fn simulate_run(
         t_ms: n.sim_time_ms,
         record_neurons: &[],
     };
-    let nest = simulate_partitioned(nest_net, &spec, 1)?;
-    let nest_spikes: Vec<(f64, u32)> = nest
-        .spikes
-        .iter()
-        .filter(|s| s.neuron < n_exc)
-        .map(|s| (s.time_ms, s.neuron))
+    let nest_spikes: Vec<(f64, u32)> = nest(&spec)?
+        .into_iter()
+        .filter(|&(_, neuron)| neuron < n_exc)
         .collect();
     let nest_authors = authors_bins(&nest_spikes, AUTHORS_CUT_MS).truncated(steps);
     let fixed_bins = ((n.sim_time_ms + 1e-9).floor() as usize).min(steps);

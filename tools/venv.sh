@@ -18,11 +18,15 @@ dir="${ANISO_VENV_DIR:-$root}"
 [ $# -ge 1 ] || { echo "usage: tools/venv.sh pyarrow|nest|loihi|stats|lava ..." >&2; exit 2; }
 
 python310() {
-  if command -v python3.10 >/dev/null 2>&1; then command -v python3.10; return; fi
+  # A pyenv shim named python3.10 may be on PATH without working: try each candidate.
   local p
-  p=$(ls -d "$HOME"/.pyenv/versions/3.10.*/bin/python 2>/dev/null | sort -V | tail -n 1)
-  [ -n "$p" ] || { echo "tools/venv.sh: lava-nc 0.10 needs Python 3.10 (python3.10 on PATH or ~/.pyenv/versions/3.10.*)" >&2; exit 1; }
-  echo "$p"
+  for p in "$(command -v python3.10 2>/dev/null)" $(ls -d "$HOME"/.pyenv/versions/3.10.*/bin/python 2>/dev/null | sort -rV); do
+    if [ -n "$p" ] && "$p" -c 'import sys; assert sys.version_info[:2] == (3, 10)' >/dev/null 2>&1; then
+      echo "$p"; return
+    fi
+  done
+  echo "tools/venv.sh: lava-nc 0.10 needs Python 3.10 (python3.10 on PATH or ~/.pyenv/versions/3.10.*)" >&2
+  exit 1
 }
 
 one() {

@@ -256,3 +256,43 @@ pub fn nest_version(python: &Path) -> Result<String> {
         .insert(python.to_path_buf(), version.clone());
     Ok(version)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameter_file_carries_every_value_exactly() {
+        let p = IafPscAlphaParams {
+            c_m_pf: 250.0,
+            tau_m_ms: 10.0 / 3.0,
+            e_l_mv: -70.0,
+            v_th_mv: -55.1,
+            v_reset_mv: -70.0,
+            t_ref_ms: 2.0,
+            tau_syn_ex_ms: 0.1 + 0.2,
+            tau_syn_in_ms: 5.0,
+            i_e_pa: 380.0,
+            v_min_mv: Some(-90.0),
+        };
+        let t: toml::Table = toml::from_str(&params_toml(&p)).unwrap();
+        let get = |k: &str| t[k].as_float().unwrap();
+        assert_eq!(get("tau_m").to_bits(), p.tau_m_ms.to_bits());
+        assert_eq!(get("tau_syn_ex").to_bits(), p.tau_syn_ex_ms.to_bits());
+        assert_eq!(get("V_th"), -55.1);
+        assert_eq!(get("V_min"), -90.0);
+        assert_eq!(t.len(), 10);
+    }
+
+    #[test]
+    fn a_python_without_nest_is_named_with_the_way_out() {
+        let err = nest_version(Path::new("/no/such/python"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("nest.python = /no/such/python"), "{err}");
+        assert!(
+            err.contains("tools/venv.sh nest") && err.contains("builtin"),
+            "{err}"
+        );
+    }
+}

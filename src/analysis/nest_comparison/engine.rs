@@ -40,6 +40,15 @@ pub enum EngineNetwork {
     File { edges: PathBuf, n_neurons: usize },
 }
 
+/// A network's edges file goes when the network does (the networks case writes one per run).
+impl Drop for EngineNetwork {
+    fn drop(&mut self) {
+        if let EngineNetwork::File { edges, .. } = self {
+            std::fs::remove_file(edges).ok();
+        }
+    }
+}
+
 /// NEST through `python`, with its files in `dir`.
 pub struct NestSimulator {
     python: PathBuf,

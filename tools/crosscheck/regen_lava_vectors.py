@@ -16,8 +16,6 @@ mixed-sign weights; else one excitatory and one inhibitory process), the generat
 whose column k holds the spikes fired at our step k (lava time step k + 1), into a Sparse process.
 lava has no refractory period, so only refractoryDelay 1 folders are computed here.
 """
-import argparse
-import csv
 import json
 import pathlib
 import sys
@@ -25,14 +23,13 @@ import sys
 import numpy as np
 from scipy.sparse import csr_matrix
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import regen  # noqa: E402
+
 ROOT = pathlib.Path(__file__).resolve().parents[2] / "tests" / "vectors" / "loihi"
 FOLDERS = ["paper_params", "bias_mixed"]
 
 
-def columns(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([int(r[k]) for r in rows], dtype=np.int64) for k in rows[0].keys()}
 
 
 def outputs(folder):
@@ -51,22 +48,20 @@ def outputs(folder):
         shape=(n,), u=0, v=0, du=p["lava_du_register"], dv=p["lava_dv_register"],
         bias_mant=np.array(p["bias_mant"]), bias_exp=np.array(p["bias_exp"]), vth=p["threshold_mant"],
     )
-    w = columns(folder / "weights.csv")
+    w = regen.columns(folder / "weights.csv", int)
     groups = [np.ones(len(w["post"]), bool)] if np.all(w["weight_mantissa"] % 2 == 0) else [
         w["weight_mantissa"] > 0, w["weight_mantissa"] < 0,
     ]
-    procs = []
     for keep in groups:
         W = csr_matrix((w["weight_mantissa"][keep], (w["post"][keep], w["pre"][keep])), shape=(n, n))
         s = Sparse(weights=W)
         lif.s_out.connect(s.s_in)
         s.a_out.connect(lif.a_in)
-        procs.append(s)
-    fired = columns(folder / "input_spikes.csv")
+    fired = regen.columns(folder / "input_spikes.csv", int)
     data = np.zeros((n_gen, steps))
     data[fired["generator"], fired["step"]] = 1
     gen = RingBuffer(data=data)
-    g = columns(folder / "input_weights.csv")
+    g = regen.columns(folder / "input_weights.csv", int)
     inp = Sparse(weights=csr_matrix((g["weight_mantissa"], (g["post"], g["generator"])), shape=(n, n_gen)))
     gen.s_out.connect(inp.s_in)
     inp.a_out.connect(lif.a_in)
@@ -86,26 +81,5 @@ def outputs(folder):
     return {"spikes.csv": spikes, "trace.csv": trace}
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--write", action="store_true", help="overwrite the committed files")
-    ap.add_argument("folders", nargs="*", help="default: " + ", ".join(FOLDERS))
-    a = ap.parse_args()
-    folders = [pathlib.Path(f) for f in a.folders] or [ROOT / f for f in FOLDERS]
-    differ = 0
-    for folder in folders:
-        for name, text in outputs(folder).items():
-            path = folder / name
-            if a.write:
-                path.write_text(text)
-                print(f"wrote {path}")
-            elif path.read_text() == text:
-                print(f"{path}: identical")
-            else:
-                differ += 1
-                print(f"{path}: DIFFERS")
-    sys.exit(1 if differ else 0)
-
-
 if __name__ == "__main__":
-    main()
+    regen.main(__doc__, [ROOT / f for f in FOLDERS], outputs)

@@ -5,8 +5,6 @@ byte for byte. `--write` overwrites the files instead.
 
     $(tools/venv.sh nest) tools/crosscheck/regen_nest_vectors.py [--write] [FOLDER ...]
 """
-import argparse
-import csv
 import json
 import pathlib
 import sys
@@ -14,15 +12,12 @@ import sys
 import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import regen  # noqa: E402
 from nest_simulate import simulate  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2] / "tests" / "vectors" / "nest"
 
 
-def columns(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([r[k] for r in rows], dtype=float) for k in (rows[0].keys() if rows else [])}
 
 
 def outputs(folder):
@@ -33,9 +28,9 @@ def outputs(folder):
     }
     if p["V_min_mV"] is not None:
         params["V_min"] = p["V_min_mV"]
-    e = columns(folder / "edges.csv")
-    i = columns(folder / "input.csv")
-    v = columns(folder / "v0.csv")
+    e = regen.columns(folder / "edges.csv", float)
+    i = regen.columns(folder / "input.csv", float)
+    v = regen.columns(folder / "v0.csv", float)
     v0 = np.full(p["n_neurons"], params["E_L"])
     v0[v["neuron"].astype(int)] = v["v0_mV"]
     s_t, s_n, v_t, v_n, vm = simulate(
@@ -51,26 +46,5 @@ def outputs(folder):
     return {"spikes.csv": spikes, "vm.csv": trace}
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--write", action="store_true", help="overwrite the committed files")
-    ap.add_argument("folders", nargs="*", help="default: every folder of tests/vectors/nest")
-    a = ap.parse_args()
-    folders = [pathlib.Path(f) for f in a.folders] or sorted(d for d in ROOT.iterdir() if d.is_dir())
-    differ = 0
-    for folder in folders:
-        for name, text in outputs(folder).items():
-            path = folder / name
-            if a.write:
-                path.write_text(text)
-                print(f"wrote {path}")
-            elif path.read_text() == text:
-                print(f"{path}: identical")
-            else:
-                differ += 1
-                print(f"{path}: DIFFERS")
-    sys.exit(1 if differ else 0)
-
-
 if __name__ == "__main__":
-    main()
+    regen.main(__doc__, sorted(d for d in ROOT.iterdir() if d.is_dir()), outputs)

@@ -1,24 +1,66 @@
 //! REPORT.md is generated from the numbers: its numeric columns are pinned by a snapshot, every row
-//! is computed, and the published file equals the stage's artifact.
+//! is computed and names the artifact its number is in, the published file equals the stage's
+//! artifact, and the verdict counts in README.md and the committed REPORT.md are the ones the
+//! report stage computes now.
 
 mod common;
 use common::*;
 
-use aniso::table::read_parquet;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use aniso::table::{read_parquet, Column, Table};
+
+const COUNTS_START: &str = "<!-- verdict-counts:start -->";
+const COUNTS_END: &str = "<!-- verdict-counts:end -->";
+
+fn counts_block<'a>(text: &'a str, what: &str) -> &'a str {
+    let start = text
+        .find(COUNTS_START)
+        .unwrap_or_else(|| panic!("{what} has no {COUNTS_START}"));
+    let end = text
+        .find(COUNTS_END)
+        .unwrap_or_else(|| panic!("{what} has no {COUNTS_END}"));
+    &text[start..end + COUNTS_END.len()]
+}
+
+/// Stage name as REPORT.md prints it (`stability[anisotropic]`) → its current artifact directory,
+/// found through the manifests, not through any knowledge of the directory names.
+fn artifacts_by_stage_name(cache: &Path) -> BTreeMap<String, std::path::PathBuf> {
+    let mut out = BTreeMap::new();
+    for e in std::fs::read_dir(cache).unwrap().flatten() {
+        let latest = e.path().join("latest.json");
+        if let Ok(text) = std::fs::read_to_string(&latest) {
+            let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+            out.insert(
+                m["stage"].as_str().unwrap().to_string(),
+                e.path().join(m["key"].as_str().unwrap()),
+            );
+        }
+    }
+    out
+}
+
+fn value_in(numbers: &Table, statistic: &str, network: &str, convention: &str) -> Option<f64> {
+    let (s, n, c) = (
+        numbers.strs("statistic").unwrap(),
+        numbers.strs("network").unwrap(),
+        numbers.strs("convention").unwrap(),
+    );
+    let v = numbers.f64s("value").unwrap();
+    (0..s.len())
+        .find(|&i| s[i] == statistic && n[i] == network && c[i] == convention)
+        .map(|i| v[i])
+}
 
 #[test]
 fn report_rows_are_computed_and_pinned() {
     let ws = Workspace::new(&[]);
+    // The paper's values are compiled in: the report must not need the file beside the config.
+    std::fs::remove_file(ws.path().join("data/paper_values.toml")).unwrap();
     let out = ws.aniso(&["all"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let latest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(ws.cache().join("report/latest.json")).unwrap(),
-    )
-    .unwrap();
-    let dir = ws
-        .cache()
-        .join("report")
-        .join(latest["key"].as_str().unwrap());
+    let dir = ws.artifact_dir("report");
     let (t, _) = read_parquet(&dir.join("summary.parquet")).unwrap();
     let report = std::fs::read_to_string(ws.path().join("REPORT.md")).unwrap();
     assert_eq!(
@@ -30,13 +72,17 @@ fn report_rows_are_computed_and_pinned() {
     let quantity = t.strs("quantity").unwrap();
     let network = t.strs("network").unwrap();
     let source = t.strs("source").unwrap();
+    let statistic = t.strs("statistic").unwrap();
     let convention = t.strs("convention").unwrap();
     let printed = t.strs("paper_printed").unwrap();
     let verdict = t.strs("verdict").unwrap();
+    let artifact = t.strs("artifact").unwrap();
+    let ensemble_note = t.strs("ensemble_note").unwrap();
     let ours = match t.column("ours").unwrap() {
-        aniso::table::Column::OptF64(v) => v.clone(),
+        Column::OptF64(v) => v.clone(),
         _ => panic!("ours must be nullable double"),
     };
+    let stages = artifacts_by_stage_name(&ws.cache());
     let mut rows = Vec::new();
     for i in 0..quantity.len() {
         let value = ours[i]
@@ -51,7 +97,61 @@ fn report_rows_are_computed_and_pinned() {
             "REPORT.md lacks the printed value {}",
             printed[i]
         );
+        // The named artifact exists and holds exactly our value.
+        let (stage, file) = artifact[i]
+            .split_once(' ')
+            .unwrap_or_else(|| panic!("artifact `{}` is not `stage file`", artifact[i]));
+        let art = stages
+            .get(stage)
+            .unwrap_or_else(|| panic!("row `{}`: no stage `{stage}` in the cache", quantity[i]));
+        let (numbers, _) = read_parquet(&art.join(file)).unwrap();
+        assert_eq!(
+            value_in(&numbers, &statistic[i], &network[i], &convention[i]).map(f64::to_bits),
+            Some(value.to_bits()),
+            "row `{}`: {} does not hold our value",
+            quantity[i],
+            artifact[i]
+        );
+        assert!(
+            report.contains(&format!("`{}`", artifact[i])),
+            "REPORT.md does not name {}",
+            artifact[i]
+        );
+        // Without an ensemble every row says why it has none; never "not yet computed".
+        assert!(
+            ensemble_note[i].starts_with("not ensembled: ")
+                || ensemble_note[i] == "no ensemble (`ensemble.seeds = 0`)",
+            "row `{}`: ensemble note `{}`",
+            quantity[i],
+            ensemble_note[i]
+        );
     }
+    let nest_rows: Vec<usize> = (0..artifact.len())
+        .filter(|&i| artifact[i].starts_with("nest_comparison "))
+        .collect();
+    assert!(!nest_rows.is_empty());
+    for &i in &nest_rows {
+        assert!(ensemble_note[i].starts_with("not ensembled: "));
+    }
+    // "not yet computed" appears only where REPORT.md explains it, never in a row.
+    for line in report.lines().filter(|l| l.contains(" numbers.parquet` |")) {
+        assert!(!line.contains("not yet computed"), "{line}");
+    }
+    // The summary leads: it comes before the first section table.
+    let summary_at = report.find("## Summary").expect("REPORT.md has no summary");
+    assert!(summary_at < report.find("## Verdict rule").unwrap());
+
+    // The verdict counts: README.md and the committed REPORT.md show what the stage computes now.
+    let fresh = counts_block(&report, "the generated REPORT.md");
+    for file in ["README.md", "REPORT.md"] {
+        let text = std::fs::read_to_string(repo_root().join(file)).unwrap();
+        assert_eq!(
+            counts_block(&text, file),
+            fresh,
+            "the verdict counts in {file} are stale; the report stage now writes:\n{fresh}"
+        );
+    }
+
     insta::with_settings!({ snapshot_path => "../snapshots" }, {
         insta::assert_snapshot!("report_rows", rows.join("\n"));
     });

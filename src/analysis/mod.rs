@@ -1,6 +1,7 @@
 //! Analyses of the simulated spikes.
 //!
 //! * [`trajectories`] — the seven target trajectories: synthetic stand-ins and loaders for recordings
+//! * [`trajectories_stage`] — stage `trajectories`: the configured target files as one table
 //! * [`stability`] — trial-to-trial stability of one network (Fano, trial differences, Levene, PCA)
 //! * [`stability_summary`] — the between-network tests and Figs. 5, S2
 //! * [`readout`] — stage `readout[net]`: linear read-outs of the trajectories, NRMSE, tests

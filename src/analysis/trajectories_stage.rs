@@ -103,7 +103,7 @@ pub fn targets_table(trajs: &[Trajectory]) -> Table {
         .with("z_m", Column::F64(z))
 }
 
-/// targets[k][d][i] from the table (what the read-out stage consumes).
+/// `targets[k][d][i]` from the table (what the read-out stage consumes).
 pub fn targets_from_table(t: &Table) -> Result<Vec<[Vec<f64>; 3]>> {
     let k = t.u32s("trajectory")?;
     let (x, y, z) = (t.f64s("x_m")?, t.f64s("y_m")?, t.f64s("z_m")?);

@@ -52,7 +52,7 @@ where
 const FULL_SHADE_SHARE: f64 = 1.0 / 3.0;
 
 /// A spike raster as a bitmap in which each pixel's shade is the share of the (step, neuron)
-/// cells it covers that hold a spike, reaching full colour at [`FULL_SHADE_SHARE`]. With 3600
+/// cells it covers that hold a spike, reaching full colour at `FULL_SHADE_SHARE`. With 3600
 /// neurons on a few hundred pixel rows a black-if-any-spike raster is saturated everywhere;
 /// the shade keeps the structure visible. A neuron (or step) wider than a pixel fills its rows.
 pub fn draw_density_raster<DB: DrawingBackend>(

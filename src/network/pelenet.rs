@@ -105,7 +105,7 @@ pub fn linspace(start: f64, stop: f64, num: usize) -> Vec<f64> {
 
 /// The raw direction index L (0..=10 for the paper) of every E neuron, id order.
 ///
-/// L[r·side + c] = round_half_even(7·(n − min n)) with n = pnoise2(g[r], g[c]); the row is the
+/// `L[r·side + c] = round_half_even(7·(n − min n))` with `n = pnoise2(g[r], g[c])`; the row is the
 /// first noise argument and, as in the original, there is no division by the range.
 pub fn landscape_index(p: &PelenetAnisoParams) -> Vec<u8> {
     let side = p.exc_side;

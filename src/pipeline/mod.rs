@@ -13,6 +13,7 @@
 //! * [`ctx`] — what a running stage sees: its config, its inputs' tables, its output writer
 //! * [`runner`] — planning, running (independent stages in parallel) and `status`
 //! * [`progress`] — progress bars and the one summary line per stage
+//! * [`registry`] — every stage instance the config asks for
 
 pub mod cache;
 pub mod ctx;

@@ -1,9 +1,13 @@
 //! `data/paper_values.toml`: every number the paper (or the authors' notebook) states, as data.
 //!
+//! The table is compiled into the binary ([`SHIPPED`]), so the report never looks for it at run
+//! time: a config file in another directory works, and editing the table means rebuilding (the
+//! report's key hashes the compiled text).
+//!
 //! ```toml
 //! [[note]]
 //! id = "ff_binary"            # referenced by rows
-//! text = "..."                # a paper-vs-code difference (docs/model.md §10) or a finding
+//! text = "..."                # a paper-vs-code difference or a finding; cites docs/<file>.md#<heading>
 //!
 //! [[row]]
 //! section = "Activity and stability (Fig. 5)"
@@ -19,8 +23,6 @@
 //! reference = 0.05            # optional: "same direction" means the same side of this value
 //! notes = ["ff_binary"]
 //! ```
-
-use std::path::Path;
 
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Deserialize;
@@ -64,7 +66,7 @@ fn default_scale() -> String {
     "linear".into()
 }
 
-/// The chip's wall time per trial (docs/model.md §4.3), for the timing table.
+/// The chip's wall time per trial as the authors' notebooks printed it, for the timing table.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChipTiming {
@@ -105,14 +107,23 @@ impl Row {
     }
 }
 
+/// Where the table lives in the repository (for messages and docs).
+pub const SOURCE: &str = "data/paper_values.toml";
+
+/// The table as compiled into the binary.
+pub const SHIPPED: &str = include_str!("../../data/paper_values.toml");
+
 impl PaperValues {
-    pub fn load(path: &Path) -> Result<PaperValues> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let pv: PaperValues = toml::from_str(&text)
-            .map_err(|e| anyhow!("{}: {}", path.display(), e.to_string().trim()))?;
-        pv.validate()
-            .with_context(|| format!("{}", path.display()))?;
+    /// The compiled-in table.
+    pub fn shipped() -> Result<PaperValues> {
+        PaperValues::parse(SHIPPED, SOURCE)
+    }
+
+    /// Parses and validates a table; errors name `origin` and the row.
+    pub fn parse(text: &str, origin: &str) -> Result<PaperValues> {
+        let pv: PaperValues =
+            toml::from_str(text).map_err(|e| anyhow!("{origin}: {}", e.to_string().trim()))?;
+        pv.validate().with_context(|| origin.to_string())?;
         Ok(pv)
     }
 
@@ -154,9 +165,65 @@ mod tests {
 
     #[test]
     fn the_shipped_table_is_valid() {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(super::super::stage::PAPER_VALUES);
-        let pv = PaperValues::load(&p).unwrap();
+        let pv = PaperValues::shipped().unwrap();
         assert!(!pv.rows.is_empty());
+    }
+
+    /// GitHub's heading anchor: lower case, punctuation other than `-` and `_` dropped, spaces → `-`.
+    fn anchor(heading: &str) -> String {
+        heading
+            .trim()
+            .to_lowercase()
+            .chars()
+            .filter(|c| c.is_alphanumeric() || matches!(c, ' ' | '-' | '_'))
+            .map(|c| if c == ' ' { '-' } else { c })
+            .collect()
+    }
+
+    #[test]
+    fn anchors_follow_github() {
+        assert_eq!(anchor("Stability (Fig. 5, S2)"), "stability-fig-5-s2");
+        assert_eq!(
+            anchor("Figures 1, 2 and 4 (`figures_static`)"),
+            "figures-1-2-and-4-figures_static"
+        );
+    }
+
+    /// Every note cites the repository's own docs by `docs/<file>.md#<anchor>`, and every such
+    /// citation names an existing heading, so a renamed section fails here, not in a reader's browser.
+    #[test]
+    fn notes_cite_existing_doc_sections() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let pv = PaperValues::shipped().unwrap();
+        let mut cited = 0;
+        for n in &pv.notes {
+            for bad in ["../shared", "reference/", "§", "README \""] {
+                assert!(!n.text.contains(bad), "note `{}` cites `{bad}`", n.id);
+            }
+            for (i, _) in n.text.match_indices("docs/") {
+                let cite: String = n.text[i..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || "/._#-".contains(*c))
+                    .collect();
+                let cite = cite.trim_end_matches('.');
+                let (file, anchor_part) = cite.split_once('#').unwrap_or((cite, ""));
+                let text = std::fs::read_to_string(root.join(file))
+                    .unwrap_or_else(|_| panic!("note `{}` cites {file}, which is missing", n.id));
+                if !anchor_part.is_empty() {
+                    let found = text
+                        .lines()
+                        .filter(|l| l.starts_with('#'))
+                        .any(|l| anchor(l.trim_start_matches('#')) == anchor_part);
+                    assert!(
+                        found,
+                        "note `{}`: {file} has no heading #{anchor_part}",
+                        n.id
+                    );
+                }
+                cited += 1;
+            }
+        }
+        assert!(cited > 0);
     }
 
     #[test]

@@ -2,11 +2,16 @@
 
 use std::fmt::Write;
 
+use std::path::Path;
+
+use super::artifact;
+use super::findings;
 use super::paper::PaperValues;
-use super::stage::Evaluated;
-use super::verdict::Printed;
+use super::rows::{Evaluated, NOT_YET_COMPUTED};
+use super::verdict::{Printed, Scale};
 use crate::config::{Config, Net};
-use crate::numbers::Numbers;
+use crate::numbers::{Numbers, FILE as NUMBERS};
+use crate::pipeline::{StageId, StageKind};
 
 /// `x` with a little more precision than the paper printed.
 pub fn fmt_like(p: &Printed, x: f64) -> String {
@@ -40,7 +45,7 @@ pub fn fmt_like(p: &Printed, x: f64) -> String {
     }
 }
 
-fn network_label(n: &str) -> &str {
+pub fn network_label(n: &str) -> &str {
     match n {
         "anisotropic" => "aniso",
         "random" => "random",
@@ -48,15 +53,64 @@ fn network_label(n: &str) -> &str {
     }
 }
 
-/// `per_seed` is the ensemble's per-seed numbers, when an ensemble ran.
+/// `docs/x.md#anchor` in a note becomes a link (REPORT.md sits at the repository root).
+fn link_docs(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("docs/") {
+        out.push_str(&rest[..i]);
+        let cite: String = rest[i..]
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || "/._#-".contains(*c))
+            .collect();
+        let cite = cite.trim_end_matches('.');
+        let _ = write!(out, "[{cite}]({cite})");
+        rest = &rest[i + cite.len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
+fn ensemble_text(r: &Evaluated) -> String {
+    let Some(e) = r.ensemble.cell() else {
+        return r.ensemble.note().unwrap_or_default();
+    };
+    let p = r.row.printed_value();
+    let mut t = if r.row.scale() == Scale::Log && !e.values.is_empty() {
+        let sci = |x: f64| format!("{x:.2e}");
+        format!(
+            "median {} [{}, {}] ({})",
+            sci(e.values[e.values.len() / 2]),
+            sci(e.values[0]),
+            sci(e.values[e.values.len() - 1]),
+            e.values.len()
+        )
+    } else {
+        format!(
+            "{} ± {} [{}, {}] ({})",
+            fmt_like(&p, e.mean),
+            fmt_like(&p, e.sd),
+            fmt_like(&p, e.ci95.0),
+            fmt_like(&p, e.ci95.1),
+            e.n
+        )
+    };
+    if let Some(z) = e.z {
+        let _ = write!(t, " z {z:+.1}");
+    }
+    t
+}
+
+/// REPORT.md. `sources` are the paper-run stages' numbers, `per_seed` the ensemble's per-seed
+/// numbers (when it ran), `cache_dir` the cache as the config spells it (for artifact paths).
 pub fn render(
     paper: &PaperValues,
     rows: &[Evaluated],
-    timings: &Numbers,
-    cfg: &Config,
+    sources: &[(StageId, Numbers)],
     per_seed: Option<&Numbers>,
+    cfg: &Config,
+    cache_dir: &Path,
 ) -> String {
-    let ensemble = per_seed.is_some();
     let mut md = String::new();
     let w = &mut md;
     let _ = writeln!(w, "# REPORT — the paper's numbers beside ours\n");
@@ -67,12 +121,10 @@ pub fn render(
          \"ours\" is computed on the authors' exact seed-2 networks (`network.generator = \"{}\"`) with the \
          bit-accurate Loihi emulation. {}\n",
         cfg.network.generator.as_str(),
-        if ensemble {
+        if per_seed.is_some() {
             format!(
                 "The ensemble column repeats the analysis on {} networks of the native generator (seeds {}..{}), \
-                 one per seed: mean ± SD over seeds and the 95 % confidence interval of that mean; for \
-                 p-values, the median and the range over seeds. (n) counts the seeds where the number is \
-                 defined.",
+                 one per seed.",
                 cfg.ensemble.seeds,
                 cfg.seeds.ensemble_first,
                 cfg.seeds.ensemble_first + cfg.ensemble.seeds as u64 - 1
@@ -81,56 +133,20 @@ pub fn render(
             "No seed ensemble was run (`ensemble.seeds = 0`).".to_string()
         }
     );
-    let _ = writeln!(w, "## Verdict rule\n");
-    let _ = writeln!(
-        w,
-        "Each row gets the first verdict that applies:\n\n\
-         1. **exact** — ours, rounded to the precision the paper printed (its decimals, or its significant \
-         digits in scientific notation), equals the printed value; for a printed range, ours lies inside it.\n\
-         2. **within tolerance** — |ours − paper| ≤ tol·|paper| (linear rows), or |log10 ours − log10 paper| ≤ tol \
-         (p-value rows, tol in decades); tol is given per row.\n\
-         3. **same direction** — the row names a reference value r (0.05 for a p-value, or the other condition's \
-         value for a contrast) and ours lies on the same side of r as the paper's.\n\
-         4. **differs** — anything else.\n\n\
-         `not yet computed` marks a number the pipeline does not produce yet. Source `notebook` means the value \
-         was printed in the authors' notebooks (the hardware run), not in the paper's text. Where the paper's \
-         old-scipy convention and the modern one differ, both rows are shown, labelled; \
-         `primary` marks the one `stats.convention` selects.\n"
-    );
+    findings::summary(w, rows, sources, per_seed, cfg);
+    render_reading_guide(w, cache_dir);
     let mut section = String::new();
     for r in rows {
         if r.row.section != section {
             section = r.row.section.clone();
             let _ = writeln!(w, "\n## {section}\n");
-            let _ = writeln!(w, "| quantity | net | source | paper | ours | ensemble mean ± SD [95 % CI] (n) | tol | verdict | notes |");
-            let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
+            let _ = writeln!(w, "| quantity | net | source | paper | ours | ensemble mean ± SD [95 % CI] (n) z | tol | verdict | from | notes |");
+            let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|---|");
         }
         let p = r.row.printed_value();
         let ours = r
             .ours
-            .map_or("not yet computed".to_string(), |x| fmt_like(&p, x));
-        let ens = match (&r.ensemble, ensemble) {
-            (Some(e), _) if r.row.scale == "log" && !e.values.is_empty() => {
-                let sci = |x: f64| format!("{x:.2e}");
-                format!(
-                    "median {} [{}, {}] ({})",
-                    sci(e.values[e.values.len() / 2]),
-                    sci(e.values[0]),
-                    sci(e.values[e.values.len() - 1]),
-                    e.values.len()
-                )
-            }
-            (Some(e), _) => format!(
-                "{} ± {} [{}, {}] ({})",
-                fmt_like(&p, e.mean),
-                fmt_like(&p, e.sd),
-                fmt_like(&p, e.ci95.0),
-                fmt_like(&p, e.ci95.1),
-                e.n
-            ),
-            (None, true) => "not yet computed".to_string(),
-            (None, false) => "—".to_string(),
-        };
+            .map_or(NOT_YET_COMPUTED.to_string(), |x| fmt_like(&p, x));
         let label = if r.row.convention.is_empty() {
             r.row.label.clone()
         } else {
@@ -144,21 +160,28 @@ pub fn render(
         } else {
             format!("{} %", r.row.tol * 100.0)
         };
-        let verdict = r.verdict.map_or("not yet computed", |v| v.label());
+        let verdict = r.verdict.map_or(NOT_YET_COMPUTED, |v| v.label());
         let notes: Vec<String> = r.row.notes.iter().map(|n| format!("[{n}](#{n})")).collect();
         let _ = writeln!(
             w,
-            "| {label} | {} | {} | {} | {ours} | {ens} | {tol} | {verdict} | {} |",
+            "| {label} | {} | {} | {} | {ours} | {} | {tol} | {verdict} | `{}` | {} |",
             network_label(&r.row.network),
             r.row.source,
             r.row.printed,
+            ensemble_text(r),
+            artifact::name(&r.from, NUMBERS),
             notes.join(" ")
         );
     }
     if let Some(per_seed) = per_seed {
         render_ensemble_remarks(w, per_seed, cfg.protocol.trials);
     }
-    render_timings(w, paper, timings, cfg);
+    let timings = sources
+        .iter()
+        .filter(|(id, _)| id.kind == StageKind::Timings)
+        .flat_map(|(_, n)| n.rows.iter().cloned())
+        .collect::<Vec<_>>();
+    render_timings(w, paper, &Numbers { rows: timings }, cfg);
     let _ = writeln!(w, "\n## Notes\n");
     for n in &paper.notes {
         let _ = writeln!(
@@ -166,10 +189,46 @@ pub fn render(
             "<a id=\"{}\"></a>**{}** — {}\n",
             n.id,
             n.id,
-            n.text.trim()
+            link_docs(n.text.trim())
         );
     }
     md
+}
+
+/// The verdict rule and how to read the columns.
+fn render_reading_guide(w: &mut String, cache_dir: &Path) {
+    let _ = writeln!(w, "## Verdict rule\n");
+    let _ = writeln!(
+        w,
+        "Each row gets the first verdict that applies:\n\n\
+         1. **exact** — ours, rounded to the precision the paper printed (its decimals, or its significant \
+         digits in scientific notation), equals the printed value; for a printed range, ours lies inside it.\n\
+         2. **within tolerance** — |ours − paper| ≤ tol·|paper| (linear rows), or |log10 ours − log10 paper| ≤ tol \
+         (p-value rows, tol in decades); tol is given per row.\n\
+         3. **same direction** — the row names a reference value r (0.05 for a p-value, or the other condition's \
+         value for a contrast) and ours lies on the same side of r as the paper's.\n\
+         4. **differs** — anything else.\n"
+    );
+    let example = StageId::for_net(StageKind::Stability, Net::Anisotropic);
+    let ensemble = StageId::new(StageKind::Ensemble);
+    let _ = writeln!(
+        w,
+        "**Reading the tables.** Source `notebook` means the value was printed in the authors' notebooks \
+         (the hardware run), not in the paper's text. Where the paper's old-scipy convention and the modern \
+         one differ, both rows are shown, labelled; `primary` marks the one `stats.convention` selects. \
+         **from** names the stage instance and file that hold our value: `{}` is \
+         `{}`, where `<key>` is the current key in `{}/latest.json` (`aniso status` prints it). \
+         The **ensemble** column gives mean ± SD over seeds, the 95 % confidence interval of that mean and \
+         (n), the seeds where the number is defined; for p-values the median and range over seeds; z places \
+         ours in the per-seed distribution (see the summary). Its numbers come from `{}` (per seed: `{}`). \
+         A row without ensemble numbers says why; `{NOT_YET_COMPUTED}` is reserved for a number the \
+         pipeline should produce and did not.\n",
+        artifact::name(&example, NUMBERS),
+        artifact::path(cache_dir, &example, NUMBERS),
+        artifact::stage_dir(cache_dir, &example),
+        artifact::name(&ensemble, "ensemble_summary.parquet"),
+        artifact::name(&ensemble, "ensemble.parquet"),
+    );
 }
 
 fn render_timings(w: &mut String, paper: &PaperValues, timings: &Numbers, cfg: &Config) {
@@ -196,7 +255,7 @@ fn render_timings(w: &mut String, paper: &PaperValues, timings: &Numbers, cfg: &
         {
             let (o, f) = match ours {
                 Some(s) => (format!("{s:.4}"), format!("{:.0}", robot_s / s)),
-                None => ("not yet computed".into(), "not yet computed".into()),
+                None => (NOT_YET_COMPUTED.into(), NOT_YET_COMPUTED.into()),
             };
             let _ = writeln!(
                 w,

@@ -7,6 +7,8 @@
 //!   run in parallel with bit-identical output for any thread count
 //! * [`nest`] — NEST's grid-based exact integration of `iaf_psc_alpha` (the reference of Fig. 3)
 //! * [`stage`] — the `spikes` stage: the protocol on each reservoir, as Parquet
+//! * [`timing_stage`] — the `timings` stage: our wall time per trial beside the chip's
+//! * [`simulate_cli`] — `aniso simulate`: either simulator on a network the user brings as Parquet
 
 pub mod loihi;
 pub mod nest;

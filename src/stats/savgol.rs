@@ -46,7 +46,7 @@ fn dot(w: &[f64], x: &[f64]) -> f64 {
 
 /// Savitzky–Golay smoothing with scipy's 'interp' edges.
 ///
-/// Interior: y[i] = Σ_k c_k x[i + k − ⌊(W−1)/2⌋], c = the least-squares weights giving the
+/// Interior: `y[i] = Σ_k c_k x[i + k − ⌊(W−1)/2⌋]`, c = the least-squares weights giving the
 /// fitted polynomial's value at the window centre (for an even W the centre lies between two
 /// samples, exactly as scipy's convolution places it). Edges: one polynomial fitted to the first
 /// W samples gives y[0 .. W/2], one fitted to the last W samples gives y[n − W/2 ..].

@@ -42,7 +42,7 @@ impl IafPscAlphaParams {
     }
 
     /// Same parameters with the membrane time constant given as a leak conductance:
-    /// tau_m [ms] = C_m [pF] / g_L [nS].
+    /// `tau_m [ms] = C_m [pF] / g_L [nS]`.
     pub fn with_g_l_ns(mut self, g_l_ns: f64) -> Result<Self> {
         ensure!(
             g_l_ns.is_finite() && g_l_ns > 0.0,

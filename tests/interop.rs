@@ -1,0 +1,59 @@
+//! Every Parquet artifact of a small pipeline run (every stage, one ensemble seed) is read by
+//! pyarrow, polars and DuckDB with exactly the columns and types docs/artifacts.md documents and
+//! no nulls where it documents none (`tests/interop_check.py` says what is compared).
+//!
+//! Needs a Python with pyarrow, polars and duckdb: `$ANISO_PYTHON`, else the `.venv` that
+//! `tools/venv.sh pyarrow` creates (in `$ANISO_VENV_DIR` when set, else in the repository). The
+//! README's test command creates it. Without one the test fails (it never skips).
+
+mod common;
+use common::*;
+
+const IMPORTS: &str = "import pyarrow, polars, duckdb";
+
+fn python_with_readers() -> String {
+    let mut candidates: Vec<String> = std::env::var("ANISO_PYTHON").into_iter().collect();
+    if let Ok(dir) = std::env::var("ANISO_VENV_DIR") {
+        candidates.push(format!("{dir}/.venv/bin/python"));
+    }
+    candidates.push(repo_root().join(".venv/bin/python").display().to_string());
+    for py in &candidates {
+        let ok = std::process::Command::new(py)
+            .args(["-c", IMPORTS])
+            .output()
+            .map(|o| o.status.success());
+        if ok.unwrap_or(false) {
+            return py.clone();
+        }
+    }
+    panic!(
+        "no Python with pyarrow, polars and duckdb found (tried {candidates:?}); create one with \
+         `tools/venv.sh pyarrow` (it honours ANISO_VENV_DIR) or set ANISO_PYTHON"
+    );
+}
+
+#[test]
+fn pyarrow_polars_and_duckdb_read_every_artifact_as_documented() {
+    let py = python_with_readers();
+    // One ensemble seed, so that the ensemble's artifacts are read too.
+    let ws = Workspace::with_ensemble(1, &[]);
+    let out = ws.aniso(&["all"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let check = std::process::Command::new(py)
+        .arg(repo_root().join("tests/interop_check.py"))
+        .arg(ws.cache())
+        .arg(repo_root().join("docs/artifacts.md"))
+        .output()
+        .unwrap();
+    assert!(
+        check.status.success(),
+        "{}\n{}",
+        stdout(&check),
+        stderr(&check)
+    );
+    assert!(
+        stdout(&check).contains("read by pyarrow, polars and DuckDB"),
+        "{}",
+        stdout(&check)
+    );
+}

@@ -21,6 +21,9 @@
 //! A stage is a pure function from its config slice and its inputs' artifacts to its own
 //! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.
 
+// `cargo doc` fails on a doc link that does not resolve, rather than warning.
+#![deny(rustdoc::broken_intra_doc_links, rustdoc::private_intra_doc_links)]
+
 pub mod analysis;
 pub mod cli;
 pub mod config;

@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write;
 
 use super::render::{fmt_like, network_label};
-use super::rows::{EnsembleCell, Evaluated, MIN_SEEDS_FOR_Z};
+use super::rows::{EnsembleCell, Evaluated, MIN_SEEDS_FOR_Z, NOT_YET_COMPUTED};
 use super::verdict::{Scale, Verdict};
 use crate::config::{Config, Net};
 use crate::numbers::Numbers;
@@ -156,7 +156,7 @@ fn hardware_printout(rows: &[Evaluated]) -> String {
         per_section.push(format!("{s}: {exact} of {}", rs.len()));
         if 2 * exact >= rs.len() {
             for r in rs.iter().filter(|r| !is_exact(r)) {
-                let v = r.verdict.map_or("not yet computed", |v| v.label());
+                let v = r.verdict.map_or(NOT_YET_COMPUTED, |v| v.label());
                 let notes: BTreeSet<String> = r.row.notes.iter().cloned().collect();
                 exceptions.push(format!("{} — {v}, {}", cite(r), note_links(&notes)));
             }
@@ -444,7 +444,7 @@ fn nest_input(sources: &[(StageId, Numbers)], runs: u32) -> Option<String> {
 mod tests {
     use super::*;
     use crate::report::paper::PaperValues;
-    use crate::report::rows::{Ensemble, NOT_YET_COMPUTED};
+    use crate::report::rows::Ensemble;
 
     fn evaluated(section: &str, verdict: Option<Verdict>) -> Evaluated {
         let mut row = PaperValues::shipped().unwrap().rows[0].clone();

@@ -35,9 +35,14 @@ fn python_with_readers() -> String {
 #[test]
 fn pyarrow_polars_and_duckdb_read_every_artifact_as_documented() {
     let py = python_with_readers();
-    // One ensemble seed, so that the ensemble's artifacts are read too.
+    // One ensemble seed, so that the ensemble's artifacts are read too, and a one-seed sweep
+    // whose default point is that ensemble member (only the shift-0 chain is new).
     let ws = Workspace::with_ensemble(1, &[]);
+    let text = std::fs::read_to_string(ws.config()).unwrap();
+    ws.write_config(&format!("{text}{}", TINY_SWEEP.replace("seeds = 2", "seeds = 1")));
     let out = ws.aniso(&["all"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = ws.aniso(&["sweep", "tiny"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let check = std::process::Command::new(py)
         .arg(repo_root().join("tests/interop_check.py"))

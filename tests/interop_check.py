@@ -58,6 +58,25 @@ def schema_table(doc_text: str):
     return doc
 
 
+def axis_columns(want, path):
+    """A sweep table documents its axis columns as one `<axis>` row: one column per axis of the
+    sweep, named by the axis's dotted key (from the file's `aniso.config`), of type int64, double
+    or string as its values are."""
+    if want is None or not any(c == "<axis>" for c, _ in want):
+        return want
+    schema = pq.read_schema(path)
+    meta = json.loads((schema.metadata or {}).get(b"aniso.config", b"{}"))
+    out = []
+    for c, t in want:
+        if c != "<axis>":
+            out.append((c, t))
+            continue
+        for axis in meta.get("axes", []):
+            got = str(schema.field(axis["key"]).type) if axis["key"] in schema.names else "missing"
+            out.append((axis["key"], got if got in ("int64", "double", "string") else f"<axis>:{got}"))
+    return out
+
+
 def same(a, b, scale=0.0):
     """Equal; for float sums, within 1e-9 of `scale` (the sum of absolute values, which bounds the
     rounding of any summation order), NaN = NaN."""
@@ -158,19 +177,18 @@ def main():
     cache, doc_text = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2]).read_text()
     doc = schema_table(doc_text)
     problems, checked, produced = [], 0, set()
-    for stage_dir in sorted(p for p in cache.iterdir() if p.is_dir()):
-        latest = stage_dir / "latest.json"
-        if not latest.exists():
-            continue
-        manifest = json.loads(latest.read_text())
+    # Every committed artifact: data/cache/<stage-dir>/<key>/manifest.json (variants of the config
+    # share the stage directory; temporary and bookkeeping directories start with a dot).
+    for stage_dir in sorted(p for p in cache.iterdir() if p.is_dir() and not p.name.startswith(".")):
+      for art in sorted(p for p in stage_dir.iterdir() if p.is_dir() and not p.name.startswith(".")):
+        manifest = json.loads((art / "manifest.json").read_text())
         kind = stage_dir.name.split("-")[0]
-        art = stage_dir / manifest["key"]
         for f in manifest["files"]:
             if not f["name"].endswith(".parquet"):
                 continue
-            name = f"{stage_dir.name}/{f['name']}"
+            name = f"{stage_dir.name}/{art.name[:8]}/{f['name']}"
             produced.add((kind, f["name"]))
-            want = doc.get((kind, f["name"]))
+            want = axis_columns(doc.get((kind, f["name"])), art / f["name"])
             if want is None:
                 problems.append(f"{name}: not documented in docs/artifacts.md")
                 continue

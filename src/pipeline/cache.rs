@@ -199,7 +199,8 @@ impl Cache {
         )
     }
 
-    fn latest_path(&self, id: &StageId) -> PathBuf {
+    /// Where `.latest/` keeps what instance `id` was when last brought up to date.
+    pub fn latest_path(&self, id: &StageId) -> PathBuf {
         let variant = if id.variant.is_base() || id.kind == super::StageKind::Sweep {
             "base".to_string()
         } else {

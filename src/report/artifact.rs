@@ -15,8 +15,8 @@ pub fn name(id: &StageId, file: &str) -> String {
 }
 
 /// `data/cache/stability-anisotropic/<key>/numbers.parquet`: where the file of [`name`] lives,
-/// with the key left as `<key>` (the current one is in `latest.json` beside it). `cache_dir` is the
-/// cache directory as the config spells it, relative to the config file.
+/// with the key left as `<key>` (the current one is in [`latest_record`]'s file). `cache_dir` is
+/// the cache directory as the config spells it, relative to the config file.
 pub fn path(cache_dir: &Path, id: &StageId, file: &str) -> String {
     Cache::new(cache_dir.to_path_buf())
         .artifact_dir(id, "<key>")
@@ -35,10 +35,10 @@ pub fn cache_dir(cfg: &Loaded) -> PathBuf {
     }
 }
 
-/// The stage directory of `id` (where `latest.json` is).
-pub fn stage_dir(cache_dir: &Path, id: &StageId) -> String {
+/// The file that names the current key of instance `id` (`data/cache/.latest/<stage>/<variant>.json`).
+pub fn latest_record(cache_dir: &Path, id: &StageId) -> String {
     Cache::new(cache_dir.to_path_buf())
-        .stage_dir(id)
+        .latest_path(id)
         .display()
         .to_string()
 }

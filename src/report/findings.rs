@@ -86,7 +86,7 @@ pub fn summary(
     if let Some(t) = conventions(rows) {
         item(w, t);
     }
-    if let Some(t) = seed_two_in_ensemble(rows, per_seed.is_some()) {
+    if let Some(t) = seed_two_in_ensemble(rows, per_seed.is_some(), cfg.ensemble.generator) {
         item(w, t);
     }
     if let Some(t) = silent_trials(rows, per_seed, cfg) {
@@ -284,7 +284,11 @@ fn distinct_cells(rows: &[Evaluated]) -> Vec<(&Evaluated, &EnsembleCell)> {
         .collect()
 }
 
-fn seed_two_in_ensemble(rows: &[Evaluated], ran: bool) -> Option<String> {
+fn seed_two_in_ensemble(
+    rows: &[Evaluated],
+    ran: bool,
+    cfg_generator: crate::config::Generator,
+) -> Option<String> {
     if !ran {
         return None;
     }
@@ -328,7 +332,7 @@ fn seed_two_in_ensemble(rows: &[Evaluated], ran: bool) -> Option<String> {
         })
         .collect();
     let mut t = format!(
-        "**Seed 2 against the native ensemble.** Of {} statistics with a z, {} lie within {Z_FLAG} SD \
+        "**Seed 2 against the ensemble.** Of {} statistics with a z, {} lie within {Z_FLAG} SD \
          of the ensemble mean",
         with_z.len(),
         with_z.len() - flagged.len()
@@ -352,8 +356,14 @@ fn seed_two_in_ensemble(rows: &[Evaluated], ran: bool) -> Option<String> {
         t,
         " *Rule: z = (ours − ensemble mean) / ensemble SD over the seeds (log10 values for p-values), \
          where at least {MIN_SEEDS_FOR_Z} seeds define the number; flagged when |z| > {Z_FLAG}. Ours \
-         come from the authors' generator, the ensemble from the native one, so a flag means the \
-         seed-2 network is atypical of native networks there, or the two generators differ.*"
+         come from the authors' seed-2 networks, the ensemble from the `{}` generator with other \
+         seeds, so a flag means the seed-2 network is atypical of that family there{}.*",
+        cfg_generator.as_str(),
+        if cfg_generator == crate::config::Generator::Pelenet {
+            ""
+        } else {
+            ", or the two generators differ"
+        }
     );
     Some(t)
 }
@@ -371,7 +381,7 @@ fn silent_trials(rows: &[Evaluated], per_seed: Option<&Numbers>, cfg: &Config) -
         let with = silent.iter().filter(|&&x| x > 0.0).count();
         if with > 0 {
             parts.push(format!(
-                "{with} of {} native {} networks ({:.0} of {} trials)",
+                "{with} of {} {} networks of the ensemble ({:.0} of {} trials)",
                 silent.len(),
                 net.as_str(),
                 silent.iter().sum::<f64>(),

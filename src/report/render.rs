@@ -123,9 +123,10 @@ pub fn render(
         cfg.network.generator.as_str(),
         if per_seed.is_some() {
             format!(
-                "The ensemble column repeats the analysis on {} networks of the native generator (seeds {}..{}), \
+                "The ensemble column repeats the analysis on {} networks of the `{}` generator (seeds {}..{}), \
                  one per seed.",
                 cfg.ensemble.seeds,
+                cfg.ensemble.generator.as_str(),
                 cfg.seeds.ensemble_first,
                 cfg.seeds.ensemble_first + cfg.ensemble.seeds as u64 - 1
             )
@@ -217,7 +218,7 @@ fn render_reading_guide(w: &mut String, cache_dir: &Path) {
          (the hardware run), not in the paper's text. Where the paper's old-scipy convention and the modern \
          one differ, both rows are shown, labelled; `primary` marks the one `stats.convention` selects. \
          **from** names the stage instance and file that hold our value: `{}` is \
-         `{}`, where `<key>` is the current key in `{}/latest.json` (`aniso status` prints it). \
+         `{}`, where `<key>` is the current key, named in `{}` (`aniso status` prints it). \
          The **ensemble** column gives mean ± SD over seeds, the 95 % confidence interval of that mean and \
          (n), the seeds where the number is defined; for p-values the median and range over seeds; z places \
          ours in the per-seed distribution (see the summary). Its numbers come from `{}` (per seed: `{}`). \
@@ -225,7 +226,7 @@ fn render_reading_guide(w: &mut String, cache_dir: &Path) {
          pipeline should produce and did not.\n",
         artifact::name(&example, NUMBERS),
         artifact::path(cache_dir, &example, NUMBERS),
-        artifact::stage_dir(cache_dir, &example),
+        artifact::latest_record(cache_dir, &example),
         artifact::name(&ensemble, "ensemble_summary.parquet"),
         artifact::name(&ensemble, "ensemble.parquet"),
     );
@@ -276,7 +277,7 @@ fn render_ensemble_remarks(w: &mut String, per_seed: &Numbers, trials_per_seed: 
     let _ = writeln!(w, "\n## Ensemble: trials without activity\n");
     let _ = writeln!(
         w,
-        "Trials in which the input patch did not ignite any recorded E activity, per native seed. Their \
+        "Trials in which the input patch did not ignite any recorded E activity, per ensemble seed. Their \
          Fano factor, trial differences and PCA are undefined, so statistics over trials are left out of \
          the ensemble for that seed (smaller n above).\n"
     );

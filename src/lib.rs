@@ -8,15 +8,18 @@
 //!   and the `connectivity` stage
 //! * [`sim`] — the bit-accurate Loihi compartment, the 25-trial protocol, pooling, the NEST-style
 //!   `iaf_psc_alpha` simulator, the `spikes` and `timings` stages, `aniso simulate`
-//! * [`analysis`] — stability, read-outs, target trajectories and the NEST comparison, as stages
+//! * [`analysis`] — stability, read-outs, target trajectories, the NEST comparison and parameter
+//!   sweeps, as stages
 //! * [`stats`] — scipy/statsmodels-exact statistics and the paper's legacy conventions
 //! * [`figures`] — every figure, PNG and SVG from the same code
 //! * [`numbers`] — `numbers.parquet`, the reported numbers of a stage
 //! * [`report`] — REPORT.md and the seed ensemble
-//! * [`pipeline`] — the stage DAG: keys, verified Parquet artifacts, atomic commits, lock, progress
+//! * [`pipeline`] — the stage DAG: config variants, keys known before running, a ready-queue
+//!   scheduler, verified Parquet artifacts in a cache many writers share, shards and Slurm scripts
 //! * [`table`] — flat typed tables and their Parquet form
 //! * [`rng`] — seeded ChaCha8 streams, one per purpose
 //! * [`cli`] — the command line
+//! * [`sweep_cli`] — `aniso sweep NAME`: locally, one shard, or as a Slurm job array; SWEEPS.md
 //!
 //! A stage is a pure function from its config slice and its inputs' artifacts to its own
 //! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.

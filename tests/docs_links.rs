@@ -16,6 +16,10 @@ use std::path::{Path, PathBuf};
 
 /// Path fragments that point outside the repository (built by concatenation so that this file does
 /// not contain them itself).
+/// Markdown files that stages write into their cache artifacts (named in code and docs, never
+/// in the repository).
+const GENERATED_IN_THE_CACHE: [&str; 1] = ["section.md"];
+
 fn outside_pointers() -> Vec<String> {
     [
         ["..", "/shared"].concat(),
@@ -248,6 +252,9 @@ impl Checker {
             let at = format!("{name}:{line}");
             if path.starts_with("//") {
                 continue; // part of a URL
+            }
+            if GENERATED_IN_THE_CACHE.contains(&path) {
+                continue; // a file a stage writes into its artifact, not a document
             }
             // A § list right after the name, possibly after a closing backtick, parenthesis or
             // bracket, or inside parentheses: `name §1`, `` `name` §1 ``, `(name) §1`, `name (§0–§10)`.

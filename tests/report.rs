@@ -26,16 +26,31 @@ fn counts_block<'a>(text: &'a str, what: &str) -> &'a str {
 
 /// Stage name as REPORT.md prints it (`stability[anisotropic]`) → its current artifact directory,
 /// found through the manifests, not through any knowledge of the directory names.
+/// Stage instance name (`stability[anisotropic]`, `readout[random, seed 1000]`) → its current
+/// artifact directory, from the cache's `.latest/<stage-dir>/<variant>.json` records.
 fn artifacts_by_stage_name(cache: &Path) -> BTreeMap<String, std::path::PathBuf> {
     let mut out = BTreeMap::new();
-    for e in std::fs::read_dir(cache).unwrap().flatten() {
-        let latest = e.path().join("latest.json");
-        if let Ok(text) = std::fs::read_to_string(&latest) {
+    for d in std::fs::read_dir(cache.join(".latest")).unwrap().flatten() {
+        let dir = d.file_name().to_string_lossy().to_string();
+        let (kind, net) = match dir.split_once('-') {
+            Some((k, n)) => (k.to_string(), Some(n.to_string())),
+            None => (dir.clone(), None),
+        };
+        for v in std::fs::read_dir(d.path()).unwrap().flatten() {
+            let text = std::fs::read_to_string(v.path()).unwrap();
             let m: serde_json::Value = serde_json::from_str(&text).unwrap();
-            out.insert(
-                m["stage"].as_str().unwrap().to_string(),
-                e.path().join(m["key"].as_str().unwrap()),
-            );
+            let variant = v.file_name().to_string_lossy().trim_end_matches(".json").replace('_', " ");
+            let parts: Vec<String> = net
+                .iter()
+                .cloned()
+                .chain((variant != "base").then_some(variant))
+                .collect();
+            let name = if parts.is_empty() {
+                kind.clone()
+            } else {
+                format!("{kind}[{}]", parts.join(", "))
+            };
+            out.insert(name, cache.join(&dir).join(m["key"].as_str().unwrap()));
         }
     }
     out

@@ -53,7 +53,8 @@ pub fn network_label(n: &str) -> &str {
     }
 }
 
-/// `docs/x.md#anchor` in a note becomes a link (REPORT.md sits at the repository root).
+/// A `docs/<file>#<anchor>` citation in a note becomes a link (REPORT.md sits at the repository
+/// root).
 fn link_docs(text: &str) -> String {
     let mut out = String::new();
     let mut rest = text;

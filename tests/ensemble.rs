@@ -4,14 +4,6 @@
 mod common;
 use common::*;
 
-fn computed(out: &std::process::Output) -> Vec<String> {
-    stdout(out)
-        .lines()
-        .filter(|l| l.contains(" computed in "))
-        .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
-        .collect()
-}
-
 #[test]
 fn ensemble_members_are_cached_per_seed_and_summarised() {
     let ws = Workspace::with_ensemble(2, &[]);

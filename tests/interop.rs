@@ -39,7 +39,10 @@ fn pyarrow_polars_and_duckdb_read_every_artifact_as_documented() {
     // whose default point is that ensemble member (only the shift-0 chain is new).
     let ws = Workspace::with_ensemble(1, &[]);
     let text = std::fs::read_to_string(ws.config()).unwrap();
-    ws.write_config(&format!("{text}{}", TINY_SWEEP.replace("seeds = 2", "seeds = 1")));
+    ws.write_config(&format!(
+        "{text}{}",
+        TINY_SWEEP.replace("seeds = 2", "seeds = 1")
+    ));
     let out = ws.aniso(&["all"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let out = ws.aniso(&["sweep", "tiny"]);

@@ -3,33 +3,14 @@
 mod common;
 use common::*;
 
-fn computed_stages(out: &std::process::Output) -> Vec<String> {
-    stdout(out)
-        .lines()
-        .filter(|l| l.contains(" computed in "))
-        .map(|l| l.split_whitespace().next().unwrap().to_string())
-        .collect()
-}
-
-fn run_ok(ws: &Workspace, args: &[&str]) -> std::process::Output {
-    let out = ws.aniso(args);
-    assert!(
-        out.status.success(),
-        "aniso {args:?} failed:\n{}\n{}",
-        stdout(&out),
-        stderr(&out)
-    );
-    out
-}
-
 #[test]
 fn second_run_recomputes_nothing_and_status_is_fresh() {
     let ws = Workspace::new(&[]);
     let first = run_ok(&ws, &["all"]);
-    assert!(!computed_stages(&first).is_empty());
+    assert!(!computed(&first).is_empty());
     let second = run_ok(&ws, &["all"]);
     assert_eq!(
-        computed_stages(&second),
+        computed(&second),
         Vec::<String>::new(),
         "{}",
         stdout(&second)
@@ -65,10 +46,7 @@ fn changing_one_parameter_recomputes_exactly_its_downstream() {
         "{status}"
     );
     let again = run_ok(&ws, &["run", "connectivity"]);
-    assert_eq!(
-        computed_stages(&again),
-        vec!["connectivity[random]".to_string()]
-    );
+    assert_eq!(computed(&again), vec!["connectivity[random]".to_string()]);
 }
 
 #[test]
@@ -93,7 +71,7 @@ fn truncated_or_edited_artifact_is_detected_and_rebuilt() {
         stderr(&out)
     );
     assert_eq!(
-        computed_stages(&out),
+        computed(&out),
         vec!["connectivity[anisotropic]".to_string()]
     );
     assert_eq!(
@@ -141,10 +119,7 @@ fn a_run_killed_mid_stage_leaves_nothing_that_is_read_later() {
         "{status}"
     );
     let out = run_ok(&ws, &["run", "connectivity[random]"]);
-    assert_eq!(
-        computed_stages(&out),
-        vec!["connectivity[random]".to_string()]
-    );
+    assert_eq!(computed(&out), vec!["connectivity[random]".to_string()]);
     let entries: Vec<String> = std::fs::read_dir(&stage_dir)
         .unwrap()
         .flatten()
@@ -199,7 +174,7 @@ fn two_processes_on_one_cache_do_not_corrupt_it() {
         "{status}"
     );
     let again = run_ok(&ws, &["run", "connectivity"]);
-    assert!(computed_stages(&again).is_empty());
+    assert!(computed(&again).is_empty());
 }
 
 #[test]

@@ -39,7 +39,11 @@ fn artifacts_by_stage_name(cache: &Path) -> BTreeMap<String, std::path::PathBuf>
         for v in std::fs::read_dir(d.path()).unwrap().flatten() {
             let text = std::fs::read_to_string(v.path()).unwrap();
             let m: serde_json::Value = serde_json::from_str(&text).unwrap();
-            let variant = v.file_name().to_string_lossy().trim_end_matches(".json").replace('_', " ");
+            let variant = v
+                .file_name()
+                .to_string_lossy()
+                .trim_end_matches(".json")
+                .replace('_', " ");
             let parts: Vec<String> = net
                 .iter()
                 .cloned()

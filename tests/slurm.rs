@@ -29,17 +29,6 @@ fn slurm_available() -> bool {
     ok
 }
 
-fn run_ok(ws: &Workspace, args: &[&str]) -> std::process::Output {
-    let out = ws.aniso(args);
-    assert!(
-        out.status.success(),
-        "aniso {args:?} failed:\n{}\n{}",
-        stdout(&out),
-        stderr(&out)
-    );
-    out
-}
-
 fn sh(cmd: &str, args: &[&str]) -> String {
     let out = Command::new(cmd).args(args).output().unwrap();
     assert!(
@@ -48,6 +37,13 @@ fn sh(cmd: &str, args: &[&str]) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+/// `sbatch --parsable ARGS` → the job id.
+fn sbatch(args: &[&str]) -> String {
+    let mut all = vec!["--parsable"];
+    all.extend_from_slice(args);
+    sh("sbatch", &all).split(';').next().unwrap().to_string()
 }
 
 /// Waits until Slurm no longer lists any of `jobs` as pending or running.
@@ -70,13 +66,6 @@ fn job_state(job: &str) -> String {
         .find_map(|w| w.strip_prefix("JobState="))
         .unwrap_or("?")
         .to_string()
-}
-
-fn computed_lines(log: &str) -> Vec<String> {
-    log.lines()
-        .filter(|l| l.contains(" computed in "))
-        .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
-        .collect()
 }
 
 fn log_of(ws: &Workspace, needle: &str) -> Vec<String> {
@@ -161,7 +150,7 @@ fn a_sweep_through_slurm_equals_the_local_run() {
     }
     let collect_log = log_of(&ws, "tiny_collect_").join("\n");
     assert_eq!(
-        computed_lines(&collect_log),
+        computed_in(&collect_log),
         vec!["sweep[tiny]".to_string()],
         "{collect_log}"
     );
@@ -210,12 +199,11 @@ fn a_sweep_through_slurm_equals_the_local_run() {
     assert_eq!(job_state(&format!("{array}_0")), "COMPLETED");
     assert_eq!(job_state(&task1), "CANCELLED");
     // What shard 0 computed is cached now; shard 1's stages are what the resubmission may compute.
-    let shard0: Vec<String> = computed_lines(&log_of(&ws, &format!("tiny_{array}_0")).join("\n"));
-    let again = sh("sbatch", &["--parsable", "--array=1", script]);
-    let again = again.split(';').next().unwrap().to_string();
+    let shard0: Vec<String> = computed_in(&log_of(&ws, &format!("tiny_{array}_0")).join("\n"));
+    let again = sbatch(&["--array=1", script]);
     wait_for(&[&again], Duration::from_secs(600));
     let log = log_of(&ws, &format!("tiny_{again}_1")).join("\n");
-    let recomputed = computed_lines(&log);
+    let recomputed = computed_in(&log);
     assert!(log.contains("shard 1/2: units"), "{log}");
     assert!(
         !recomputed.is_empty(),
@@ -232,7 +220,7 @@ fn a_sweep_through_slurm_equals_the_local_run() {
         );
     }
     let collect = ws.path().join("sweep_tiny.collect.sbatch");
-    let c = sh("sbatch", &["--parsable", collect.to_str().unwrap()]);
-    wait_for(&[c.split(';').next().unwrap()], Duration::from_secs(600));
+    let c = sbatch(&[collect.to_str().unwrap()]);
+    wait_for(&[&c], Duration::from_secs(600));
     assert_eq!(sweep_files(&ws), sweep_files(&local));
 }

@@ -38,26 +38,6 @@ fn has_temp_dir(cache: &std::path::Path) -> bool {
     })
 }
 
-fn run_ok(ws: &Workspace, args: &[&str]) -> std::process::Output {
-    let out = ws.aniso(args);
-    assert!(
-        out.status.success(),
-        "aniso {args:?} failed:\n{}\n{}",
-        stdout(&out),
-        stderr(&out)
-    );
-    out
-}
-
-/// Stage names of the `computed in` lines (the name may contain spaces: `x[net, variant]`).
-fn computed(out: &std::process::Output) -> Vec<String> {
-    stdout(out)
-        .lines()
-        .filter(|l| l.contains(" computed in "))
-        .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
-        .collect()
-}
-
 /// Every artifact file of a cache (`<stage>/<key>/<file>` → bytes), manifests excluded (they
 /// record compute times).
 pub fn artifacts(ws: &Workspace) -> BTreeMap<String, Vec<u8>> {

@@ -134,57 +134,53 @@ impl SweepStage {
         t
     }
 
-    fn long_table(&self, rows: &[MetricRow]) -> Table {
-        let points: Vec<usize> = rows.iter().map(|r| r.point).collect();
+    /// The key columns both tables start with: `point`, the axes, `seed` (long table only),
+    /// `network`, `metric`, `convention`.
+    fn key_columns(&self, keys: &[(usize, Option<u64>, Net, &str, &str)]) -> Table {
+        let points: Vec<usize> = keys.iter().map(|k| k.0).collect();
         let t = Table::new().with(
             "point",
             Column::U32(points.iter().map(|&p| p as u32).collect()),
         );
-        self.axis_columns(&points, t)
-            .with("seed", Column::U64(rows.iter().map(|r| r.seed).collect()))
-            .with(
-                "network",
-                Column::Str(
-                    rows.iter()
-                        .map(|r| r.network.as_str().to_string())
-                        .collect(),
-                ),
-            )
-            .with(
-                "metric",
-                Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()),
-            )
-            .with(
-                "convention",
-                Column::Str(rows.iter().map(|r| r.convention.clone()).collect()),
-            )
+        let mut t = self.axis_columns(&points, t);
+        if keys.iter().all(|k| k.1.is_some()) {
+            t = t.with(
+                "seed",
+                Column::U64(keys.iter().filter_map(|k| k.1).collect()),
+            );
+        }
+        let strs = |f: &dyn Fn(&(usize, Option<u64>, Net, &str, &str)) -> String| {
+            Column::Str(keys.iter().map(f).collect())
+        };
+        t.with("network", strs(&|k| k.2.as_str().to_string()))
+            .with("metric", strs(&|k| k.3.to_string()))
+            .with("convention", strs(&|k| k.4.to_string()))
+    }
+
+    fn long_table(&self, rows: &[MetricRow]) -> Table {
+        let keys: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                (
+                    r.point,
+                    Some(r.seed),
+                    r.network,
+                    r.metric,
+                    r.convention.as_str(),
+                )
+            })
+            .collect();
+        self.key_columns(&keys)
             .with("value", Column::F64(rows.iter().map(|r| r.value).collect()))
     }
 
     fn summary_table(&self, rows: &[SummaryRow]) -> Table {
-        let points: Vec<usize> = rows.iter().map(|r| r.point).collect();
+        let keys: Vec<_> = rows
+            .iter()
+            .map(|r| (r.point, None, r.network, r.metric, r.convention.as_str()))
+            .collect();
         let f = |g: &dyn Fn(&SummaryRow) -> f64| Column::F64(rows.iter().map(g).collect());
-        let t = Table::new().with(
-            "point",
-            Column::U32(points.iter().map(|&p| p as u32).collect()),
-        );
-        self.axis_columns(&points, t)
-            .with(
-                "network",
-                Column::Str(
-                    rows.iter()
-                        .map(|r| r.network.as_str().to_string())
-                        .collect(),
-                ),
-            )
-            .with(
-                "metric",
-                Column::Str(rows.iter().map(|r| r.metric.to_string()).collect()),
-            )
-            .with(
-                "convention",
-                Column::Str(rows.iter().map(|r| r.convention.clone()).collect()),
-            )
+        self.key_columns(&keys)
             .with(
                 "n",
                 Column::U32(rows.iter().map(|r| r.stats.n as u32).collect()),

@@ -169,6 +169,32 @@ pub fn edit_config(text: &str, edit: &[(&str, &str)]) -> String {
     lines.join("\n") + "\n"
 }
 
+/// Runs `aniso args` and fails the test with its output unless it succeeds.
+pub fn run_ok(ws: &Workspace, args: &[&str]) -> Output {
+    let out = ws.aniso(args);
+    assert!(
+        out.status.success(),
+        "aniso {args:?} failed:\n{}\n{}",
+        stdout(&out),
+        stderr(&out)
+    );
+    out
+}
+
+/// The instance names of the `computed in` lines of a run's output (names may contain spaces:
+/// `readout[random, seed 1003]`; a shared artifact's line ends the name with ` (+k)`).
+pub fn computed(out: &Output) -> Vec<String> {
+    computed_in(&stdout(out))
+}
+
+/// [`computed`] of any text (a Slurm task's log).
+pub fn computed_in(log: &str) -> Vec<String> {
+    log.lines()
+        .filter(|l| l.contains(" computed in "))
+        .map(|l| l.split(" computed in ").next().unwrap().trim().to_string())
+        .collect()
+}
+
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).to_string()
 }

@@ -102,15 +102,8 @@ impl SweepFigure {
                                 if m.log10 {
                                     // The CI of a log makes no sense for p-values; show the median's
                                     // log and the range of the seeds instead.
-                                    let logs: Vec<f64> = r
-                                        .values
-                                        .iter()
-                                        .map(|&v| tf(v))
-                                        .filter(|v| v.is_finite())
-                                        .collect();
-                                    let lo = logs.iter().copied().fold(f64::INFINITY, f64::min);
-                                    let hi = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                                    (median(&logs), lo, hi)
+                                    let logs: Vec<f64> = r.values.iter().map(|&v| tf(v)).collect();
+                                    super::markdown::median_range(&logs)
                                 } else {
                                     (r.stats.mean, r.stats.ci95.0, r.stats.ci95.1)
                                 }
@@ -148,20 +141,6 @@ impl SweepFigure {
             xs,
             panels,
         }
-    }
-}
-
-fn median(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
     }
 }
 

@@ -42,7 +42,8 @@ pub(super) fn sig(v: f64) -> String {
     }
 }
 
-fn median_range(values: &[f64]) -> (f64, f64, f64) {
+/// Median, minimum and maximum of the finite values (NaN when there are none).
+pub(super) fn median_range(values: &[f64]) -> (f64, f64, f64) {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return (f64::NAN, f64::NAN, f64::NAN);

@@ -49,7 +49,10 @@ fn readme_config_table_lists_every_key_with_its_default() {
         let (default, meaning) = documented
             .get(key)
             .unwrap_or_else(|| panic!("docs/config.md config table lacks `{key}`"));
-        assert!(!meaning.is_empty(), "docs/config.md gives no meaning for `{key}`");
+        assert!(
+            !meaning.is_empty(),
+            "docs/config.md gives no meaning for `{key}`"
+        );
         if default != "[…]" {
             let parsed: toml::Value =
                 toml::from_str::<toml::Table>(&format!("x = {default}")).unwrap()["x"].clone();

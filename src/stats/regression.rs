@@ -7,7 +7,9 @@
 
 use faer::{Mat, MatRef};
 
+mod batched;
 mod coord_descent;
+pub use batched::{elastic_net_residual_many, LANES as ELASTIC_NET_LANES};
 pub use coord_descent::{
     elastic_net_gram, elastic_net_naive, elastic_net_residual, gram_and_xty, ElasticNetFit,
     ElasticNetOptions,
@@ -47,6 +49,24 @@ pub fn fit_regularized(
         });
     }
     elastic_net_residual(x, y, opts)
+}
+
+/// [`fit_regularized`] for every column of `ys` (one target each), with the same results: the
+/// coordinate-descent targets are fitted together ([`elastic_net_residual_many`]).
+pub fn fit_regularized_many(
+    x: MatRef<'_, f64>,
+    ys: MatRef<'_, f64>,
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<Vec<ElasticNetFit>> {
+    if opts.l1_wt == 0.0 {
+        return (0..ys.ncols())
+            .map(|t| {
+                let y: Vec<f64> = (0..ys.nrows()).map(|i| ys[(i, t)]).collect();
+                fit_regularized(x, &y, opts)
+            })
+            .collect();
+    }
+    elastic_net_residual_many(x, ys, opts)
 }
 
 /// statsmodels `_fit_ridge(alpha)`: thin SVD X = U S Vᵀ; scalar α: β = V·diag(s/(s² + nα))·Uᵀy;

@@ -10,7 +10,7 @@ use super::features::{design_matrix, Binned};
 use super::lstsq::fitted_values;
 use crate::config::ReservoirFit;
 use crate::stats::metrics::{error_metrics, nrmse_summary};
-use crate::stats::regression::{fit_regularized, lstsq_min_norm, ElasticNetOptions};
+use crate::stats::regression::{fit_regularized_many, lstsq_min_norm, ElasticNetOptions};
 use crate::stats::savgol::savgol_filter;
 
 /// Output dimensions of a trajectory, in target order.
@@ -171,11 +171,8 @@ fn predict(
         info.method = "elastic_net";
         info.solver = "coordinate_descent";
         let opts = s.elastic_net_options(p);
-        // Independent sequential fits: running them on several threads leaves each bit-identical.
-        let fits: Vec<_> = (0..outputs.len())
-            .into_par_iter()
-            .map(|o| fit_regularized(x.as_ref(), column(y.as_ref(), o), &opts))
-            .collect::<Result<_>>()?;
+        // All outputs in one batched run: each output's iterates are its own fit's, bit for bit.
+        let fits = fit_regularized_many(x.as_ref(), y.as_ref(), &opts)?;
         info.sweeps_max = fits.iter().map(|f| f.sweeps).max().unwrap_or(0);
         info.converged = fits.iter().filter(|f| f.converged == Some(true)).count();
         return Ok((

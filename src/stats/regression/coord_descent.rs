@@ -70,8 +70,15 @@ pub struct ElasticNetFit {
 /// its current value `x`, given xr = x_kᵀ(y − X₋ₖβ₋ₖ) and xtx = x_kᵀx_k. The quadratic model is
 /// evaluated exactly as statsmodels does (gradient b and curvature c at the current point, then
 /// x + h), so rounding follows the same path as the reference.
-#[inline]
-fn coordinate_update(x: f64, xr: f64, xtx: f64, nobs: f64, alpha: f64, l1_wt: f64) -> f64 {
+#[inline(always)]
+pub(super) fn coordinate_update(
+    x: f64,
+    xr: f64,
+    xtx: f64,
+    nobs: f64,
+    alpha: f64,
+    l1_wt: f64,
+) -> f64 {
     let l2 = alpha * (1.0 - l1_wt);
     let score = xr - xtx * x; // OLS score at scale 1
     let b = -score / nobs + l2 * x;
@@ -164,7 +171,7 @@ fn coordinate_descent(
     }
 }
 
-fn column(x: MatRef<'_, f64>, k: usize) -> &[f64] {
+pub(super) fn column(x: MatRef<'_, f64>, k: usize) -> &[f64] {
     x.col(k)
         .try_as_col_major()
         .expect("column-major input: columns are contiguous")
@@ -348,7 +355,7 @@ pub fn elastic_net_naive(
 /// Dot product with a fixed 4-way split, so the summation order (and the result) never depends
 /// on threads or on where the slices start.
 #[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
     let tail: f64 = ac

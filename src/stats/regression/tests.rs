@@ -233,3 +233,104 @@ fn svd_paths_do_not_depend_on_the_thread_count() {
     let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits());
     assert!(same(&seq.0, &par.0) && same(&seq.1, &par.1));
 }
+
+/// Targets of different shapes on one design: smooth curves, a constant, noise.
+fn many_targets(x: &Mat<f64>, count: usize, seed: u64) -> Mat<f64> {
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
+    let n = x.nrows();
+    let noise: Vec<f64> = (0..n * count).map(|_| rng.random::<f64>() - 0.5).collect();
+    Mat::from_fn(n, count, |i, t| {
+        let u = (i % 200) as f64 / 200.0 * std::f64::consts::TAU;
+        match t % 4 {
+            0 => 0.4 * (u + t as f64).sin() + 0.5,
+            1 => 0.3 - 0.1 * t as f64,
+            2 => noise[t * n + i],
+            _ => 0.2 * x[(i, 1 + t % (x.ncols() - 1))] + 0.05 * (2.0 * u).cos(),
+        }
+    })
+}
+
+fn assert_same_fit(batched: &ElasticNetFit, single: &ElasticNetFit, what: &str) {
+    assert_eq!(
+        (
+            batched.sweeps,
+            batched.coordinate_updates,
+            batched.converged
+        ),
+        (single.sweeps, single.coordinate_updates, single.converged),
+        "{what}"
+    );
+    for (k, (a, b)) in batched.params.iter().zip(&single.params).enumerate() {
+        assert!(
+            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+            "{what}, coefficient {k}: {a:e} vs {b:e}"
+        );
+    }
+}
+
+#[test]
+fn batched_elastic_net_is_bit_identical_to_the_per_target_path() {
+    // 11 targets (a full group of 8 and one of 3); 603 rows (a tail of three rows after the
+    // 4-row classes); silent columns; the paper's penalties (not converged after 50 sweeps) and
+    // a stronger lasso that converges for some targets only.
+    let (x, _) = paper_like(3, 201, 90, 0.11, 13, 21);
+    let ys = many_targets(&x, 11, 4);
+    for (alpha, l1_wt, maxiter) in [(0.001, 0.05, 50), (0.01, 0.9, 100), (0.002, 1.0, 3)] {
+        let mut opts = ElasticNetOptions::statsmodels(alpha, l1_wt, x.ncols());
+        opts.maxiter = maxiter;
+        let batched = elastic_net_residual_many(x.as_ref(), ys.as_ref(), &opts).unwrap();
+        assert_eq!(batched.len(), 11);
+        let mut converged = 0;
+        for (t, b) in batched.iter().enumerate() {
+            let y: Vec<f64> = (0..x.nrows()).map(|i| ys[(i, t)]).collect();
+            let single = fit_regularized(x.as_ref(), &y, &opts).unwrap();
+            assert_same_fit(
+                b,
+                &single,
+                &format!("alpha {alpha}, L1_wt {l1_wt}, target {t}"),
+            );
+            converged += usize::from(single.converged == Some(true));
+        }
+        if maxiter == 100 {
+            // Targets stop at sweeps 2, 88 and 100 (not converged): each keeps its own test.
+            assert!(
+                (1..11).contains(&converged),
+                "the lasso case should converge for some targets only: {converged}"
+            );
+        }
+    }
+}
+
+#[test]
+fn batched_elastic_net_keeps_statsmodels_nan_behaviour() {
+    // α = 0 with a silent column gives NaN (0/0) on the per-target path; the batched path
+    // hands such targets back to it.
+    let (x, y) = paper_like(1, 50, 4, 0.3, 2, 5);
+    let ys = Mat::from_fn(x.nrows(), 3, |i, t| y[i] * (t + 1) as f64);
+    let opts = ElasticNetOptions::statsmodels(0.0, 0.5, x.ncols());
+    let batched = elastic_net_residual_many(x.as_ref(), ys.as_ref(), &opts).unwrap();
+    for (t, b) in batched.iter().enumerate() {
+        let yt: Vec<f64> = (0..x.nrows()).map(|i| ys[(i, t)]).collect();
+        let single = fit_regularized(x.as_ref(), &yt, &opts).unwrap();
+        assert!(b.params.iter().all(|v| v.is_nan()));
+        assert_same_fit(b, &single, &format!("target {t}"));
+    }
+}
+
+#[test]
+fn batched_elastic_net_does_not_depend_on_the_thread_count() {
+    let (x, _) = paper_like(2, 200, 120, 0.11, 0, 8);
+    let ys = many_targets(&x, 21, 9);
+    let opts = ElasticNetOptions::statsmodels(0.001, 0.05, x.ncols());
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| elastic_net_residual_many(x.as_ref(), ys.as_ref(), &opts).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    for (t, (a, b)) in one.iter().zip(&two).enumerate() {
+        assert_same_fit(a, b, &format!("target {t}"));
+    }
+}

@@ -1,0 +1,407 @@
+//! [`elastic_net_residual`] for many targets that share one design X, with the same iterates.
+//!
+//! The read-out fits 21 targets on one 4800 × 3601 design. Fitted one by one, every target
+//! streams X from memory in each of its sweeps; here the targets run side by side in groups of
+//! [`LANES`] (one SIMD register of f64), so each read of a column serves a whole group:
+//! * the residuals of a group are stored row-major (`r[i]` holds row i of all its targets), and
+//!   the dot x_kᵀ(r + x_kβ_k) and the update r −= x_k·Δβ_k are vector operations across targets;
+//! * X is kept without its zeros ([`SparseColumns`]): a zero x_ik adds an exact zero to the dot
+//!   and leaves r_i unchanged, so skipping it changes no bit (at most the sign of a zero);
+//! * the non-zeros of a column are split by row class i mod 4 and summed in row order within
+//!   each class, the four partial sums combined as `dot` does: each target's x_kᵀ(…) is the
+//!   per-target path's, bit for bit;
+//! * the per-sweep recomputation r = y − Xβ is accumulated during the sweep (β_j is final for
+//!   the sweep once coordinate j is visited, and the subtractions run in the same order j = 0..p),
+//!   which saves a second pass over X;
+//! * each target keeps its own freeze flags, change and convergence test (statsmodels' rules, as
+//!   in [`super::coord_descent`]); a converged target leaves its group's work.
+//!
+//! So in IEEE arithmetic every target's coefficients, sweeps, updates and convergence flag equal
+//! [`elastic_net_residual`]'s exactly. That argument needs finite numbers (0·∞ is not 0), so a
+//! target that meets a non-finite value anywhere (X, y, a coefficient, a residual) is refitted on
+//! the per-target path, whose NaN behaviour is statsmodels'. The kernels are compiled for
+//! AVX-512 and AVX2 and picked at run time; Rust never contracts a·b + c into an FMA, so every
+//! instruction set gives the same bits.
+
+use super::coord_descent::{
+    column, coordinate_update, dot, elastic_net_residual, ElasticNetFit, ElasticNetOptions,
+};
+use faer::MatRef;
+use rayon::prelude::*;
+
+/// Targets per group: one 512-bit register of f64.
+pub const LANES: usize = 8;
+
+/// One row of a group (a value per target), aligned so that a row is one cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+struct Lanes([f64; LANES]);
+
+impl Lanes {
+    const ZERO: Lanes = Lanes([0.0; LANES]);
+}
+
+/// The non-zeros of X, column by column, in the order the per-target `dot` sums them: for
+/// column k, `rows`/`values[segments[k][l]..segments[k][l + 1]]` are the non-zeros of row class
+/// l (rows i < 4·⌊n/4⌋ with i mod 4 = l, increasing) for l = 0..4, then (l = 4) those of the last
+/// n mod 4 rows.
+struct SparseColumns {
+    segments: Vec<[usize; 6]>,
+    rows: Vec<u32>,
+    values: Vec<f64>,
+}
+
+impl SparseColumns {
+    fn new(x: MatRef<'_, f64>) -> SparseColumns {
+        let n = x.nrows();
+        let body = n / 4 * 4;
+        let mut segments = Vec::with_capacity(x.ncols());
+        let (mut rows, mut values) = (Vec::new(), Vec::new());
+        for k in 0..x.ncols() {
+            let col = column(x, k);
+            let mut seg = [0usize; 6];
+            for l in 0..5 {
+                seg[l] = rows.len();
+                let range = if l < 4 {
+                    (l..body).step_by(4)
+                } else {
+                    (body..n).step_by(1)
+                };
+                for i in range {
+                    if col[i] != 0.0 {
+                        rows.push(i as u32);
+                        values.push(col[i]);
+                    }
+                }
+            }
+            seg[5] = rows.len();
+            segments.push(seg);
+        }
+        SparseColumns {
+            segments,
+            rows,
+            values,
+        }
+    }
+
+    fn entries(&self, k: usize, l: usize) -> (&[u32], &[f64]) {
+        let (a, b) = (self.segments[k][l], self.segments[k][l + 1]);
+        (&self.rows[a..b], &self.values[a..b])
+    }
+}
+
+/// x_kᵀ(r + x_k·b) for every lane: the four row classes as four independent accumulators (in
+/// lock-step, so the additions pipeline), each in row order, then `(a0 + a1) + (a2 + a3) + tail`
+/// as in `dot`. The tail starts at −0.0 like `Iterator::sum`.
+#[inline(always)]
+fn partial_residual_dot(cols: &SparseColumns, k: usize, r: &[Lanes], b: &Lanes) -> Lanes {
+    let classes: [(&[u32], &[f64]); 4] = std::array::from_fn(|l| cols.entries(k, l));
+    let common = classes.iter().map(|c| c.0.len()).min().unwrap_or(0);
+    let mut acc = [Lanes::ZERO; 4];
+    let term = |a: &mut Lanes, i: u32, x: f64| {
+        let ri = &r[i as usize].0;
+        for t in 0..LANES {
+            a.0[t] += x * (ri[t] + x * b.0[t]);
+        }
+    };
+    for m in 0..common {
+        for (a, c) in acc.iter_mut().zip(&classes) {
+            term(a, c.0[m], c.1[m]);
+        }
+    }
+    for (a, c) in acc.iter_mut().zip(&classes) {
+        for (&i, &x) in c.0[common..].iter().zip(&c.1[common..]) {
+            term(a, i, x);
+        }
+    }
+    let mut tail = Lanes([-0.0; LANES]);
+    let (rows, values) = cols.entries(k, 4);
+    for (&i, &x) in rows.iter().zip(values) {
+        term(&mut tail, i, x);
+    }
+    let mut out = Lanes::ZERO;
+    for t in 0..LANES {
+        out.0[t] = (acc[0].0[t] + acc[1].0[t]) + (acc[2].0[t] + acc[3].0[t]) + tail.0[t];
+    }
+    out
+}
+
+/// r −= x_k·delta and fresh −= x_k·beta on the non-zeros of column k (every row class).
+#[inline(always)]
+fn update_residuals(
+    cols: &SparseColumns,
+    k: usize,
+    r: &mut [Lanes],
+    delta: &Lanes,
+    fresh: Option<(&mut [Lanes], &Lanes)>,
+) {
+    let (a, b) = (cols.segments[k][0], cols.segments[k][5]);
+    let (rows, values) = (&cols.rows[a..b], &cols.values[a..b]);
+    match fresh {
+        Some((fresh, beta)) => {
+            for (&i, &x) in rows.iter().zip(values) {
+                let (ri, fi) = (&mut r[i as usize].0, &mut fresh[i as usize].0);
+                for t in 0..LANES {
+                    ri[t] -= x * delta.0[t];
+                    fi[t] -= x * beta.0[t];
+                }
+            }
+        }
+        None => {
+            for (&i, &x) in rows.iter().zip(values) {
+                let ri = &mut r[i as usize].0;
+                for t in 0..LANES {
+                    ri[t] -= x * delta.0[t];
+                }
+            }
+        }
+    }
+}
+
+/// What one group's run found out, per lane.
+struct GroupFit {
+    beta: Vec<Lanes>,
+    sweeps: [usize; LANES],
+    updates: [usize; LANES],
+    converged: [bool; LANES],
+    /// Lanes that met a non-finite value (refitted on the per-target path).
+    tainted: u8,
+}
+
+/// The data every group reads.
+struct Shared<'a> {
+    cols: &'a SparseColumns,
+    xtx: &'a [f64],
+    nobs: f64,
+    opts: &'a ElasticNetOptions,
+}
+
+/// Coordinate descent for the `width` ≤ 8 targets of `y` (row-major lanes): statsmodels'
+/// sweep loop of `coord_descent::coordinate_descent`, lane by lane.
+#[inline(always)]
+fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
+    let p = s.xtx.len();
+    let opts = s.opts;
+    let real: u8 = if width == LANES {
+        u8::MAX
+    } else {
+        (1u8 << width) - 1
+    };
+    let mut live = real;
+    let mut tainted = 0u8;
+    for row in y {
+        for t in 0..width {
+            if !row.0[t].is_finite() {
+                tainted |= 1 << t;
+            }
+        }
+    }
+    let mut beta = vec![Lanes::ZERO; p];
+    let mut frozen = vec![0u8; p];
+    let mut r = y.to_vec();
+    let mut fresh = y.to_vec();
+    let mut sweeps = [0usize; LANES];
+    let mut updates = [0usize; LANES];
+    let mut converged = [false; LANES];
+    for itr in 0..opts.maxiter {
+        live &= !tainted;
+        if live == 0 {
+            break;
+        }
+        // The recomputed residual is only needed if another sweep follows.
+        let last = itr + 1 == opts.maxiter;
+        let mut change = [0.0f64; LANES];
+        for k in 0..p {
+            let active = live & !frozen[k];
+            if active == 0 {
+                continue;
+            }
+            let xr = partial_residual_dot(s.cols, k, &r, &beta[k]);
+            let mut delta = Lanes::ZERO;
+            let mut kept = Lanes::ZERO;
+            let (mut any_delta, mut any_kept) = (false, false);
+            for t in (0..width).filter(|t| active & (1 << t) != 0) {
+                updates[t] += 1;
+                let old = beta[k].0[t];
+                let mut new =
+                    coordinate_update(old, xr.0[t], s.xtx[k], s.nobs, opts.alpha[k], opts.l1_wt);
+                if itr > 0 && new.abs() < opts.zero_tol {
+                    frozen[k] |= 1 << t;
+                    new = 0.0;
+                }
+                beta[k].0[t] = new;
+                let d = new - old;
+                if !(xr.0[t].is_finite() && d.is_finite()) {
+                    tainted |= 1 << t;
+                }
+                change[t] = change[t].max(d.abs());
+                if new != old {
+                    delta.0[t] = d;
+                    any_delta = true;
+                }
+                if new != 0.0 {
+                    kept.0[t] = new;
+                    any_kept = true;
+                }
+            }
+            let fresh = (any_kept && !last).then_some((&mut fresh[..], &kept));
+            if any_delta || fresh.is_some() {
+                update_residuals(s.cols, k, &mut r, &delta, fresh);
+            }
+        }
+        // A non-finite residual would have met zeros of X that the sparse dot skips.
+        for (ri, fi) in r.iter().zip(&fresh) {
+            for t in (0..width).filter(|t| live & (1 << t) != 0) {
+                if !(ri.0[t].is_finite() && fi.0[t].is_finite()) {
+                    tainted |= 1 << t;
+                }
+            }
+        }
+        let swept = live;
+        for t in (0..width).filter(|t| swept & (1 << t) != 0) {
+            sweeps[t] = itr + 1;
+            if change[t] < opts.cnvrg_tol {
+                converged[t] = true;
+                live &= !(1 << t);
+            }
+        }
+        if !last {
+            std::mem::swap(&mut r, &mut fresh);
+            fresh.copy_from_slice(y);
+        }
+    }
+    GroupFit {
+        beta,
+        sweeps,
+        updates,
+        converged,
+        tainted: tainted & real,
+    }
+}
+
+fn run_group_portable(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
+    run_group_generic(s, y, width)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn run_group_avx512(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
+    run_group_generic(s, y, width)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_group_avx2(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
+    run_group_generic(s, y, width)
+}
+
+/// The same computation compiled for the widest instruction set this CPU has.
+fn run_group(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked on the line above).
+            return unsafe { run_group_avx512(s, y, width) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked on the line above).
+            return unsafe { run_group_avx2(s, y, width) };
+        }
+    }
+    run_group_portable(s, y, width)
+}
+
+/// [`elastic_net_residual`] for every column of `ys` (one target each): the same coefficients,
+/// sweeps, coordinate updates and convergence flags, computed group by group (module docs).
+/// Groups run in parallel on the rayon pool; each group's arithmetic is sequential, so the
+/// results do not depend on the thread count.
+pub fn elastic_net_residual_many(
+    x: MatRef<'_, f64>,
+    ys: MatRef<'_, f64>,
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<Vec<ElasticNetFit>> {
+    if x.nrows() != ys.nrows() {
+        anyhow::bail!(
+            "regression: X has {} rows but the targets have {}",
+            x.nrows(),
+            ys.nrows()
+        );
+    }
+    if ys.ncols() == 0 {
+        return Ok(Vec::new());
+    }
+    let target = |t: usize| (0..ys.nrows()).map(|i| ys[(i, t)]).collect::<Vec<f64>>();
+    super::check_shapes(x, &target(0))?;
+    opts.validate(x.ncols())?;
+    if x.nrows() > u32::MAX as usize {
+        anyhow::bail!("elastic net: more than 2³² rows");
+    }
+    let owned;
+    let x = if x.row_stride() == 1 {
+        x
+    } else {
+        owned = x.to_owned();
+        owned.as_ref()
+    };
+    let finite_x = (0..x.ncols()).all(|k| column(x, k).iter().all(|v| v.is_finite()));
+    if !finite_x {
+        // Non-finite X: the per-target path for everything (module docs).
+        return (0..ys.ncols())
+            .map(|t| elastic_net_residual(x, &target(t), opts))
+            .collect();
+    }
+    let cols = SparseColumns::new(x);
+    let xtx: Vec<f64> = (0..x.ncols())
+        .map(|k| dot(column(x, k), column(x, k)))
+        .collect();
+    let shared = Shared {
+        cols: &cols,
+        xtx: &xtx,
+        nobs: x.nrows() as f64,
+        opts,
+    };
+    let n_groups = ys.ncols().div_ceil(LANES);
+    let groups: Vec<(GroupFit, usize)> = (0..n_groups)
+        .into_par_iter()
+        .map(|g| {
+            let width = LANES.min(ys.ncols() - g * LANES);
+            let y: Vec<Lanes> = (0..ys.nrows())
+                .map(|i| {
+                    let mut row = Lanes::ZERO;
+                    for t in 0..width {
+                        row.0[t] = ys[(i, g * LANES + t)];
+                    }
+                    row
+                })
+                .collect();
+            (run_group(&shared, &y, width), width)
+        })
+        .collect();
+    let mut fits = Vec::with_capacity(ys.ncols());
+    for (g, (fit, width)) in groups.iter().enumerate() {
+        for t in 0..*width {
+            if fit.tainted & (1 << t) != 0 {
+                fits.push(elastic_net_residual(x, &target(g * LANES + t), opts)?);
+                continue;
+            }
+            let params = fit
+                .beta
+                .iter()
+                .map(|b| {
+                    if b.0[t].abs() < opts.zero_tol {
+                        0.0
+                    } else {
+                        b.0[t]
+                    }
+                })
+                .collect();
+            fits.push(ElasticNetFit {
+                params,
+                sweeps: fit.sweeps[t],
+                coordinate_updates: fit.updates[t],
+                converged: Some(fit.converged[t]),
+            });
+        }
+    }
+    Ok(fits)
+}

@@ -114,9 +114,7 @@ fn main() -> anyhow::Result<()> {
         let (n, p) = x.shape();
         let zero_cols = (0..p).filter(|&j| (0..n).all(|i| x[(i, j)] == 0.0)).count();
         let silent_trials = (0..reservoir.trials)
-            .filter(|&tr| {
-                (0..reservoir.neurons).all(|j| reservoir.series(tr, j).iter().all(|&v| v == 0.0))
-            })
+            .filter(|&tr| (0..reservoir.neurons).all(|j| reservoir.is_silent(tr, j)))
             .count();
         let nonzero = (1..p)
             .map(|j| (0..n).filter(|&i| x[(i, j)] != 0.0).count())

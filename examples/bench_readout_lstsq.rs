@@ -1,12 +1,13 @@
-//! Benchmark of the representation-reservoir least-squares fit (5000 × 3601 design, 21 targets)
-//! on the paper's networks: the certified QR projection (`fitted_values`, what the stage runs)
-//! against the SVD path (`svd_min_norm_predictions`, = stats::regression::lstsq_min_norm).
+//! Benchmark of the representation-reservoir least-squares fit (5000 × 3601 design, 21 targets):
+//! the certified QR path (`fitted_values`, what the stage runs) against the SVD path
+//! (`svd_min_norm_predictions`, = stats::regression::lstsq_min_norm for many targets).
 //!
-//! cargo run --release --example bench_readout_lstsq [-- anisotropic|random]
+//! cargo run --release --example bench_readout_lstsq [-- [--no-svd] NET[:SEED] ...]
 //!
-//! Builds both networks from `pipeline.toml`, runs the 25-trial protocol, bins the E spikes and
-//! fits the seven trajectories of `data/trajectories` (x, y, z each). Prints the times, the
-//! certificate and the largest prediction difference relative to each target's range.
+//! NET is `anisotropic` or `random` (default: both paper networks); `:SEED` selects the native
+//! network of that ensemble seed. Runs the 25-trial protocol, bins the E spikes and fits the seven
+//! trajectories of `data/trajectories` (x, y, z each). Prints wall and CPU times, the reductions,
+//! the certificate and the largest prediction difference relative to each target's range.
 
 use std::path::Path;
 use std::time::Instant;
@@ -15,13 +16,33 @@ use aniso::analysis::readout::features::{bin_means, design_matrix, Recording};
 use aniso::analysis::readout::lstsq::{fitted_values, svd_min_norm_predictions};
 use aniso::analysis::trajectories::load_trajectory;
 use aniso::analysis::trajectories_stage::load_options;
-use aniso::config::{self, Net};
+use aniso::config::{self, Generator, Net};
 use aniso::network::generate;
 use aniso::sim::stage::simulate_protocol;
 use faer::Mat;
 
+/// CPU seconds of this process so far (user + system), from /proc/self/stat (10 ms ticks).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|v| v.parse().unwrap_or(0.0))
+        .collect();
+    (f.get(11).copied().unwrap_or(0.0) + f.get(12).copied().unwrap_or(0.0)) / 100.0
+}
+
 fn main() -> anyhow::Result<()> {
-    let only = std::env::args().nth(1);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let with_svd = !args.iter().any(|a| a == "--no-svd");
+    let mut nets: Vec<&str> = args
+        .iter()
+        .filter(|a| !a.starts_with("--"))
+        .map(String::as_str)
+        .collect();
+    if nets.is_empty() {
+        nets = vec!["anisotropic", "random"];
+    }
     let cfg = config::load(Path::new("pipeline.toml"))?;
     let c = &cfg.config;
     let opts = load_options(&cfg);
@@ -34,11 +55,20 @@ fn main() -> anyhow::Result<()> {
         .into_iter()
         .flat_map(|t| t.xyz_m)
         .collect();
-    for net in Net::ALL {
-        if only.as_deref().is_some_and(|o| o != net.as_str()) {
-            continue;
-        }
-        let network = generate(net, c.network.generator, &c.network, c.seeds.network(net))?;
+    for spec in nets {
+        let (name, seed) = match spec.split_once(':') {
+            Some((n, s)) => (n, Some(s.parse::<u64>()?)),
+            None => (spec, None),
+        };
+        let net = Net::ALL
+            .into_iter()
+            .find(|n| n.as_str() == name)
+            .ok_or_else(|| anyhow::anyhow!("unknown network `{name}` (anisotropic or random)"))?;
+        let (generator, seed) = match seed {
+            Some(s) => (Generator::Native, s),
+            None => (c.network.generator, c.seeds.network(net)),
+        };
+        let network = generate(net, generator, &c.network, seed)?;
         let out = simulate_protocol(c, net, &network)?;
         let rec = Recording {
             trials: c.protocol.trials as usize,
@@ -56,24 +86,32 @@ fn main() -> anyhow::Result<()> {
         let nb = binned.n_bins;
         let y = Mat::<f64>::from_fn(x.nrows(), targets.len(), |r, o| targets[o][r % nb]);
         let rcond = c.readout.lstsq_rcond;
-        let t = Instant::now();
+        let (t, c0) = (Instant::now(), cpu_seconds());
         let fast = fitted_values(x.as_ref(), y.as_ref(), rcond)?;
-        let qr_s = t.elapsed().as_secs_f64();
+        let (qr_s, qr_cpu) = (t.elapsed().as_secs_f64(), cpu_seconds() - c0);
         println!(
-            "{}: design {} × {}, {} zero columns",
-            net.as_str(),
+            "{spec} ({generator:?} seed {seed}): design {} × {}, {} zero columns, {} duplicate columns, {} distinct rows",
             x.nrows(),
             x.ncols(),
-            fast.zero_columns
+            fast.zero_columns,
+            fast.duplicate_columns,
+            fast.distinct_rows
         );
         println!(
-            "  QR path: {qr_s:.2} s, path {:?}, rank {}, dependent columns {}",
+            "  fitted_values: {qr_s:.2} s (CPU {qr_cpu:.2} s), path {:?}, rank {}, dependent columns {}",
             fast.path, fast.rank, fast.dependent_columns
         );
         println!("  certificate: {:?}", fast.certificate);
-        let t = Instant::now();
+        if !with_svd {
+            continue;
+        }
+        let (t, c0) = (Instant::now(), cpu_seconds());
         let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), rcond)?;
-        println!("  SVD path: {:.2} s", t.elapsed().as_secs_f64());
+        println!(
+            "  SVD path: {:.2} s (CPU {:.2} s)",
+            t.elapsed().as_secs_f64(),
+            cpu_seconds() - c0
+        );
         let worst = (0..targets.len())
             .map(|o| {
                 let range = targets[o].iter().cloned().fold(f64::NEG_INFINITY, f64::max)
@@ -84,7 +122,7 @@ fn main() -> anyhow::Result<()> {
                     / range
             })
             .fold(0.0, f64::max);
-        println!("  max |QR − SVD| / target range over all rows and targets: {worst:.3e}");
+        println!("  max |fast − SVD| / target range over all rows and targets: {worst:.3e}");
     }
     Ok(())
 }

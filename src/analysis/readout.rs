@@ -2,6 +2,7 @@
 //! spikes, computed the way the authors' code did (docs/model.md §6, §10 items 10–11).
 //!
 //! * [`features`] — 10-step forward bin means, intercept column, stacked train trials
+//! * [`reduce`] — exact reductions of a design: zero and repeated columns, repeated rows
 //! * [`lstsq`] — minimum-norm least squares for many targets: certified QR projection, SVD fallback
 //! * [`fit`] — tasks (representation, generalisation) × read-outs (reservoir, pool), NRMSE
 //! * [`tables`] — the Parquet tables
@@ -13,6 +14,7 @@
 pub mod features;
 pub mod fit;
 pub mod lstsq;
+pub mod reduce;
 pub mod tables;
 #[cfg(test)]
 mod tests;
@@ -135,7 +137,9 @@ impl Stage for ReadoutStage {
         StageId::for_net(StageKind::Readout, self.net).with_seed(self.ensemble_seed)
     }
     fn version(&self) -> u32 {
-        1
+        // 2: least squares on the reduced design (duplicate columns dropped, repeated rows
+        // merged), which changes the last bits of some predictions.
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes(), StageId::new(StageKind::Trajectories)]

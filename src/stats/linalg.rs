@@ -61,3 +61,21 @@ pub(crate) fn eigh(a: MatRef<'_, f64>) -> anyhow::Result<(Vec<f64>, Mat<f64>)> {
     })?;
     Ok(((0..n).map(|i| s.column_vector()[i]).collect(), u))
 }
+
+/// Runs `f` with faer's global parallelism set to `par` and restores it afterwards (also on a
+/// panic). The lib's unit tests run on parallel threads of one process, so the tests that flip
+/// this process-wide setting hold one lock while they do.
+#[cfg(test)]
+pub(crate) fn with_global_parallelism<T>(par: Par, f: impl FnOnce() -> T) -> T {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    struct Restore(Par);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            faer::set_global_parallelism(self.0);
+        }
+    }
+    let _lock = LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let _restore = Restore(faer::get_global_parallelism());
+    faer::set_global_parallelism(par);
+    f()
+}

@@ -140,7 +140,26 @@ pub fn lstsq_min_norm(
     rcond: Option<f64>,
 ) -> anyhow::Result<LstsqFit> {
     check_shapes(x, y)?;
+    let ys = MatRef::from_column_major_slice(y, y.len(), 1);
+    let mut fits = lstsq_min_norm_many(x, ys, rcond)?;
+    Ok(fits.remove(0))
+}
+
+/// [`lstsq_min_norm`] for every column of `ys` (one target each) with one SVD of X. Each
+/// target's coefficients are computed by the same loops as for a single target, so they are
+/// the same, bit for bit ([`lstsq_min_norm`] is this function with one column).
+pub fn lstsq_min_norm_many(
+    x: MatRef<'_, f64>,
+    ys: MatRef<'_, f64>,
+    rcond: Option<f64>,
+) -> anyhow::Result<Vec<LstsqFit>> {
     let (n, p) = (x.nrows(), x.ncols());
+    if ys.nrows() != n {
+        anyhow::bail!("lstsq: X has {n} rows but the targets have {}", ys.nrows());
+    }
+    if n == 0 || p == 0 {
+        anyhow::bail!("regression: X is empty ({n} × {p})");
+    }
     let rcond = rcond.unwrap_or_else(|| default_rcond(n, p));
     if rcond.is_nan() || rcond < 0.0 {
         anyhow::bail!("lstsq: rcond must be ≥ 0, got {rcond}");
@@ -149,29 +168,30 @@ pub fn lstsq_min_norm(
         .filter(|&j| (0..n).all(|i| x[(i, j)] == 0.0))
         .collect();
     let kept: Vec<usize> = (0..p).filter(|j| !zero_columns.contains(j)).collect();
-    let mut params = vec![0.0; p];
+    let fit = |params, rank| LstsqFit {
+        params,
+        rank,
+        zero_columns: zero_columns.clone(),
+    };
     if kept.is_empty() {
-        return Ok(LstsqFit {
-            params,
-            rank: 0,
-            zero_columns,
-        });
+        return Ok((0..ys.ncols()).map(|_| fit(vec![0.0; p], 0)).collect());
     }
     let xk = Mat::<f64>::from_fn(n, kept.len(), |i, c| x[(i, kept[c])]);
     let (u, s, v) = super::linalg::thin_svd(xk.as_ref())?;
     let cutoff = rcond * s[0];
     let rank = s.iter().filter(|&&sv| sv > cutoff).count();
-    let coef: Vec<f64> = (0..rank)
-        .map(|c| (0..n).map(|i| u[(i, c)] * y[i]).sum::<f64>() / s[c])
-        .collect();
-    for (col, &j) in kept.iter().enumerate() {
-        params[j] = (0..rank).map(|c| v[(col, c)] * coef[c]).sum();
-    }
-    Ok(LstsqFit {
-        params,
-        rank,
-        zero_columns,
-    })
+    Ok((0..ys.ncols())
+        .map(|t| {
+            let coef: Vec<f64> = (0..rank)
+                .map(|c| (0..n).map(|i| u[(i, c)] * ys[(i, t)]).sum::<f64>() / s[c])
+                .collect();
+            let mut params = vec![0.0; p];
+            for (col, &j) in kept.iter().enumerate() {
+                params[j] = (0..rank).map(|c| v[(col, c)] * coef[c]).sum();
+            }
+            fit(params, rank)
+        })
+        .collect())
 }
 
 /// statsmodels `sm.add_constant(X, prepend=True, has_constant='skip')` + `OLS(y, X).fit()`:

@@ -15,20 +15,40 @@ pub struct Recording {
     pub neurons: usize,
 }
 
-/// Bin means of every (trial, neuron): `values[(trial · neurons + neuron) · n_bins + bin]`.
+/// Bin means of every (trial, neuron), kept as spike counts: bin i of neuron n in trial t is
+/// `counts[(t · neurons + n) · n_bins + i] / bin_steps`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Binned {
     pub trials: usize,
     pub neurons: usize,
     pub n_bins: usize,
-    values: Vec<f64>,
+    pub bin_steps: usize,
+    counts: Vec<u16>,
 }
 
 impl Binned {
-    /// The bin series of one neuron in one trial.
-    pub fn series(&self, trial: usize, neuron: usize) -> &[f64] {
+    fn counts(&self, trial: usize, neuron: usize) -> &[u16] {
         let start = (trial * self.neurons + neuron) * self.n_bins;
-        &self.values[start..start + self.n_bins]
+        &self.counts[start..start + self.n_bins]
+    }
+
+    /// The bin series of one neuron in one trial.
+    pub fn series(&self, trial: usize, neuron: usize) -> Vec<f64> {
+        self.counts(trial, neuron)
+            .iter()
+            .map(|&c| self.mean(c))
+            .collect()
+    }
+
+    /// Whether the neuron spikes in none of the bins of the trial.
+    pub fn is_silent(&self, trial: usize, neuron: usize) -> bool {
+        self.counts(trial, neuron).iter().all(|&c| c == 0)
+    }
+
+    /// count/bin_steps: the correctly rounded mean, exactly what numpy's mean of the 0/1 values
+    /// gives.
+    fn mean(&self, count: u16) -> f64 {
+        f64::from(count) / self.bin_steps as f64
     }
 }
 
@@ -43,6 +63,12 @@ pub fn bin_means(
 ) -> Result<Binned> {
     if bin_steps == 0 || n_bins == 0 {
         bail!("read-out binning: bin_steps ({bin_steps}) and n_bins ({n_bins}) must be at least 1");
+    }
+    if bin_steps > usize::from(u16::MAX) {
+        bail!(
+            "read-out binning: bin_steps ({bin_steps}) must be at most {}",
+            u16::MAX
+        );
     }
     if n_bins + bin_steps - 1 > rec.steps {
         bail!(
@@ -68,23 +94,23 @@ pub fn bin_means(
         }
         *slot = true;
     }
-    let mut values = Vec::with_capacity(rec.trials * rec.neurons * n_bins);
+    let mut counts = Vec::with_capacity(rec.trials * rec.neurons * n_bins);
     for series in train.chunks_exact(rec.steps) {
-        // Integer window counts, then one division: count/bin_steps is the correctly rounded
-        // mean, exactly what numpy's mean of the 0/1 values gives.
+        // A sliding window count, updated by the step that enters and the one that leaves.
         let mut count: usize = series[..bin_steps].iter().filter(|&&s| s).count();
         for i in 0..n_bins {
             if i > 0 {
                 count = count + usize::from(series[i + bin_steps - 1]) - usize::from(series[i - 1]);
             }
-            values.push(count as f64 / bin_steps as f64);
+            counts.push(count as u16);
         }
     }
     Ok(Binned {
         trials: rec.trials,
         neurons: rec.neurons,
         n_bins,
-        values,
+        bin_steps,
+        counts,
     })
 }
 
@@ -93,13 +119,23 @@ pub fn bin_means(
 pub fn design_matrix(binned: &Binned, trials: &[usize]) -> Mat<f64> {
     let nb = binned.n_bins;
     let mut x = Mat::<f64>::zeros(trials.len() * nb, binned.neurons + 1);
-    for r in 0..x.nrows() {
-        x[(r, 0)] = 1.0;
-    }
-    for (t, &trial) in trials.iter().enumerate() {
-        for n in 0..binned.neurons {
-            for (i, &v) in binned.series(trial, n).iter().enumerate() {
-                x[(t * nb + i, n + 1)] = v;
+    for c in 0..=binned.neurons {
+        let col = x
+            .as_mut()
+            .col_mut(c)
+            .try_as_col_major_mut()
+            .expect("owned matrices are column-major")
+            .as_slice_mut();
+        if c == 0 {
+            col.fill(1.0);
+            continue;
+        }
+        for (t, &trial) in trials.iter().enumerate() {
+            for (v, &count) in col[t * nb..(t + 1) * nb]
+                .iter_mut()
+                .zip(binned.counts(trial, c - 1))
+            {
+                *v = binned.mean(count);
             }
         }
     }

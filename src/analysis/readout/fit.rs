@@ -3,14 +3,14 @@
 //! tests of the generalisation task.
 
 use anyhow::{bail, Context, Result};
-use faer::{Mat, MatRef};
+use faer::Mat;
 use rayon::prelude::*;
 
 use super::features::{design_matrix, Binned};
-use super::lstsq::fitted_values;
+use super::lstsq::{apply, fitted_values};
 use crate::config::ReservoirFit;
 use crate::stats::metrics::{error_metrics, nrmse_summary};
-use crate::stats::regression::{fit_regularized_many, lstsq_min_norm, ElasticNetOptions};
+use crate::stats::regression::{fit_regularized_many, lstsq_min_norm_many, ElasticNetOptions};
 use crate::stats::savgol::savgol_filter;
 
 /// Output dimensions of a trajectory, in target order.
@@ -197,26 +197,15 @@ fn predict(
             .collect();
         return Ok((preds, info));
     }
-    let mut preds = Vec::with_capacity(outputs.len());
-    for o in 0..outputs.len() {
-        let fit = lstsq_min_norm(x.as_ref(), column(y.as_ref(), o), Some(s.lstsq_rcond))?;
-        info.rank = fit.rank;
-        preds.push(apply(x_test.as_ref(), &fit.params));
-    }
-    Ok((preds, info))
-}
-
-fn column(m: MatRef<'_, f64>, c: usize) -> &[f64] {
-    m.col(c)
-        .try_as_col_major()
-        .expect("owned matrices are column-major")
-        .as_slice()
-}
-
-fn apply(x: MatRef<'_, f64>, beta: &[f64]) -> Vec<f64> {
-    (0..x.nrows())
-        .map(|i| beta.iter().enumerate().map(|(j, b)| x[(i, j)] * b).sum())
-        .collect()
+    // The pool: 73 columns, one SVD for all outputs (each output's β is its own fit's).
+    let fits = lstsq_min_norm_many(x.as_ref(), y.as_ref(), Some(s.lstsq_rcond))?;
+    info.rank = fits.first().map_or(0, |f| f.rank);
+    Ok((
+        fits.iter()
+            .map(|f| apply(x_test.as_ref(), &f.params))
+            .collect(),
+        info,
+    ))
 }
 
 /// Fits one cell and scores it on the test trial.

@@ -6,18 +6,27 @@
 //! the SVD keeps exactly the singular values that are not zero up to rounding, that span is the
 //! column space of X, and any backward-stable orthogonal basis of it gives the same projection.
 //!
-//! [`fitted_values`] finds such a basis with one unpivoted blocked Householder QR (level-3, about
-//! 15× faster than faer's SVD on the paper's 5000 × 3600 designs; README "Benchmarks"). faer's QR
-//! skips a column whose remaining norm is at rounding level (≤ 16·m·eps·‖x_j‖), so its
-//! reflectors span the "pivot" columns X_r and the skipped columns X_d are dependent on them.
-//! A certificate then shows that the SVD path would keep exactly rank(X_r) singular values, so
-//! both project on the same space: with E = (I − P_r)·X_d (computed explicitly),
+//! [`fitted_values`] first reduces X exactly ([`super::reduce`]: zero and repeated columns
+//! dropped, repeated rows merged with weights), then finds such a basis with one unpivoted
+//! blocked Householder QR (level-3, about 20× faster than faer's SVD on the paper's 5000 × 3600
+//! designs; docs/benchmarks.md). faer's QR skips a column whose remaining norm is at rounding
+//! level (≤ 16·m·eps·‖x_j‖), so its reflectors span the "pivot" columns X_r and the skipped
+//! columns X_d are dependent on them. A certificate then shows that the SVD path would keep
+//! exactly rank(X_r) singular values, so both project on the same space: with
+//! E = (I − P_r)·X_d (its norm is that of the last rows of Qᵀ·X_d),
 //! σ_min(X_r) ≥ 1/‖R_r⁻¹‖_F and max‖x_j‖ ≤ s_max ≤ ‖X‖_F, Weyl's inequality puts rank(X_r)
 //! singular values of X at or above 1/‖R_r⁻¹‖_F − ‖E‖_F and the others at or below ‖E‖_F. The
 //! QR path is taken when the first bound exceeds 2·rcond·‖X‖_F and the second is below
 //! rcond·max‖x_j‖ / 2 (the factor 2 covers the rounding of the SVD's own singular values many
 //! times over), and when X_r·w = Q_r·R_r·w holds to rounding for a fixed w (which confirms the
 //! pivot columns recovered from faer's staircase).
+//!
+//! When the reduced X has fewer rows than columns (many silent trials leave few distinct rows),
+//! the rank is limited by the rows, and a QR of the columns would have to decide dependencies in
+//! a nearly square basis, which is where rounding makes it unreliable. Then the *rows* are
+//! factored (QR of Xᵀ): if none is dependent and 1/‖R⁻¹‖_F > 2·rcond·‖X‖_F, X has full row
+//! rank with every singular value above the cutoff, the SVD keeps them all, the projection is the
+//! identity on the distinct rows, and each fitted value is the mean target of its row's group.
 //!
 //! Otherwise — a singular value close to the cutoff, where the answer depends on exactly how the
 //! SVD rounds — it falls back to the SVD path [`svd_min_norm_predictions`], which is
@@ -30,11 +39,16 @@ use faer::linalg::householder;
 use faer::linalg::qr::no_pivoting::factor;
 use faer::{Conj, Mat, MatRef, Par};
 
+use super::reduce::Reduced;
+use crate::stats::regression::lstsq_min_norm_many;
+
 /// Which computation produced the fitted values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LstsqPath {
-    /// Certified Householder-QR projection.
+    /// Certified Householder-QR projection (QR of the columns).
     Qr,
+    /// Certified full row rank (QR of the distinct rows): fitted values are group means.
+    QrRows,
     /// SVD (the certificate failed).
     Svd,
 }
@@ -43,6 +57,7 @@ impl LstsqPath {
     pub fn as_str(self) -> &'static str {
         match self {
             LstsqPath::Qr => "qr",
+            LstsqPath::QrRows => "qr_rows",
             LstsqPath::Svd => "svd",
         }
     }
@@ -56,22 +71,16 @@ pub struct Fitted {
     pub path: LstsqPath,
     /// Columns of X that are exactly zero.
     pub zero_columns: usize,
-    /// Non-zero columns found to lie in the span of the others (QR path only).
+    /// Non-zero columns equal to an earlier column (dropped before the factorization).
+    pub duplicate_columns: usize,
+    /// Distinct rows of X (repeated rows are merged before the factorization).
+    pub distinct_rows: usize,
+    /// Distinct columns found to lie in the span of the others (QR path only).
     pub dependent_columns: usize,
     /// Numerical rank (columns of X_r on the QR path, kept singular values on the SVD path).
     pub rank: usize,
     /// The QR path's certificate (also when it failed and the SVD ran).
     pub certificate: Option<Certificate>,
-}
-
-fn nonzero_columns(x: MatRef<'_, f64>) -> Vec<usize> {
-    (0..x.ncols())
-        .filter(|&j| (0..x.nrows()).any(|i| x[(i, j)] != 0.0))
-        .collect()
-}
-
-fn select_columns(x: MatRef<'_, f64>, cols: &[usize]) -> Mat<f64> {
-    Mat::from_fn(x.nrows(), cols.len(), |i, c| x[(i, cols[c])])
 }
 
 fn check(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, rcond: f64) -> Result<()> {
@@ -148,16 +157,34 @@ impl Qr {
         (pivots.len() == self.rank).then_some(pivots)
     }
 
-    /// The r × r upper-triangular R of the pivot columns.
-    fn r_of_pivots(&self, pivots: &[usize]) -> Mat<f64> {
+    /// ‖R_r⁻¹‖_F of the r × r upper-triangular R of the pivot columns. Without skipped
+    /// columns R_r is the leading block of the factors (the triangular inverse reads only the
+    /// upper triangle); otherwise its columns are gathered from the staircase.
+    fn r_inverse_frobenius(&self, pivots: &[usize]) -> f64 {
         let r = pivots.len();
-        Mat::from_fn(r, r, |t, c| {
+        if pivots.iter().enumerate().all(|(c, &p)| c == p) {
+            return inverse_frobenius(self.factors.as_ref().subrows(0, r).subcols(0, r));
+        }
+        let gathered = Mat::from_fn(r, r, |t, c| {
             if t <= c {
                 self.factors[(t, pivots[c])]
             } else {
                 0.0
             }
-        })
+        });
+        inverse_frobenius(gathered.as_ref())
+    }
+
+    /// Q_r·R_r·w for coefficients `w` of the pivot columns.
+    fn qr_times(&self, pivots: &[usize], w: &[f64]) -> Mat<f64> {
+        let mut z = Mat::<f64>::zeros(self.factors.nrows(), 1);
+        for (c, (&p, wc)) in pivots.iter().zip(w).enumerate() {
+            for t in 0..=c {
+                z[(t, 0)] += self.factors[(t, p)] * wc;
+            }
+        }
+        self.apply_q(&mut z);
+        z
     }
 
     /// Q_r·(first r rows of Z): applies the r reflectors to Z padded with zeros.
@@ -181,8 +208,8 @@ impl Qr {
         );
     }
 
-    /// Q_r·Q_rᵀ·B: the projection on the span of the pivot columns.
-    fn project(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+    /// Qᵀ·B for the full Q = H_1·…·H_r of the r reflectors.
+    fn apply_qt(&self, b: MatRef<'_, f64>) -> Mat<f64> {
         let (n, r) = (self.factors.nrows(), self.rank);
         let bs = self.h.nrows();
         let mut z = b.to_owned();
@@ -199,26 +226,42 @@ impl Qr {
             Par::Seq,
             MemStack::new(&mut mem),
         );
+        z
+    }
+
+    /// Q_r·Q_rᵀ·B: the projection on the span of the pivot columns.
+    fn project(&self, b: MatRef<'_, f64>) -> Mat<f64> {
+        let mut z = self.apply_qt(b);
         for c in 0..z.ncols() {
-            for i in r..n {
+            for i in self.rank..z.nrows() {
                 z[(i, c)] = 0.0;
             }
         }
         self.apply_q(&mut z);
         z
     }
+
+    /// ‖(I − Q_r·Q_rᵀ)·B‖_F, as the norm of the last n − r rows of Qᵀ·B (Q is orthogonal).
+    fn residual_norm(&self, b: MatRef<'_, f64>) -> f64 {
+        let z = self.apply_qt(b);
+        frobenius(z.as_ref().subrows(self.rank, z.nrows() - self.rank))
+    }
 }
 
-/// ‖R⁻¹‖_F of an upper-triangular R, by a triangular solve against the identity (∞ if R is
+/// ‖R⁻¹‖_F of an upper-triangular R, from its triangular inverse (r³/3 flops; ∞ if R is
 /// singular).
 fn inverse_frobenius(r: MatRef<'_, f64>) -> f64 {
     let k = r.ncols();
     if (0..k).any(|j| r[(j, j)] == 0.0) {
         return f64::INFINITY;
     }
-    let mut inv = Mat::<f64>::identity(k, k);
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(r, inv.as_mut(), Par::Seq);
+    let mut inv = Mat::<f64>::zeros(k, k);
+    faer::linalg::triangular_inverse::invert_upper_triangular(inv.as_mut(), r, Par::Seq);
     frobenius(inv.as_ref())
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
 
 fn frobenius(a: MatRef<'_, f64>) -> f64 {
@@ -232,137 +275,180 @@ fn frobenius(a: MatRef<'_, f64>) -> f64 {
 }
 
 /// X·β of the minimum-norm least-squares fit with cutoff rcond·s_max, for every column of `ys`
-/// (see the module docs for the QR path, its certificate and the SVD fallback).
+/// (see the module docs for the reductions, the QR paths, their certificates and the SVD
+/// fallback).
 pub fn fitted_values(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, rcond: f64) -> Result<Fitted> {
     check(x, ys, rcond)?;
-    let kept = nonzero_columns(x);
-    let zero_columns = x.ncols() - kept.len();
-    if kept.is_empty() {
-        return Ok(Fitted {
-            values: Mat::zeros(x.nrows(), ys.ncols()),
-            path: LstsqPath::Qr,
-            zero_columns,
-            dependent_columns: 0,
-            rank: 0,
-            certificate: None,
-        });
+    let reduced = Reduced::of(x);
+    let mut fitted = Fitted {
+        values: Mat::zeros(x.nrows(), ys.ncols()),
+        path: LstsqPath::Qr,
+        zero_columns: reduced.zero_columns,
+        duplicate_columns: reduced.duplicate_columns,
+        distinct_rows: reduced.distinct_rows(),
+        dependent_columns: 0,
+        rank: 0,
+        certificate: None,
+    };
+    if reduced.columns.is_empty() {
+        return Ok(fitted);
     }
-    let xk = select_columns(x, &kept);
-    let mut certificate = None;
-    if xk.nrows() >= xk.ncols() {
-        let (qr, cert) = certify_qr(xk.as_ref(), rcond);
-        if let Some(c) = cert {
-            if c.holds() {
-                let values = qr.project(ys);
-                return Ok(Fitted {
-                    values,
-                    path: LstsqPath::Qr,
-                    zero_columns,
-                    dependent_columns: c.dependent,
-                    rank: qr.rank,
-                    certificate: Some(c),
-                });
-            }
-            certificate = Some(c);
+    let (rows, cols) = (reduced.distinct_rows(), reduced.columns.len());
+    // ‖X‖_F and the largest column norm: the reductions leave both unchanged.
+    let col_norms: Vec<f64> = (0..cols)
+        .map(|c| norm(&reduced.design_column(x, c)))
+        .collect();
+    let bounds = Bounds {
+        rcond,
+        frobenius: norm(&col_norms),
+        col_norm_max: col_norms.iter().copied().fold(0.0, f64::max),
+    };
+    if rows >= cols {
+        let column = |c| reduced.design_column(x, c);
+        let (qr, cert) = certify_qr(reduced.design(x), column, &bounds, Factored::Columns);
+        if let Some(c) = cert.filter(Certificate::holds) {
+            let grouped = qr.project(reduced.targets(ys).as_ref());
+            fitted.values = reduced.expand(grouped.as_ref());
+            fitted.dependent_columns = c.dependent;
+            fitted.rank = qr.rank;
+            fitted.certificate = Some(c);
+            return Ok(fitted);
         }
+        fitted.certificate = cert;
+    } else {
+        let row = |g| reduced.design_row(x, g);
+        let design_t = reduced.design_transposed(x);
+        let (qr, cert) = certify_qr(design_t, row, &bounds, Factored::Rows);
+        if let Some(c) = cert.filter(Certificate::holds) {
+            // Full row rank: the projection on the distinct rows is the identity.
+            fitted.values = reduced.expand(reduced.targets(ys).as_ref());
+            fitted.path = LstsqPath::QrRows;
+            fitted.rank = qr.rank;
+            fitted.certificate = Some(c);
+            return Ok(fitted);
+        }
+        fitted.certificate = cert;
     }
     let (values, rank) = svd_min_norm(x, ys, x, rcond)?;
-    Ok(Fitted {
-        values,
-        path: LstsqPath::Svd,
-        zero_columns,
-        dependent_columns: 0,
-        rank,
-        certificate,
-    })
+    fitted.values = values;
+    fitted.path = LstsqPath::Svd;
+    fitted.rank = rank;
+    Ok(fitted)
+}
+
+/// What a certificate compares with: the cutoff and the two bounds on s_max, from X itself
+/// (the reductions leave ‖X‖_F and the column norms unchanged).
+struct Bounds {
+    rcond: f64,
+    frobenius: f64,
+    col_norm_max: f64,
+}
+
+/// Which side of the reduced X the QR factored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Factored {
+    /// The columns (X = Q·R): the projection on the pivot columns.
+    Columns,
+    /// The rows (Xᵀ = Q·R): certifies full row rank.
+    Rows,
 }
 
 /// The quantities of the QR path's certificate (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate {
+    pub factored: Factored,
     pub rcond: f64,
-    /// Columns faer skipped as dependent.
+    /// Columns of the factored matrix that faer skipped as dependent.
     pub dependent: usize,
     /// 1/‖R_r⁻¹‖_F ≤ σ_min of the pivot columns.
     pub sigma_min_lower: f64,
-    /// ‖(I − P_r)·X_d‖_F of the skipped columns.
+    /// ‖(I − P_r)·X_d‖_F of the skipped columns (0 when rows are factored: X has no more
+    /// singular values than distinct rows).
     pub residual: f64,
     /// ‖X‖_F ≥ s_max.
     pub frobenius: f64,
     /// max_j ‖x_j‖ ≤ s_max.
     pub col_norm_max: f64,
-    /// ‖X_r·w − Q_r·R_r·w‖ / (‖X‖_F·‖w‖) for a fixed w: confirms the pivot columns and R_r.
+    /// ‖A_r·w − Q_r·R_r·w‖ / (‖A‖_F·‖w‖) for a fixed w, A the factored matrix: confirms the
+    /// pivot columns and R_r.
     pub factorisation_error: f64,
 }
 
 impl Certificate {
     /// Kept singular values well above the SVD's cutoff, the others well below, and the
     /// factorisation confirmed (an error of 1e-10 is ~10⁵ × Householder QR's rounding here,
-    /// and 10⁻¹⁰ of what a wrong pivot would give).
+    /// and 10⁻¹⁰ of what a wrong pivot would give). Factoring the rows certifies only full
+    /// row rank, so no row may be dependent there.
     pub fn holds(&self) -> bool {
         self.sigma_min_lower - self.residual > 2.0 * self.rcond * self.frobenius
             && self.residual < 0.5 * self.rcond * self.col_norm_max
             && self.factorisation_error < 1e-10
+            && (self.factored == Factored::Columns || self.dependent == 0)
     }
 }
 
-/// Factors the non-zero columns and computes the certificate (`None` if the pivots could not
-/// be recovered).
-fn certify_qr(xk: MatRef<'_, f64>, rcond: f64) -> (Qr, Option<Certificate>) {
-    let col_norms: Vec<f64> = (0..xk.ncols())
-        .map(|j| frobenius(xk.subcols(j, 1)))
+/// Factors `a` (the reduced X or its transpose; `column(j)` rebuilds its column j, which the
+/// factorization overwrites) and computes the certificate (`None` if the pivots could not be
+/// recovered).
+fn certify_qr(
+    a: Mat<f64>,
+    column: impl Fn(usize) -> Vec<f64>,
+    b: &Bounds,
+    factored: Factored,
+) -> (Qr, Option<Certificate>) {
+    let (n, k) = a.shape();
+    let col_norms: Vec<f64> = (0..k)
+        .map(|j| frobenius(a.as_ref().subcols(j, 1)))
         .collect();
-    let qr = Qr::new(xk.to_owned());
+    let qr = Qr::new(a);
     let Some(pivots) = qr.pivots(&col_norms) else {
         return (qr, None);
     };
-    let mut is_pivot = vec![false; xk.ncols()];
+    let mut is_pivot = vec![false; k];
     for &p in &pivots {
         is_pivot[p] = true;
     }
-    let dependent: Vec<usize> = (0..xk.ncols()).filter(|&j| !is_pivot[j]).collect();
-    let residual = if dependent.is_empty() {
+    let dependent: Vec<usize> = (0..k).filter(|&j| !is_pivot[j]).collect();
+    let residual = if dependent.is_empty() || factored == Factored::Rows {
         0.0
     } else {
-        let xd = select_columns(xk, &dependent);
-        let p = qr.project(xd.as_ref());
-        frobenius((&xd - &p).as_ref())
+        let columns: Vec<Vec<f64>> = dependent.iter().map(|&j| column(j)).collect();
+        qr.residual_norm(Mat::from_fn(n, columns.len(), |i, c| columns[c][i]).as_ref())
     };
-    let r = qr.r_of_pivots(&pivots);
-    let frob = frobenius(xk);
     // A fixed, non-special w (no zero entries, no symmetry).
     let w: Vec<f64> = (0..pivots.len())
         .map(|c| 1.0 + ((c * 7919) % 1000) as f64 / 1000.0)
         .collect();
     let w_norm = w.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let mut qrw = Mat::<f64>::zeros(xk.nrows(), 1);
-    for t in 0..pivots.len() {
-        qrw[(t, 0)] = (t..pivots.len()).map(|c| r[(t, c)] * w[c]).sum();
+    let mut aw = vec![0.0; n];
+    for (&p, wc) in pivots.iter().zip(&w) {
+        for (v, a_ip) in aw.iter_mut().zip(column(p)) {
+            *v += a_ip * wc;
+        }
     }
-    qr.apply_q(&mut qrw);
-    let err = (0..xk.nrows())
-        .map(|i| {
-            let xw: f64 = pivots.iter().zip(&w).map(|(&p, wc)| xk[(i, p)] * wc).sum();
-            (xw - qrw[(i, 0)]).powi(2)
-        })
+    let qrw = qr.qr_times(&pivots, &w);
+    let err = aw
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (v - qrw[(i, 0)]).powi(2))
         .sum::<f64>()
         .sqrt();
     let cert = Certificate {
-        rcond,
+        factored,
+        rcond: b.rcond,
         dependent: dependent.len(),
-        sigma_min_lower: 1.0 / inverse_frobenius(r.as_ref()),
+        sigma_min_lower: 1.0 / qr.r_inverse_frobenius(&pivots),
         residual,
-        frobenius: frob,
-        col_norm_max: col_norms.iter().copied().fold(0.0, f64::max),
-        factorisation_error: err / (frob * w_norm),
+        frobenius: b.frobenius,
+        col_norm_max: b.col_norm_max,
+        factorisation_error: err / (b.frobenius * w_norm),
     };
     (qr, Some(cert))
 }
 
-/// `stats::regression::lstsq_min_norm` for every column of `ys` with one SVD, evaluated at
-/// `x_test`: zero columns of X removed, thin SVD, singular values ≤ rcond·s_max cut,
-/// β = V·diag(1/s)·Uᵀy, predictions X_test·β (loops in the same order as `lstsq_min_norm`, so
-/// β is bit-identical to it). The reference the QR path is tested against.
+/// `stats::regression::lstsq_min_norm` for every column of `ys` (one SVD,
+/// [`lstsq_min_norm_many`]), evaluated at `x_test`: the reference the QR paths are tested
+/// against, and their fallback.
 pub fn svd_min_norm_predictions(
     x: MatRef<'_, f64>,
     ys: MatRef<'_, f64>,
@@ -386,29 +472,19 @@ fn svd_min_norm(
             x.ncols()
         );
     }
-    let n = x.nrows();
-    let kept = nonzero_columns(x);
+    let fits = lstsq_min_norm_many(x, ys, Some(rcond))?;
     let mut out = Mat::<f64>::zeros(x_test.nrows(), ys.ncols());
-    if kept.is_empty() {
-        return Ok((out, 0));
-    }
-    let (u, s, v) = crate::stats::linalg::thin_svd(select_columns(x, &kept).as_ref())?;
-    let cutoff = rcond * s[0];
-    let rank = s.iter().filter(|&&sv| sv > cutoff).count();
-    for d in 0..ys.ncols() {
-        let coef: Vec<f64> = (0..rank)
-            .map(|c| (0..n).map(|i| u[(i, c)] * ys[(i, d)]).sum::<f64>() / s[c])
-            .collect();
-        let beta: Vec<f64> = (0..kept.len())
-            .map(|col| (0..rank).map(|c| v[(col, c)] * coef[c]).sum())
-            .collect();
-        for i in 0..x_test.nrows() {
-            out[(i, d)] = kept
-                .iter()
-                .zip(&beta)
-                .map(|(&j, b)| x_test[(i, j)] * b)
-                .sum();
+    for (t, fit) in fits.iter().enumerate() {
+        for (i, v) in apply(x_test, &fit.params).into_iter().enumerate() {
+            out[(i, t)] = v;
         }
     }
-    Ok((out, rank))
+    Ok((out, fits.first().map_or(0, |f| f.rank)))
+}
+
+/// X·β, row by row, summing over the columns in order.
+pub fn apply(x: MatRef<'_, f64>, beta: &[f64]) -> Vec<f64> {
+    (0..x.nrows())
+        .map(|i| beta.iter().enumerate().map(|(j, b)| x[(i, j)] * b).sum())
+        .collect()
 }

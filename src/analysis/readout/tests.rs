@@ -5,6 +5,7 @@ use super::features::{bin_means, design_matrix, tile, Recording};
 use super::fit::{fit_cell, Readout, Settings, Task};
 use super::lstsq::{fitted_values, svd_min_norm_predictions, LstsqPath};
 use crate::config::ReservoirFit;
+use crate::stats::linalg::with_global_parallelism;
 use crate::stats::regression::{fit_regularized, lstsq_min_norm, ElasticNetOptions};
 use faer::Mat;
 use rand::{RngExt, SeedableRng};
@@ -340,9 +341,15 @@ fn qr_path_finds_the_dependencies_and_agrees_with_the_svd() {
     let (x, y) = structured_design(2);
     let fit = fitted_values(x.as_ref(), y.as_ref(), 1e-10).unwrap();
     assert_eq!(fit.path, LstsqPath::Qr);
+    // The duplicate is dropped before the factorization; the sum is found by the QR.
     assert_eq!(
-        (fit.zero_columns, fit.dependent_columns, fit.rank),
-        (1, 2, 58)
+        (
+            fit.zero_columns,
+            fit.duplicate_columns,
+            fit.dependent_columns,
+            fit.rank
+        ),
+        (1, 1, 1, 58)
     );
     let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), 1e-10).unwrap();
     assert!(
@@ -378,12 +385,9 @@ fn a_small_but_not_rounding_level_singular_value_falls_back_to_the_svd() {
 #[test]
 fn qr_path_does_not_depend_on_faers_global_parallelism() {
     let (x, y) = structured_design(5);
-    let before = faer::get_global_parallelism();
-    faer::set_global_parallelism(faer::Par::Seq);
-    let seq = fitted_values(x.as_ref(), y.as_ref(), 1e-10).unwrap();
-    faer::set_global_parallelism(faer::Par::rayon(2));
-    let par = fitted_values(x.as_ref(), y.as_ref(), 1e-10).unwrap();
-    faer::set_global_parallelism(before);
+    let fit = || fitted_values(x.as_ref(), y.as_ref(), 1e-10).unwrap();
+    let seq = with_global_parallelism(faer::Par::Seq, fit);
+    let par = with_global_parallelism(faer::Par::rayon(2), fit);
     assert_eq!(max_abs_diff(&seq.values, &par.values), 0.0);
 }
 

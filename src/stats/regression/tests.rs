@@ -218,18 +218,14 @@ fn svd_paths_do_not_depend_on_the_thread_count() {
     // faer's decompositions run with its global parallelism setting; the results must not
     // change with it (determinism requirement). Large enough for faer to split the work.
     let (x, y) = paper_like(2, 300, 150, 0.11, 13, 4);
-    let before = faer::get_global_parallelism();
-    faer::set_global_parallelism(Par::Seq);
-    let seq = (
-        ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(),
-        lstsq_min_norm(x.as_ref(), &y, None).unwrap().params,
-    );
-    faer::set_global_parallelism(Par::rayon(2));
-    let par = (
-        ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(),
-        lstsq_min_norm(x.as_ref(), &y, None).unwrap().params,
-    );
-    faer::set_global_parallelism(before);
+    let fits = || {
+        (
+            ridge_svd(x.as_ref(), &y, &vec![0.001; x.ncols()]).unwrap(),
+            lstsq_min_norm(x.as_ref(), &y, None).unwrap().params,
+        )
+    };
+    let seq = crate::stats::linalg::with_global_parallelism(Par::Seq, fits);
+    let par = crate::stats::linalg::with_global_parallelism(Par::rayon(2), fits);
     let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits());
     assert!(same(&seq.0, &par.0) && same(&seq.1, &par.1));
 }

@@ -1,12 +1,12 @@
-//! Read-out tests on constructed spikes whose answer is known, the elastic-net path against the
-//! stats module, and the QR least-squares path against the SVD path on the paper's networks.
+//! Read-out tests on constructed spikes whose answer is known (binning, design, a closed-form
+//! fit), the fits against numpy and statsmodels ([`vectors`]), and the QR least-squares path
+//! against the SVD path on the paper's networks ([`paper_networks`]).
 
 use super::features::{bin_means, design_matrix, tile, Recording};
 use super::fit::{fit_cell, Readout, Settings, Task};
-use super::lstsq::{fitted_values, svd_min_norm_predictions, LstsqPath};
+use super::lstsq::fitted_values;
 use crate::config::ReservoirFit;
 use crate::stats::linalg::with_global_parallelism;
-use crate::stats::regression::{fit_regularized, lstsq_min_norm, ElasticNetOptions};
 use faer::Mat;
 use rand::{RngExt, SeedableRng};
 
@@ -230,18 +230,10 @@ fn a_feature_equal_to_the_target_gives_zero_error_and_a_shuffled_one_the_closed_
 }
 
 #[test]
-fn elastic_net_cells_are_the_stats_modules_fits() {
+fn reservoir_representation_switches_only_the_representation_reservoir() {
     let trials = 5;
-    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(8);
-    // Trial-to-trial variable spikes of 40 neurons, a few of them silent.
-    let spikes: Vec<(u16, u32, u32)> = (0..trials as u16)
-        .flat_map(|t| (0..210u32).flat_map(move |st| (0..40u32).map(move |n| (t, st, n))))
-        .filter(|&(_, st, n)| {
-            n % 9 != 8 && rng.random::<f64>() < 0.1 + 0.1 * ((st as f64 / 30.0 + n as f64).sin())
-        })
-        .collect();
-    let b = bin_means(&spikes, rec(trials, 210, 40), 10, 200).unwrap();
-    let outputs: Vec<Vec<f64>> = (0..21)
+    let b = bin_means(&repeated_spikes(trials, 6, 8), rec(trials, 210, 6), 10, 200).unwrap();
+    let outputs: Vec<Vec<f64>> = (0..3)
         .map(|o| {
             (0..200)
                 .map(|i| 0.3 + 0.1 * ((i as f64) * 0.02 + o as f64).sin())
@@ -249,42 +241,27 @@ fn elastic_net_cells_are_the_stats_modules_fits() {
         })
         .collect();
     let mut s = settings(trials);
-    let x = design_matrix(&b, &[0, 1, 2, 3]);
-    let x_test = design_matrix(&b, &[4]);
-    let opts = ElasticNetOptions::statsmodels(0.001, 0.05, x.ncols());
-    let cell = fit_cell(&b, &outputs, Task::Generalisation, Readout::Reservoir, &s).unwrap();
-    assert_eq!(
-        (cell.info.method, cell.info.solver),
-        ("elastic_net", "coordinate_descent")
-    );
-    for o in [0, 7, 20] {
-        let fit = fit_regularized(x.as_ref(), &tile(&outputs[o], 4), &opts).unwrap();
-        let direct: Vec<f64> = (0..200)
-            .map(|i| (0..x.ncols()).map(|j| x_test[(i, j)] * fit.params[j]).sum())
-            .collect();
-        assert_eq!(cell.predictions[o], direct, "output {o}");
-    }
-    // reservoir_representation = "elastic_net" switches the representation reservoir too, and
-    // only it (the pool stays least squares).
-    s.reservoir_representation = ReservoirFit::ElasticNet;
-    let rep = fit_cell(&b, &outputs, Task::Representation, Readout::Reservoir, &s).unwrap();
-    let xr = design_matrix(&b, &[0, 1, 2, 3, 4]);
-    let fit = fit_regularized(xr.as_ref(), &tile(&outputs[3], 5), &opts).unwrap();
-    let direct: Vec<f64> = (0..200)
-        .map(|i| {
-            (0..xr.ncols())
-                .map(|j| x_test[(i, j)] * fit.params[j])
-                .sum()
-        })
-        .collect();
-    assert_eq!(rep.predictions[3], direct);
-    assert_eq!(
-        fit_cell(&b, &outputs, Task::Representation, Readout::Pool, &s)
+    let method = |s: &Settings, task, readout| {
+        fit_cell(&b, &outputs, task, readout, s)
             .unwrap()
             .info
-            .method,
+            .method
+    };
+    assert_eq!(
+        method(&s, Task::Representation, Readout::Reservoir),
         "lstsq"
     );
+    assert_eq!(
+        method(&s, Task::Generalisation, Readout::Reservoir),
+        "elastic_net"
+    );
+    s.reservoir_representation = ReservoirFit::ElasticNet;
+    assert_eq!(
+        method(&s, Task::Representation, Readout::Reservoir),
+        "elastic_net"
+    );
+    assert_eq!(method(&s, Task::Representation, Readout::Pool), "lstsq");
+    assert_eq!(method(&s, Task::Generalisation, Readout::Pool), "lstsq");
 }
 
 /// A paper-like design with silent neurons, duplicated columns and one column that is the sum
@@ -310,22 +287,6 @@ fn structured_design(seed: u64) -> (Mat<f64>, Mat<f64>) {
     (x, y)
 }
 
-#[test]
-fn svd_reference_is_lstsq_min_norm_for_many_targets() {
-    let (x, y) = structured_design(1);
-    let x_test = x.as_ref().subrows(100, 50);
-    let preds = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x_test, 1e-10).unwrap();
-    for c in 0..3 {
-        let yc: Vec<f64> = (0..x.nrows()).map(|i| y[(i, c)]).collect();
-        let fit = lstsq_min_norm(x.as_ref(), &yc, Some(1e-10)).unwrap();
-        assert_eq!(fit.rank, 58, "61 columns − 1 silent − 1 duplicate − 1 sum");
-        for i in 0..50 {
-            let direct: f64 = (0..x.ncols()).map(|j| x_test[(i, j)] * fit.params[j]).sum();
-            assert_eq!(preds[(i, c)], direct, "row {i}, target {c}");
-        }
-    }
-}
-
 fn max_abs_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
     let mut m = 0.0f64;
     for c in 0..a.ncols() {
@@ -334,52 +295,6 @@ fn max_abs_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
         }
     }
     m
-}
-
-#[test]
-fn qr_path_finds_the_dependencies_and_agrees_with_the_svd() {
-    let (x, y) = structured_design(2);
-    let fit = fitted_values(x.as_ref(), y.as_ref(), 1e-10).unwrap();
-    assert_eq!(fit.path, LstsqPath::Qr);
-    // The duplicate is dropped before the factorization; the sum is found by the QR.
-    assert_eq!(
-        (
-            fit.zero_columns,
-            fit.duplicate_columns,
-            fit.dependent_columns,
-            fit.rank
-        ),
-        (1, 1, 1, 58)
-    );
-    let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), 1e-10).unwrap();
-    assert!(
-        max_abs_diff(&fit.values, &svd) < 1e-12,
-        "{:e}",
-        max_abs_diff(&fit.values, &svd)
-    );
-}
-
-#[test]
-fn a_small_but_not_rounding_level_singular_value_falls_back_to_the_svd() {
-    let (mut x, y) = structured_design(3);
-    // Column 30 = column 31 + 2e-9·(noise): a singular value of ~1e-8 ≈ 1e-10·s_max, right at the
-    // cutoff of rcond = 1e-10 and far below that of 1e-3. Either way it is not at rounding level,
-    // so faer's QR keeps the column and only the SVD can decide: the certificate must fail.
-    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(4);
-    for i in 0..x.nrows() {
-        x[(i, 30)] = x[(i, 31)] + 2e-9 * (rng.random::<f64>() - 0.5);
-    }
-    for rcond in [1e-10, 1e-3] {
-        let fit = fitted_values(x.as_ref(), y.as_ref(), rcond).unwrap();
-        assert_eq!(
-            fit.path,
-            LstsqPath::Svd,
-            "rcond {rcond}: {:?}",
-            fit.certificate
-        );
-        let svd = svd_min_norm_predictions(x.as_ref(), y.as_ref(), x.as_ref(), rcond).unwrap();
-        assert_eq!(max_abs_diff(&fit.values, &svd), 0.0);
-    }
 }
 
 #[test]
@@ -392,3 +307,4 @@ fn qr_path_does_not_depend_on_faers_global_parallelism() {
 }
 
 mod paper_networks;
+mod vectors;

@@ -94,7 +94,7 @@ impl SparseColumns {
 /// lock-step, so the additions pipeline), each in row order, then `(a0 + a1) + (a2 + a3) + tail`
 /// as in `dot`. The tail starts at −0.0 like `Iterator::sum`.
 #[inline(always)]
-fn partial_residual_dot(cols: &SparseColumns, k: usize, r: &[Lanes], b: &Lanes) -> Lanes {
+fn partial_residual_dot(cols: &SparseColumns, k: usize, r: &[Lanes], b: Lanes) -> Lanes {
     let classes: [(&[u32], &[f64]); 4] = std::array::from_fn(|l| cols.entries(k, l));
     let common = classes.iter().map(|c| c.0.len()).min().unwrap_or(0);
     let mut acc = [Lanes::ZERO; 4];
@@ -132,8 +132,8 @@ fn update_residuals(
     cols: &SparseColumns,
     k: usize,
     r: &mut [Lanes],
-    delta: &Lanes,
-    fresh: Option<(&mut [Lanes], &Lanes)>,
+    delta: Lanes,
+    fresh: Option<(&mut [Lanes], Lanes)>,
 ) {
     let (a, b) = (cols.segments[k][0], cols.segments[k][5]);
     let (rows, values) = (&cols.rows[a..b], &cols.values[a..b]);
@@ -216,7 +216,7 @@ fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
             if active == 0 {
                 continue;
             }
-            let xr = partial_residual_dot(s.cols, k, &r, &beta[k]);
+            let xr = partial_residual_dot(s.cols, k, &r, beta[k]);
             let mut delta = Lanes::ZERO;
             let mut kept = Lanes::ZERO;
             let (mut any_delta, mut any_kept) = (false, false);
@@ -244,9 +244,9 @@ fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
                     any_kept = true;
                 }
             }
-            let fresh = (any_kept && !last).then_some((&mut fresh[..], &kept));
+            let fresh = (any_kept && !last).then_some((&mut fresh[..], kept));
             if any_delta || fresh.is_some() {
-                update_residuals(s.cols, k, &mut r, &delta, fresh);
+                update_residuals(s.cols, k, &mut r, delta, fresh);
             }
         }
         // A non-finite residual would have met zeros of X that the sparse dot skips.

@@ -330,3 +330,52 @@ fn batched_elastic_net_does_not_depend_on_the_thread_count() {
         assert_same_fit(a, b, &format!("target {t}"));
     }
 }
+
+#[test]
+fn batched_elastic_net_matches_statsmodels() {
+    // tests/vectors/readout/elastic_net.json (tools/readout_vectors.py): 11 targets on a
+    // 300 × 41 read-out-like design, statsmodels' fit_regularized one target at a time.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/vectors/readout/elastic_net.json");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let matrix = |v: &serde_json::Value| {
+        let rows: Vec<Vec<f64>> = v
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
+            .collect();
+        Mat::<f64>::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
+    };
+    let (x, ys) = (matrix(&v["inputs"]["X"]), matrix(&v["inputs"]["Y"]));
+    for case in v["cases"].as_array().unwrap() {
+        let p = &case["params"];
+        let opts = ElasticNetOptions {
+            alpha: vec![p["alpha"].as_f64().unwrap(); x.ncols()],
+            l1_wt: p["L1_wt"].as_f64().unwrap(),
+            maxiter: p["maxiter"].as_u64().unwrap() as usize,
+            cnvrg_tol: p["cnvrg_tol"].as_f64().unwrap(),
+            zero_tol: p["zero_tol"].as_f64().unwrap(),
+        };
+        let want = matrix(&case["expected"]["params"]);
+        let fits = elastic_net_residual_many(x.as_ref(), ys.as_ref(), &opts).unwrap();
+        let mut worst = 0.0f64;
+        for (t, fit) in fits.iter().enumerate() {
+            let e: Vec<f64> = (0..want.ncols()).map(|j| want[(t, j)]).collect();
+            let err = max_rel_err(&fit.params, &e);
+            assert!(err < 1e-10, "{}, target {t}: {err:e}", case["id"]);
+            worst = worst.max(err);
+        }
+        eprintln!(
+            "{}: max relative difference to statsmodels {worst:.1e}",
+            case["id"]
+        );
+    }
+}

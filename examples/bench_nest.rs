@@ -1,8 +1,9 @@
 //! Benchmark of the NEST-equivalent simulator on the paper-sized network (not a test).
 //!
-//! 4500 iaf_psc_alpha neurons (3600 E, 900 I); every neuron has 180 E and 45 I targets drawn uniformly
-//! with replacement (≈ 1.01 M synapses), +40 pA from E and −160 pA from I sources, delay 1 ms;
-//! V_m(0) ~ U(−70, −55) mV, constant I_e on every neuron; 500 ms at dt = 0.1 ms.
+//! The benchmark network of `bench_support/networks.rs` (4500 iaf_psc_alpha neurons, ≈ 1.01 M
+//! synapses drawn uniformly), +40 pA from E and −160 pA from I sources, delay 1 ms, V_m(0) ~ U(−70,
+//! −55) mV, constant I_e on every neuron, no external spikes; 500 ms at dt = 0.1 ms. The simulation
+//! phase only: `aniso simulate` on the same network, whole process, is timed by `tools/bench.sh`.
 //!
 //! Run: `cargo run --release --example bench_nest -- [--ie PA] [--reps N] [--seed S] [--threads 1,2]`
 
@@ -10,10 +11,10 @@ use std::time::Instant;
 
 use aniso::sim::nest::{simulate, Edge, IafPscAlphaParams, NestNetwork, NestOutput, RunSpec};
 use anyhow::{bail, Result};
-use rand::{RngExt, SeedableRng};
 
-const N_E: u32 = 3600;
-const N_I: u32 = 900;
+#[path = "bench_support/networks.rs"]
+mod networks;
+use networks::{RandomNetwork, N};
 
 /// CPU time consumed so far by all threads of this process, in seconds (Linux schedstat; None
 /// elsewhere). The machine is shared, so CPU time is reported next to wall time.
@@ -52,29 +53,17 @@ fn main() -> Result<()> {
         }
     }
 
-    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
-    let n = N_E + N_I;
-    let mut edges = Vec::with_capacity(n as usize * 225);
-    for s in 0..n {
-        let weight_pa = if s < N_E { 40.0 } else { -160.0 };
-        for _ in 0..180 {
-            edges.push(Edge {
-                source: s,
-                target: rng.random_range(0..N_E),
-                weight_pa,
-                delay_ms: 1.0,
-            });
-        }
-        for _ in 0..45 {
-            edges.push(Edge {
-                source: s,
-                target: rng.random_range(N_E..n),
-                weight_pa,
-                delay_ms: 1.0,
-            });
-        }
-    }
-    let v0: Vec<f64> = (0..n).map(|_| rng.random_range(-70.0..-55.0)).collect();
+    let network = RandomNetwork::draw(seed);
+    let n = N;
+    let edges: Vec<Edge> = (0..network.source.len())
+        .map(|i| Edge {
+            source: network.source[i],
+            target: network.target[i],
+            weight_pa: if network.from_exc(i) { 40.0 } else { -160.0 },
+            delay_ms: 1.0,
+        })
+        .collect();
+    let v0 = network.v0_mv;
     let params = IafPscAlphaParams {
         i_e_pa,
         ..IafPscAlphaParams::paper()

@@ -6,23 +6,27 @@
 //! accepts any integer or float width for user files ([`Table::u32s`], [`Table::f64s`]) and says
 //! which file and column is wrong when a value does not fit.
 
+use std::borrow::Cow;
 use std::fs::File;
 use std::path::Path;
 use std::sync::Arc;
 
 use anyhow::{anyhow, bail, Context, Result};
 use arrow_array::{
-    Array, ArrayRef, BooleanArray, Float32Array, Float64Array, Int16Array, Int32Array, Int64Array,
-    Int8Array, LargeStringArray, RecordBatch, StringArray, UInt16Array, UInt32Array, UInt64Array,
-    UInt8Array,
+    Array, ArrayRef, ArrowPrimitiveType, BooleanArray, Float64Array, Int16Array, Int32Array,
+    Int64Array, LargeStringArray, PrimitiveArray, RecordBatch, StringArray, UInt16Array,
+    UInt32Array, UInt64Array, UInt8Array,
 };
 use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::arrow_reader::{
+    ArrowReaderMetadata, ArrowReaderOptions, ParquetRecordBatchReaderBuilder,
+};
 use parquet::arrow::arrow_writer::ArrowWriterOptions;
-use parquet::arrow::ArrowWriter;
+use parquet::arrow::{ArrowWriter, ProjectionMask};
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
+use rayon::prelude::*;
 
 /// One column's values.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,6 +65,23 @@ impl Column {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    fn reserve(&mut self, additional: usize) {
+        match self {
+            Column::Bool(v) => v.reserve(additional),
+            Column::U8(v) => v.reserve(additional),
+            Column::OptU8(v) => v.reserve(additional),
+            Column::U16(v) => v.reserve(additional),
+            Column::U32(v) => v.reserve(additional),
+            Column::U64(v) => v.reserve(additional),
+            Column::I16(v) => v.reserve(additional),
+            Column::I32(v) => v.reserve(additional),
+            Column::I64(v) => v.reserve(additional),
+            Column::F64(v) => v.reserve(additional),
+            Column::OptF64(v) => v.reserve(additional),
+            Column::Str(v) => v.reserve(additional),
+        }
     }
 
     fn to_arrow(&self) -> (DataType, bool, ArrayRef) {
@@ -176,6 +197,55 @@ impl Table {
             .collect()
     }
 
+    /// [`Table::u32s`] without a copy when the column already holds u32 (the usual case for ids).
+    pub fn u32s_ref(&self, name: &str) -> Result<Cow<'_, [u32]>> {
+        match self.column(name)? {
+            Column::U32(v) => Ok(Cow::Borrowed(v)),
+            _ => self.u32s(name).map(Cow::Owned),
+        }
+    }
+
+    /// [`Table::finite_f64s`] without a copy when the column already holds f64.
+    pub fn finite_f64s_ref(&self, name: &str) -> Result<Cow<'_, [f64]>> {
+        match self.column(name)? {
+            Column::F64(v) => {
+                check_finite(name, v)?;
+                Ok(Cow::Borrowed(v))
+            }
+            _ => self.finite_f64s(name).map(Cow::Owned),
+        }
+    }
+
+    /// Any integer column as i16, failing on values outside `range` (`what` says what the range is,
+    /// for the error). Without the i64 detour of [`Table::ints`] for 16- and 32-bit columns.
+    pub fn i16s_in(
+        &self,
+        name: &str,
+        range: std::ops::RangeInclusive<i16>,
+        what: &str,
+    ) -> Result<Vec<i16>> {
+        fn convert<T: Copy + Into<i64>>(
+            name: &str,
+            v: &[T],
+            range: &std::ops::RangeInclusive<i16>,
+            what: &str,
+        ) -> Result<Vec<i16>> {
+            let (lo, hi) = (*range.start() as i64, *range.end() as i64);
+            if let Some(row) = v.iter().position(|&x| !(lo..=hi).contains(&x.into())) {
+                bail!(
+                    "column `{name}` row {row}: {} is outside {what} {lo}..={hi}",
+                    v[row].into()
+                );
+            }
+            Ok(v.iter().map(|&x| x.into() as i16).collect())
+        }
+        match self.column(name)? {
+            Column::I32(v) => convert(name, v, &range, what),
+            Column::I16(v) => convert(name, v, &range, what),
+            _ => convert(name, &self.ints(name)?, &range, what),
+        }
+    }
+
     /// Any integer column as i64.
     pub fn ints(&self, name: &str) -> Result<Vec<i64>> {
         let c = self.column(name)?;
@@ -227,12 +297,7 @@ impl Table {
     /// meaningful).
     pub fn finite_f64s(&self, name: &str) -> Result<Vec<f64>> {
         let v = self.f64s(name)?;
-        if let Some(row) = v.iter().position(|x| !x.is_finite()) {
-            bail!(
-                "column `{name}` row {row}: {} is not a finite number",
-                v[row]
-            );
-        }
+        check_finite(name, &v)?;
         Ok(v)
     }
 
@@ -245,6 +310,16 @@ impl Table {
             ),
         }
     }
+}
+
+fn check_finite(name: &str, v: &[f64]) -> Result<()> {
+    if let Some(row) = v.iter().position(|x| !x.is_finite()) {
+        bail!(
+            "column `{name}` row {row}: {} is not a finite number",
+            v[row]
+        );
+    }
+    Ok(())
 }
 
 fn type_name(c: &Column) -> &'static str {
@@ -300,17 +375,22 @@ pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) 
     Ok(())
 }
 
-/// Reads a whole Parquet file into a [`Table`], plus its key–value metadata.
+/// Reads a whole Parquet file into a [`Table`], plus its key–value metadata. The columns are
+/// decoded in parallel (one reader per column on the current rayon pool); the result does not
+/// depend on the thread count.
 pub fn read_parquet(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
     read_inner(path).with_context(|| format!("cannot read Parquet file {}", path.display()))
 }
 
+/// Rows per decoded batch: large enough that per-batch overhead vanishes, small enough that a
+/// batch stays in cache while it is copied into the column.
+const READ_BATCH_ROWS: usize = 1 << 16;
+
 fn read_inner(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
     let file = File::open(path)?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
-    let metadata = builder
-        .metadata()
-        .file_metadata()
+    let meta = ArrowReaderMetadata::load(&file, ArrowReaderOptions::default())?;
+    let file_meta = meta.metadata().file_metadata();
+    let metadata = file_meta
         .key_value_metadata()
         .map(|kv| {
             kv.iter()
@@ -318,18 +398,27 @@ fn read_inner(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
                 .collect()
         })
         .unwrap_or_default();
-    let schema = builder.schema().clone();
-    let mut columns: Vec<(String, Column)> = schema
-        .fields()
-        .iter()
-        .map(|f| Ok((f.name().clone(), empty_column(f)?)))
-        .collect::<Result<_>>()?;
-    for batch in builder.build()? {
-        let batch = batch?;
-        for (i, (name, col)) in columns.iter_mut().enumerate() {
-            append(col, batch.column(i).as_ref()).with_context(|| format!("column `{name}`"))?;
-        }
-    }
+    let n_rows = usize::try_from(file_meta.num_rows()).unwrap_or(0);
+    let schema = meta.schema().clone();
+    let columns = (0..schema.fields().len())
+        .into_par_iter()
+        .map(|i| {
+            let field = schema.field(i);
+            let mut col = empty_column(field)?;
+            col.reserve(n_rows);
+            // Own handle per column: readers seek independently.
+            let reader =
+                ParquetRecordBatchReaderBuilder::new_with_metadata(File::open(path)?, meta.clone())
+                    .with_projection(ProjectionMask::roots(meta.parquet_schema(), [i]))
+                    .with_batch_size(READ_BATCH_ROWS)
+                    .build()?;
+            for batch in reader {
+                append(&mut col, batch?.column(0).as_ref())
+                    .with_context(|| format!("column `{}`", field.name()))?;
+            }
+            Ok((field.name().clone(), col))
+        })
+        .collect::<Result<Vec<_>>>()?;
     Ok((Table { columns }, metadata))
 }
 
@@ -352,68 +441,87 @@ fn empty_column(f: &Field) -> Result<Column> {
     })
 }
 
-macro_rules! push_values {
-    ($arr:expr, $ty:ty, $out:expr, $conv:expr) => {{
-        let a = $arr
-            .as_any()
-            .downcast_ref::<$ty>()
-            .ok_or_else(|| anyhow!("unexpected array type"))?;
-        for i in 0..a.len() {
-            if a.is_null(i) {
-                bail!(
-                    "row {} is null, which this column does not allow",
-                    $out.len()
-                );
-            }
-            $out.push($conv(a.value(i)));
-        }
-    }};
+fn downcast<T: 'static>(arr: &dyn Array) -> Result<&T> {
+    arr.as_any()
+        .downcast_ref::<T>()
+        .ok_or_else(|| anyhow!("unexpected array type {}", arr.data_type()))
+}
+
+/// Fails on the first null of a column that allows none (row numbers count from the file's start).
+fn no_nulls(arr: &dyn Array, rows_before: usize) -> Result<()> {
+    if arr.null_count() > 0 {
+        let i = (0..arr.len()).find(|&i| arr.is_null(i)).unwrap_or(0);
+        bail!(
+            "row {} is null, which this column does not allow",
+            rows_before + i
+        );
+    }
+    Ok(())
+}
+
+/// Appends a primitive array's values, converted by `conv`.
+fn extend_primitive<P: ArrowPrimitiveType, T>(
+    out: &mut Vec<T>,
+    arr: &dyn Array,
+    conv: impl Fn(P::Native) -> T,
+) -> Result<()> {
+    no_nulls(arr, out.len())?;
+    let a = downcast::<PrimitiveArray<P>>(arr)?;
+    out.extend(a.values().iter().map(|&x| conv(x)));
+    Ok(())
+}
+
+fn extend_optional<P: ArrowPrimitiveType, T>(
+    out: &mut Vec<Option<T>>,
+    arr: &dyn Array,
+    conv: impl Fn(P::Native) -> T,
+) -> Result<()> {
+    let a = downcast::<PrimitiveArray<P>>(arr)?;
+    out.extend(a.iter().map(|x| x.map(&conv)));
+    Ok(())
 }
 
 fn append(col: &mut Column, arr: &dyn Array) -> Result<()> {
+    use arrow_array::types::*;
     match col {
-        Column::Bool(v) => push_values!(arr, BooleanArray, v, |x| x),
-        Column::U8(v) => push_values!(arr, UInt8Array, v, |x| x),
-        Column::OptU8(v) => {
-            let a = arr
-                .as_any()
-                .downcast_ref::<UInt8Array>()
-                .ok_or_else(|| anyhow!("unexpected array type"))?;
-            v.extend((0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))));
+        Column::Bool(v) => {
+            no_nulls(arr, v.len())?;
+            v.extend(downcast::<BooleanArray>(arr)?.values().iter());
         }
-        Column::U16(v) => push_values!(arr, UInt16Array, v, |x| x),
-        Column::U32(v) => push_values!(arr, UInt32Array, v, |x| x),
-        Column::U64(v) => push_values!(arr, UInt64Array, v, |x| x),
+        Column::U8(v) => extend_primitive::<UInt8Type, _>(v, arr, |x| x)?,
+        Column::OptU8(v) => extend_optional::<UInt8Type, _>(v, arr, |x| x)?,
+        Column::U16(v) => extend_primitive::<UInt16Type, _>(v, arr, |x| x)?,
+        Column::U32(v) => extend_primitive::<UInt32Type, _>(v, arr, |x| x)?,
+        Column::U64(v) => extend_primitive::<UInt64Type, _>(v, arr, |x| x)?,
         Column::I16(v) => match arr.data_type() {
-            DataType::Int8 => push_values!(arr, Int8Array, v, |x: i8| x as i16),
-            _ => push_values!(arr, Int16Array, v, |x| x),
+            DataType::Int8 => extend_primitive::<Int8Type, _>(v, arr, |x| x as i16)?,
+            _ => extend_primitive::<Int16Type, _>(v, arr, |x| x)?,
         },
-        Column::I32(v) => push_values!(arr, Int32Array, v, |x| x),
-        Column::I64(v) => push_values!(arr, Int64Array, v, |x| x),
+        Column::I32(v) => extend_primitive::<Int32Type, _>(v, arr, |x| x)?,
+        Column::I64(v) => extend_primitive::<Int64Type, _>(v, arr, |x| x)?,
         Column::F64(v) => match arr.data_type() {
-            DataType::Float32 => push_values!(arr, Float32Array, v, |x: f32| x as f64),
-            _ => push_values!(arr, Float64Array, v, |x| x),
+            DataType::Float32 => extend_primitive::<Float32Type, _>(v, arr, |x| x as f64)?,
+            _ => extend_primitive::<Float64Type, _>(v, arr, |x| x)?,
         },
         Column::OptF64(v) => match arr.data_type() {
-            DataType::Float32 => {
-                let a = arr
-                    .as_any()
-                    .downcast_ref::<Float32Array>()
-                    .ok_or_else(|| anyhow!("unexpected array type"))?;
-                v.extend((0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i) as f64)));
-            }
-            _ => {
-                let a = arr
-                    .as_any()
-                    .downcast_ref::<Float64Array>()
-                    .ok_or_else(|| anyhow!("unexpected array type"))?;
-                v.extend((0..a.len()).map(|i| (!a.is_null(i)).then(|| a.value(i))));
-            }
+            DataType::Float32 => extend_optional::<Float32Type, _>(v, arr, |x| x as f64)?,
+            _ => extend_optional::<Float64Type, _>(v, arr, |x| x)?,
         },
-        Column::Str(v) => match arr.data_type() {
-            DataType::LargeUtf8 => push_values!(arr, LargeStringArray, v, |x: &str| x.to_string()),
-            _ => push_values!(arr, StringArray, v, |x: &str| x.to_string()),
-        },
+        Column::Str(v) => {
+            no_nulls(arr, v.len())?;
+            match arr.data_type() {
+                DataType::LargeUtf8 => v.extend(
+                    downcast::<LargeStringArray>(arr)?
+                        .iter()
+                        .map(|x| x.unwrap_or_default().to_string()),
+                ),
+                _ => v.extend(
+                    downcast::<StringArray>(arr)?
+                        .iter()
+                        .map(|x| x.unwrap_or_default().to_string()),
+                ),
+            }
+        }
     }
     Ok(())
 }
@@ -444,6 +552,56 @@ mod tests {
             bytes1,
             std::fs::read(&p).unwrap(),
             "same table must give the same bytes"
+        );
+    }
+
+    /// Writes one nullable UInt32 column as pyarrow would (nullable by default).
+    fn write_nullable_u32(path: &Path, values: Vec<Option<u32>>) {
+        let schema = Arc::new(Schema::new(vec![Field::new("id", DataType::UInt32, true)]));
+        let batch = RecordBatch::try_new(schema.clone(), vec![Arc::new(UInt32Array::from(values))])
+            .unwrap();
+        let mut w = ArrowWriter::try_new(File::create(path).unwrap(), schema, None).unwrap();
+        w.write(&batch).unwrap();
+        w.close().unwrap();
+    }
+
+    #[test]
+    fn reads_many_batches_and_names_the_first_null_row() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("big.parquet");
+        let n = 3 * READ_BATCH_ROWS + 17;
+        let t = Table::new()
+            .with("id", Column::U32((0..n as u32).collect()))
+            .with(
+                "x",
+                Column::OptF64((0..n).map(|i| (i % 7 != 0).then_some(i as f64)).collect()),
+            )
+            .with(
+                "w",
+                Column::I16((0..n).map(|i| (i % 500) as i16 - 250).collect()),
+            );
+        write_parquet(&p, &t, &[]).unwrap();
+        let (back, _) = read_parquet(&p).unwrap();
+        assert_eq!(back, t);
+        assert!(matches!(back.u32s_ref("id").unwrap(), Cow::Borrowed(_)));
+        let e = back
+            .i16s_in("w", -200..=255, "the range")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`w` row 0: -250 is outside the range -200..=255"),
+            "{e}"
+        );
+
+        let mut ids: Vec<Option<u32>> = (0..n as u32).map(Some).collect();
+        write_nullable_u32(&p, ids.clone());
+        assert_eq!(read_parquet(&p).unwrap().0.u32s("id").unwrap().len(), n);
+        ids[2 * READ_BATCH_ROWS + 5] = None;
+        write_nullable_u32(&p, ids);
+        let e = format!("{:#}", read_parquet(&p).unwrap_err());
+        assert!(
+            e.contains(&format!("row {} is null", 2 * READ_BATCH_ROWS + 5)) && e.contains("`id`"),
+            "{e}"
         );
     }
 

@@ -11,6 +11,7 @@
 //! 7. this step's spikes enter step 1 of step k+1.
 
 use anyhow::{bail, ensure, Result};
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Decays are counted in 1/4096; a decay of 4096 clears the variable every step.
@@ -213,58 +214,135 @@ impl SynapseStore {
     /// Builds the CSR from `(source, target, weight_mantissa)` rows. Repeated (source, target)
     /// pairs add up, like parallel synapses on the chip.
     pub fn from_edges(n_neurons: u32, edges: &[(u32, u32, i16)]) -> Result<Self> {
+        Self::build(n_neurons, edges.len(), |i| edges[i])
+    }
+
+    /// [`SynapseStore::from_edges`] on parallel columns (no intermediate row vector).
+    pub fn from_columns(
+        n_neurons: u32,
+        source: &[u32],
+        target: &[u32],
+        weight_mantissa: &[i16],
+    ) -> Result<Self> {
+        ensure!(
+            target.len() == source.len() && weight_mantissa.len() == source.len(),
+            "synapse columns differ in length: source {}, target {}, weight {}",
+            source.len(),
+            target.len(),
+            weight_mantissa.len()
+        );
+        Self::build(n_neurons, source.len(), |i| {
+            (source[i], target[i], weight_mantissa[i])
+        })
+    }
+
+    fn build<F: Fn(usize) -> (u32, u32, i16) + Sync>(
+        n_neurons: u32,
+        m: usize,
+        edge: F,
+    ) -> Result<Self> {
+        const CHUNK: usize = 1 << 15;
         let n = n_neurons as usize;
-        let mut out_degree = vec![0usize; n + 1];
-        for (row, &(source, target, weight)) in edges.iter().enumerate() {
-            ensure!(
-                source < n_neurons,
-                "synapse row {row}: source {source} is not a neuron id (expected 0..{n_neurons})"
-            );
-            ensure!(
-                target < n_neurons,
-                "synapse row {row}: target {target} is not a neuron id (expected 0..{n_neurons})"
-            );
-            ensure!(
-                (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&weight),
-                "synapse row {row} ({source} -> {target}): weight mantissa {weight} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}"
-            );
-            out_degree[source as usize + 1] += 1;
+        // Validation in parallel chunks; the error of the first bad row wins.
+        let checks: Vec<Result<()>> = (0..m.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                for row in c * CHUNK..((c + 1) * CHUNK).min(m) {
+                    let (source, target, weight) = edge(row);
+                    ensure!(
+                        source < n_neurons,
+                        "synapse row {row}: source {source} is not a neuron id (expected 0..{n_neurons})"
+                    );
+                    ensure!(
+                        target < n_neurons,
+                        "synapse row {row}: target {target} is not a neuron id (expected 0..{n_neurons})"
+                    );
+                    ensure!(
+                        (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&weight),
+                        "synapse row {row} ({source} -> {target}): weight mantissa {weight} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}"
+                    );
+                }
+                Ok(())
+            })
+            .collect();
+        checks.into_iter().collect::<Result<()>>()?;
+        // Counting sort by source into packed (target << 16 | weight bits) keys; sorting a row's
+        // keys puts its duplicates side by side (their order does not matter: the sum is exact).
+        let mut raw_start = vec![0usize; n + 1];
+        for i in 0..m {
+            raw_start[edge(i).0 as usize + 1] += 1;
         }
-        // Counting sort by source, then sort each row by target so duplicates are adjacent.
         for i in 0..n {
-            out_degree[i + 1] += out_degree[i];
+            raw_start[i + 1] += raw_start[i];
         }
-        let raw_start = out_degree;
-        let mut fill = raw_start.clone();
-        let mut raw = vec![(0u32, 0i16); edges.len()];
-        for &(source, target, weight) in edges {
-            raw[fill[source as usize]] = (target, weight);
+        let mut fill = raw_start[..n].to_vec();
+        let mut raw = vec![0u64; m];
+        for i in 0..m {
+            let (source, target, weight) = edge(i);
+            raw[fill[source as usize]] = ((target as u64) << 16) | weight as u16 as u64;
             fill[source as usize] += 1;
         }
-        let mut row_start = Vec::with_capacity(n + 1);
-        let mut targets = Vec::with_capacity(edges.len());
-        let mut weights = Vec::with_capacity(edges.len());
-        row_start.push(0);
+        // Rows in parallel chunks of about CHUNK synapses, merged in order.
+        let mut bounds = vec![0usize];
         for s in 0..n {
-            let row = &mut raw[raw_start[s]..raw_start[s + 1]];
-            row.sort_unstable();
-            let mut i = 0;
-            while i < row.len() {
-                let target = row[i].0;
-                let mut sum = 0i64;
-                while i < row.len() && row[i].0 == target {
-                    sum += row[i].1 as i64;
-                    i += 1;
-                }
-                // A merged weight beyond i16 is kept as several entries: the sum stays exact.
-                while sum != 0 {
-                    let part = sum.clamp(i16::MIN as i64, i16::MAX as i64);
-                    targets.push(target);
-                    weights.push(part as i16);
-                    sum -= part;
-                }
+            if raw_start[s + 1] - raw_start[*bounds.last().unwrap_or(&0)] >= CHUNK {
+                bounds.push(s + 1);
             }
-            row_start.push(targets.len());
+        }
+        if *bounds.last().unwrap_or(&0) < n {
+            bounds.push(n);
+        }
+        let mut pieces = Vec::with_capacity(bounds.len());
+        let mut rest = &mut raw[..];
+        for w in bounds.windows(2) {
+            let (piece, r) =
+                std::mem::take(&mut rest).split_at_mut(raw_start[w[1]] - raw_start[w[0]]);
+            rest = r;
+            pieces.push((w[0], w[1], piece));
+        }
+        let merged: Vec<(Vec<usize>, Vec<u32>, Vec<i16>)> = pieces
+            .into_par_iter()
+            .map(|(lo, hi, piece)| {
+                let base = raw_start[lo];
+                let mut row_len = Vec::with_capacity(hi - lo);
+                let mut targets = Vec::with_capacity(piece.len());
+                let mut weights = Vec::with_capacity(piece.len());
+                for s in lo..hi {
+                    let row = &mut piece[raw_start[s] - base..raw_start[s + 1] - base];
+                    row.sort_unstable();
+                    let before = targets.len();
+                    let mut i = 0;
+                    while i < row.len() {
+                        let target = (row[i] >> 16) as u32;
+                        let mut sum = 0i64;
+                        while i < row.len() && (row[i] >> 16) as u32 == target {
+                            sum += row[i] as u16 as i16 as i64;
+                            i += 1;
+                        }
+                        // A merged weight beyond i16 is kept as several entries: the sum stays exact.
+                        while sum != 0 {
+                            let part = sum.clamp(i16::MIN as i64, i16::MAX as i64);
+                            targets.push(target);
+                            weights.push(part as i16);
+                            sum -= part;
+                        }
+                    }
+                    row_len.push(targets.len() - before);
+                }
+                (row_len, targets, weights)
+            })
+            .collect();
+        let total: usize = merged.iter().map(|p| p.1.len()).sum();
+        let mut row_start = Vec::with_capacity(n + 1);
+        let mut targets = Vec::with_capacity(total);
+        let mut weights = Vec::with_capacity(total);
+        row_start.push(0);
+        for (row_len, t, w) in merged {
+            for len in row_len {
+                row_start.push(row_start.last().copied().unwrap_or(0) + len);
+            }
+            targets.extend_from_slice(&t);
+            weights.extend_from_slice(&w);
         }
         Ok(Self {
             n_neurons,
@@ -609,6 +687,18 @@ pub fn simulate(
     record_state: bool,
 ) -> Result<SimulationOutput> {
     let store = SynapseStore::from_edges(n_neurons, synapses)?;
+    simulate_store(store, params, external, steps, record_state)
+}
+
+/// [`simulate`] on synapses already in CSR form.
+pub fn simulate_store(
+    store: SynapseStore,
+    params: &NeuronParams,
+    external: &[(u32, u32, i32)],
+    steps: u32,
+    record_state: bool,
+) -> Result<SimulationOutput> {
+    let n_neurons = store.n_neurons();
     let mut sim = LoihiSim::new(Arc::new(LoihiNetwork::new(store, params)?));
     for (row, &(step, neuron, weight)) in external.iter().enumerate() {
         ensure!(

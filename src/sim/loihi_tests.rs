@@ -103,6 +103,52 @@ fn validate_rejects_out_of_range_fields() {
 }
 
 #[test]
+fn csr_from_columns_merges_like_a_map_over_many_chunks() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+    let n = 500u32;
+    let rows: Vec<(u32, u32, i16)> = (0..150_000)
+        .map(|_| {
+            (
+                rng.random_range(0..n - 10),
+                rng.random_range(0..60),
+                rng.random_range(WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX),
+            )
+        })
+        .collect();
+    let mut sums = std::collections::BTreeMap::new();
+    for &(s, t, w) in &rows {
+        *sums.entry((s, t)).or_insert(0i64) += w as i64;
+    }
+    let (src, tgt, w): (Vec<u32>, Vec<u32>, Vec<i16>) = (
+        rows.iter().map(|r| r.0).collect(),
+        rows.iter().map(|r| r.1).collect(),
+        rows.iter().map(|r| r.2).collect(),
+    );
+    let store = SynapseStore::from_columns(n, &src, &tgt, &w).unwrap();
+    let from_rows = SynapseStore::from_edges(n, &rows).unwrap();
+    let mut seen = std::collections::BTreeMap::new();
+    for s in 0..n {
+        let (targets, weights) = store.row(s);
+        assert!(targets.windows(2).all(|p| p[0] <= p[1]), "row {s} sorted");
+        assert_eq!(from_rows.row(s), (targets, weights));
+        for (&t, &w) in targets.iter().zip(weights) {
+            *seen.entry((s, t)).or_insert(0i64) += w as i64;
+        }
+    }
+    sums.retain(|_, v| *v != 0);
+    assert_eq!(seen, sums);
+    assert!(SynapseStore::from_columns(n, &src, &tgt[1..], &w).is_err());
+    let mut bad = w.clone();
+    bad[140_000] = 300;
+    bad[149_000] = -300;
+    let err = SynapseStore::from_columns(n, &src, &tgt, &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("row 140000"), "{err}");
+}
+
+#[test]
 fn csr_adds_duplicates_and_rejects_bad_rows() {
     let store =
         SynapseStore::from_edges(3, &[(0, 2, 5), (0, 1, 7), (0, 2, 6), (2, 0, -256)]).unwrap();

@@ -18,7 +18,7 @@ mod tests_dynamics;
 mod tests_vectors;
 
 pub use engine::{simulate, simulate_partitioned, NestOutput, RunSpec, SpikeRecord, StateSample};
-pub use network::{Edge, InputSpike, NestNetwork};
+pub use network::{Edge, EdgeColumns, InputSpike, NestNetwork};
 pub use params::{IafPscAlphaParams, TimeGrid, GRID_TOLERANCE_STEPS, TICS_PER_MS};
 pub use propagators::{Propagators, SynapsePropagators};
 pub use pulsepacket::{

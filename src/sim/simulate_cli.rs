@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, ensure, Context, Result};
 use serde::Deserialize;
 
-use super::loihi::{simulate, CompartmentParams, NeuronParams, WEIGHT_MANT_MAX, WEIGHT_MANT_MIN};
+use super::loihi::{
+    simulate_store, CompartmentParams, NeuronParams, SynapseStore, WEIGHT_MANT_MAX, WEIGHT_MANT_MIN,
+};
 use super::nest::{self, IafPscAlphaParams, InputSpike, NestNetwork, RunSpec};
 use crate::table::{read_parquet, write_parquet, Column, Table};
 
@@ -61,6 +63,48 @@ pub struct SimulateArgs {
     /// NEST: where the V_m recording goes, `time_ms: f64, neuron: u32, v_mV: f64`.
     #[arg(long)]
     pub vm_out: Option<PathBuf>,
+    /// Print the wall time of each phase (read, build, simulate, write) to stderr.
+    #[arg(long)]
+    pub timings: bool,
+}
+
+/// Wall time per phase, for `--timings` (the benchmark script reads it; nothing else depends on it).
+struct Phases {
+    enabled: bool,
+    start: std::time::Instant,
+    last: std::time::Instant,
+}
+
+impl Phases {
+    fn new(enabled: bool) -> Self {
+        let now = std::time::Instant::now();
+        Phases {
+            enabled,
+            start: now,
+            last: now,
+        }
+    }
+
+    /// Ends the phase `name` (started at the previous mark).
+    fn mark(&mut self, name: &str) {
+        if self.enabled {
+            let now = std::time::Instant::now();
+            eprintln!(
+                "timing {name}: {:.2} ms",
+                (now - self.last).as_secs_f64() * 1e3
+            );
+            self.last = now;
+        }
+    }
+
+    fn total(&self) {
+        if self.enabled {
+            eprintln!(
+                "timing total (after argument parsing): {:.2} ms",
+                self.start.elapsed().as_secs_f64() * 1e3
+            );
+        }
+    }
 }
 
 /// Loihi parameter file; names as in `pipeline.toml`'s `[loihi.*]` (refractory without `_steps`).
@@ -159,6 +203,7 @@ pub fn run(a: &SimulateArgs) -> Result<()> {
 }
 
 fn run_loihi(a: &SimulateArgs) -> Result<()> {
+    let mut phases = Phases::new(a.timings);
     let steps = a
         .steps
         .ok_or_else(|| anyhow!("--backend loihi needs --steps"))?;
@@ -188,28 +233,33 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
         .validate()
         .map_err(|e| anyhow!("{}: {e}", a.params.display()))?;
 
+    phases.mark("params");
     let e = table(&a.edges)?;
+    phases.mark("read edges");
     let (src, tgt) = (
-        col(&a.edges, e.u32s("source"))?,
-        col(&a.edges, e.u32s("target"))?,
+        col(&a.edges, e.u32s_ref("source"))?,
+        col(&a.edges, e.u32s_ref("target"))?,
     );
     let wname = if e.has("weight") {
         "weight"
     } else {
         "weight_mantissa"
     };
-    let w = col(&a.edges, e.ints(wname))?;
     check_ids(&a.edges, "source", &src, a.neurons)?;
     check_ids(&a.edges, "target", &tgt, a.neurons)?;
-    let mut synapses = Vec::with_capacity(w.len());
-    for (row, &wm) in w.iter().enumerate() {
-        ensure!(
-            (WEIGHT_MANT_MIN as i64..=WEIGHT_MANT_MAX as i64).contains(&wm),
-            "{}: column `{wname}` row {row}: {wm} is outside the 8-bit mantissa range {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}",
-            a.edges.display()
-        );
-        synapses.push((src[row], tgt[row], wm as i16));
-    }
+    let w = col(
+        &a.edges,
+        e.i16s_in(
+            wname,
+            WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX,
+            "the 8-bit mantissa range",
+        ),
+    )?;
+    let store = SynapseStore::from_columns(a.neurons, &src, &tgt, &w)
+        .map_err(|e| anyhow!("{}: {e}", a.edges.display()))?;
+    drop((src, tgt, w));
+    drop(e);
+    phases.mark("build synapses");
     let mut external = Vec::new();
     if let Some(path) = &a.input {
         let t = table(path)?;
@@ -245,9 +295,9 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
             }
         });
     }
-    let out = simulate(
-        a.neurons,
-        &synapses,
+    phases.mark("input");
+    let out = simulate_store(
+        store,
         &NeuronParams::uniform(params),
         &external,
         steps,
@@ -262,7 +312,9 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
             "neuron",
             Column::U32(out.spikes.iter().map(|s| s.1).collect()),
         );
+    phases.mark("simulate");
     write_out(&a.out, &spikes, "simulate --backend loihi")?;
+    phases.mark("write spikes");
     if let (Some(path), Some(states)) = (&a.record_state, &out.states) {
         let t = Table::new()
             .with("step", Column::U32(states.iter().map(|s| s.0).collect()))
@@ -277,10 +329,12 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
         a.neurons,
         a.out.display()
     );
+    phases.total();
     Ok(())
 }
 
 fn run_nest(a: &SimulateArgs) -> Result<()> {
+    let mut phases = Phases::new(a.timings);
     let t_ms = a
         .t_ms
         .ok_or_else(|| anyhow!("--backend nest needs --t-ms"))?;
@@ -317,27 +371,30 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         .validate()
         .map_err(|e| anyhow!("{}: {e}", a.params.display()))?;
 
+    phases.mark("params");
     let e = table(&a.edges)?;
+    phases.mark("read edges");
     let (src, tgt) = (
-        col(&a.edges, e.u32s("source"))?,
-        col(&a.edges, e.u32s("target"))?,
+        col(&a.edges, e.u32s_ref("source"))?,
+        col(&a.edges, e.u32s_ref("target"))?,
     );
     let (w, d) = (
-        col(&a.edges, e.finite_f64s("weight_pA"))?,
-        col(&a.edges, e.finite_f64s("delay_ms"))?,
+        col(&a.edges, e.finite_f64s_ref("weight_pA"))?,
+        col(&a.edges, e.finite_f64s_ref("delay_ms"))?,
     );
     check_ids(&a.edges, "source", &src, a.neurons)?;
     check_ids(&a.edges, "target", &tgt, a.neurons)?;
-    let edges: Vec<nest::Edge> = (0..src.len())
-        .map(|i| nest::Edge {
-            source: src[i],
-            target: tgt[i],
-            weight_pa: w[i],
-            delay_ms: d[i],
-        })
-        .collect();
-    let net = NestNetwork::build(a.neurons as usize, &edges, a.dt_ms)
+    let edges = nest::EdgeColumns {
+        source: &src,
+        target: &tgt,
+        weight_pa: &w,
+        delay_ms: &d,
+    };
+    let net = NestNetwork::from_columns(a.neurons as usize, edges, a.dt_ms)
         .map_err(|e| anyhow!("{}: {e}", a.edges.display()))?;
+    drop((src, tgt, w, d));
+    drop(e);
+    phases.mark("build network");
     let mut inputs = Vec::new();
     if let Some(path) = &a.input {
         let t = table(path)?;
@@ -375,6 +432,7 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
             Some(v0)
         }
     };
+    phases.mark("input, v0");
     let record: Vec<u32> = a.record_vm.clone();
     check_ids(Path::new("--record-vm"), "ids", &record, a.neurons)?;
     let spec = RunSpec {
@@ -385,6 +443,7 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         record_neurons: &record,
     };
     let out = nest::simulate(&net, &spec).map_err(|e| anyhow!("{e:#}"))?;
+    phases.mark("simulate");
     let spikes = Table::new()
         .with(
             "time_ms",
@@ -395,6 +454,7 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
             Column::U32(out.spikes.iter().map(|s| s.neuron).collect()),
         );
     write_out(&a.out, &spikes, "simulate --backend nest")?;
+    phases.mark("write spikes");
     if let Some(path) = &a.vm_out {
         let t = Table::new()
             .with(
@@ -417,5 +477,6 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         a.neurons,
         a.out.display()
     );
+    phases.total();
     Ok(())
 }

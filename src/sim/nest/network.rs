@@ -1,6 +1,7 @@
 //! Network description (edges, external input rows), its validation, and the CSR used for delivery.
 
 use anyhow::{ensure, Context, Result};
+use rayon::prelude::*;
 
 use super::params::TimeGrid;
 
@@ -45,7 +46,7 @@ impl Channel {
 }
 
 /// A run of one source's edges that share delay and channel, targets ascending.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Segment {
     pub delay_steps: u32,
     pub channel: Channel,
@@ -71,108 +72,47 @@ pub struct NestNetwork {
     pub(crate) max_delay_steps: u32,
 }
 
+/// Edges as parallel columns (the form `aniso simulate` reads from Parquet); row i is one [`Edge`].
+#[derive(Clone, Copy, Debug)]
+pub struct EdgeColumns<'a> {
+    pub source: &'a [u32],
+    pub target: &'a [u32],
+    pub weight_pa: &'a [f64],
+    pub delay_ms: &'a [f64],
+}
+
+/// Edges per parallel work item of the build.
+const BUILD_CHUNK: usize = 1 << 15;
+
 impl NestNetwork {
     /// Validates every edge (ids < n_neurons, finite weight, delay on the grid and ≥ one step) and builds
-    /// the CSR. Within one source the edges are ordered by (delay, channel, target); the sort is stable so
-    /// multapses keep their input order.
+    /// the CSR. Within one source the edges are ordered by (delay, channel, target); ties keep the input
+    /// order, so multapses keep their input order.
     pub fn build(n_neurons: usize, edges: &[Edge], dt_ms: f64) -> Result<Self> {
-        let grid = TimeGrid::new(dt_ms)?;
-        ensure!(n_neurons >= 1, "the network needs at least one neuron");
-        ensure!(
-            n_neurons <= u32::MAX as usize,
-            "at most 2^32 − 1 neurons, got {n_neurons}"
-        );
-        let mut delay_steps = Vec::with_capacity(edges.len());
-        for (row, e) in edges.iter().enumerate() {
-            ensure!(
-                (e.source as usize) < n_neurons && (e.target as usize) < n_neurons,
-                "edge row {row}: source {} / target {} out of range (n_neurons = {n_neurons})",
-                e.source,
-                e.target
-            );
-            ensure!(
-                e.weight_pa.is_finite(),
-                "edge row {row}: weight_pA must be finite, got {}",
-                e.weight_pa
-            );
-            let d = grid
-                .steps_on_grid(e.delay_ms, "delay_ms")
-                .with_context(|| format!("edge row {row}"))?;
-            ensure!(
-                d >= 1,
-                "edge row {row}: delay {} ms is shorter than one step (dt = {dt_ms} ms)",
-                e.delay_ms
-            );
-            ensure!(
-                d <= 1_000_000,
-                "edge row {row}: delay {} ms exceeds 10^6 steps",
-                e.delay_ms
-            );
-            delay_steps.push(d as u32);
-        }
+        build_csr(n_neurons, edges.len(), |i| edges[i], dt_ms)
+    }
 
-        // Counting sort by source, then a stable per-source sort by (delay, channel, target).
-        let mut edge_offsets = vec![0usize; n_neurons + 1];
-        for e in edges {
-            edge_offsets[e.source as usize + 1] += 1;
-        }
-        for s in 0..n_neurons {
-            edge_offsets[s + 1] += edge_offsets[s];
-        }
-        let mut fill = edge_offsets.clone();
-        let mut order = vec![0usize; edges.len()];
-        for (row, e) in edges.iter().enumerate() {
-            order[fill[e.source as usize]] = row;
-            fill[e.source as usize] += 1;
-        }
-        let key = |row: usize| {
-            (
-                delay_steps[row],
-                Channel::of_weight(edges[row].weight_pa),
-                edges[row].target,
-            )
-        };
-        let mut seg_offsets = Vec::with_capacity(n_neurons + 1);
-        let mut segments = Vec::new();
-        seg_offsets.push(0);
-        for s in 0..n_neurons {
-            let rows = &mut order[edge_offsets[s]..edge_offsets[s + 1]];
-            rows.sort_by_key(|&r| key(r));
-            let mut i = 0;
-            while i < rows.len() {
-                let (d, ch, _) = key(rows[i]);
-                let mut j = i + 1;
-                while j < rows.len() && key(rows[j]).0 == d && key(rows[j]).1 == ch {
-                    j += 1;
-                }
-                let base = edge_offsets[s];
-                let w0 = edges[rows[i]].weight_pa;
-                let uniform = rows[i..j]
-                    .iter()
-                    .all(|&r| edges[r].weight_pa.to_bits() == w0.to_bits());
-                segments.push(Segment {
-                    delay_steps: d,
-                    channel: ch,
-                    start: base + i,
-                    end: base + j,
-                    uniform_weight_pa: uniform.then_some(w0),
-                });
-                i = j;
-            }
-            seg_offsets.push(segments.len());
-        }
-        let targets = order.iter().map(|&r| edges[r].target).collect();
-        let weights_pa = order.iter().map(|&r| edges[r].weight_pa).collect();
-        Ok(NestNetwork {
+    /// [`NestNetwork::build`] on edges given as columns (no intermediate `Vec<Edge>`).
+    pub fn from_columns(n_neurons: usize, edges: EdgeColumns, dt_ms: f64) -> Result<Self> {
+        let m = edges.source.len();
+        ensure!(
+            edges.target.len() == m && edges.weight_pa.len() == m && edges.delay_ms.len() == m,
+            "edge columns differ in length: source {m}, target {}, weight_pA {}, delay_ms {}",
+            edges.target.len(),
+            edges.weight_pa.len(),
+            edges.delay_ms.len()
+        );
+        build_csr(
             n_neurons,
-            grid,
-            seg_offsets,
-            segments,
-            targets,
-            weights_pa,
-            min_delay_steps: delay_steps.iter().copied().min().unwrap_or(1),
-            max_delay_steps: delay_steps.iter().copied().max().unwrap_or(1),
-        })
+            m,
+            |i| Edge {
+                source: edges.source[i],
+                target: edges.target[i],
+                weight_pa: edges.weight_pa[i],
+                delay_ms: edges.delay_ms[i],
+            },
+            dt_ms,
+        )
     }
 
     pub fn n_neurons(&self) -> usize {
@@ -191,6 +131,325 @@ impl NestNetwork {
     pub(crate) fn source_segments(&self, source: u32) -> &[Segment] {
         let s = source as usize;
         &self.segments[self.seg_offsets[s]..self.seg_offsets[s + 1]]
+    }
+}
+
+/// Checks one edge and returns its delay in steps. `memo` holds the last delay converted (bits,
+/// steps): edges usually share a few delays, and the grid check is the costly part.
+fn checked_delay_steps(
+    row: usize,
+    e: &Edge,
+    n_neurons: usize,
+    grid: &TimeGrid,
+    memo: &mut Option<(u64, u32)>,
+) -> Result<u32> {
+    ensure!(
+        (e.source as usize) < n_neurons && (e.target as usize) < n_neurons,
+        "edge row {row}: source {} / target {} out of range (n_neurons = {n_neurons})",
+        e.source,
+        e.target
+    );
+    ensure!(
+        e.weight_pa.is_finite(),
+        "edge row {row}: weight_pA must be finite, got {}",
+        e.weight_pa
+    );
+    if let Some((bits, d)) = *memo {
+        if bits == e.delay_ms.to_bits() {
+            return Ok(d);
+        }
+    }
+    let d = grid
+        .steps_on_grid(e.delay_ms, "delay_ms")
+        .with_context(|| format!("edge row {row}"))?;
+    ensure!(
+        d >= 1,
+        "edge row {row}: delay {} ms is shorter than one step (dt = {} ms)",
+        e.delay_ms,
+        grid.dt_ms
+    );
+    ensure!(
+        d <= 1_000_000,
+        "edge row {row}: delay {} ms exceeds 10^6 steps",
+        e.delay_ms
+    );
+    *memo = Some((e.delay_ms.to_bits(), d as u32));
+    Ok(d as u32)
+}
+
+/// Bit widths of the per-source sort key (delay − min delay, channel, target, position of the edge
+/// among its source's rows). The position makes every key unique, so an unstable sort of the keys
+/// gives the stable order by (delay, channel, target).
+#[derive(Clone, Copy, Debug)]
+struct KeyLayout {
+    pos_bits: u32,
+    target_bits: u32,
+}
+
+fn bits_for(max_value: u64) -> u32 {
+    u64::BITS - max_value.leading_zeros()
+}
+
+/// A packed sort key: u64 when the fields fit, u128 otherwise.
+trait CsrKey: Copy + Ord + Send + Sync + Default {
+    fn pack(l: &KeyLayout, delay_rel: u32, channel: Channel, target: u32, pos: usize) -> Self;
+    /// (delay − min delay, channel), target, position.
+    fn unpack(self, l: &KeyLayout) -> (u64, u32, usize);
+}
+
+impl CsrKey for u64 {
+    #[inline(always)]
+    fn pack(l: &KeyLayout, delay_rel: u32, channel: Channel, target: u32, pos: usize) -> Self {
+        let group = ((delay_rel as u64) << 1) | channel as u64;
+        (((group << l.target_bits) | target as u64) << l.pos_bits) | pos as u64
+    }
+    #[inline(always)]
+    fn unpack(self, l: &KeyLayout) -> (u64, u32, usize) {
+        let pos = self & ((1u64 << l.pos_bits) - 1);
+        let rest = self >> l.pos_bits;
+        let target = rest & ((1u64 << l.target_bits) - 1);
+        (rest >> l.target_bits, target as u32, pos as usize)
+    }
+}
+
+impl CsrKey for u128 {
+    #[inline(always)]
+    fn pack(_: &KeyLayout, delay_rel: u32, channel: Channel, target: u32, pos: usize) -> Self {
+        let group = ((delay_rel as u128) << 1) | channel as u128;
+        (group << 96) | ((target as u128) << 64) | pos as u128
+    }
+    #[inline(always)]
+    fn unpack(self, _: &KeyLayout) -> (u64, u32, usize) {
+        (
+            (self >> 96) as u64,
+            (self >> 64) as u32,
+            self as u64 as usize,
+        )
+    }
+}
+
+fn build_csr<F: Fn(usize) -> Edge + Sync>(
+    n_neurons: usize,
+    m: usize,
+    edge: F,
+    dt_ms: f64,
+) -> Result<NestNetwork> {
+    build_csr_keyed(n_neurons, m, edge, dt_ms, false)
+}
+
+/// `force_wide_keys` (tests): sort u128 keys even where u64 ones would do.
+fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
+    n_neurons: usize,
+    m: usize,
+    edge: F,
+    dt_ms: f64,
+    force_wide_keys: bool,
+) -> Result<NestNetwork> {
+    let grid = TimeGrid::new(dt_ms)?;
+    ensure!(n_neurons >= 1, "the network needs at least one neuron");
+    ensure!(
+        n_neurons <= u32::MAX as usize,
+        "at most 2^32 − 1 neurons, got {n_neurons}"
+    );
+    // Validation and delay conversion in parallel chunks; the error of the first bad row wins.
+    let mut delay_steps = vec![0u32; m];
+    let chunk_ranges: Vec<Result<(u32, u32)>> = delay_steps
+        .par_chunks_mut(BUILD_CHUNK)
+        .enumerate()
+        .map(|(c, out)| {
+            let mut memo = None;
+            let (mut lo, mut hi) = (u32::MAX, 0);
+            for (k, slot) in out.iter_mut().enumerate() {
+                let row = c * BUILD_CHUNK + k;
+                let d = checked_delay_steps(row, &edge(row), n_neurons, &grid, &mut memo)?;
+                (lo, hi) = (lo.min(d), hi.max(d));
+                *slot = d;
+            }
+            Ok((lo, hi))
+        })
+        .collect();
+    let (mut min_delay, mut max_delay) = (u32::MAX, 0);
+    for r in chunk_ranges {
+        let (lo, hi) = r?;
+        (min_delay, max_delay) = (min_delay.min(lo), max_delay.max(hi));
+    }
+    if m == 0 {
+        (min_delay, max_delay) = (1, 1);
+    }
+    let mut edge_offsets = vec![0usize; n_neurons + 1];
+    for i in 0..m {
+        edge_offsets[edge(i).source as usize + 1] += 1;
+    }
+    for s in 0..n_neurons {
+        edge_offsets[s + 1] += edge_offsets[s];
+    }
+    let max_degree = (0..n_neurons)
+        .map(|s| edge_offsets[s + 1] - edge_offsets[s])
+        .max()
+        .unwrap_or(0);
+    let layout = KeyLayout {
+        pos_bits: bits_for(max_degree as u64),
+        target_bits: bits_for(n_neurons as u64 - 1),
+    };
+    let group_bits = bits_for((max_delay - min_delay) as u64) + 1;
+    let csr = Csr {
+        n_neurons,
+        m,
+        edge_offsets: &edge_offsets,
+        delay_steps: &delay_steps,
+        min_delay,
+        layout,
+    };
+    let (seg_offsets, segments, targets, weights_pa) =
+        if !force_wide_keys && layout.pos_bits + layout.target_bits + group_bits <= u64::BITS {
+            csr.sorted::<u64, _>(&edge)
+        } else {
+            csr.sorted::<u128, _>(&edge)
+        };
+    Ok(NestNetwork {
+        n_neurons,
+        grid,
+        seg_offsets,
+        segments,
+        targets,
+        weights_pa,
+        min_delay_steps: min_delay,
+        max_delay_steps: max_delay,
+    })
+}
+
+/// What the sort of the edges by (source, delay, channel, target, input order) needs.
+struct Csr<'a> {
+    n_neurons: usize,
+    m: usize,
+    /// Edge range of every source after the counting sort.
+    edge_offsets: &'a [usize],
+    delay_steps: &'a [u32],
+    min_delay: u32,
+    layout: KeyLayout,
+}
+
+type CsrParts = (Vec<usize>, Vec<Segment>, Vec<u32>, Vec<f64>);
+
+impl Csr<'_> {
+    /// Source ranges whose edges add up to about [`BUILD_CHUNK`]: the parallel work items.
+    fn source_chunks(&self) -> Vec<(usize, usize)> {
+        let mut chunks = Vec::new();
+        let mut lo = 0;
+        for s in 0..self.n_neurons {
+            if self.edge_offsets[s + 1] - self.edge_offsets[lo] >= BUILD_CHUNK {
+                chunks.push((lo, s + 1));
+                lo = s + 1;
+            }
+        }
+        if lo < self.n_neurons {
+            chunks.push((lo, self.n_neurons));
+        }
+        chunks
+    }
+
+    fn sorted<K: CsrKey, F: Fn(usize) -> Edge + Sync>(&self, edge: &F) -> CsrParts {
+        let (m, off, l) = (self.m, self.edge_offsets, &self.layout);
+        // Counting sort by source (stable); the key carries the edge's position among its
+        // source's rows, `by_source` its weight.
+        let mut keys = vec![K::default(); m];
+        let mut by_source = vec![0.0f64; m];
+        let mut fill = off[..self.n_neurons].to_vec();
+        for row in 0..m {
+            let e = edge(row);
+            let s = e.source as usize;
+            let at = fill[s];
+            fill[s] += 1;
+            keys[at] = K::pack(
+                l,
+                self.delay_steps[row] - self.min_delay,
+                Channel::of_weight(e.weight_pa),
+                e.target,
+                at - off[s],
+            );
+            by_source[at] = e.weight_pa;
+        }
+        let chunks = self.source_chunks();
+        let mut targets = vec![0u32; m];
+        let mut weights_pa = vec![0.0f64; m];
+        // Disjoint per-chunk slices of the outputs, for the parallel pass.
+        let mut work = Vec::with_capacity(chunks.len());
+        let (mut k_rest, mut t_rest, mut w_rest) =
+            (&mut keys[..], &mut targets[..], &mut weights_pa[..]);
+        for &(lo, hi) in &chunks {
+            let len = off[hi] - off[lo];
+            let (k, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
+            let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(len);
+            let (w, wr) = std::mem::take(&mut w_rest).split_at_mut(len);
+            (k_rest, t_rest, w_rest) = (kr, tr, wr);
+            work.push((lo, hi, k, t, w));
+        }
+        let per_chunk: Vec<(Vec<usize>, Vec<Segment>)> = work
+            .into_par_iter()
+            .map(|(lo, hi, keys, targets, weights)| {
+                let base = off[lo];
+                let mut counts = Vec::with_capacity(hi - lo);
+                let mut segments = Vec::new();
+                for s in lo..hi {
+                    let (a, b) = (off[s] - base, off[s + 1] - base);
+                    let keys = &mut keys[a..b];
+                    keys.sort_unstable();
+                    let n_before = segments.len();
+                    for (j, key) in keys.iter().enumerate() {
+                        let (group, target, pos) = key.unpack(l);
+                        targets[a + j] = target;
+                        weights[a + j] = by_source[off[s] + pos];
+                        let new_segment = match segments.last() {
+                            Some(&(g, _)) if segments.len() > n_before => g != group,
+                            _ => true,
+                        };
+                        if new_segment {
+                            segments.push((group, base + a + j));
+                        }
+                    }
+                    counts.push(segments.len() - n_before);
+                }
+                // Segment ends and uniform weights, now that the weights are in place.
+                let mut out = Vec::with_capacity(segments.len());
+                let mut i = 0;
+                for s in lo..hi {
+                    let n_seg = counts[s - lo];
+                    for k in i..i + n_seg {
+                        let (group, start) = segments[k];
+                        let end = if k + 1 < i + n_seg {
+                            segments[k + 1].1
+                        } else {
+                            off[s + 1]
+                        };
+                        let w = &weights[start - base..end - base];
+                        let uniform = w.iter().all(|x| x.to_bits() == w[0].to_bits());
+                        out.push(Segment {
+                            delay_steps: (group >> 1) as u32 + self.min_delay,
+                            channel: if group & 1 == 0 {
+                                Channel::Ex
+                            } else {
+                                Channel::In
+                            },
+                            start,
+                            end,
+                            uniform_weight_pa: uniform.then_some(w[0]),
+                        });
+                    }
+                    i += n_seg;
+                }
+                (counts, out)
+            })
+            .collect();
+        let mut seg_offsets = Vec::with_capacity(self.n_neurons + 1);
+        seg_offsets.push(0);
+        let mut segments = Vec::new();
+        for (counts, segs) in per_chunk {
+            for c in counts {
+                seg_offsets.push(seg_offsets.last().copied().unwrap_or(0) + c);
+            }
+            segments.extend(segs);
+        }
+        (seg_offsets, segments, targets, weights_pa)
     }
 }
 
@@ -299,6 +558,102 @@ mod tests {
         assert_eq!(mixed.source_segments(0)[0].uniform_weight_pa, None);
         assert!(net.source_segments(0).is_empty());
         assert_eq!((net.min_delay_steps, net.max_delay_steps), (5, 10));
+    }
+
+    /// The CSR by the definition: a stable sort of each source's rows by (delay, channel, target).
+    fn reference_csr(n: usize, edges: &[Edge]) -> (Vec<usize>, Vec<Segment>, Vec<u32>, Vec<f64>) {
+        let grid = TimeGrid::new(0.1).unwrap();
+        let d = |e: &Edge| grid.steps_on_grid(e.delay_ms, "d").unwrap() as u32;
+        let key = |e: &Edge| (d(e), Channel::of_weight(e.weight_pa), e.target);
+        let (mut seg_offsets, mut segments, mut targets, mut weights) =
+            (vec![0], vec![], vec![], vec![]);
+        for s in 0..n as u32 {
+            let mut rows: Vec<&Edge> = edges.iter().filter(|e| e.source == s).collect();
+            rows.sort_by_key(|e| key(e));
+            let mut i = 0;
+            while i < rows.len() {
+                let mut j = i;
+                while j < rows.len()
+                    && key(rows[j]).0 == key(rows[i]).0
+                    && key(rows[j]).1 == key(rows[i]).1
+                {
+                    j += 1;
+                }
+                let w0 = rows[i].weight_pa;
+                segments.push(Segment {
+                    delay_steps: key(rows[i]).0,
+                    channel: key(rows[i]).1,
+                    start: targets.len() + i,
+                    end: targets.len() + j,
+                    uniform_weight_pa: rows[i..j]
+                        .iter()
+                        .all(|e| e.weight_pa.to_bits() == w0.to_bits())
+                        .then_some(w0),
+                });
+                i = j;
+            }
+            targets.extend(rows.iter().map(|e| e.target));
+            weights.extend(rows.iter().map(|e| e.weight_pa));
+            seg_offsets.push(segments.len());
+        }
+        (seg_offsets, segments, targets, weights)
+    }
+
+    #[test]
+    fn csr_equals_the_stable_sort_for_both_key_widths() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        let n = 300;
+        // Enough edges for several parallel chunks; multapses with different weights, five delays,
+        // both channels within one source, and sources without edges.
+        let edges: Vec<Edge> = (0..120_000)
+            .map(|_| {
+                let source = rng.random_range(0..n as u32 - 20);
+                edge(
+                    source,
+                    rng.random_range(0..40),
+                    [40.0, -160.0, 12.5, -1.0][rng.random_range(0..4)],
+                    [0.1, 0.2, 0.5, 1.0, 2.5][rng.random_range(0..5)],
+                )
+            })
+            .collect();
+        let (seg_offsets, segments, targets, weights) = reference_csr(n, &edges);
+        for wide in [false, true] {
+            let net = build_csr_keyed(n, edges.len(), |i| edges[i], 0.1, wide).unwrap();
+            assert_eq!(net.seg_offsets, seg_offsets, "wide keys: {wide}");
+            assert_eq!(net.segments, segments, "wide keys: {wide}");
+            assert_eq!(net.targets, targets, "wide keys: {wide}");
+            let bits = |w: &[f64]| w.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&net.weights_pa), bits(&weights), "wide keys: {wide}");
+            assert_eq!((net.min_delay_steps, net.max_delay_steps), (1, 25));
+        }
+        let cols = EdgeColumns {
+            source: &edges.iter().map(|e| e.source).collect::<Vec<_>>(),
+            target: &edges.iter().map(|e| e.target).collect::<Vec<_>>(),
+            weight_pa: &edges.iter().map(|e| e.weight_pa).collect::<Vec<_>>(),
+            delay_ms: &edges.iter().map(|e| e.delay_ms).collect::<Vec<_>>(),
+        };
+        let from_cols = NestNetwork::from_columns(n, cols, 0.1).unwrap();
+        assert_eq!(from_cols.segments, segments);
+        assert_eq!(from_cols.targets, targets);
+        let short = EdgeColumns {
+            delay_ms: &[1.0],
+            ..cols
+        };
+        assert!(NestNetwork::from_columns(n, short, 0.1).is_err());
+    }
+
+    #[test]
+    fn the_first_bad_row_is_reported() {
+        let mut edges = vec![edge(0, 1, 1.0, 1.0); 200_000];
+        edges[150_000].delay_ms = 0.05;
+        edges[190_000].target = 9;
+        let err = format!("{:#}", NestNetwork::build(4, &edges, 0.1).unwrap_err());
+        assert!(
+            err.contains("edge row 150000") && err.contains("not a multiple"),
+            "{err}"
+        );
+        assert!(NestNetwork::build(4, &[], 0.1).unwrap().n_edges() == 0);
     }
 
     #[test]

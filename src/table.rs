@@ -231,7 +231,14 @@ impl Table {
             what: &str,
         ) -> Result<Vec<i16>> {
             let (lo, hi) = (*range.start() as i64, *range.end() as i64);
-            if let Some(row) = v.iter().position(|&x| !(lo..=hi).contains(&x.into())) {
+            let (min, max) = v
+                .iter()
+                .fold((lo, hi), |(a, b), &x| (a.min(x.into()), b.max(x.into())));
+            if min < lo || max > hi {
+                let row = v
+                    .iter()
+                    .position(|&x| !(lo..=hi).contains(&x.into()))
+                    .unwrap_or(0);
                 bail!(
                     "column `{name}` row {row}: {} is outside {what} {lo}..={hi}",
                     v[row].into()
@@ -313,7 +320,9 @@ impl Table {
 }
 
 fn check_finite(name: &str, v: &[f64]) -> Result<()> {
-    if let Some(row) = v.iter().position(|x| !x.is_finite()) {
+    // The fold vectorises; the row is looked up only when there is a bad value.
+    if !v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        let row = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
         bail!(
             "column `{name}` row {row}: {} is not a finite number",
             v[row]

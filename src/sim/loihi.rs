@@ -14,6 +14,8 @@ use anyhow::{bail, ensure, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
 
+use super::radix::{sort_by_bits, RadixKey};
+
 /// Decays are counted in 1/4096; a decay of 4096 clears the variable every step.
 pub const DECAY_UNITY_4096: u16 = 4096;
 /// u and v are 24-bit signed on the chip; v saturates at ±(2²³−1).
@@ -214,7 +216,7 @@ impl SynapseStore {
     /// Builds the CSR from `(source, target, weight_mantissa)` rows. Repeated (source, target)
     /// pairs add up, like parallel synapses on the chip.
     pub fn from_edges(n_neurons: u32, edges: &[(u32, u32, i16)]) -> Result<Self> {
-        Self::build(n_neurons, edges.len(), |i| edges[i])
+        Self::build(n_neurons, edges.len(), |i| edges[i], false)
     }
 
     /// [`SynapseStore::from_edges`] on parallel columns (no intermediate row vector).
@@ -231,43 +233,66 @@ impl SynapseStore {
             target.len(),
             weight_mantissa.len()
         );
-        Self::build(n_neurons, source.len(), |i| {
-            (source[i], target[i], weight_mantissa[i])
-        })
+        // Column-wise checks vectorise; rows are examined one by one only when one fails.
+        let below_n = |ids: &[u32]| ids.iter().copied().max().is_none_or(|x| x < n_neurons);
+        let (lo, hi) = weight_mantissa
+            .iter()
+            .fold((0i16, 0i16), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+        let valid =
+            below_n(source) && below_n(target) && lo >= WEIGHT_MANT_MIN && hi <= WEIGHT_MANT_MAX;
+        Self::build(
+            n_neurons,
+            source.len(),
+            |i| (source[i], target[i], weight_mantissa[i]),
+            valid,
+        )
     }
 
+    /// `valid`: the caller has checked every row.
     fn build<F: Fn(usize) -> (u32, u32, i16) + Sync>(
         n_neurons: u32,
         m: usize,
         edge: F,
+        valid: bool,
+    ) -> Result<Self> {
+        Self::build_keyed(n_neurons, m, edge, valid, false)
+    }
+
+    /// `force_wide_keys` (tests): sort u64 keys even where u32 ones would do.
+    fn build_keyed<F: Fn(usize) -> (u32, u32, i16) + Sync>(
+        n_neurons: u32,
+        m: usize,
+        edge: F,
+        valid: bool,
+        force_wide_keys: bool,
     ) -> Result<Self> {
         const CHUNK: usize = 1 << 15;
         let n = n_neurons as usize;
-        // Validation in parallel chunks; the error of the first bad row wins.
-        let checks: Vec<Result<()>> = (0..m.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                for row in c * CHUNK..((c + 1) * CHUNK).min(m) {
-                    let (source, target, weight) = edge(row);
-                    ensure!(
-                        source < n_neurons,
-                        "synapse row {row}: source {source} is not a neuron id (expected 0..{n_neurons})"
-                    );
-                    ensure!(
-                        target < n_neurons,
-                        "synapse row {row}: target {target} is not a neuron id (expected 0..{n_neurons})"
-                    );
-                    ensure!(
-                        (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&weight),
-                        "synapse row {row} ({source} -> {target}): weight mantissa {weight} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}"
-                    );
-                }
-                Ok(())
-            })
-            .collect();
-        checks.into_iter().collect::<Result<()>>()?;
-        // Counting sort by source into packed (target << 16 | weight bits) keys; sorting a row's
-        // keys puts its duplicates side by side (their order does not matter: the sum is exact).
+        if !valid {
+            // Row by row in parallel chunks; the error of the first bad row wins.
+            let checks: Vec<Result<()>> = (0..m.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|c| {
+                    for row in c * CHUNK..((c + 1) * CHUNK).min(m) {
+                        let (source, target, weight) = edge(row);
+                        ensure!(
+                            source < n_neurons,
+                            "synapse row {row}: source {source} is not a neuron id (expected 0..{n_neurons})"
+                        );
+                        ensure!(
+                            target < n_neurons,
+                            "synapse row {row}: target {target} is not a neuron id (expected 0..{n_neurons})"
+                        );
+                        ensure!(
+                            (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&weight),
+                            "synapse row {row} ({source} -> {target}): weight mantissa {weight} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}"
+                        );
+                    }
+                    Ok(())
+                })
+                .collect();
+            checks.into_iter().collect::<Result<()>>()?;
+        }
         let mut raw_start = vec![0usize; n + 1];
         for i in 0..m {
             raw_start[edge(i).0 as usize + 1] += 1;
@@ -275,75 +300,13 @@ impl SynapseStore {
         for i in 0..n {
             raw_start[i + 1] += raw_start[i];
         }
-        let mut fill = raw_start[..n].to_vec();
-        let mut raw = vec![0u64; m];
-        for i in 0..m {
-            let (source, target, weight) = edge(i);
-            raw[fill[source as usize]] = ((target as u64) << 16) | weight as u16 as u64;
-            fill[source as usize] += 1;
-        }
-        // Rows in parallel chunks of about CHUNK synapses, merged in order.
-        let mut bounds = vec![0usize];
-        for s in 0..n {
-            if raw_start[s + 1] - raw_start[*bounds.last().unwrap_or(&0)] >= CHUNK {
-                bounds.push(s + 1);
-            }
-        }
-        if *bounds.last().unwrap_or(&0) < n {
-            bounds.push(n);
-        }
-        let mut pieces = Vec::with_capacity(bounds.len());
-        let mut rest = &mut raw[..];
-        for w in bounds.windows(2) {
-            let (piece, r) =
-                std::mem::take(&mut rest).split_at_mut(raw_start[w[1]] - raw_start[w[0]]);
-            rest = r;
-            pieces.push((w[0], w[1], piece));
-        }
-        let merged: Vec<(Vec<usize>, Vec<u32>, Vec<i16>)> = pieces
-            .into_par_iter()
-            .map(|(lo, hi, piece)| {
-                let base = raw_start[lo];
-                let mut row_len = Vec::with_capacity(hi - lo);
-                let mut targets = Vec::with_capacity(piece.len());
-                let mut weights = Vec::with_capacity(piece.len());
-                for s in lo..hi {
-                    let row = &mut piece[raw_start[s] - base..raw_start[s + 1] - base];
-                    row.sort_unstable();
-                    let before = targets.len();
-                    let mut i = 0;
-                    while i < row.len() {
-                        let target = (row[i] >> 16) as u32;
-                        let mut sum = 0i64;
-                        while i < row.len() && (row[i] >> 16) as u32 == target {
-                            sum += row[i] as u16 as i16 as i64;
-                            i += 1;
-                        }
-                        // A merged weight beyond i16 is kept as several entries: the sum stays exact.
-                        while sum != 0 {
-                            let part = sum.clamp(i16::MIN as i64, i16::MAX as i64);
-                            targets.push(target);
-                            weights.push(part as i16);
-                            sum -= part;
-                        }
-                    }
-                    row_len.push(targets.len() - before);
-                }
-                (row_len, targets, weights)
-            })
-            .collect();
-        let total: usize = merged.iter().map(|p| p.1.len()).sum();
-        let mut row_start = Vec::with_capacity(n + 1);
-        let mut targets = Vec::with_capacity(total);
-        let mut weights = Vec::with_capacity(total);
-        row_start.push(0);
-        for (row_len, t, w) in merged {
-            for len in row_len {
-                row_start.push(row_start.last().copied().unwrap_or(0) + len);
-            }
-            targets.extend_from_slice(&t);
-            weights.extend_from_slice(&w);
-        }
+        let target_bits = bits_for(n_neurons.saturating_sub(1));
+        let (row_start, targets, weights) =
+            if !force_wide_keys && target_bits + WEIGHT_KEY_BITS <= u32::BITS {
+                merge_rows::<u32, _>(n, m, &raw_start, target_bits, &edge)
+            } else {
+                merge_rows::<u64, _>(n, m, &raw_start, target_bits, &edge)
+            };
         Ok(Self {
             n_neurons,
             row_start,
@@ -367,6 +330,135 @@ impl SynapseStore {
         let range = self.row_start[s]..self.row_start[s + 1];
         (&self.targets[range.clone()], &self.weights[range])
     }
+}
+
+fn bits_for(max_value: u32) -> u32 {
+    u32::BITS - max_value.leading_zeros()
+}
+
+/// Bits for a weight mantissa in a sort key (−256..=255 offset by 256).
+const WEIGHT_KEY_BITS: u32 = 9;
+
+/// A synapse packed as `target << 9 | (weight + 256)`: sorting a row's keys by target puts its
+/// duplicates side by side (their order does not matter: the sum is exact). u32 when the target
+/// fits.
+trait SynapseKey: Copy + Ord + Send + Sync + Default {
+    fn pack(target: u32, weight: i16) -> Self;
+    fn target(self) -> u32;
+    fn weight(self) -> i16;
+}
+
+macro_rules! synapse_key {
+    ($t:ty) => {
+        impl SynapseKey for $t {
+            #[inline(always)]
+            fn pack(target: u32, weight: i16) -> Self {
+                ((target as $t) << WEIGHT_KEY_BITS) | (weight as i32 - WEIGHT_MANT_MIN as i32) as $t
+            }
+            #[inline(always)]
+            fn target(self) -> u32 {
+                (self >> WEIGHT_KEY_BITS) as u32
+            }
+            #[inline(always)]
+            fn weight(self) -> i16 {
+                (self & ((1 << WEIGHT_KEY_BITS) - 1)) as i16 + WEIGHT_MANT_MIN
+            }
+        }
+    };
+}
+synapse_key!(u32);
+synapse_key!(u64);
+
+/// Counting sort by source into keys, then each row sorted and merged (one entry per target with
+/// the summed weight, zero sums dropped, a sum beyond i16 kept as several entries so the total
+/// stays exact). Rows go in parallel pieces of about 2^15 synapses, each written where its raw
+/// rows were (a merged row is never longer), then the pieces are moved together.
+fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
+    n: usize,
+    m: usize,
+    raw_start: &[usize],
+    target_bits: u32,
+    edge: &F,
+) -> (Vec<usize>, Vec<u32>, Vec<i16>) {
+    const PIECE: usize = 1 << 15;
+    let mut raw = vec![K::default(); m];
+    let mut fill = raw_start[..n].to_vec();
+    for i in 0..m {
+        let (source, target, weight) = edge(i);
+        raw[fill[source as usize]] = K::pack(target, weight);
+        fill[source as usize] += 1;
+    }
+    let mut bounds = vec![0usize];
+    for s in 0..n {
+        if raw_start[s + 1] - raw_start[*bounds.last().unwrap_or(&0)] >= PIECE {
+            bounds.push(s + 1);
+        }
+    }
+    if *bounds.last().unwrap_or(&0) < n {
+        bounds.push(n);
+    }
+    let mut targets = vec![0u32; m];
+    let mut weights = vec![0i16; m];
+    let mut pieces = Vec::with_capacity(bounds.len());
+    let (mut k_rest, mut t_rest, mut w_rest) = (&mut raw[..], &mut targets[..], &mut weights[..]);
+    for b in bounds.windows(2) {
+        let len = raw_start[b[1]] - raw_start[b[0]];
+        let (k, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
+        let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(len);
+        let (w, wr) = std::mem::take(&mut w_rest).split_at_mut(len);
+        (k_rest, t_rest, w_rest) = (kr, tr, wr);
+        pieces.push((b[0], b[1], k, t, w));
+    }
+    let merged_len: Vec<Vec<usize>> = pieces
+        .into_par_iter()
+        .map(|(lo, hi, keys, targets, weights)| {
+            let base = raw_start[lo];
+            let mut write = 0;
+            let mut scratch = Vec::new();
+            (lo..hi)
+                .map(|s| {
+                    let row = &mut keys[raw_start[s] - base..raw_start[s + 1] - base];
+                    sort_by_bits(row, &mut scratch, WEIGHT_KEY_BITS, target_bits);
+                    let before = write;
+                    let mut read = 0;
+                    while read < row.len() {
+                        let target = row[read].target();
+                        let mut sum = 0i64;
+                        while read < row.len() && row[read].target() == target {
+                            sum += row[read].weight() as i64;
+                            read += 1;
+                        }
+                        // A target's k keys (|weight| ≤ 256 each) give at most
+                        // ⌈256·k / 32767⌉ ≤ k entries: the piece never overflows.
+                        while sum != 0 {
+                            let part = sum.clamp(i16::MIN as i64, i16::MAX as i64);
+                            targets[write] = target;
+                            weights[write] = part as i16;
+                            write += 1;
+                            sum -= part;
+                        }
+                    }
+                    write - before
+                })
+                .collect()
+        })
+        .collect();
+    // Move each piece's merged rows down to their final place (never to the right).
+    let mut row_start = Vec::with_capacity(n + 1);
+    row_start.push(0);
+    for (b, lens) in bounds.windows(2).zip(&merged_len) {
+        let (from, to) = (raw_start[b[0]], *row_start.last().unwrap_or(&0));
+        let len: usize = lens.iter().sum();
+        targets.copy_within(from..from + len, to);
+        weights.copy_within(from..from + len, to);
+        for l in lens {
+            row_start.push(row_start.last().copied().unwrap_or(0) + l);
+        }
+    }
+    let total = row_start[n];
+    targets.truncate(total);
+    weights.truncate(total);
+    (row_start, targets, weights)
 }
 
 /// Per-prototype constants of the step, precomputed once.

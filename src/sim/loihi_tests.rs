@@ -127,11 +127,13 @@ fn csr_from_columns_merges_like_a_map_over_many_chunks() {
     );
     let store = SynapseStore::from_columns(n, &src, &tgt, &w).unwrap();
     let from_rows = SynapseStore::from_edges(n, &rows).unwrap();
+    let wide = SynapseStore::build_keyed(n, rows.len(), |i| rows[i], false, true).unwrap();
     let mut seen = std::collections::BTreeMap::new();
     for s in 0..n {
         let (targets, weights) = store.row(s);
         assert!(targets.windows(2).all(|p| p[0] <= p[1]), "row {s} sorted");
         assert_eq!(from_rows.row(s), (targets, weights));
+        assert_eq!(wide.row(s), (targets, weights));
         for (&t, &w) in targets.iter().zip(weights) {
             *seen.entry((s, t)).or_insert(0i64) += w as i64;
         }

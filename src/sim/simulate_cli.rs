@@ -174,7 +174,9 @@ fn col<T>(path: &Path, r: Result<T>) -> Result<T> {
 }
 
 fn check_ids(path: &Path, name: &str, ids: &[u32], n: u32) -> Result<()> {
-    if let Some(row) = ids.iter().position(|&i| i >= n) {
+    // The maximum vectorises; the row is looked up only when there is a bad one.
+    if ids.iter().copied().max().is_some_and(|m| m >= n) {
+        let row = ids.iter().position(|&i| i >= n).unwrap_or(0);
         bail!(
             "{}: column `{name}` row {row}: neuron {} is not below --neurons {n}",
             path.display(),

@@ -2,11 +2,14 @@
 files in brian2-loihi (numpy code generation, no compiler).
 
     python brian2_loihi_simulate.py DIR --neurons N --steps K [--input FILE] [--out spikes.parquet]
+                                    [--compare OURS.parquet]
 
 DIR holds edges.parquet (source, target, weight), params.toml and input.parquet in the documented
 `aniso simulate` schema (docs/cli.md). Prints one JSON line: seconds for the imports, building the
 network, `net.run`, and the spike count. With --out, the spikes go to a Parquet file (step, neuron)
-sorted by step, then neuron, in `aniso simulate`'s step numbering.
+sorted by step, then neuron, in `aniso simulate`'s step numbering; with --compare, the JSON says
+whether the spikes equal those of an `aniso simulate` output file in steps 0..K (the file may hold
+more steps).
 """
 import argparse
 import json
@@ -57,6 +60,7 @@ def main():
     ap.add_argument("--steps", type=int, required=True)
     ap.add_argument("--input", help="input file (default DIR/input.parquet)")
     ap.add_argument("--out")
+    ap.add_argument("--compare")
     a = ap.parse_args()
     prefs.codegen.target = "numpy"
 
@@ -109,12 +113,23 @@ def main():
 
     steps = np.round(np.asarray(mon.t_) * 1000).astype(np.int64)
     ids = np.asarray(mon.i, dtype=np.int64)
+    order = np.lexsort((ids, steps))
+    steps, ids = steps[order], ids[order]
     if a.out:
-        order = np.lexsort((ids, steps))
         pq.write_table(pa.table({
-            "step": pa.array(steps[order], pa.uint32()),
-            "neuron": pa.array(ids[order], pa.uint32()),
+            "step": pa.array(steps, pa.uint32()),
+            "neuron": pa.array(ids, pa.uint32()),
         }), a.out)
+    result = {}
+    if a.compare:
+        our_s, our_n = (x.astype(np.int64) for x in columns(a.compare, ["step", "neuron"]))
+        keep = our_s < a.steps
+        our_s, our_n = our_s[keep], our_n[keep]
+        o = np.lexsort((our_n, our_s))
+        result["our_spikes"] = int(len(our_n))
+        result["identical_spikes"] = bool(
+            np.array_equal(our_s[o], steps) and np.array_equal(our_n[o], ids)
+        )
     print(json.dumps({
         "edges": int(len(src)),
         "steps": a.steps,
@@ -122,6 +137,7 @@ def main():
         "build_s": t_build,
         "run_s": t_run,
         "spikes": int(len(ids)),
+        **result,
     }))
 
 

@@ -1,11 +1,14 @@
 """NEST 3.10 side of tools/bench.sh: runs the `aniso simulate --backend nest` input files in NEST.
 
     python nest_simulate.py DIR --neurons N --t-ms T [--threads K] [--out spikes.parquet]
+                            [--compare OURS.parquet]
 
 DIR holds edges.parquet, params.toml, input.parquet and v0.parquet in the documented
 `aniso simulate` schema (docs/cli.md). Prints one JSON line: seconds for `import nest`, building
 the network (nodes, V_m, connections, generators, recorder), `nest.Simulate`, and the spike count.
-With --out, the spikes go to a Parquet file (time_ms, neuron) sorted by time, then neuron.
+With --out, the spikes go to a Parquet file (time_ms, neuron) sorted by time, then neuron; with
+--compare, the JSON says whether NEST's spikes equal those of an `aniso simulate` output file
+(same neurons at the same steps, time/dt rounded).
 """
 import argparse
 import json
@@ -37,11 +40,15 @@ def main():
     ap.add_argument("--dt-ms", type=float, default=0.1)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out")
+    ap.add_argument("--compare")
     a = ap.parse_args()
     d = a.dir
 
     t0 = time.perf_counter()
-    nest.set_verbosity("M_ERROR")
+    if hasattr(nest, "VerbosityLevel"):
+        nest.verbosity = nest.VerbosityLevel.ERROR
+    else:
+        nest.set_verbosity("M_ERROR")
     nest.ResetKernel()
     nest.SetKernelStatus({"local_num_threads": a.threads, "resolution": a.dt_ms})
     with open(os.path.join(d, "params.toml"), "rb") as f:
@@ -95,12 +102,23 @@ def main():
     ev = rec.get("events")
     senders = np.asarray(ev["senders"], dtype=np.int64) - first
     times = np.asarray(ev["times"], dtype=np.float64)
+    order = np.lexsort((senders, times))
+    senders, times = senders[order], times[order]
     if a.out:
-        order = np.lexsort((senders, times))
         pq.write_table(pa.table({
-            "time_ms": pa.array(times[order], pa.float64()),
-            "neuron": pa.array(senders[order], pa.uint32()),
+            "time_ms": pa.array(times, pa.float64()),
+            "neuron": pa.array(senders, pa.uint32()),
         }), a.out)
+    result = {}
+    if a.compare:
+        our_t, our_n = columns(a.compare, ["time_ms", "neuron"])
+        our_steps = np.round(our_t / a.dt_ms).astype(np.int64)
+        o = np.lexsort((our_n, our_steps))
+        result["our_spikes"] = int(len(our_n))
+        result["identical_spikes"] = bool(
+            np.array_equal(our_steps[o], np.round(times / a.dt_ms).astype(np.int64))
+            and np.array_equal(our_n[o].astype(np.int64), senders)
+        )
     print(json.dumps({
         "nest_version": nest.__version__,
         "threads": a.threads,
@@ -110,6 +128,7 @@ def main():
         "build_s": t_build,
         "simulate_s": t_sim,
         "spikes": int(len(senders)),
+        **result,
     }))
 
 

@@ -3,6 +3,8 @@
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 
+use crate::sim::radix::{sort_by_bits, RadixKey};
+
 use super::params::TimeGrid;
 
 /// One static synapse. Duplicate (source, target) rows are multapses: each one delivers, so they add.
@@ -67,6 +69,8 @@ pub struct NestNetwork {
     pub(crate) seg_offsets: Vec<usize>,
     pub(crate) segments: Vec<Segment>,
     pub(crate) targets: Vec<u32>,
+    /// Per-edge weights parallel to `targets`, read only for segments without a uniform weight;
+    /// empty when every source has a single weight (then every segment is uniform).
     pub(crate) weights_pa: Vec<f64>,
     pub(crate) min_delay_steps: u32,
     pub(crate) max_delay_steps: u32,
@@ -89,7 +93,13 @@ impl NestNetwork {
     /// the CSR. Within one source the edges are ordered by (delay, channel, target); ties keep the input
     /// order, so multapses keep their input order.
     pub fn build(n_neurons: usize, edges: &[Edge], dt_ms: f64) -> Result<Self> {
-        build_csr(n_neurons, edges.len(), |i| edges[i], dt_ms)
+        build_csr(
+            n_neurons,
+            edges.len(),
+            |i| edges[i],
+            Known::default(),
+            dt_ms,
+        )
     }
 
     /// [`NestNetwork::build`] on edges given as columns (no intermediate `Vec<Edge>`).
@@ -102,6 +112,27 @@ impl NestNetwork {
             edges.weight_pa.len(),
             edges.delay_ms.len()
         );
+        // Column-wise checks vectorise; rows are examined one by one only when one fails.
+        let below_n = |ids: &[u32]| {
+            ids.iter()
+                .copied()
+                .max()
+                .is_none_or(|x| (x as usize) < n_neurons)
+        };
+        let finite = edges
+            .weight_pa
+            .iter()
+            .fold(true, |ok, w| ok & w.is_finite());
+        let d0 = edges.delay_ms.first().map(|d| d.to_bits());
+        let known = Known {
+            ids_and_weights_valid: below_n(edges.source) && below_n(edges.target) && finite,
+            uniform_delay: d0.is_some_and(|d0| {
+                edges
+                    .delay_ms
+                    .iter()
+                    .fold(true, |same, d| same & (d.to_bits() == d0))
+            }),
+        };
         build_csr(
             n_neurons,
             m,
@@ -111,6 +142,7 @@ impl NestNetwork {
                 weight_pa: edges.weight_pa[i],
                 delay_ms: edges.delay_ms[i],
             },
+            known,
             dt_ms,
         )
     }
@@ -134,26 +166,55 @@ impl NestNetwork {
     }
 }
 
-/// Checks one edge and returns its delay in steps. `memo` holds the last delay converted (bits,
-/// steps): edges usually share a few delays, and the grid check is the costly part.
+/// What the caller has already established about all edges.
+#[derive(Clone, Copy, Debug, Default)]
+struct Known {
+    /// Every source and target is below n_neurons and every weight is finite.
+    ids_and_weights_valid: bool,
+    /// Every delay has the bits of row 0's.
+    uniform_delay: bool,
+}
+
+/// Delay of every edge in steps.
+enum Delays {
+    Uniform(u32),
+    PerEdge(Vec<u32>),
+}
+
+impl Delays {
+    #[inline(always)]
+    fn of(&self, row: usize) -> u32 {
+        match self {
+            Delays::Uniform(d) => *d,
+            Delays::PerEdge(d) => d[row],
+        }
+    }
+}
+
+/// Checks one edge (ids and weight unless `known` says they are valid) and returns its delay in
+/// steps. `memo` holds the last delay converted (bits, steps): edges usually share a few delays,
+/// and the grid check is the costly part.
 fn checked_delay_steps(
     row: usize,
     e: &Edge,
     n_neurons: usize,
     grid: &TimeGrid,
+    known: Known,
     memo: &mut Option<(u64, u32)>,
 ) -> Result<u32> {
-    ensure!(
-        (e.source as usize) < n_neurons && (e.target as usize) < n_neurons,
-        "edge row {row}: source {} / target {} out of range (n_neurons = {n_neurons})",
-        e.source,
-        e.target
-    );
-    ensure!(
-        e.weight_pa.is_finite(),
-        "edge row {row}: weight_pA must be finite, got {}",
-        e.weight_pa
-    );
+    if !known.ids_and_weights_valid {
+        ensure!(
+            (e.source as usize) < n_neurons && (e.target as usize) < n_neurons,
+            "edge row {row}: source {} / target {} out of range (n_neurons = {n_neurons})",
+            e.source,
+            e.target
+        );
+        ensure!(
+            e.weight_pa.is_finite(),
+            "edge row {row}: weight_pA must be finite, got {}",
+            e.weight_pa
+        );
+    }
     if let Some((bits, d)) = *memo {
         if bits == e.delay_ms.to_bits() {
             return Ok(d);
@@ -184,57 +245,62 @@ fn checked_delay_steps(
 struct KeyLayout {
     pos_bits: u32,
     target_bits: u32,
+    group_bits: u32,
 }
 
 fn bits_for(max_value: u64) -> u32 {
     u64::BITS - max_value.leading_zeros()
 }
 
-/// A packed sort key: u64 when the fields fit, u128 otherwise.
-trait CsrKey: Copy + Ord + Send + Sync + Default {
+/// A packed sort key: the narrowest of u32, u64, u128 the fields fit in (a narrower key sorts
+/// faster and touches less memory).
+trait CsrKey: Copy + Ord + Send + Sync + Default + RadixKey {
+    const BITS: u32;
     fn pack(l: &KeyLayout, delay_rel: u32, channel: Channel, target: u32, pos: usize) -> Self;
-    /// (delay − min delay, channel), target, position.
+    /// (delay − min delay) · 2 + channel, target, position.
     fn unpack(self, l: &KeyLayout) -> (u64, u32, usize);
 }
 
-impl CsrKey for u64 {
-    #[inline(always)]
-    fn pack(l: &KeyLayout, delay_rel: u32, channel: Channel, target: u32, pos: usize) -> Self {
-        let group = ((delay_rel as u64) << 1) | channel as u64;
-        (((group << l.target_bits) | target as u64) << l.pos_bits) | pos as u64
-    }
-    #[inline(always)]
-    fn unpack(self, l: &KeyLayout) -> (u64, u32, usize) {
-        let pos = self & ((1u64 << l.pos_bits) - 1);
-        let rest = self >> l.pos_bits;
-        let target = rest & ((1u64 << l.target_bits) - 1);
-        (rest >> l.target_bits, target as u32, pos as usize)
-    }
+macro_rules! packed_key {
+    ($t:ty) => {
+        impl CsrKey for $t {
+            const BITS: u32 = <$t>::BITS;
+            #[inline(always)]
+            fn pack(
+                l: &KeyLayout,
+                delay_rel: u32,
+                channel: Channel,
+                target: u32,
+                pos: usize,
+            ) -> Self {
+                let group = ((delay_rel as $t) << 1) | channel as $t;
+                (((group << l.target_bits) | target as $t) << l.pos_bits) | pos as $t
+            }
+            #[inline(always)]
+            fn unpack(self, l: &KeyLayout) -> (u64, u32, usize) {
+                let low = |bits: u32, x: $t| x & (((1 as $t) << bits) - 1);
+                let rest = self >> l.pos_bits;
+                (
+                    (rest >> l.target_bits) as u64,
+                    low(l.target_bits, rest) as u32,
+                    low(l.pos_bits, self) as usize,
+                )
+            }
+        }
+    };
 }
-
-impl CsrKey for u128 {
-    #[inline(always)]
-    fn pack(_: &KeyLayout, delay_rel: u32, channel: Channel, target: u32, pos: usize) -> Self {
-        let group = ((delay_rel as u128) << 1) | channel as u128;
-        (group << 96) | ((target as u128) << 64) | pos as u128
-    }
-    #[inline(always)]
-    fn unpack(self, _: &KeyLayout) -> (u64, u32, usize) {
-        (
-            (self >> 96) as u64,
-            (self >> 64) as u32,
-            self as u64 as usize,
-        )
-    }
-}
+packed_key!(u32);
+packed_key!(u64);
+packed_key!(u128);
 
 fn build_csr<F: Fn(usize) -> Edge + Sync>(
     n_neurons: usize,
     m: usize,
     edge: F,
+    known: Known,
     dt_ms: f64,
 ) -> Result<NestNetwork> {
-    build_csr_keyed(n_neurons, m, edge, dt_ms, false)
+    build_csr_keyed(n_neurons, m, edge, known, dt_ms, false)
 }
 
 /// `force_wide_keys` (tests): sort u128 keys even where u64 ones would do.
@@ -242,6 +308,7 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
     n_neurons: usize,
     m: usize,
     edge: F,
+    known: Known,
     dt_ms: f64,
     force_wide_keys: bool,
 ) -> Result<NestNetwork> {
@@ -251,34 +318,50 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
         n_neurons <= u32::MAX as usize,
         "at most 2^32 − 1 neurons, got {n_neurons}"
     );
-    // Validation and delay conversion in parallel chunks; the error of the first bad row wins.
-    let mut delay_steps = vec![0u32; m];
-    let chunk_ranges: Vec<Result<(u32, u32)>> = delay_steps
-        .par_chunks_mut(BUILD_CHUNK)
-        .enumerate()
-        .map(|(c, out)| {
-            let mut memo = None;
-            let (mut lo, mut hi) = (u32::MAX, 0);
-            for (k, slot) in out.iter_mut().enumerate() {
-                let row = c * BUILD_CHUNK + k;
-                let d = checked_delay_steps(row, &edge(row), n_neurons, &grid, &mut memo)?;
-                (lo, hi) = (lo.min(d), hi.max(d));
-                *slot = d;
-            }
-            Ok((lo, hi))
-        })
-        .collect();
-    let (mut min_delay, mut max_delay) = (u32::MAX, 0);
-    for r in chunk_ranges {
-        let (lo, hi) = r?;
-        (min_delay, max_delay) = (min_delay.min(lo), max_delay.max(hi));
-    }
-    if m == 0 {
-        (min_delay, max_delay) = (1, 1);
-    }
+    let (delays, min_delay, max_delay) = if m == 0 {
+        (Delays::Uniform(1), 1, 1)
+    } else if known.ids_and_weights_valid && known.uniform_delay {
+        let d = checked_delay_steps(0, &edge(0), n_neurons, &grid, known, &mut None)?;
+        (Delays::Uniform(d), d, d)
+    } else {
+        // Validation and delay conversion in parallel chunks; the error of the first bad row wins.
+        let mut delay_steps = vec![0u32; m];
+        let chunk_ranges: Vec<Result<(u32, u32)>> = delay_steps
+            .par_chunks_mut(BUILD_CHUNK)
+            .enumerate()
+            .map(|(c, out)| {
+                let mut memo = None;
+                let (mut lo, mut hi) = (u32::MAX, 0);
+                for (k, slot) in out.iter_mut().enumerate() {
+                    let row = c * BUILD_CHUNK + k;
+                    let d =
+                        checked_delay_steps(row, &edge(row), n_neurons, &grid, known, &mut memo)?;
+                    (lo, hi) = (lo.min(d), hi.max(d));
+                    *slot = d;
+                }
+                Ok((lo, hi))
+            })
+            .collect();
+        let (mut lo, mut hi) = (u32::MAX, 0);
+        for r in chunk_ranges {
+            let (a, b) = r?;
+            (lo, hi) = (lo.min(a), hi.max(b));
+        }
+        (Delays::PerEdge(delay_steps), lo, hi)
+    };
+    // Edges per source and, in the same pass, whether each source's weights are all bitwise equal
+    // (the usual case: one weight per source population). Then no per-edge weight is stored.
+    const UNSEEN: u64 = u64::MAX; // a NaN: weights are finite here
     let mut edge_offsets = vec![0usize; n_neurons + 1];
+    let mut source_weight_bits = vec![UNSEEN; n_neurons];
+    let mut weight_per_source = true;
     for i in 0..m {
-        edge_offsets[edge(i).source as usize + 1] += 1;
+        let e = edge(i);
+        let s = e.source as usize;
+        edge_offsets[s + 1] += 1;
+        let (seen, w) = (source_weight_bits[s], e.weight_pa.to_bits());
+        source_weight_bits[s] = w;
+        weight_per_source &= seen == UNSEEN || seen == w;
     }
     for s in 0..n_neurons {
         edge_offsets[s + 1] += edge_offsets[s];
@@ -290,22 +373,32 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
     let layout = KeyLayout {
         pos_bits: bits_for(max_degree as u64),
         target_bits: bits_for(n_neurons as u64 - 1),
+        group_bits: bits_for((max_delay - min_delay) as u64) + 1,
     };
-    let group_bits = bits_for((max_delay - min_delay) as u64) + 1;
     let csr = Csr {
         n_neurons,
         m,
         edge_offsets: &edge_offsets,
-        delay_steps: &delay_steps,
+        delays: &delays,
         min_delay,
         layout,
+        source_weight: weight_per_source.then(|| {
+            source_weight_bits
+                .iter()
+                .map(|&b| f64::from_bits(b))
+                .collect()
+        }),
     };
-    let (seg_offsets, segments, targets, weights_pa) =
-        if !force_wide_keys && layout.pos_bits + layout.target_bits + group_bits <= u64::BITS {
-            csr.sorted::<u64, _>(&edge)
-        } else {
-            csr.sorted::<u128, _>(&edge)
-        };
+    let bits = layout.pos_bits + layout.target_bits + layout.group_bits;
+    let (seg_offsets, segments, targets, weights_pa) = if force_wide_keys {
+        csr.sorted::<u128, _>(&edge)
+    } else if bits <= u32::BITS {
+        csr.sorted::<u32, _>(&edge)
+    } else if bits <= u64::BITS {
+        csr.sorted::<u64, _>(&edge)
+    } else {
+        csr.sorted::<u128, _>(&edge)
+    };
     Ok(NestNetwork {
         n_neurons,
         grid,
@@ -324,12 +417,23 @@ struct Csr<'a> {
     m: usize,
     /// Edge range of every source after the counting sort.
     edge_offsets: &'a [usize],
-    delay_steps: &'a [u32],
+    delays: &'a Delays,
     min_delay: u32,
     layout: KeyLayout,
+    /// The weight of each source's edges, if every source's weights are bitwise equal.
+    source_weight: Option<Vec<f64>>,
 }
 
 type CsrParts = (Vec<usize>, Vec<Segment>, Vec<u32>, Vec<f64>);
+
+/// One parallel work item: sources lo..hi and their slices of the keys, targets and weights.
+struct SortPiece<'a, K> {
+    lo: usize,
+    hi: usize,
+    keys: &'a mut [K],
+    targets: &'a mut [u32],
+    weights: &'a mut [f64],
+}
 
 impl Csr<'_> {
     /// Source ranges whose edges add up to about [`BUILD_CHUNK`]: the parallel work items.
@@ -349,11 +453,15 @@ impl Csr<'_> {
     }
 
     fn sorted<K: CsrKey, F: Fn(usize) -> Edge + Sync>(&self, edge: &F) -> CsrParts {
+        debug_assert!(
+            self.layout.pos_bits + self.layout.target_bits + self.layout.group_bits <= K::BITS
+        );
         let (m, off, l) = (self.m, self.edge_offsets, &self.layout);
+        let per_edge_weights = self.source_weight.is_none();
         // Counting sort by source (stable); the key carries the edge's position among its
-        // source's rows, `by_source` its weight.
+        // source's rows, `by_source` its weight (only needed without a weight per source).
         let mut keys = vec![K::default(); m];
-        let mut by_source = vec![0.0f64; m];
+        let mut by_source = vec![0.0f64; if per_edge_weights { m } else { 0 }];
         let mut fill = off[..self.n_neurons].to_vec();
         for row in 0..m {
             let e = edge(row);
@@ -362,94 +470,116 @@ impl Csr<'_> {
             fill[s] += 1;
             keys[at] = K::pack(
                 l,
-                self.delay_steps[row] - self.min_delay,
+                self.delays.of(row) - self.min_delay,
                 Channel::of_weight(e.weight_pa),
                 e.target,
                 at - off[s],
             );
-            by_source[at] = e.weight_pa;
+            if per_edge_weights {
+                by_source[at] = e.weight_pa;
+            }
         }
-        let chunks = self.source_chunks();
         let mut targets = vec![0u32; m];
-        let mut weights_pa = vec![0.0f64; m];
-        // Disjoint per-chunk slices of the outputs, for the parallel pass.
-        let mut work = Vec::with_capacity(chunks.len());
+        // Without a weight per source, `weights_pa` is the per-edge weight in CSR order; with one,
+        // every segment is uniform and delivery never reads it, so it stays empty.
+        let mut weights_pa = vec![0.0f64; if per_edge_weights { m } else { 0 }];
+        let mut pieces = Vec::new();
         let (mut k_rest, mut t_rest, mut w_rest) =
             (&mut keys[..], &mut targets[..], &mut weights_pa[..]);
-        for &(lo, hi) in &chunks {
+        for (lo, hi) in self.source_chunks() {
             let len = off[hi] - off[lo];
-            let (k, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
-            let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(len);
-            let (w, wr) = std::mem::take(&mut w_rest).split_at_mut(len);
+            let (keys, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
+            let (targets, tr) = std::mem::take(&mut t_rest).split_at_mut(len);
+            let (weights, wr) =
+                std::mem::take(&mut w_rest).split_at_mut(if per_edge_weights { len } else { 0 });
             (k_rest, t_rest, w_rest) = (kr, tr, wr);
-            work.push((lo, hi, k, t, w));
+            pieces.push(SortPiece {
+                lo,
+                hi,
+                keys,
+                targets,
+                weights,
+            });
         }
-        let per_chunk: Vec<(Vec<usize>, Vec<Segment>)> = work
+        let per_piece: Vec<(Vec<usize>, Vec<Segment>)> = pieces
             .into_par_iter()
-            .map(|(lo, hi, keys, targets, weights)| {
-                let base = off[lo];
-                let mut counts = Vec::with_capacity(hi - lo);
-                let mut segments = Vec::new();
-                for s in lo..hi {
-                    let (a, b) = (off[s] - base, off[s + 1] - base);
-                    let keys = &mut keys[a..b];
-                    keys.sort_unstable();
-                    let n_before = segments.len();
-                    for (j, key) in keys.iter().enumerate() {
-                        let (group, target, pos) = key.unpack(l);
-                        targets[a + j] = target;
-                        weights[a + j] = by_source[off[s] + pos];
-                        let new_segment = match segments.last() {
-                            Some(&(g, _)) if segments.len() > n_before => g != group,
-                            _ => true,
-                        };
-                        if new_segment {
-                            segments.push((group, base + a + j));
-                        }
-                    }
-                    counts.push(segments.len() - n_before);
-                }
-                // Segment ends and uniform weights, now that the weights are in place.
-                let mut out = Vec::with_capacity(segments.len());
-                let mut i = 0;
-                for s in lo..hi {
-                    let n_seg = counts[s - lo];
-                    for k in i..i + n_seg {
-                        let (group, start) = segments[k];
-                        let end = if k + 1 < i + n_seg {
-                            segments[k + 1].1
-                        } else {
-                            off[s + 1]
-                        };
-                        let w = &weights[start - base..end - base];
-                        let uniform = w.iter().all(|x| x.to_bits() == w[0].to_bits());
-                        out.push(Segment {
-                            delay_steps: (group >> 1) as u32 + self.min_delay,
-                            channel: if group & 1 == 0 {
-                                Channel::Ex
-                            } else {
-                                Channel::In
-                            },
-                            start,
-                            end,
-                            uniform_weight_pa: uniform.then_some(w[0]),
-                        });
-                    }
-                    i += n_seg;
-                }
-                (counts, out)
-            })
+            .map(|piece| self.sort_piece(piece, &by_source))
             .collect();
         let mut seg_offsets = Vec::with_capacity(self.n_neurons + 1);
         seg_offsets.push(0);
         let mut segments = Vec::new();
-        for (counts, segs) in per_chunk {
+        for (counts, segs) in per_piece {
             for c in counts {
                 seg_offsets.push(seg_offsets.last().copied().unwrap_or(0) + c);
             }
             segments.extend(segs);
         }
         (seg_offsets, segments, targets, weights_pa)
+    }
+
+    /// Sorts the keys of sources lo..hi, writes their targets (and weights), and returns the
+    /// number of segments per source and the segments.
+    fn sort_piece<K: CsrKey>(
+        &self,
+        p: SortPiece<'_, K>,
+        by_source: &[f64],
+    ) -> (Vec<usize>, Vec<Segment>) {
+        let (off, l) = (self.edge_offsets, &self.layout);
+        let base = off[p.lo];
+        let mut scratch = Vec::new();
+        let mut counts = Vec::with_capacity(p.hi - p.lo);
+        let mut segments = Vec::new();
+        for s in p.lo..p.hi {
+            let (a, b) = (off[s] - base, off[s + 1] - base);
+            let keys = &mut p.keys[a..b];
+            // Stable by (delay, channel, target): the position bits below keep input order.
+            sort_by_bits(keys, &mut scratch, l.pos_bits, l.target_bits + l.group_bits);
+            let n_before = segments.len();
+            let mut last_group = None;
+            for (j, key) in keys.iter().enumerate() {
+                let (group, target, pos) = key.unpack(l);
+                p.targets[a + j] = target;
+                if !p.weights.is_empty() {
+                    p.weights[a + j] = by_source[off[s] + pos];
+                }
+                if last_group != Some(group) {
+                    last_group = Some(group);
+                    segments.push(Segment {
+                        delay_steps: (group >> 1) as u32 + self.min_delay,
+                        channel: if group & 1 == 0 {
+                            Channel::Ex
+                        } else {
+                            Channel::In
+                        },
+                        start: base + a + j,
+                        end: 0,
+                        uniform_weight_pa: None,
+                    });
+                }
+            }
+            // Segment ends and uniform weights, now that the weights are in place.
+            let n_seg = segments.len() - n_before;
+            for k in n_before..segments.len() {
+                let end = if k + 1 < segments.len() {
+                    segments[k + 1].start
+                } else {
+                    off[s + 1]
+                };
+                let seg = &mut segments[k];
+                seg.end = end;
+                seg.uniform_weight_pa = match &self.source_weight {
+                    Some(w) => Some(w[s]),
+                    None => {
+                        let w = &p.weights[seg.start - base..end - base];
+                        w.iter()
+                            .all(|x| x.to_bits() == w[0].to_bits())
+                            .then_some(w[0])
+                    }
+                };
+            }
+            counts.push(n_seg);
+        }
+        (counts, segments)
     }
 }
 
@@ -599,33 +729,20 @@ mod tests {
         (seg_offsets, segments, targets, weights)
     }
 
-    #[test]
-    fn csr_equals_the_stable_sort_for_both_key_widths() {
-        use rand::{RngExt, SeedableRng};
-        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
-        let n = 300;
-        // Enough edges for several parallel chunks; multapses with different weights, five delays,
-        // both channels within one source, and sources without edges.
-        let edges: Vec<Edge> = (0..120_000)
-            .map(|_| {
-                let source = rng.random_range(0..n as u32 - 20);
-                edge(
-                    source,
-                    rng.random_range(0..40),
-                    [40.0, -160.0, 12.5, -1.0][rng.random_range(0..4)],
-                    [0.1, 0.2, 0.5, 1.0, 2.5][rng.random_range(0..5)],
-                )
-            })
-            .collect();
-        let (seg_offsets, segments, targets, weights) = reference_csr(n, &edges);
+    /// Checks `build` (and `build_csr_keyed` with u128 keys) against [`reference_csr`].
+    fn assert_csr_matches_reference(n: usize, edges: &[Edge]) {
+        let (seg_offsets, segments, targets, weights) = reference_csr(n, edges);
+        let bits = |w: &[f64]| w.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for wide in [false, true] {
-            let net = build_csr_keyed(n, edges.len(), |i| edges[i], 0.1, wide).unwrap();
+            let net =
+                build_csr_keyed(n, edges.len(), |i| edges[i], Known::default(), 0.1, wide).unwrap();
             assert_eq!(net.seg_offsets, seg_offsets, "wide keys: {wide}");
             assert_eq!(net.segments, segments, "wide keys: {wide}");
             assert_eq!(net.targets, targets, "wide keys: {wide}");
-            let bits = |w: &[f64]| w.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            if segments.iter().all(|s| s.uniform_weight_pa.is_some()) && net.weights_pa.is_empty() {
+                continue; // one weight per source: no per-edge weights are kept
+            }
             assert_eq!(bits(&net.weights_pa), bits(&weights), "wide keys: {wide}");
-            assert_eq!((net.min_delay_steps, net.max_delay_steps), (1, 25));
         }
         let cols = EdgeColumns {
             source: &edges.iter().map(|e| e.source).collect::<Vec<_>>(),
@@ -634,6 +751,7 @@ mod tests {
             delay_ms: &edges.iter().map(|e| e.delay_ms).collect::<Vec<_>>(),
         };
         let from_cols = NestNetwork::from_columns(n, cols, 0.1).unwrap();
+        assert_eq!(from_cols.seg_offsets, seg_offsets);
         assert_eq!(from_cols.segments, segments);
         assert_eq!(from_cols.targets, targets);
         let short = EdgeColumns {
@@ -641,6 +759,50 @@ mod tests {
             ..cols
         };
         assert!(NestNetwork::from_columns(n, short, 0.1).is_err());
+    }
+
+    #[test]
+    fn csr_equals_the_stable_sort_for_every_key_width() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+        let n = 300;
+        // Enough edges for several parallel chunks; multapses with different weights, five delays,
+        // both channels within one source, and sources without edges.
+        let mixed: Vec<Edge> = (0..120_000)
+            .map(|_| {
+                edge(
+                    rng.random_range(0..n as u32 - 20),
+                    rng.random_range(0..40),
+                    [40.0, -160.0, 12.5, -1.0][rng.random_range(0..4)],
+                    [0.1, 0.2, 0.5, 1.0, 2.5][rng.random_range(0..5)],
+                )
+            })
+            .collect();
+        assert_csr_matches_reference(n, &mixed);
+        let net = NestNetwork::build(n, &mixed, 0.1).unwrap();
+        assert_eq!((net.min_delay_steps, net.max_delay_steps), (1, 25));
+        // Delays up to 10^6 steps need 21 key bits for (delay, channel): u64 keys.
+        let mut long = mixed.clone();
+        for e in long.iter_mut().step_by(97) {
+            e.delay_ms = 99_999.9;
+        }
+        assert_csr_matches_reference(n, &long);
+        // One weight per source, one delay: the layout of the benchmark networks.
+        let per_source: Vec<Edge> = mixed
+            .iter()
+            .map(|e| {
+                edge(
+                    e.source,
+                    e.target,
+                    if e.source % 3 == 0 { -160.0 } else { 40.0 },
+                    1.0,
+                )
+            })
+            .collect();
+        assert_csr_matches_reference(n, &per_source);
+        let net = NestNetwork::build(n, &per_source, 0.1).unwrap();
+        assert!(net.weights_pa.is_empty());
+        assert_eq!((net.min_delay_steps, net.max_delay_steps), (10, 10));
     }
 
     #[test]

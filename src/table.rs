@@ -320,8 +320,12 @@ impl Table {
 }
 
 fn check_finite(name: &str, v: &[f64]) -> Result<()> {
-    // The fold vectorises; the row is looked up only when there is a bad value.
-    if !v.iter().fold(true, |ok, x| ok & x.is_finite()) {
+    // Vectorised folds over chunks in parallel; the row is looked up only when there is a bad
+    // value.
+    if !v
+        .par_chunks(1 << 16)
+        .all(|c| c.iter().fold(true, |ok, x| ok & x.is_finite()))
+    {
         let row = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
         bail!(
             "column `{name}` row {row}: {} is not a finite number",

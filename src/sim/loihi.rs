@@ -14,7 +14,10 @@ use anyhow::{bail, ensure, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
 
-use super::radix::{sort_by_bits, RadixKey};
+use super::csr::{
+    all_below, count_by_source, group_by_source, sort_by_bits, source_pieces, split_by_pieces,
+    RadixKey,
+};
 
 /// Decays are counted in 1/4096; a decay of 4096 clears the variable every step.
 pub const DECAY_UNITY_4096: u16 = 4096;
@@ -233,8 +236,9 @@ impl SynapseStore {
             target.len(),
             weight_mantissa.len()
         );
-        // Column-wise checks vectorise; rows are examined one by one only when one fails.
-        let below_n = |ids: &[u32]| ids.iter().copied().max().is_none_or(|x| x < n_neurons);
+        // Column-wise checks (vectorised, in parallel); rows are examined one by one only when one
+        // fails, for the error message.
+        let below_n = |ids: &[u32]| all_below(ids, n_neurons as usize);
         let (lo, hi) = weight_mantissa
             .iter()
             .fold((0i16, 0i16), |(lo, hi), &w| (lo.min(w), hi.max(w)));
@@ -293,13 +297,7 @@ impl SynapseStore {
                 .collect();
             checks.into_iter().collect::<Result<()>>()?;
         }
-        let mut raw_start = vec![0usize; n + 1];
-        for i in 0..m {
-            raw_start[edge(i).0 as usize + 1] += 1;
-        }
-        for i in 0..n {
-            raw_start[i + 1] += raw_start[i];
-        }
+        let (raw_start, _) = count_by_source(n, m, &|row| edge(row).0, || (), |_, _, _| {});
         let target_bits = bits_for(n_neurons.saturating_sub(1));
         let (row_start, targets, weights) =
             if !force_wide_keys && target_bits + WEIGHT_KEY_BITS <= u32::BITS {
@@ -369,10 +367,10 @@ macro_rules! synapse_key {
 synapse_key!(u32);
 synapse_key!(u64);
 
-/// Counting sort by source into keys, then each row sorted and merged (one entry per target with
-/// the summed weight, zero sums dropped, a sum beyond i16 kept as several entries so the total
-/// stays exact). Rows go in parallel pieces of about 2^15 synapses, each written where its raw
-/// rows were (a merged row is never longer), then the pieces are moved together.
+/// Grouping by source into keys, then each row sorted and merged (one entry per target with the
+/// summed weight, zero sums dropped, a sum beyond i16 kept as several entries so the total stays
+/// exact). Each worker's piece of rows is merged where its raw rows were (a merged row is never
+/// longer), then the pieces are moved together.
 fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
     n: usize,
     m: usize,
@@ -380,38 +378,22 @@ fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
     target_bits: u32,
     edge: &F,
 ) -> (Vec<usize>, Vec<u32>, Vec<i16>) {
-    const PIECE: usize = 1 << 15;
-    let mut raw = vec![K::default(); m];
-    let mut fill = raw_start[..n].to_vec();
-    for i in 0..m {
-        let (source, target, weight) = edge(i);
-        raw[fill[source as usize]] = K::pack(target, weight);
-        fill[source as usize] += 1;
-    }
-    let mut bounds = vec![0usize];
-    for s in 0..n {
-        if raw_start[s + 1] - raw_start[*bounds.last().unwrap_or(&0)] >= PIECE {
-            bounds.push(s + 1);
-        }
-    }
-    if *bounds.last().unwrap_or(&0) < n {
-        bounds.push(n);
-    }
+    let pieces = source_pieces(raw_start);
+    let mut raw = group_by_source(raw_start, &pieces, &|row| edge(row).0, &|row, _| {
+        let (_, target, weight) = edge(row);
+        K::pack(target, weight)
+    });
     let mut targets = vec![0u32; m];
     let mut weights = vec![0i16; m];
-    let mut pieces = Vec::with_capacity(bounds.len());
-    let (mut k_rest, mut t_rest, mut w_rest) = (&mut raw[..], &mut targets[..], &mut weights[..]);
-    for b in bounds.windows(2) {
-        let len = raw_start[b[1]] - raw_start[b[0]];
-        let (k, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
-        let (t, tr) = std::mem::take(&mut t_rest).split_at_mut(len);
-        let (w, wr) = std::mem::take(&mut w_rest).split_at_mut(len);
-        (k_rest, t_rest, w_rest) = (kr, tr, wr);
-        pieces.push((b[0], b[1], k, t, w));
-    }
-    let merged_len: Vec<Vec<usize>> = pieces
+    let work: Vec<_> = split_by_pieces(&mut raw, raw_start, &pieces, 1)
+        .into_iter()
+        .zip(split_by_pieces(&mut targets, raw_start, &pieces, 1))
+        .zip(split_by_pieces(&mut weights, raw_start, &pieces, 1))
+        .zip(&pieces)
+        .collect();
+    let merged_len: Vec<Vec<usize>> = work
         .into_par_iter()
-        .map(|(lo, hi, keys, targets, weights)| {
+        .map(|(((keys, targets), weights), &(lo, hi))| {
             let base = raw_start[lo];
             let mut write = 0;
             let mut scratch = Vec::new();
@@ -446,8 +428,8 @@ fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
     // Move each piece's merged rows down to their final place (never to the right).
     let mut row_start = Vec::with_capacity(n + 1);
     row_start.push(0);
-    for (b, lens) in bounds.windows(2).zip(&merged_len) {
-        let (from, to) = (raw_start[b[0]], *row_start.last().unwrap_or(&0));
+    for (&(lo, _), lens) in pieces.iter().zip(&merged_len) {
+        let (from, to) = (raw_start[lo], *row_start.last().unwrap_or(&0));
         let len: usize = lens.iter().sum();
         targets.copy_within(from..from + len, to);
         weights.copy_within(from..from + len, to);
@@ -455,6 +437,8 @@ fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
             row_start.push(row_start.last().copied().unwrap_or(0) + l);
         }
     }
+    // Sources after the last piece (none: the pieces cover every source).
+    debug_assert_eq!(row_start.len(), n + 1);
     let total = row_start[n];
     targets.truncate(total);
     weights.truncate(total);

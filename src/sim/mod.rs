@@ -12,7 +12,7 @@ pub mod loihi;
 pub mod nest;
 pub mod pooling;
 pub mod protocol;
-mod radix;
+mod csr;
 pub mod simulate_cli;
 pub mod stage;
 pub mod timing_stage;

@@ -174,8 +174,8 @@ fn col<T>(path: &Path, r: Result<T>) -> Result<T> {
 }
 
 fn check_ids(path: &Path, name: &str, ids: &[u32], n: u32) -> Result<()> {
-    // The maximum vectorises; the row is looked up only when there is a bad one.
-    if ids.iter().copied().max().is_some_and(|m| m >= n) {
+    // Vectorised and parallel; the row is looked up only when there is a bad one.
+    if !super::csr::all_below(ids, n as usize) {
         let row = ids.iter().position(|&i| i >= n).unwrap_or(0);
         bail!(
             "{}: column `{name}` row {row}: neuron {} is not below --neurons {n}",

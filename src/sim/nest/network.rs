@@ -3,7 +3,10 @@
 use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 
-use crate::sim::radix::{sort_by_bits, RadixKey};
+use crate::sim::csr::{
+    all_below, all_finite, all_same_bits, count_by_source, group_by_source, sort_by_bits,
+    source_pieces, split_by_pieces, RadixKey,
+};
 
 use super::params::TimeGrid;
 
@@ -112,26 +115,13 @@ impl NestNetwork {
             edges.weight_pa.len(),
             edges.delay_ms.len()
         );
-        // Column-wise checks vectorise; rows are examined one by one only when one fails.
-        let below_n = |ids: &[u32]| {
-            ids.iter()
-                .copied()
-                .max()
-                .is_none_or(|x| (x as usize) < n_neurons)
-        };
-        let finite = edges
-            .weight_pa
-            .iter()
-            .fold(true, |ok, w| ok & w.is_finite());
-        let d0 = edges.delay_ms.first().map(|d| d.to_bits());
+        // Column-wise checks (vectorised, in parallel); rows are examined one by one only when one
+        // fails, for the error message.
         let known = Known {
-            ids_and_weights_valid: below_n(edges.source) && below_n(edges.target) && finite,
-            uniform_delay: d0.is_some_and(|d0| {
-                edges
-                    .delay_ms
-                    .iter()
-                    .fold(true, |same, d| same & (d.to_bits() == d0))
-            }),
+            ids_and_weights_valid: all_below(edges.source, n_neurons)
+                && all_below(edges.target, n_neurons)
+                && all_finite(edges.weight_pa),
+            uniform_delay: all_same_bits(edges.delay_ms),
         };
         build_csr(
             n_neurons,
@@ -352,20 +342,29 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
     // Edges per source and, in the same pass, whether each source's weights are all bitwise equal
     // (the usual case: one weight per source population). Then no per-edge weight is stored.
     const UNSEEN: u64 = u64::MAX; // a NaN: weights are finite here
-    let mut edge_offsets = vec![0usize; n_neurons + 1];
+    let (edge_offsets, chunk_weights) = count_by_source(
+        n_neurons,
+        m,
+        &|row| edge(row).source,
+        || (vec![UNSEEN; n_neurons], true),
+        |(bits, same): &mut (Vec<u64>, bool), row, s| {
+            let w = edge(row).weight_pa.to_bits();
+            *same &= bits[s] == UNSEEN || bits[s] == w;
+            bits[s] = w;
+        },
+    );
     let mut source_weight_bits = vec![UNSEEN; n_neurons];
     let mut weight_per_source = true;
-    for i in 0..m {
-        let e = edge(i);
-        let s = e.source as usize;
-        edge_offsets[s + 1] += 1;
-        let (seen, w) = (source_weight_bits[s], e.weight_pa.to_bits());
-        source_weight_bits[s] = w;
-        weight_per_source &= seen == UNSEEN || seen == w;
+    for (bits, same) in &chunk_weights {
+        weight_per_source &= same;
+        for (all, &b) in source_weight_bits.iter_mut().zip(bits) {
+            weight_per_source &= *all == UNSEEN || b == UNSEEN || *all == b;
+            if b != UNSEEN {
+                *all = b;
+            }
+        }
     }
-    for s in 0..n_neurons {
-        edge_offsets[s + 1] += edge_offsets[s];
-    }
+    drop(chunk_weights);
     let max_degree = (0..n_neurons)
         .map(|s| edge_offsets[s + 1] - edge_offsets[s])
         .max()
@@ -377,8 +376,8 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
     };
     let csr = Csr {
         n_neurons,
-        m,
         edge_offsets: &edge_offsets,
+        pieces: source_pieces(&edge_offsets),
         delays: &delays,
         min_delay,
         layout,
@@ -414,9 +413,10 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
 /// What the sort of the edges by (source, delay, channel, target, input order) needs.
 struct Csr<'a> {
     n_neurons: usize,
-    m: usize,
     /// Edge range of every source after the counting sort.
     edge_offsets: &'a [usize],
+    /// Source ranges, one per worker.
+    pieces: Vec<(usize, usize)>,
     delays: &'a Delays,
     min_delay: u32,
     layout: KeyLayout,
@@ -436,72 +436,54 @@ struct SortPiece<'a, K> {
 }
 
 impl Csr<'_> {
-    /// Source ranges whose edges add up to about [`BUILD_CHUNK`]: the parallel work items.
-    fn source_chunks(&self) -> Vec<(usize, usize)> {
-        let mut chunks = Vec::new();
-        let mut lo = 0;
-        for s in 0..self.n_neurons {
-            if self.edge_offsets[s + 1] - self.edge_offsets[lo] >= BUILD_CHUNK {
-                chunks.push((lo, s + 1));
-                lo = s + 1;
-            }
-        }
-        if lo < self.n_neurons {
-            chunks.push((lo, self.n_neurons));
-        }
-        chunks
-    }
-
     fn sorted<K: CsrKey, F: Fn(usize) -> Edge + Sync>(&self, edge: &F) -> CsrParts {
         debug_assert!(
             self.layout.pos_bits + self.layout.target_bits + self.layout.group_bits <= K::BITS
         );
-        let (m, off, l) = (self.m, self.edge_offsets, &self.layout);
-        let per_edge_weights = self.source_weight.is_none();
-        // Counting sort by source (stable); the key carries the edge's position among its
+        let (off, l, pieces) = (self.edge_offsets, &self.layout, &self.pieces[..]);
+        let m = off[self.n_neurons];
+        let source = |row| edge(row).source;
+        // Grouped by source in input order; the key carries the edge's position among its
         // source's rows, `by_source` its weight (only needed without a weight per source).
-        let mut keys = vec![K::default(); m];
-        let mut by_source = vec![0.0f64; if per_edge_weights { m } else { 0 }];
-        let mut fill = off[..self.n_neurons].to_vec();
-        for row in 0..m {
+        let mut keys = group_by_source(off, pieces, &source, &|row, pos| {
             let e = edge(row);
-            let s = e.source as usize;
-            let at = fill[s];
-            fill[s] += 1;
-            keys[at] = K::pack(
+            K::pack(
                 l,
                 self.delays.of(row) - self.min_delay,
                 Channel::of_weight(e.weight_pa),
                 e.target,
-                at - off[s],
-            );
-            if per_edge_weights {
-                by_source[at] = e.weight_pa;
-            }
-        }
+                pos,
+            )
+        });
+        let per_edge_weights = self.source_weight.is_none();
+        let by_source = if per_edge_weights {
+            group_by_source(off, pieces, &source, &|row, _| edge(row).weight_pa)
+        } else {
+            Vec::new()
+        };
         let mut targets = vec![0u32; m];
         // Without a weight per source, `weights_pa` is the per-edge weight in CSR order; with one,
         // every segment is uniform and delivery never reads it, so it stays empty.
         let mut weights_pa = vec![0.0f64; if per_edge_weights { m } else { 0 }];
-        let mut pieces = Vec::new();
-        let (mut k_rest, mut t_rest, mut w_rest) =
-            (&mut keys[..], &mut targets[..], &mut weights_pa[..]);
-        for (lo, hi) in self.source_chunks() {
-            let len = off[hi] - off[lo];
-            let (keys, kr) = std::mem::take(&mut k_rest).split_at_mut(len);
-            let (targets, tr) = std::mem::take(&mut t_rest).split_at_mut(len);
-            let (weights, wr) =
-                std::mem::take(&mut w_rest).split_at_mut(if per_edge_weights { len } else { 0 });
-            (k_rest, t_rest, w_rest) = (kr, tr, wr);
-            pieces.push(SortPiece {
+        let work: Vec<SortPiece<K>> = split_by_pieces(&mut keys, off, pieces, 1)
+            .into_iter()
+            .zip(split_by_pieces(&mut targets, off, pieces, 1))
+            .zip(split_by_pieces(
+                &mut weights_pa,
+                off,
+                pieces,
+                per_edge_weights as usize,
+            ))
+            .zip(pieces)
+            .map(|(((keys, targets), weights), &(lo, hi))| SortPiece {
                 lo,
                 hi,
                 keys,
                 targets,
                 weights,
-            });
-        }
-        let per_piece: Vec<(Vec<usize>, Vec<Segment>)> = pieces
+            })
+            .collect();
+        let per_piece: Vec<(Vec<usize>, Vec<Segment>)> = work
             .into_par_iter()
             .map(|piece| self.sort_piece(piece, &by_source))
             .collect();

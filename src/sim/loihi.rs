@@ -11,7 +11,13 @@
 //! 7. this step's spikes enter step 1 of step k+1.
 
 use anyhow::{bail, ensure, Result};
+use rayon::prelude::*;
 use std::sync::Arc;
+
+use super::csr::{
+    all_below, count_by_source, group_by_source, sort_by_bits, source_pieces, split_by_pieces,
+    RadixKey,
+};
 
 /// Decays are counted in 1/4096; a decay of 4096 clears the variable every step.
 pub const DECAY_UNITY_4096: u16 = 4096;
@@ -213,59 +219,92 @@ impl SynapseStore {
     /// Builds the CSR from `(source, target, weight_mantissa)` rows. Repeated (source, target)
     /// pairs add up, like parallel synapses on the chip.
     pub fn from_edges(n_neurons: u32, edges: &[(u32, u32, i16)]) -> Result<Self> {
+        Self::build(n_neurons, edges.len(), |i| edges[i], false)
+    }
+
+    /// [`SynapseStore::from_edges`] on parallel columns (no intermediate row vector).
+    pub fn from_columns(
+        n_neurons: u32,
+        source: &[u32],
+        target: &[u32],
+        weight_mantissa: &[i16],
+    ) -> Result<Self> {
+        ensure!(
+            target.len() == source.len() && weight_mantissa.len() == source.len(),
+            "synapse columns differ in length: source {}, target {}, weight {}",
+            source.len(),
+            target.len(),
+            weight_mantissa.len()
+        );
+        // Column-wise checks (vectorised, in parallel); rows are examined one by one only when one
+        // fails, for the error message.
+        let below_n = |ids: &[u32]| all_below(ids, n_neurons as usize);
+        let (lo, hi) = weight_mantissa
+            .iter()
+            .fold((0i16, 0i16), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+        let valid =
+            below_n(source) && below_n(target) && lo >= WEIGHT_MANT_MIN && hi <= WEIGHT_MANT_MAX;
+        Self::build(
+            n_neurons,
+            source.len(),
+            |i| (source[i], target[i], weight_mantissa[i]),
+            valid,
+        )
+    }
+
+    /// `valid`: the caller has checked every row.
+    fn build<F: Fn(usize) -> (u32, u32, i16) + Sync>(
+        n_neurons: u32,
+        m: usize,
+        edge: F,
+        valid: bool,
+    ) -> Result<Self> {
+        Self::build_keyed(n_neurons, m, edge, valid, false)
+    }
+
+    /// `force_wide_keys` (tests): sort u64 keys even where u32 ones would do.
+    fn build_keyed<F: Fn(usize) -> (u32, u32, i16) + Sync>(
+        n_neurons: u32,
+        m: usize,
+        edge: F,
+        valid: bool,
+        force_wide_keys: bool,
+    ) -> Result<Self> {
+        const CHUNK: usize = 1 << 15;
         let n = n_neurons as usize;
-        let mut out_degree = vec![0usize; n + 1];
-        for (row, &(source, target, weight)) in edges.iter().enumerate() {
-            ensure!(
-                source < n_neurons,
-                "synapse row {row}: source {source} is not a neuron id (expected 0..{n_neurons})"
-            );
-            ensure!(
-                target < n_neurons,
-                "synapse row {row}: target {target} is not a neuron id (expected 0..{n_neurons})"
-            );
-            ensure!(
-                (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&weight),
-                "synapse row {row} ({source} -> {target}): weight mantissa {weight} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}"
-            );
-            out_degree[source as usize + 1] += 1;
+        if !valid {
+            // Row by row in parallel chunks; the error of the first bad row wins.
+            let checks: Vec<Result<()>> = (0..m.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|c| {
+                    for row in c * CHUNK..((c + 1) * CHUNK).min(m) {
+                        let (source, target, weight) = edge(row);
+                        ensure!(
+                            source < n_neurons,
+                            "synapse row {row}: source {source} is not a neuron id (expected 0..{n_neurons})"
+                        );
+                        ensure!(
+                            target < n_neurons,
+                            "synapse row {row}: target {target} is not a neuron id (expected 0..{n_neurons})"
+                        );
+                        ensure!(
+                            (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&weight),
+                            "synapse row {row} ({source} -> {target}): weight mantissa {weight} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}"
+                        );
+                    }
+                    Ok(())
+                })
+                .collect();
+            checks.into_iter().collect::<Result<()>>()?;
         }
-        // Counting sort by source, then sort each row by target so duplicates are adjacent.
-        for i in 0..n {
-            out_degree[i + 1] += out_degree[i];
-        }
-        let raw_start = out_degree;
-        let mut fill = raw_start.clone();
-        let mut raw = vec![(0u32, 0i16); edges.len()];
-        for &(source, target, weight) in edges {
-            raw[fill[source as usize]] = (target, weight);
-            fill[source as usize] += 1;
-        }
-        let mut row_start = Vec::with_capacity(n + 1);
-        let mut targets = Vec::with_capacity(edges.len());
-        let mut weights = Vec::with_capacity(edges.len());
-        row_start.push(0);
-        for s in 0..n {
-            let row = &mut raw[raw_start[s]..raw_start[s + 1]];
-            row.sort_unstable();
-            let mut i = 0;
-            while i < row.len() {
-                let target = row[i].0;
-                let mut sum = 0i64;
-                while i < row.len() && row[i].0 == target {
-                    sum += row[i].1 as i64;
-                    i += 1;
-                }
-                // A merged weight beyond i16 is kept as several entries: the sum stays exact.
-                while sum != 0 {
-                    let part = sum.clamp(i16::MIN as i64, i16::MAX as i64);
-                    targets.push(target);
-                    weights.push(part as i16);
-                    sum -= part;
-                }
-            }
-            row_start.push(targets.len());
-        }
+        let (raw_start, _) = count_by_source(n, m, &|row| edge(row).0, || (), |_, _, _| {});
+        let target_bits = bits_for(n_neurons.saturating_sub(1));
+        let (row_start, targets, weights) =
+            if !force_wide_keys && target_bits + WEIGHT_KEY_BITS <= u32::BITS {
+                merge_rows::<u32, _>(n, m, &raw_start, target_bits, &edge)
+            } else {
+                merge_rows::<u64, _>(n, m, &raw_start, target_bits, &edge)
+            };
         Ok(Self {
             n_neurons,
             row_start,
@@ -289,6 +328,121 @@ impl SynapseStore {
         let range = self.row_start[s]..self.row_start[s + 1];
         (&self.targets[range.clone()], &self.weights[range])
     }
+}
+
+fn bits_for(max_value: u32) -> u32 {
+    u32::BITS - max_value.leading_zeros()
+}
+
+/// Bits for a weight mantissa in a sort key (−256..=255 offset by 256).
+const WEIGHT_KEY_BITS: u32 = 9;
+
+/// A synapse packed as `target << 9 | (weight + 256)`: sorting a row's keys by target puts its
+/// duplicates side by side (their order does not matter: the sum is exact). u32 when the target
+/// fits.
+trait SynapseKey: Copy + Ord + Send + Sync + Default {
+    fn pack(target: u32, weight: i16) -> Self;
+    fn target(self) -> u32;
+    fn weight(self) -> i16;
+}
+
+macro_rules! synapse_key {
+    ($t:ty) => {
+        impl SynapseKey for $t {
+            #[inline(always)]
+            fn pack(target: u32, weight: i16) -> Self {
+                ((target as $t) << WEIGHT_KEY_BITS) | (weight as i32 - WEIGHT_MANT_MIN as i32) as $t
+            }
+            #[inline(always)]
+            fn target(self) -> u32 {
+                (self >> WEIGHT_KEY_BITS) as u32
+            }
+            #[inline(always)]
+            fn weight(self) -> i16 {
+                (self & ((1 << WEIGHT_KEY_BITS) - 1)) as i16 + WEIGHT_MANT_MIN
+            }
+        }
+    };
+}
+synapse_key!(u32);
+synapse_key!(u64);
+
+/// Grouping by source into keys, then each row sorted and merged (one entry per target with the
+/// summed weight, zero sums dropped, a sum beyond i16 kept as several entries so the total stays
+/// exact). Each worker's piece of rows is merged where its raw rows were (a merged row is never
+/// longer), then the pieces are moved together.
+fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
+    n: usize,
+    m: usize,
+    raw_start: &[usize],
+    target_bits: u32,
+    edge: &F,
+) -> (Vec<usize>, Vec<u32>, Vec<i16>) {
+    let pieces = source_pieces(raw_start);
+    let mut raw = group_by_source(raw_start, &pieces, &|row| edge(row).0, &|row, _| {
+        let (_, target, weight) = edge(row);
+        K::pack(target, weight)
+    });
+    let mut targets = vec![0u32; m];
+    let mut weights = vec![0i16; m];
+    let work: Vec<_> = split_by_pieces(&mut raw, raw_start, &pieces, 1)
+        .into_iter()
+        .zip(split_by_pieces(&mut targets, raw_start, &pieces, 1))
+        .zip(split_by_pieces(&mut weights, raw_start, &pieces, 1))
+        .zip(&pieces)
+        .collect();
+    let merged_len: Vec<Vec<usize>> = work
+        .into_par_iter()
+        .map(|(((keys, targets), weights), &(lo, hi))| {
+            let base = raw_start[lo];
+            let mut write = 0;
+            let mut scratch = Vec::new();
+            (lo..hi)
+                .map(|s| {
+                    let row = &mut keys[raw_start[s] - base..raw_start[s + 1] - base];
+                    sort_by_bits(row, &mut scratch, WEIGHT_KEY_BITS, target_bits);
+                    let before = write;
+                    let mut read = 0;
+                    while read < row.len() {
+                        let target = row[read].target();
+                        let mut sum = 0i64;
+                        while read < row.len() && row[read].target() == target {
+                            sum += row[read].weight() as i64;
+                            read += 1;
+                        }
+                        // A target's k keys (|weight| ≤ 256 each) give at most
+                        // ⌈256·k / 32767⌉ ≤ k entries: the piece never overflows.
+                        while sum != 0 {
+                            let part = sum.clamp(i16::MIN as i64, i16::MAX as i64);
+                            targets[write] = target;
+                            weights[write] = part as i16;
+                            write += 1;
+                            sum -= part;
+                        }
+                    }
+                    write - before
+                })
+                .collect()
+        })
+        .collect();
+    // Move each piece's merged rows down to their final place (never to the right).
+    let mut row_start = Vec::with_capacity(n + 1);
+    row_start.push(0);
+    for (&(lo, _), lens) in pieces.iter().zip(&merged_len) {
+        let (from, to) = (raw_start[lo], *row_start.last().unwrap_or(&0));
+        let len: usize = lens.iter().sum();
+        targets.copy_within(from..from + len, to);
+        weights.copy_within(from..from + len, to);
+        for l in lens {
+            row_start.push(row_start.last().copied().unwrap_or(0) + l);
+        }
+    }
+    // Sources after the last piece (none: the pieces cover every source).
+    debug_assert_eq!(row_start.len(), n + 1);
+    let total = row_start[n];
+    targets.truncate(total);
+    weights.truncate(total);
+    (row_start, targets, weights)
 }
 
 /// Per-prototype constants of the step, precomputed once.
@@ -609,6 +763,18 @@ pub fn simulate(
     record_state: bool,
 ) -> Result<SimulationOutput> {
     let store = SynapseStore::from_edges(n_neurons, synapses)?;
+    simulate_store(store, params, external, steps, record_state)
+}
+
+/// [`simulate`] on synapses already in CSR form.
+pub fn simulate_store(
+    store: SynapseStore,
+    params: &NeuronParams,
+    external: &[(u32, u32, i32)],
+    steps: u32,
+    record_state: bool,
+) -> Result<SimulationOutput> {
+    let n_neurons = store.n_neurons();
     let mut sim = LoihiSim::new(Arc::new(LoihiNetwork::new(store, params)?));
     for (row, &(step, neuron, weight)) in external.iter().enumerate() {
         ensure!(

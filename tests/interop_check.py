@@ -3,7 +3,7 @@ docs/artifacts.md's schema table.
 
 Usage: python interop_check.py CACHE_DIR docs/artifacts.md
 
-For each stage directory's current artifact (latest.json), every .parquet file must be documented
+For each stage directory's committed artifact (every <key>/manifest.json), every .parquet file must be documented
 in the table between <!-- schema:start --> and <!-- schema:end -->, and
 
 * pyarrow reads exactly the documented columns, in order, with the documented Arrow types (`?`

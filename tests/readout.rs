@@ -1,6 +1,8 @@
 //! The read-out on the real pipeline (default config): shapes and invariants of every artifact
-//! of `readout[net]` and `readout_summary`, every statistic recomputed from the tables it was
-//! derived from, the figures, and a snapshot of every reported number.
+//! of `readout[net]` and `readout_summary`; the least-squares cells' NRMSEs against numpy and
+//! every statistic against scipy (`tests/vectors/readout/paper_networks.json`, made from this
+//! pipeline's spikes by `tools/readout_paper_vectors.py`); NRMSE and smoothing against their
+//! closed forms; the figures; and a snapshot of every reported number.
 
 mod common;
 use common::*;
@@ -8,12 +10,8 @@ use common::*;
 use std::collections::BTreeMap;
 
 use aniso::numbers::Numbers;
-use aniso::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
-use aniso::stats::metrics::error_metrics;
-use aniso::stats::savgol::savgol_filter;
-use aniso::stats::ttest::ttest_ind;
-use aniso::stats::Alternative;
 use aniso::table::Table;
+use serde_json::Value;
 
 const NETS: [&str; 2] = ["anisotropic", "random"];
 const TASKS: [&str; 2] = ["representation", "generalisation"];
@@ -73,6 +71,58 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-13 * b.abs().max(1e-300)
 }
 
+fn range(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - v.iter().cloned().fold(f64::INFINITY, f64::min)
+}
+
+/// The paper's NRMSE: RMSE over the range (max − min) of the target.
+fn nrmse_closed_form(target: &[f64], pred: &[f64]) -> f64 {
+    let mse = target
+        .iter()
+        .zip(pred)
+        .map(|(t, p)| (t - p).powi(2))
+        .sum::<f64>()
+        / target.len() as f64;
+    mse.sqrt() / range(target)
+}
+
+/// Savitzky–Golay (21, 1) with scipy's `mode="interp"` in closed form: inside, the value of the
+/// least-squares line through 21 points at their centre is their mean; the first and last 10
+/// points take the line through the first / last 21 points.
+fn savgol_21_1(y: &[f64]) -> Vec<f64> {
+    let n = y.len();
+    let line = |start: usize, at: usize| {
+        let xs: Vec<f64> = (0..21).map(|k| k as f64).collect();
+        let w = &y[start..start + 21];
+        let (mx, my) = (10.0, w.iter().sum::<f64>() / 21.0);
+        let slope = xs
+            .iter()
+            .zip(w)
+            .map(|(x, v)| (x - mx) * (v - my))
+            .sum::<f64>()
+            / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+        my + slope * (at as f64 - mx)
+    };
+    (0..n)
+        .map(|i| match i {
+            i if i < 10 => line(0, i),
+            i if i >= n - 10 => line(n - 21, i - (n - 21)),
+            i => y[i - 10..=i + 10].iter().sum::<f64>() / 21.0,
+        })
+        .collect()
+}
+
+fn paper_vectors() -> Value {
+    let path = vectors_dir().join("readout/paper_networks.json");
+    serde_json::from_str(&std::fs::read_to_string(&path).expect("paper_networks.json")).unwrap()
+}
+
+/// |a − e| ≤ tol · max(|e|, 1e-300).
+fn rel_close(a: f64, e: f64, tol: f64) -> bool {
+    (a - e).abs() <= tol * e.abs().max(1e-300)
+}
+
 #[test]
 fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
     let ws = Workspace::new(&[]);
@@ -93,6 +143,7 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
             .collect()
     };
 
+    let vectors = paper_vectors();
     let mut snapshot: BTreeMap<String, String> = BTreeMap::new();
     let mut nrmse_of: BTreeMap<(String, String, String), Vec<f64>> = BTreeMap::new();
     for net in NETS {
@@ -109,10 +160,15 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
                 "{net} {task} {readout}: targets are the trajectories stage's"
             );
             assert!(pred.iter().all(|v| v.is_finite()));
-            assert_eq!(
-                smooth,
-                &savgol_filter(pred, 21, 1).unwrap(),
-                "smoothing is Savitzky–Golay (21, 1) of the prediction"
+            let closed = savgol_21_1(pred);
+            let err = smooth
+                .iter()
+                .zip(&closed)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                err <= 1e-12 * range(pred).max(1e-3),
+                "{net} {task} {readout}: smoothing is Savitzky–Golay (21, 1) of the prediction ({err:e})"
             );
         }
 
@@ -130,10 +186,11 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
         for i in 0..84 {
             let (t, p, _) =
                 &series[&(task[i].clone(), readout[i].clone(), traj[i], dim[i].clone())];
-            assert_eq!(
+            assert!(
+                close(value[i], nrmse_closed_form(t, p)),
+                "NRMSE = RMSE / range of the target: {} vs {}",
                 value[i],
-                error_metrics(t, p).unwrap().nrmse_range,
-                "NRMSE = RMSE / range of the target"
+                nrmse_closed_form(t, p)
             );
             nrmse_of
                 .entry((net.into(), task[i].clone(), readout[i].clone()))
@@ -159,25 +216,49 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
                 snapshot.insert(format!("{net}/nrmse_sd_{cell}"), sig(sd, 3));
             }
         }
-        let res = &nrmse_of[&(net.to_string(), "generalisation".into(), "reservoir".into())];
-        let pool = &nrmse_of[&(net.to_string(), "generalisation".into(), "pool".into())];
-        let t = ttest_ind(res, pool, true, Alternative::TwoSided);
-        let legacy = mannwhitneyu_legacy(res, pool).unwrap();
-        let modern = mannwhitneyu(res, pool, true, Alternative::TwoSided, MwuMethod::Auto).unwrap();
+        // The least-squares cells against numpy, fitted from the same spikes.
+        let expected = &vectors["networks"][net];
+        for (cell, want) in expected["cells"].as_object().unwrap() {
+            let (task, readout) = cell.split_once('_').unwrap();
+            let got = &nrmse_of[&(net.to_string(), task.to_string(), readout.to_string())];
+            let want: Vec<f64> = want["nrmse"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let worst = got
+                .iter()
+                .zip(&want)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= 1e-11,
+                "{net} {cell}: max |NRMSE − numpy's| = {worst:e}"
+            );
+        }
+        // Every statistic against scipy on the stage's own NRMSEs.
         let name = |s: &str| format!("{s}_generalisation_reservoir_vs_pool");
-        for (stat, conv, want) in [
-            ("ttest_t", "", t.statistic),
-            ("ttest_p", "", t.pvalue),
-            ("mwu_U", "paper", legacy.statistic),
-            ("mwu_p", "paper", legacy.pvalue),
-            ("mwu_U", "modern", modern.statistic),
-            ("mwu_p", "modern", modern.pvalue),
+        let want = &expected["reservoir_vs_pool"];
+        for (stat, conv, key) in [
+            ("ttest_t", "", "ttest_t"),
+            ("ttest_p", "", "ttest_p"),
+            ("mwu_U", "paper", "mwu_U_paper"),
+            ("mwu_p", "paper", "mwu_p_paper"),
+            ("mwu_U", "modern", "mwu_U_modern"),
+            ("mwu_p", "modern", "mwu_p_modern"),
         ] {
             let got = numbers
                 .get(&name(stat), n, conv)
                 .unwrap_or_else(|| panic!("{net}: {} [{conv}] missing", name(stat)));
-            assert_eq!(got, want, "{net} {} [{conv}]", name(stat));
+            let e = want[key].as_f64().unwrap();
             // U is a count (or half-count with ties): exact.
+            let ok = if stat.ends_with("_U") {
+                got == e
+            } else {
+                rel_close(got, e, 1e-10)
+            };
+            assert!(ok, "{net} {} [{conv}]: {got:e} vs scipy {e:e}", name(stat));
             let shown = if stat.ends_with("_U") {
                 format!("{got}")
             } else {
@@ -238,6 +319,17 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
                 fits.u32s("rank").unwrap()[i],
                 fits.u32s("converged_outputs").unwrap()[i],
             );
+            if !en {
+                let want =
+                    &vectors["networks"][net]["cells"][format!("{}_{}", ft[i], fr[i])]["rank"];
+                assert_eq!(
+                    u64::from(rank),
+                    want.as_u64().unwrap(),
+                    "{net} {} {}: numpy's rank",
+                    ft[i],
+                    fr[i]
+                );
+            }
             let detail = if en {
                 format!("sweeps {}, converged {converged}/21", sweeps[i])
             } else {
@@ -254,19 +346,14 @@ fn readout_artifacts_are_consistent_and_every_number_is_pinned() {
     assert_eq!(summary.rows.len(), 8);
     for task in TASKS {
         for readout in READOUTS {
-            let key = |net: &str| {
-                nrmse_of[&(net.to_string(), task.to_string(), readout.to_string())].clone()
-            };
-            let t = ttest_ind(
-                &key("random"),
-                &key("anisotropic"),
-                true,
-                Alternative::TwoSided,
-            );
-            for (stat, want) in [("t", t.statistic), ("p", t.pvalue)] {
+            for stat in ["t", "p"] {
                 let name = format!("ttest_{stat}_{task}_{readout}_random_vs_anisotropic");
-                assert_eq!(summary.get(&name, None, ""), Some(want), "{name}");
-                snapshot.insert(format!("summary/{name}"), sig(want, 4));
+                let got = summary
+                    .get(&name, None, "")
+                    .unwrap_or_else(|| panic!("{name} missing"));
+                let e = vectors["summary"][&name].as_f64().unwrap();
+                assert!(rel_close(got, e, 1e-10), "{name}: {got:e} vs scipy {e:e}");
+                snapshot.insert(format!("summary/{name}"), sig(got, 4));
             }
         }
     }

@@ -14,12 +14,12 @@ mod common;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+/// Markdown files written outside the repository and named in code and docs: a sweep stage's
+/// `section.md` in its cache artifact, `tools/bench.sh`'s `bench.md` in its work directory.
+const GENERATED_IN_THE_CACHE: [&str; 2] = ["section.md", "bench.md"];
+
 /// Path fragments that point outside the repository (built by concatenation so that this file does
 /// not contain them itself).
-/// Markdown files that stages write into their cache artifacts (named in code and docs, never
-/// in the repository).
-const GENERATED_IN_THE_CACHE: [&str; 1] = ["section.md"];
-
 fn outside_pointers() -> Vec<String> {
     [
         ["..", "/shared"].concat(),

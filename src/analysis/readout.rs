@@ -8,7 +8,7 @@
 //! * [`tables`] — the Parquet tables
 //!
 //! Inputs `spikes[net]` (`spikes_exc`, `spikes_pool`) and `trajectories` (`targets`). Outputs
-//! `predictions.parquet`, `nrmse.parquet`, `fits.parquet` and `numbers.parquet` (see README's
+//! `predictions.parquet`, `nrmse.parquet`, `fits.parquet` and `numbers.parquet` (see docs/artifacts.md's
 //! schema table and [`ReadoutStage::run`] for the statistics).
 
 pub mod features;

@@ -207,7 +207,8 @@ impl Stage for StabilityStage {
         StageId::for_net(StageKind::Stability, self.net).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
-        3
+        // 4: per-trial PCA of rank < components takes null-space components (no p × p eigh).
+        4
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes()]

@@ -10,11 +10,11 @@
 //! * [`timing_stage`] — the `timings` stage: our wall time per trial beside the chip's
 //! * [`simulate_cli`] — `aniso simulate`: either simulator on a network the user brings as Parquet
 
+mod csr;
 pub mod loihi;
 pub mod nest;
 pub mod pooling;
 pub mod protocol;
-mod csr;
 pub mod simulate_cli;
 pub mod stage;
 pub mod timing_stage;

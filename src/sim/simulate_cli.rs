@@ -29,7 +29,7 @@ pub struct SimulateArgs {
     /// accepted); nest `source, target: u32, weight_pA, delay_ms: f64`. Duplicate rows add.
     #[arg(long)]
     pub edges: PathBuf,
-    /// Neuron parameters (TOML; see README "aniso simulate").
+    /// Neuron parameters (TOML; see docs/cli.md, `aniso simulate`).
     #[arg(long)]
     pub params: PathBuf,
     /// External spikes: loihi `step, neuron: u32, weight: i32`; nest `time_ms: f64, neuron: u32,

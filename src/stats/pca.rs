@@ -160,16 +160,33 @@ pub fn pca_eigh_authors(x: MatRef<'_, f64>, k: usize, sign: SignRule) -> anyhow:
             (0..p).map(|j| xc[(a, j)] * xc[(b, j)]).sum::<f64>() / dof
         });
         let (vals, u) = eig(gram)?;
-        if vals[k - 1] > f64::EPSILON * n as f64 * vals[0].abs() {
-            let components = (0..k)
-                .map(|c| {
+        let zero = f64::EPSILON * n as f64 * vals[0].abs();
+        if vals[0] > zero {
+            // Components of a non-zero eigenvalue come from the Gram problem. Those of a
+            // numerically zero one (data of rank < k, e.g. a trial with a handful of spikes) are
+            // any unit vectors orthogonal to the data's row space, which the non-zero
+            // components span: numpy's p × p eigh returns some such vectors, with scores and
+            // variance at rounding level. We take the first standard basis vectors that survive
+            // Gram–Schmidt against the components before them (deterministic), instead of the
+            // p × p eigenproblem, whose solver need not converge on a massively degenerate
+            // spectrum.
+            let mut components: Vec<Vec<f64>> = Vec::with_capacity(k);
+            let mut variances = Vec::with_capacity(k);
+            for c in 0..k {
+                if vals[c] > zero {
                     let norm = (dof * vals[c]).sqrt();
-                    (0..p)
-                        .map(|j| (0..n).map(|i| xc[(i, j)] * u[(i, c)]).sum::<f64>() / norm)
-                        .collect()
-                })
-                .collect();
-            return Ok(assemble(&xc, mean, components, vals[..k].to_vec(), sign));
+                    components.push(
+                        (0..p)
+                            .map(|j| (0..n).map(|i| xc[(i, j)] * u[(i, c)]).sum::<f64>() / norm)
+                            .collect(),
+                    );
+                    variances.push(vals[c]);
+                } else {
+                    components.push(null_space_vector(&components, p)?);
+                    variances.push(0.0);
+                }
+            }
+            return Ok(assemble(&xc, mean, components, variances, sign));
         }
     }
     let cov = Mat::<f64>::from_fn(p, p, |a, b| {
@@ -182,6 +199,31 @@ pub fn pca_eigh_authors(x: MatRef<'_, f64>, k: usize, sign: SignRule) -> anyhow:
     Ok(assemble(&xc, mean, components, vals[..k].to_vec(), sign))
 }
 
+/// A unit vector orthogonal to `basis` (orthonormal vectors of length p): the first standard basis
+/// vector e_j whose component outside their span keeps at least half its length (two passes of
+/// Gram–Schmidt), normalised.
+fn null_space_vector(basis: &[Vec<f64>], p: usize) -> anyhow::Result<Vec<f64>> {
+    for j in 0..p {
+        let mut v = vec![0.0; p];
+        v[j] = 1.0;
+        for _ in 0..2 {
+            for b in basis {
+                let d: f64 = b.iter().zip(&v).map(|(x, y)| x * y).sum();
+                v.iter_mut().zip(b).for_each(|(e, x)| *e -= d * x);
+            }
+        }
+        let norm = v.iter().map(|e| e * e).sum::<f64>().sqrt();
+        if norm >= 0.5 {
+            v.iter_mut().for_each(|e| *e /= norm);
+            return Ok(v);
+        }
+    }
+    anyhow::bail!(
+        "PCA: no direction orthogonal to {} components in {p} dimensions",
+        basis.len()
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -192,6 +234,47 @@ mod tests {
             let t = i as f64 / n as f64;
             (1.0 + j as f64 * 0.1) * (6.0 * t).sin() + 0.3 * ((i * 31 + j * 17) % 13) as f64 / 13.0
         })
+    }
+
+    /// Wide data of rank 1 (one bin differs from the rest, as in a trial with a few spikes): the
+    /// first component is the SVD's, the others are unit vectors orthogonal to it and to each other
+    /// with zero variance and rounding-level scores, without the p × p eigenproblem.
+    #[test]
+    fn rank_deficient_wide_data_gets_null_space_components() {
+        let (n, p) = (21, 400);
+        let x = Mat::<f64>::from_fn(n, p, |i, j| {
+            if i == 7 && j % 3 == 0 {
+                0.1 * (1 + j % 5) as f64
+            } else {
+                0.0
+            }
+        });
+        let a = pca(x.as_ref(), 3, SignRule::MaxAbsLoadingPositive).unwrap();
+        let b = pca_eigh_authors(x.as_ref(), 3, SignRule::MaxAbsLoadingPositive).unwrap();
+        assert!((a.explained_variance[0] - b.explained_variance[0]).abs() < 1e-12);
+        for j in 0..p {
+            assert!((a.components[0][j] - b.components[0][j]).abs() < 1e-12);
+        }
+        for i in 0..n {
+            assert!((a.scores[0][i] - b.scores[0][i]).abs() < 1e-12);
+        }
+        for c in 1..3 {
+            assert_eq!(b.explained_variance[c], 0.0);
+            assert!(
+                b.scores[c].iter().all(|s| s.abs() < 1e-14),
+                "{:?}",
+                b.scores[c]
+            );
+        }
+        for c in 0..3 {
+            for d in 0..3 {
+                let dot: f64 = (0..p)
+                    .map(|j| b.components[c][j] * b.components[d][j])
+                    .sum();
+                let want = if c == d { 1.0 } else { 0.0 };
+                assert!((dot - want).abs() < 1e-13, "components {c}, {d}: {dot}");
+            }
+        }
     }
 
     #[test]

@@ -90,6 +90,7 @@ def ratio(peer, ours):
 class Bench:
     def __init__(self, a):
         self.a = a
+        self.missing = "skipped (--no-peers)" if a.no_peers else "{} not installed"
         self.rows = []  # (what, ours, peer, ratio, note)
         self.raw = {}
         self.aniso = a.aniso
@@ -146,7 +147,8 @@ class Bench:
                      ms(start["median_s"]), sec(p1["import_s"] + p1["build_s"]),
                      ratio(p1["import_s"] + p1["build_s"], start["median_s"]))
         else:
-            self.row(what, sec(full["median_s"]), "NEST not installed", "–", f"{spikes:,} spikes")
+            self.row(what, sec(full["median_s"]), self.missing.format("NEST"), "–",
+                     f"{spikes:,} spikes")
             self.row("startup: the same command with `--t-ms 0.1`", ms(start["median_s"]))
 
     def phases(self, cmd):
@@ -205,7 +207,8 @@ class Bench:
                      f"({steps} steps extrapolated from {k})", sec(full["median_s"]), sec(total),
                      ratio(total, full["median_s"]))
         else:
-            self.row(what + " — per step", f"{per_step * 1e3:.3f} ms", "brian2-loihi not installed")
+            self.row(what + " — per step", f"{per_step * 1e3:.3f} ms",
+                     self.missing.format("brian2-loihi"))
             self.row("… 1-step run, whole process", ms(one["median_s"]))
             self.row(f"… {steps}-step run, whole process", sec(full["median_s"]))
 
@@ -256,7 +259,7 @@ class Bench:
         elif peer_s:
             self.row(what, sec(ours), sec(peer_s), ratio(peer_s, ours), note)
         else:
-            self.row(what, sec(ours), "statsmodels not installed")
+            self.row(what, sec(ours), self.missing.format("statsmodels"))
 
     def machine(self):
         model = platform.processor()
@@ -291,6 +294,17 @@ class Bench:
             "|---|---|---|---|---|",
         ]
         lines += [f"| {' | '.join(r)} |" for r in self.rows]
+        phases = {k: self.raw[k]["phases_ms"] for k in ("aniso_nest", "aniso_loihi")
+                  if k in self.raw}
+        if phases:
+            lines += ["", "`aniso simulate --timings`, median ms per phase "
+                      "(NEST: the 500 ms run; Loihi: the 1-step run):", "",
+                      "| phase | " + " | ".join(phases) + " |",
+                      "|---|" + "---|" * len(phases)]
+            names = list(dict.fromkeys(n for p in phases.values() for n in p))
+            for n in names:
+                lines.append(f"| {n} | " + " | ".join(
+                    f"{p[n]:.1f}" if n in p else "–" for p in phases.values()) + " |")
         text = "\n".join(lines) + "\n"
         print(text)
         with open(os.path.join(self.a.work, "bench.md"), "w") as f:

@@ -1,4 +1,4 @@
-//! The read-out's Parquet tables (columns documented in README's schema table) and their
+//! The read-out's Parquet tables (columns documented in docs/artifacts.md's schema table) and their
 //! readers for the summary stage.
 
 use anyhow::{bail, Result};

@@ -151,7 +151,8 @@ fn sentence(
                 s,
                 "; differs from the default ({}) at {}",
                 point(d),
-                differ.join("; ")
+                // A point of several axes contains commas itself.
+                differ.join(" and ")
             );
         }
     }

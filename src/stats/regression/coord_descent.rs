@@ -281,7 +281,7 @@ impl PartialResidual for Gram {
 /// and stopping rules and update as statsmodels, but the subtraction cancels terms of size
 /// |Xᵀy|, so its absolute error in x_kᵀr is ≈ eps·|x_kᵀy| rather than eps·Σ|x_k||r|: on the
 /// paper-sized problem that is ~1e-14·max|β| — coefficients sitting just above the
-/// soft threshold then differ from statsmodels by up to 1e-7 relative (see NOTES.md), which is
+/// soft threshold then differ from statsmodels by up to 1e-7 relative (docs/statistics.md §6b), which is
 /// why [`elastic_net_residual`] is the default. `par` only parallelises the Gram product, whose
 /// result does not depend on it.
 pub fn elastic_net_gram(

@@ -5,7 +5,7 @@
 //! Tolerance: for every target, max over all rows |ŷ_QR − ŷ_SVD| ≤ 1e-9 × the target's range.
 //! NRMSE is RMSE / range, so this moves any NRMSE by at most 1e-9, three orders below the last
 //! digit we report; it is ~1000× the differences measured on the full designs (1.5e-12 and
-//! 3.2e-12, README "Benchmarks"), so it does not depend on lucky rounding; and it is orders of
+//! 3.2e-12, docs/benchmarks.md), so it does not depend on lucky rounding; and it is orders of
 //! magnitude below the change a genuinely different fit makes (dropping one real feature,
 //! checked below), so a wrong basis cannot pass.
 
@@ -129,7 +129,7 @@ fn qr_path_matches_the_svd_on_the_paper_networks_subsampled() {
 }
 
 #[test]
-#[ignore = "the full-size SVD takes about a minute per network; run with --ignored (README Benchmarks)"]
+#[ignore = "the full-size SVD takes about a minute per network; run with --ignored (docs/benchmarks.md)"]
 fn qr_path_matches_the_svd_on_the_full_paper_designs() {
     compare(1);
 }

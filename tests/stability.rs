@@ -264,7 +264,9 @@ fn pca_scores_equal_the_thin_svd(ws: &Workspace) {
     }
 }
 
-/// Every reported number, to 10 significant digits (summation-order noise is ~1e-14).
+/// Every reported number, to 10 significant digits (summation-order noise is ~1e-14), except the
+/// PCA statistics: their scores come from an eigensolver and are checked against the SVD route to
+/// 1e-9 only, so they are pinned to 6 digits.
 fn snapshot_every_number(ws: &Workspace) {
     let mut all = BTreeMap::new();
     for stage in [
@@ -284,8 +286,15 @@ fn snapshot_every_number(ws: &Workspace) {
             .collect::<Vec<_>>()
             .join(" | ");
             assert!(
-                all.insert(key.clone(), format!("{:.9e}", r.value))
-                    .is_none(),
+                all.insert(
+                    key.clone(),
+                    if r.statistic.starts_with("pca_") {
+                        format!("{:.5e}", r.value)
+                    } else {
+                        format!("{:.9e}", r.value)
+                    }
+                )
+                .is_none(),
                 "duplicate number {key}"
             );
         }

@@ -297,7 +297,6 @@ fn radius_and_check(key: &str, net: &Network) -> (f64, f64) {
 }
 
 #[test]
-#[ignore = "slow: dense 4500×4500 eigenvalues, about 1 min single-threaded; see docs/design.md"]
 fn aniso_seed2_spectral_radius() {
     let net = generate_anisotropic(&PelenetAnisoParams::paper()).unwrap();
     let (r, value) = radius_and_check("aniso_seed2", &net);
@@ -310,7 +309,6 @@ fn aniso_seed2_spectral_radius() {
 /// The authors' ARPACK k=1 value (1.18674, printed 1.187) is an eigenvalue of our matrix but not
 /// the largest |λ|: the dense spectrum has two pairs above it (see spectral.rs and docs/model.md §1.3).
 #[test]
-#[ignore = "slow: dense 4500×4500 eigenvalues, about 1 min single-threaded; see docs/design.md"]
 fn random_seed2_spectral_radius() {
     let net = generate_random(&PelenetRandomParams::paper()).unwrap();
     let (r, value) = radius_and_check("random_seed2", &net);

@@ -312,7 +312,7 @@ class Bench:
         with open(os.path.join(self.a.work, "bench.json"), "w") as f:
             json.dump({"machine": self.machine(), "date": started, "load": [load0, load1],
                        "raw": self.raw}, f, indent=1, default=str)
-        log(f"bench: table and raw figures in {self.a.work}/bench.md, bench.json")
+        log(f"bench: table and raw figures (bench.md, bench.json) in {self.a.work}")
 
 
 def main():

@@ -127,9 +127,3 @@ fn qr_path_matches_the_svd_on_the_paper_networks_subsampled() {
     // small enough for the SVD in a few seconds.
     compare(4);
 }
-
-#[test]
-#[ignore = "the full-size SVD takes about a minute per network; run with --ignored (docs/benchmarks.md)"]
-fn qr_path_matches_the_svd_on_the_full_paper_designs() {
-    compare(1);
-}

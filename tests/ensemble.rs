@@ -69,7 +69,7 @@ fn ensemble_members_are_cached_per_seed_and_summarised() {
     assert!((means[i] - (per_seed[0] + per_seed[1]) / 2.0).abs() < 1e-15);
     let report = std::fs::read_to_string(ws.path().join("REPORT.md")).unwrap();
     assert!(
-        report.contains("networks of the native generator (seeds 1000..1001)"),
+        report.contains("on 2 networks of the `pelenet` generator (seeds 1000..1001)"),
         "report does not describe the ensemble"
     );
     assert!(

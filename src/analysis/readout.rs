@@ -143,7 +143,8 @@ impl Stage for ReadoutStage {
     fn version(&self) -> u32 {
         // 2: least squares on the reduced design (duplicate columns dropped, repeated rows
         // merged), which changes the last bits of some predictions.
-        2
+        // 3: NRMSE means and SDs sum pairwise, as numpy does.
+        3
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes(), self.trajectories()]

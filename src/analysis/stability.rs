@@ -208,7 +208,8 @@ impl Stage for StabilityStage {
     }
     fn version(&self) -> u32 {
         // 4: per-trial PCA of rank < components takes null-space components (no p × p eigh).
-        4
+        // 5: means and variances sum pairwise, as numpy does.
+        5
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes()]

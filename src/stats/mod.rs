@@ -69,16 +69,49 @@ pub(crate) fn check_sample(name: &str, x: &[f64]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Arithmetic mean (NaN for an empty slice, as numpy).
+/// Arithmetic mean as `np.mean`: the pairwise [`numpy_sum`] over the length (NaN for an empty
+/// slice, as numpy).
 pub(crate) fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
+    numpy_sum(x) / x.len() as f64
 }
 
-/// Variance with `ddof` (two-pass, as numpy's `var`). Like numpy the divisor is
-/// `max(len - ddof, 0)`, so `len <= ddof` gives NaN (0/0) or +inf.
+/// Variance with `ddof` as numpy's `var`: two passes, the squared deviations from [`mean`] summed
+/// pairwise. Like numpy the divisor is `max(len - ddof, 0)`, so `len <= ddof` gives NaN (0/0)
+/// or +inf.
 pub(crate) fn var(x: &[f64], ddof: usize) -> f64 {
     let m = mean(x);
-    let ss: f64 = x.iter().map(|v| (v - m) * (v - m)).sum();
+    let squares: Vec<f64> = x.iter().map(|v| (v - m) * (v - m)).collect();
     let denom = (x.len() as f64 - ddof as f64).max(0.0);
-    ss / denom
+    numpy_sum(&squares) / denom
+}
+
+/// `np.sum` of a contiguous float64 array: numpy's pairwise summation (blocks of at most 128
+/// values summed with 8 interleaved accumulators, larger arrays split in halves rounded down to a
+/// multiple of 8). The order of additions differs from a left-to-right sum, and so do the last
+/// bits of the result.
+pub fn numpy_sum(a: &[f64]) -> f64 {
+    let n = a.len();
+    if n < 8 {
+        a.iter().fold(0.0, |s, &v| s + v)
+    } else if n <= 128 {
+        let mut r = [0.0f64; 8];
+        r.copy_from_slice(&a[..8]);
+        let full = n - n % 8;
+        let mut i = 8;
+        while i < full {
+            for (j, acc) in r.iter_mut().enumerate() {
+                *acc += a[i + j];
+            }
+            i += 8;
+        }
+        let mut res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+        for &v in &a[full..] {
+            res += v;
+        }
+        res
+    } else {
+        let mut n2 = n / 2;
+        n2 -= n2 % 8;
+        numpy_sum(&a[..n2]) + numpy_sum(&a[n2..])
+    }
 }

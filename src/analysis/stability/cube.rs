@@ -1,6 +1,7 @@
 //! The recorded E spikes of one network as a dense binary cube, and the rate numbers the
 //! notebook printed from it (mean rate, trial-0 active count and rate entropy).
 
+use crate::stats::numpy_sum;
 use anyhow::{bail, Result};
 
 /// Binary spike trains `x[trial][neuron][step]` (1 = spike in that recorded step).
@@ -101,36 +102,5 @@ pub fn rate_summary(cube: &SpikeCube, trial: usize, steps: usize) -> RateSummary
     RateSummary {
         active: rates.len(),
         entropy: numpy_sum(&entr),
-    }
-}
-
-/// `np.sum` of a contiguous float64 array: numpy's pairwise summation (blocks of at most 128
-/// values summed with 8 interleaved accumulators, larger arrays split in halves rounded down to a
-/// multiple of 8). The order of additions differs from a left-to-right sum, and so do the last
-/// bits of the result.
-pub fn numpy_sum(a: &[f64]) -> f64 {
-    let n = a.len();
-    if n < 8 {
-        a.iter().fold(0.0, |s, &v| s + v)
-    } else if n <= 128 {
-        let mut r = [0.0f64; 8];
-        r.copy_from_slice(&a[..8]);
-        let full = n - n % 8;
-        let mut i = 8;
-        while i < full {
-            for (j, acc) in r.iter_mut().enumerate() {
-                *acc += a[i + j];
-            }
-            i += 8;
-        }
-        let mut res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
-        for &v in &a[full..] {
-            res += v;
-        }
-        res
-    } else {
-        let mut n2 = n / 2;
-        n2 -= n2 % 8;
-        numpy_sum(&a[..n2]) + numpy_sum(&a[n2..])
     }
 }

@@ -2,13 +2,14 @@
 
 use faer::Mat;
 
-use super::cube::{numpy_sum, rate_summary, SpikeCube};
+use super::cube::{rate_summary, SpikeCube};
 use super::measures::{
     difference_summary, trial_differences, trial_pairs, trial_variability, WindowCounts,
 };
 use super::pca::{
     binned_means, normalised_mse, pc1_sd_per_bin, pca_gram, trial_scores, PcaVariant, TrialScores,
 };
+use crate::stats::numpy_sum;
 use crate::stats::pca::{pca, pca_eigh_authors, SignRule};
 
 /// A deterministic pseudo-random binary cube (xorshift), about `rate` of the cells spiking.

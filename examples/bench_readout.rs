@@ -16,8 +16,6 @@ use std::time::Instant;
 use aniso::analysis::readout::features::{bin_means, design_matrix, Binned, Recording};
 use aniso::analysis::readout::fit::{fit_cell, Readout, Task};
 use aniso::analysis::readout::settings;
-use aniso::analysis::trajectories::load_trajectory;
-use aniso::analysis::trajectories_stage::load_options;
 use aniso::config::{self, Generator, Net};
 use aniso::network::generate;
 use aniso::sim::stage::simulate_protocol;
@@ -35,9 +33,9 @@ fn binned(
     )
 }
 
-#[path = "bench_support/cpu.rs"]
-mod cpu;
-use cpu::cpu_seconds;
+#[path = "bench_support/readout.rs"]
+mod readout_support;
+use readout_support::{cpu_seconds, readout_targets};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -65,16 +63,7 @@ fn main() -> anyhow::Result<()> {
     let cfg = config::load(Path::new("pipeline.toml"))?;
     let c = &cfg.config;
     let s = settings(c);
-    let opts = load_options(&cfg);
-    let outputs: Vec<Vec<f64>> = c
-        .readout
-        .trajectories
-        .iter()
-        .map(|p| load_trajectory(&cfg.resolve(p), &opts))
-        .collect::<anyhow::Result<Vec<_>>>()?
-        .into_iter()
-        .flat_map(|t| t.xyz_m)
-        .collect();
+    let outputs = readout_targets(&cfg)?;
     for spec in &nets {
         let (name, seed) = match spec.split_once(':') {
             Some((n, s)) => (n, Some(s.parse::<u64>()?)),

@@ -1,11 +1,11 @@
 //! Benchmark of one `readout[net]` stage, cell by cell, on the networks the pipeline builds:
-//! the paper's (`pipeline.toml`'s generator and seeds) or a seed-ensemble member (native
-//! generator).
+//! the paper's (`pipeline.toml`'s generator and seeds) or a seed-ensemble member
+//! (`ensemble.generator`).
 //!
 //! cargo run --release --example bench_readout -- [--jobs N] [--reps R] NET[:SEED] ...
 //!
-//! NET is `anisotropic` or `random`; without `:SEED` the paper's network, with it the native
-//! network of that seed (what `readout[NET, seed SEED]` fits). For each network it simulates the
+//! NET is `anisotropic` or `random`; without `:SEED` the paper's network, with it the
+//! ensemble's network of that seed (what `readout[NET, seed SEED]` fits). For each network it simulates the
 //! 25-trial protocol, bins the spikes, prints the design's shape (zero columns, silent trials,
 //! density) and the wall time of every (task, read-out) cell on a pool of N threads (default 1:
 //! the CPU time), best of R runs (default 1).
@@ -16,8 +16,7 @@ use std::time::Instant;
 use aniso::analysis::readout::features::{bin_means, design_matrix, Binned, Recording};
 use aniso::analysis::readout::fit::{fit_cell, Readout, Task};
 use aniso::analysis::readout::settings;
-use aniso::config::{self, Generator, Net};
-use aniso::network::generate;
+use aniso::config;
 use aniso::sim::stage::simulate_protocol;
 
 fn binned(
@@ -35,7 +34,7 @@ fn binned(
 
 #[path = "bench_support/readout.rs"]
 mod readout_support;
-use readout_support::{cpu_seconds, readout_targets};
+use readout_support::{cpu_seconds, network_of, readout_targets};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -65,19 +64,12 @@ fn main() -> anyhow::Result<()> {
     let s = settings(c);
     let outputs = readout_targets(&cfg)?;
     for spec in &nets {
-        let (name, seed) = match spec.split_once(':') {
-            Some((n, s)) => (n, Some(s.parse::<u64>()?)),
-            None => (spec.as_str(), None),
-        };
-        let net = Net::ALL
-            .into_iter()
-            .find(|n| n.as_str() == name)
-            .ok_or_else(|| anyhow::anyhow!("unknown network `{name}` (anisotropic or random)"))?;
-        let (generator, seed) = match seed {
-            Some(s) => (Generator::Native, s),
-            None => (c.network.generator, c.seeds.network(net)),
-        };
-        let network = generate(net, generator, &c.network, seed)?;
+        let readout_support::Named {
+            net,
+            generator,
+            seed,
+            network,
+        } = network_of(spec.as_str(), c)?;
         let out = simulate_protocol(c, net, &network)?;
         let rec = |neurons| Recording {
             trials: c.protocol.trials as usize,

@@ -4,8 +4,8 @@
 //!
 //! cargo run --release --example bench_readout_lstsq [-- [--no-svd] NET[:SEED] ...]
 //!
-//! NET is `anisotropic` or `random` (default: both paper networks); `:SEED` selects the native
-//! network of that ensemble seed. Runs the 25-trial protocol, bins the E spikes and fits the seven
+//! NET is `anisotropic` or `random` (default: both paper networks); `:SEED` selects the ensemble's
+//! network of that seed (`ensemble.generator`). Runs the 25-trial protocol, bins the E spikes and fits the seven
 //! trajectories of `data/trajectories` (x, y, z each). Prints wall and CPU times, the reductions,
 //! the certificate and the largest prediction difference relative to each target's range.
 
@@ -14,14 +14,13 @@ use std::time::Instant;
 
 use aniso::analysis::readout::features::{bin_means, design_matrix, Recording};
 use aniso::analysis::readout::lstsq::{fitted_values, svd_min_norm_predictions};
-use aniso::config::{self, Generator, Net};
-use aniso::network::generate;
+use aniso::config;
 use aniso::sim::stage::simulate_protocol;
 use faer::Mat;
 
 #[path = "bench_support/readout.rs"]
 mod readout_support;
-use readout_support::{cpu_seconds, readout_targets};
+use readout_support::{cpu_seconds, network_of, readout_targets};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -38,19 +37,12 @@ fn main() -> anyhow::Result<()> {
     let c = &cfg.config;
     let targets = readout_targets(&cfg)?;
     for spec in nets {
-        let (name, seed) = match spec.split_once(':') {
-            Some((n, s)) => (n, Some(s.parse::<u64>()?)),
-            None => (spec, None),
-        };
-        let net = Net::ALL
-            .into_iter()
-            .find(|n| n.as_str() == name)
-            .ok_or_else(|| anyhow::anyhow!("unknown network `{name}` (anisotropic or random)"))?;
-        let (generator, seed) = match seed {
-            Some(s) => (Generator::Native, s),
-            None => (c.network.generator, c.seeds.network(net)),
-        };
-        let network = generate(net, generator, &c.network, seed)?;
+        let readout_support::Named {
+            net,
+            generator,
+            seed,
+            network,
+        } = network_of(spec, c)?;
         let out = simulate_protocol(c, net, &network)?;
         let rec = Recording {
             trials: c.protocol.trials as usize,

@@ -87,6 +87,18 @@ impl Numbers {
         })
     }
 
+    /// Every value of `statistic` for the stored network name (`""` for none) and `convention`, in
+    /// row order: one per seed in an ensemble's per-seed table.
+    pub fn values(&self, statistic: &str, network: &str, convention: &str) -> Vec<f64> {
+        self.rows
+            .iter()
+            .filter(|r| {
+                r.statistic == statistic && r.network == network && r.convention == convention
+            })
+            .map(|r| r.value)
+            .collect()
+    }
+
     /// The value of `statistic` for `network` and `convention`, if present.
     pub fn get(&self, statistic: &str, network: Option<Net>, convention: &str) -> Option<f64> {
         let net = network.map(|n| n.as_str()).unwrap_or("");

@@ -372,12 +372,7 @@ fn silent_trials(rows: &[Evaluated], per_seed: Option<&Numbers>, cfg: &Config) -
     let per_seed = per_seed?;
     let mut parts = Vec::new();
     for net in Net::ALL {
-        let silent: Vec<f64> = per_seed
-            .rows
-            .iter()
-            .filter(|r| r.statistic == "silent_trials" && r.network == net.as_str())
-            .map(|r| r.value)
-            .collect();
+        let silent = per_seed.values("silent_trials", net.as_str(), "");
         let with = silent.iter().filter(|&&x| x > 0.0).count();
         if with > 0 {
             parts.push(format!(

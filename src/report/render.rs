@@ -288,12 +288,7 @@ fn render_ensemble_remarks(w: &mut String, per_seed: &Numbers, trials_per_seed: 
     );
     let _ = writeln!(w, "|---|---|---|---|");
     for net in Net::ALL {
-        let silent: Vec<f64> = per_seed
-            .rows
-            .iter()
-            .filter(|r| r.statistic == "silent_trials" && r.network == net.as_str())
-            .map(|r| r.value)
-            .collect();
+        let silent = per_seed.values("silent_trials", net.as_str(), "");
         let with = silent.iter().filter(|&&x| x > 0.0).count();
         let total: f64 = silent.iter().sum();
         let all = silent.len() * trials_per_seed as usize;

@@ -177,17 +177,8 @@ fn ensemble_cell(
     if count == 0 {
         return Ok(Some(Ensemble::Undefined));
     }
-    let mut values: Vec<f64> = per_seed
-        .rows
-        .iter()
-        .filter(|r| {
-            r.statistic == row.statistic
-                && r.network == row.network
-                && r.convention == row.convention
-        })
-        .map(|r| r.value)
-        .filter(|v| v.is_finite())
-        .collect();
+    let mut values = per_seed.values(&row.statistic, &row.network, &row.convention);
+    values.retain(|v| v.is_finite());
     values.sort_by(f64::total_cmp);
     let (z, seeds_below) = match ours {
         Some(o) => (

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 
 use super::raster::draw_raster;
 use super::style::{ANISO, FONT, LABEL_PX, RED, TICK_PX};
-use super::{plot_err, Figure};
+use super::{finite_range, plot_err, Figure};
 use crate::analysis::nest_comparison::runs::{Case, RunOutput, RunPlan};
 use crate::analysis::nest_comparison::stats::Summary;
 use crate::config::Config;
@@ -379,18 +379,7 @@ impl Fig3 {
     where
         DB::ErrorType: 'static,
     {
-        let values: Vec<f64> = self
-            .runs
-            .iter()
-            .map(&value)
-            .filter(|v| v.is_finite())
-            .collect();
-        let (lo, hi) = values
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let (lo, hi) = finite_range(self.runs.iter().map(&value)).unwrap_or((0.0, 1.0));
         let pad = ((hi - lo) * 0.15).max(1e-3);
         let mut chart = ChartBuilder::on(area)
             .caption(title, (FONT, LABEL_PX))

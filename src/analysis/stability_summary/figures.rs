@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use crate::config::Net;
 use crate::figures::raster::draw_density_raster;
 use crate::figures::style::{ANISO, FONT, LABEL_PX, RANDOM, TICK_PX, TITLE_PX};
-use crate::figures::{plot_err, Figure};
+use crate::figures::{finite_range, plot_err, Figure};
 use crate::table::Table;
 
 /// Blank columns between concatenated trials, as the notebook's `concatenateSpikes` (#cell6).
@@ -343,14 +343,9 @@ fn trajectories(pca: &Table, variant: &str) -> Result<Vec<(Vec<f64>, Vec<f64>)>>
 }
 
 fn padded_range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
+    let Some((lo, hi)) = finite_range(values) else {
         return -1.0..1.0;
-    }
+    };
     let pad = ((hi - lo) * 0.06).max(1e-6);
     lo - pad..hi + pad
 }

@@ -9,7 +9,7 @@ use super::summary::{metric, MetricRow, SummaryRow};
 use crate::config::{Convention, Net, Sweep};
 use crate::figures::canvas::figure_title;
 use crate::figures::style::{self, FONT, TICK_PX};
-use crate::figures::{plot_err, Figure};
+use crate::figures::{finite_range, plot_err, Figure};
 
 pub struct SweepFigure {
     title: String,
@@ -186,11 +186,7 @@ impl SweepFigure {
         DB::ErrorType: 'static,
     {
         let xs: Vec<f64> = self.xs.iter().map(|x| x.0).collect();
-        let (x0, x1) = xs
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            });
+        let (x0, x1) = finite_range(xs.iter().copied()).unwrap_or((0.0, 0.0));
         let pad = ((x1 - x0) * 0.1).max(0.5);
         let all: Vec<f64> = p
             .series
@@ -200,14 +196,8 @@ impl SweepFigure {
                     .flat_map(|t| [t.0, t.1, t.2])
                     .chain(d.iter().flatten().copied())
             })
-            .filter(|v| v.is_finite())
             .collect();
-        let (lo, hi) = all
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let (lo, hi) = finite_range(all).unwrap_or((0.0, 1.0));
         let ypad = ((hi - lo) * 0.08).max(1e-9 + hi.abs() * 1e-3);
         let mut chart = ChartBuilder::on(area)
             .caption(&p.label, font(TICK_PX + 2))

@@ -136,38 +136,36 @@ impl SweepStage {
 
     /// The key columns both tables start with: `point`, the axes, `seed` (long table only),
     /// `network`, `metric`, `convention`.
-    fn key_columns(&self, keys: &[(usize, Option<u64>, Net, &str, &str)]) -> Table {
-        let points: Vec<usize> = keys.iter().map(|k| k.0).collect();
+    fn key_columns(&self, keys: &[RowKey<'_>]) -> Table {
+        let points: Vec<usize> = keys.iter().map(|k| k.point).collect();
         let t = Table::new().with(
             "point",
             Column::U32(points.iter().map(|&p| p as u32).collect()),
         );
         let mut t = self.axis_columns(&points, t);
-        if keys.iter().all(|k| k.1.is_some()) {
+        if keys.iter().all(|k| k.seed.is_some()) {
             t = t.with(
                 "seed",
-                Column::U64(keys.iter().filter_map(|k| k.1).collect()),
+                Column::U64(keys.iter().filter_map(|k| k.seed).collect()),
             );
         }
-        let strs = |f: &dyn Fn(&(usize, Option<u64>, Net, &str, &str)) -> String| {
-            Column::Str(keys.iter().map(f).collect())
+        let strs = |f: &dyn for<'k> Fn(&'k RowKey<'_>) -> &'k str| {
+            Column::Str(keys.iter().map(|k| f(k).to_string()).collect())
         };
-        t.with("network", strs(&|k| k.2.as_str().to_string()))
-            .with("metric", strs(&|k| k.3.to_string()))
-            .with("convention", strs(&|k| k.4.to_string()))
+        t.with("network", strs(&|k| k.network.as_str()))
+            .with("metric", strs(&|k| k.metric))
+            .with("convention", strs(&|k| k.convention))
     }
 
     fn long_table(&self, rows: &[MetricRow]) -> Table {
         let keys: Vec<_> = rows
             .iter()
-            .map(|r| {
-                (
-                    r.point,
-                    Some(r.seed),
-                    r.network,
-                    r.metric,
-                    r.convention.as_str(),
-                )
+            .map(|r| RowKey {
+                point: r.point,
+                seed: Some(r.seed),
+                network: r.network,
+                metric: r.metric,
+                convention: &r.convention,
             })
             .collect();
         self.key_columns(&keys)
@@ -177,7 +175,13 @@ impl SweepStage {
     fn summary_table(&self, rows: &[SummaryRow]) -> Table {
         let keys: Vec<_> = rows
             .iter()
-            .map(|r| (r.point, None, r.network, r.metric, r.convention.as_str()))
+            .map(|r| RowKey {
+                point: r.point,
+                seed: None,
+                network: r.network,
+                metric: r.metric,
+                convention: &r.convention,
+            })
             .collect();
         let f = |g: &dyn Fn(&SummaryRow) -> f64| Column::F64(rows.iter().map(g).collect());
         self.key_columns(&keys)
@@ -196,4 +200,13 @@ impl SweepStage {
             .with("mwu_p_vs_random_modern", f(&|r| r.vs_random.mwu_modern))
             .with("welch_p_vs_random", f(&|r| r.vs_random.welch))
     }
+}
+
+/// What identifies a row of the long and the summary table (`seed` is `None` in the summary).
+struct RowKey<'a> {
+    point: usize,
+    seed: Option<u64>,
+    network: Net,
+    metric: &'a str,
+    convention: &'a str,
 }

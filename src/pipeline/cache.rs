@@ -16,6 +16,7 @@
 //! Where the filesystem cannot lock, writers simply compute in parallel and the first one wins.
 //! Readers only open renamed directories and verify them against their manifest.
 
+use std::collections::BTreeSet;
 use std::fs::{self, File, OpenOptions};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -124,6 +125,33 @@ impl Cache {
                     }
                 }
             }
+        }
+        Ok(removed)
+    }
+
+    /// Removes every committed artifact directory not in `keep`, and stage directories left empty;
+    /// temporary directories (a live writer's, on any host) stay. Returns how many artifacts went.
+    pub fn remove_artifacts_except(&self, keep: &BTreeSet<PathBuf>) -> Result<usize> {
+        let mut removed = 0;
+        let Ok(stages) = fs::read_dir(&self.root) else {
+            return Ok(0);
+        };
+        for stage in stages.flatten() {
+            let dir_name = stage.file_name().to_string_lossy().to_string();
+            if !stage.path().is_dir() || dir_name.starts_with('.') {
+                continue;
+            }
+            for entry in fs::read_dir(stage.path())?.flatten() {
+                let path = entry.path();
+                let name = entry.file_name().to_string_lossy().to_string();
+                if path.is_dir() && !name.starts_with(".tmp-") && !keep.contains(&path) {
+                    fs::remove_dir_all(&path)
+                        .with_context(|| format!("cannot remove {}", path.display()))?;
+                    removed += 1;
+                }
+            }
+            // An empty stage directory goes too (a live writer's temp directory keeps it).
+            fs::remove_dir(stage.path()).ok();
         }
         Ok(removed)
     }

@@ -437,27 +437,7 @@ impl<'a> Pipeline<'a> {
             BTreeSet::new()
         };
         self.cache.remove_orphans()?;
-        let mut removed = 0;
-        let Ok(stages) = std::fs::read_dir(&self.cache.root) else {
-            return Ok(0);
-        };
-        for stage in stages.flatten().filter(|e| e.path().is_dir()) {
-            let name = stage.file_name().to_string_lossy().to_string();
-            if name.starts_with('.') {
-                continue;
-            }
-            for entry in std::fs::read_dir(stage.path())?.flatten() {
-                let path = entry.path();
-                let file = entry.file_name().to_string_lossy().to_string();
-                if path.is_dir() && !file.starts_with(".tmp-") && !keep.contains(&path) {
-                    std::fs::remove_dir_all(&path)
-                        .with_context(|| format!("cannot remove {}", path.display()))?;
-                    removed += 1;
-                }
-            }
-            // An empty stage directory goes too (a live writer's temp directory keeps it).
-            std::fs::remove_dir(stage.path()).ok();
-        }
+        let removed = self.cache.remove_artifacts_except(&keep)?;
         if !stale_only {
             std::fs::remove_dir_all(self.cache.root.join(".latest")).ok();
         }

@@ -112,9 +112,45 @@ pub(crate) fn split_by_pieces<'a, T>(
     out
 }
 
+/// For rows already in source order (sources non-decreasing), the edge offsets by source as
+/// [`count_by_source`] would count them, found by binary search; `None` otherwise. Every
+/// `source(row)` must be below `n`.
+pub(crate) fn offsets_if_in_source_order(
+    n: usize,
+    m: usize,
+    source: &(impl Fn(usize) -> u32 + Sync),
+) -> Option<Vec<usize>> {
+    if !in_source_order(m, source) {
+        return None;
+    }
+    let first_row_of = |s: usize| {
+        let (mut lo, mut hi) = (0, m);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if (source(mid) as usize) < s {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    };
+    Some((0..=n).map(first_row_of).collect())
+}
+
+/// Whether the rows are already grouped by source (sources non-decreasing), checked in parallel
+/// chunks that overlap by one row.
+fn in_source_order(m: usize, source: &(impl Fn(usize) -> u32 + Sync)) -> bool {
+    (0..m.div_ceil(CHUNK)).into_par_iter().all(|c| {
+        let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK + 1).min(m));
+        (lo + 1..hi).all(|row| source(row - 1) <= source(row))
+    })
+}
+
 /// The rows grouped by source: `keys[offsets[s]..offsets[s + 1]]` are `key(row, pos)` for source
 /// s's rows in input order, `pos` counting them from 0. Each piece of `pieces` is filled by one
-/// worker that scans all rows.
+/// worker that scans all rows — unless the rows already come in source order (edge lists written
+/// source by source usually do), where row i simply goes to place i.
 pub(crate) fn group_by_source<K: Copy + Default + Send + Sync>(
     offsets: &[usize],
     pieces: &[(usize, usize)],
@@ -122,6 +158,13 @@ pub(crate) fn group_by_source<K: Copy + Default + Send + Sync>(
     key: &(impl Fn(usize, usize) -> K + Sync),
 ) -> Vec<K> {
     let m = offsets[offsets.len() - 1];
+    if in_source_order(m, source) {
+        return (0..m)
+            .into_par_iter()
+            .with_min_len(CHUNK)
+            .map(|row| key(row, row - offsets[source(row) as usize]))
+            .collect();
+    }
     let mut keys = vec![K::default(); m];
     let slices = split_by_pieces(&mut keys, offsets, pieces, 1);
     slices
@@ -140,6 +183,27 @@ pub(crate) fn group_by_source<K: Copy + Default + Send + Sync>(
             }
         });
     keys
+}
+
+/// Asks the CPU to bring `data` into the cache, one request per 64-byte line. Delivery loops call
+/// it for the next spike's synapse row while they add the current one's: the rows are the loads
+/// that miss the cache. Only a hint: no value depends on it.
+#[inline(always)]
+pub(crate) fn prefetch_range<T>(data: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let per_line = (64 / std::mem::size_of::<T>().max(1)).max(1);
+        for line in data.chunks(per_line) {
+            // SAFETY: prefetching is only a hint; the address is inside `data`.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                    line.as_ptr() as *const i8
+                )
+            };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = data;
 }
 
 /// An unsigned key whose bits `shift..shift + width` can be extracted.
@@ -235,6 +299,53 @@ mod tests {
                 assert!(narrow.iter().zip(&expected).all(|(&a, &b)| a as u64 == b));
             }
         }
+    }
+
+    #[test]
+    fn grouping_keeps_input_order_within_a_source_whether_or_not_rows_come_sorted() {
+        let n = 7usize;
+        for sorted in [false, true] {
+            // Longer than a chunk, so the in-order check crosses chunk boundaries.
+            let m = 3 * CHUNK + 5;
+            let mut sources: Vec<u32> = (0..m).map(|i| ((i * 2654435761) % n) as u32).collect();
+            if sorted {
+                sources.sort();
+            }
+            let (offsets, _) = count_by_source(n, m, &|row| sources[row], || (), |_, _, _| {});
+            if sorted {
+                let found = offsets_if_in_source_order(n, m, &|row| sources[row]);
+                assert_eq!(found.as_ref(), Some(&offsets));
+            }
+            let pieces = source_pieces(&offsets);
+            let got = group_by_source(&offsets, &pieces, &|row| sources[row], &|row, pos| {
+                (row as u64) << 32 | pos as u64
+            });
+            let mut expected = Vec::new();
+            for s in 0..n as u32 {
+                let rows = (0..m).filter(|&r| sources[r] == s);
+                expected.extend(
+                    rows.enumerate()
+                        .map(|(pos, r)| (r as u64) << 32 | pos as u64),
+                );
+            }
+            assert_eq!(got, expected, "sorted input: {sorted}");
+        }
+        // Sources with no rows (1, 3, 4, 6) get empty ranges.
+        let sources: Vec<u32> = vec![0, 0, 2, 2, 2, 5];
+        let counted = count_by_source(7, 6, &|row| sources[row], || (), |_, _, _| {}).0;
+        assert_eq!(
+            offsets_if_in_source_order(7, 6, &|row| sources[row]),
+            Some(counted)
+        );
+        assert_eq!(
+            offsets_if_in_source_order(7, 3, &|row| [1, 0, 2][row]),
+            None
+        );
+        // One row out of order right after a chunk boundary is noticed.
+        let mut sources = vec![1u32; CHUNK + 2];
+        sources[CHUNK] = 0;
+        assert!(!in_source_order(sources.len(), &|row| sources[row]));
+        assert!(in_source_order(CHUNK + 2, &|_| 3));
     }
 
     fn tmp_u32() -> Vec<u32> {

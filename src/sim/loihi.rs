@@ -15,8 +15,8 @@ use rayon::prelude::*;
 use std::sync::Arc;
 
 use super::csr::{
-    all_below, count_by_source, group_by_source, sort_by_bits, source_pieces, split_by_pieces,
-    RadixKey,
+    all_below, count_by_source, group_by_source, offsets_if_in_source_order, prefetch_range,
+    sort_by_bits, source_pieces, split_by_pieces, RadixKey,
 };
 
 /// Decays are counted in 1/4096; a decay of 4096 clears the variable every step.
@@ -297,13 +297,18 @@ impl SynapseStore {
                 .collect();
             checks.into_iter().collect::<Result<()>>()?;
         }
-        let (raw_start, _) = count_by_source(n, m, &|row| edge(row).0, || (), |_, _, _| {});
+        let source = |row| edge(row).0;
+        // Rows that come source by source need no grouping pass (see `merge_rows`).
+        let (raw_start, in_order) = match offsets_if_in_source_order(n, m, &source) {
+            Some(offsets) => (offsets, true),
+            None => (count_by_source(n, m, &source, || (), |_, _, _| {}).0, false),
+        };
         let target_bits = bits_for(n_neurons.saturating_sub(1));
         let (row_start, targets, weights) =
             if !force_wide_keys && target_bits + WEIGHT_KEY_BITS <= u32::BITS {
-                merge_rows::<u32, _>(n, m, &raw_start, target_bits, &edge)
+                merge_rows::<u32, _>(n, m, &raw_start, in_order, target_bits, &edge)
             } else {
-                merge_rows::<u64, _>(n, m, &raw_start, target_bits, &edge)
+                merge_rows::<u64, _>(n, m, &raw_start, in_order, target_bits, &edge)
             };
         Ok(Self {
             n_neurons,
@@ -370,22 +375,29 @@ synapse_key!(u64);
 /// Grouping by source into keys, then each row sorted and merged (one entry per target with the
 /// summed weight, zero sums dropped, a sum beyond i16 kept as several entries so the total stays
 /// exact). Each worker's piece of rows is merged where its raw rows were (a merged row is never
-/// longer), then the pieces are moved together.
+/// longer), then the pieces are moved together. Rows `in_order` (by source) are row s's input rows
+/// already: their keys are made row by row in a worker's scratch, with no grouped copy of all keys.
 fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
     n: usize,
     m: usize,
     raw_start: &[usize],
+    in_order: bool,
     target_bits: u32,
     edge: &F,
 ) -> (Vec<usize>, Vec<u32>, Vec<i16>) {
     let pieces = source_pieces(raw_start);
-    let mut raw = group_by_source(raw_start, &pieces, &|row| edge(row).0, &|row, _| {
+    let key = |row: usize| {
         let (_, target, weight) = edge(row);
         K::pack(target, weight)
-    });
+    };
+    let mut raw = if in_order {
+        Vec::new()
+    } else {
+        group_by_source(raw_start, &pieces, &|row| edge(row).0, &|row, _| key(row))
+    };
     let mut targets = vec![0u32; m];
     let mut weights = vec![0i16; m];
-    let work: Vec<_> = split_by_pieces(&mut raw, raw_start, &pieces, 1)
+    let work: Vec<_> = split_by_pieces(&mut raw, raw_start, &pieces, (!in_order) as usize)
         .into_iter()
         .zip(split_by_pieces(&mut targets, raw_start, &pieces, 1))
         .zip(split_by_pieces(&mut weights, raw_start, &pieces, 1))
@@ -396,10 +408,17 @@ fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
         .map(|(((keys, targets), weights), &(lo, hi))| {
             let base = raw_start[lo];
             let mut write = 0;
-            let mut scratch = Vec::new();
+            let (mut scratch, mut row_keys) = (Vec::new(), Vec::new());
             (lo..hi)
                 .map(|s| {
-                    let row = &mut keys[raw_start[s] - base..raw_start[s + 1] - base];
+                    let rows = raw_start[s]..raw_start[s + 1];
+                    let row: &mut [K] = if in_order {
+                        row_keys.clear();
+                        row_keys.extend(rows.map(key));
+                        &mut row_keys
+                    } else {
+                        &mut keys[rows.start - base..rows.end - base]
+                    };
                     sort_by_bits(row, &mut scratch, WEIGHT_KEY_BITS, target_bits);
                     let before = write;
                     let mut read = 0;
@@ -721,7 +740,13 @@ impl LoihiSim {
         let syn = &self.net.synapses;
         let pending = &mut self.pending_input[..];
         let mut events = 0u64;
-        for &s in &self.spike_buf[..self.n_spikes] {
+        let spikes = &self.spike_buf[..self.n_spikes];
+        for (k, &s) in spikes.iter().enumerate() {
+            if let Some(&next) = spikes.get(k + 1) {
+                let row = syn.row_start[next as usize]..syn.row_start[next as usize + 1];
+                prefetch_range(&syn.targets[row.clone()]);
+                prefetch_range(&syn.weights[row]);
+            }
             let range = syn.row_start[s as usize]..syn.row_start[s as usize + 1];
             events += range.len() as u64;
             for (&t, &w) in syn.targets[range.clone()].iter().zip(&syn.weights[range]) {

@@ -247,8 +247,6 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
     } else {
         "weight_mantissa"
     };
-    check_ids(&a.edges, "source", &src, a.neurons)?;
-    check_ids(&a.edges, "target", &tgt, a.neurons)?;
     let w = col(
         &a.edges,
         e.i16s_in(
@@ -257,8 +255,14 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
             "the 8-bit mantissa range",
         ),
     )?;
-    let store = SynapseStore::from_columns(a.neurons, &src, &tgt, &w)
-        .map_err(|e| anyhow!("{}: {e}", a.edges.display()))?;
+    // from_columns checks every id itself (vectorised); the CLI's wording, with the column and
+    // `--neurons`, is looked up only when that fails.
+    let store = SynapseStore::from_columns(a.neurons, &src, &tgt, &w).map_err(|e| {
+        check_ids(&a.edges, "source", &src, a.neurons)
+            .and_then(|()| check_ids(&a.edges, "target", &tgt, a.neurons))
+            .err()
+            .unwrap_or_else(|| anyhow!("{}: {e}", a.edges.display()))
+    })?;
     drop((src, tgt, w));
     drop(e);
     phases.mark("build synapses");

@@ -11,6 +11,8 @@
 use anyhow::{bail, ensure, Result};
 use rayon::prelude::*;
 
+use crate::sim::csr::prefetch_range;
+
 use super::network::{schedule_inputs, Channel, InputSpike, NestNetwork, ScheduledInput};
 use super::params::IafPscAlphaParams;
 use super::propagators::Propagators;
@@ -59,7 +61,9 @@ pub struct NestOutput {
 
 /// Simulates with one partition per rayon thread of the current pool (results do not depend on it).
 pub fn simulate(net: &NestNetwork, run: &RunSpec) -> Result<NestOutput> {
-    simulate_partitioned(net, run, rayon::current_num_threads())
+    // The time loop runs on a pool thread: a caller outside the pool (the CLI's main thread) would
+    // otherwise sleep and be woken once per min-delay block, hundreds of times per run.
+    rayon::scope(|_| simulate_partitioned(net, run, rayon::current_num_threads()))
 }
 
 /// Simulates with `n_partitions` neuron partitions (clamped to 1..=n_neurons) processed in parallel on
@@ -270,18 +274,19 @@ impl Partition {
     /// step + delay of each target in this partition.
     fn deliver(&mut self, d: &Delivery, spikes: &[(i64, u32)]) {
         let (net, lo, n) = (d.net, self.lo, self.n);
-        for &(step, source) in spikes {
-            let s = source as usize;
-            for si in net.seg_offsets[s]..net.seg_offsets[s + 1] {
+        for (k, &(step, source)) in spikes.iter().enumerate() {
+            // The targets (4 bytes per synapse, megabytes in all) are the loads that miss the
+            // cache: ask for the next spike's while this one's are added.
+            if let Some(&(_, next)) = spikes.get(k + 1) {
+                for si in d.segments_of(next) {
+                    prefetch_range(&net.targets[d.share(si, self.index)]);
+                }
+            }
+            for si in d.segments_of(source) {
                 let seg = &net.segments[si];
-                let (a, b) = if d.n_parts == 1 {
-                    (seg.start, seg.end)
-                } else {
-                    let k = si * (d.n_parts + 1) + self.index;
-                    (
-                        seg.start + d.splits[k] as usize,
-                        seg.start + d.splits[k + 1] as usize,
-                    )
+                let (a, b) = {
+                    let share = d.share(si, self.index);
+                    (share.start, share.end)
                 };
                 if a == b {
                     continue;
@@ -336,69 +341,140 @@ impl Partition {
         }
     }
 
-    /// NEST `iaf_psc_alpha::update` for one step, term for term and in NEST's order. Written with
-    /// selects instead of branches (the candidate V is computed also while refractory and then
-    /// discarded), which changes no value but lets the compiler vectorise the loop.
+    /// NEST `iaf_psc_alpha::update` for one step over the partition ([`update_neurons`]), then the
+    /// step's spikes in neuron order.
     fn update_step(&mut self, step: i64, row: std::ops::Range<usize>, ctx: &StepContext) {
-        let p = &ctx.props;
-        let (ex, inh) = (&p.ex, &p.inh);
-        let (drive, v_min, theta, v_reset, refr_steps) = (
-            ctx.i_e_drive_mv,
-            p.v_min_rel_mv,
-            p.theta_rel_mv,
-            p.v_reset_rel_mv,
-            p.refractory_steps,
-        );
         let n = self.n;
-        let v = &mut self.v_rel_mv[..n];
-        let di_ex = &mut self.di_ex[..n];
-        let i_ex = &mut self.i_ex_pa[..n];
-        let di_in = &mut self.di_in[..n];
-        let i_in = &mut self.i_in_pa[..n];
-        let refr = &mut self.refractory_left[..n];
-        let fired = &mut self.fired[..n];
-        let b_ex = &mut self.buf_ex_pa[row.clone()];
-        let b_in = &mut self.buf_in_pa[row];
-        let (b_ex, b_in) = (&mut b_ex[..n], &mut b_in[..n]);
-        for i in 0..n {
-            // 1. V from the currents at t_n, unless refractory (then only the counter runs down).
-            let v_old = v[i];
-            let y = drive
-                + ex.p31 * di_ex[i]
-                + ex.p32 * i_ex[i]
-                + inh.p31 * di_in[i]
-                + inh.p32 * i_in[i]
-                + p.expm1_m * v_old
-                + v_old;
-            let y = if y < v_min { v_min } else { y };
-            let r = refr[i];
-            let v_new = if r == 0 { y } else { v_old };
-            let r_new = if r == 0 { 0 } else { r - 1 };
-            // 2./3. Currents, then this step's arrivals into dI.
-            i_ex[i] = ex.p21 * di_ex[i] + ex.p22 * i_ex[i];
-            di_ex[i] = di_ex[i] * ex.p11 + ex.psc_jump_per_pa * b_ex[i];
-            i_in[i] = inh.p21 * di_in[i] + inh.p22 * i_in[i];
-            di_in[i] = di_in[i] * inh.p11 + inh.psc_jump_per_pa * b_in[i];
-            // 4. Threshold (>=), reset, refractory count.
-            let fire = v_new >= theta;
-            v[i] = if fire { v_reset } else { v_new };
-            refr[i] = if fire { refr_steps } else { r_new };
-            fired[i] = fire as u8;
-            // 5. Clear the slot just consumed.
-            b_ex[i] = 0.0;
-            b_in[i] = 0.0;
-        }
-        for (chunk_index, chunk) in fired.chunks(8).enumerate() {
-            if chunk.iter().any(|&f| f != 0) {
-                for (j, &f) in chunk.iter().enumerate() {
-                    if f != 0 {
-                        self.block_spikes
-                            .push((step, self.lo + (chunk_index * 8 + j) as u32));
-                    }
-                }
+        let state = NeuronState {
+            v: &mut self.v_rel_mv[..n],
+            di_ex: &mut self.di_ex[..n],
+            i_ex: &mut self.i_ex_pa[..n],
+            di_in: &mut self.di_in[..n],
+            i_in: &mut self.i_in_pa[..n],
+            refr: &mut self.refractory_left[..n],
+            fired: &mut self.fired[..n],
+            b_ex: &mut self.buf_ex_pa[row.clone()][..n],
+            b_in: &mut self.buf_in_pa[row][..n],
+        };
+        update_neurons(state, ctx);
+        // Eight flags at a time: most words are zero at biological rates.
+        for (word_index, word) in self.fired.chunks(8).enumerate() {
+            let mut bytes = [0u8; 8];
+            bytes[..word.len()].copy_from_slice(word);
+            let mut bits = u64::from_le_bytes(bytes);
+            while bits != 0 {
+                let j = bits.trailing_zeros() as usize / 8;
+                self.block_spikes
+                    .push((step, self.lo + (word_index * 8 + j) as u32));
+                bits &= !(0xffu64 << (8 * j));
             }
         }
     }
+}
+
+/// One partition's neuron state and this step's ring-buffer rows, all of the same length.
+struct NeuronState<'a> {
+    v: &'a mut [f64],
+    di_ex: &'a mut [f64],
+    i_ex: &'a mut [f64],
+    di_in: &'a mut [f64],
+    i_in: &'a mut [f64],
+    refr: &'a mut [u32],
+    fired: &'a mut [u8],
+    b_ex: &'a mut [f64],
+    b_in: &'a mut [f64],
+}
+
+/// NEST `iaf_psc_alpha::update` for one step, term for term and in NEST's order. Written with
+/// selects instead of branches (the candidate V is computed also while refractory and then
+/// discarded), which changes no value but lets the compiler vectorise the loop.
+#[inline(always)]
+fn update_neurons_generic(s: NeuronState<'_>, ctx: &StepContext) {
+    let p = &ctx.props;
+    let (ex, inh) = (&p.ex, &p.inh);
+    let (drive, v_min, theta, v_reset, refr_steps) = (
+        ctx.i_e_drive_mv,
+        p.v_min_rel_mv,
+        p.theta_rel_mv,
+        p.v_reset_rel_mv,
+        p.refractory_steps,
+    );
+    let n = s.v.len();
+    let (v, di_ex, i_ex, di_in, i_in) = (
+        &mut s.v[..n],
+        &mut s.di_ex[..n],
+        &mut s.i_ex[..n],
+        &mut s.di_in[..n],
+        &mut s.i_in[..n],
+    );
+    let (refr, fired, b_ex, b_in) = (
+        &mut s.refr[..n],
+        &mut s.fired[..n],
+        &mut s.b_ex[..n],
+        &mut s.b_in[..n],
+    );
+    for i in 0..n {
+        // 1. V from the currents at t_n, unless refractory (then only the counter runs down).
+        let v_old = v[i];
+        let y = drive
+            + ex.p31 * di_ex[i]
+            + ex.p32 * i_ex[i]
+            + inh.p31 * di_in[i]
+            + inh.p32 * i_in[i]
+            + p.expm1_m * v_old
+            + v_old;
+        let y = if y < v_min { v_min } else { y };
+        let r = refr[i];
+        let v_new = if r == 0 { y } else { v_old };
+        let r_new = if r == 0 { 0 } else { r - 1 };
+        // 2./3. Currents, then this step's arrivals into dI.
+        i_ex[i] = ex.p21 * di_ex[i] + ex.p22 * i_ex[i];
+        di_ex[i] = di_ex[i] * ex.p11 + ex.psc_jump_per_pa * b_ex[i];
+        i_in[i] = inh.p21 * di_in[i] + inh.p22 * i_in[i];
+        di_in[i] = di_in[i] * inh.p11 + inh.psc_jump_per_pa * b_in[i];
+        // 4. Threshold (>=), reset, refractory count.
+        let fire = v_new >= theta;
+        v[i] = if fire { v_reset } else { v_new };
+        refr[i] = if fire { refr_steps } else { r_new };
+        fired[i] = fire as u8;
+        // 5. Clear the slot just consumed.
+        b_ex[i] = 0.0;
+        b_in[i] = 0.0;
+    }
+}
+
+fn update_neurons_portable(s: NeuronState<'_>, ctx: &StepContext) {
+    update_neurons_generic(s, ctx)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn update_neurons_avx512(s: NeuronState<'_>, ctx: &StepContext) {
+    update_neurons_generic(s, ctx)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_neurons_avx2(s: NeuronState<'_>, ctx: &StepContext) {
+    update_neurons_generic(s, ctx)
+}
+
+/// The same loop compiled for the widest instruction set this CPU has. Rust never contracts
+/// a·b + c into an FMA and the loop has no reduction, so every instruction set gives the same bits
+/// (the cross-check against NEST runs on whichever this machine picks).
+fn update_neurons(s: NeuronState<'_>, ctx: &StepContext) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked on the line above).
+            return unsafe { update_neurons_avx512(s, ctx) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked on the line above).
+            return unsafe { update_neurons_avx2(s, ctx) };
+        }
+    }
+    update_neurons_portable(s, ctx)
 }
 
 /// What delivery needs besides the partition itself.
@@ -407,4 +483,25 @@ struct Delivery<'a> {
     splits: &'a [u32],
     n_parts: usize,
     ring_len: usize,
+}
+
+impl Delivery<'_> {
+    /// Indices of `source`'s segments in `net.segments`.
+    #[inline(always)]
+    fn segments_of(&self, source: u32) -> std::ops::Range<usize> {
+        let s = source as usize;
+        self.net.seg_offsets[s]..self.net.seg_offsets[s + 1]
+    }
+
+    /// The edges of segment `si` whose targets lie in partition `part`.
+    #[inline(always)]
+    fn share(&self, si: usize, part: usize) -> std::ops::Range<usize> {
+        let seg = &self.net.segments[si];
+        if self.n_parts == 1 {
+            seg.start..seg.end
+        } else {
+            let k = si * (self.n_parts + 1) + part;
+            seg.start + self.splits[k] as usize..seg.start + self.splits[k + 1] as usize
+        }
+    }
 }

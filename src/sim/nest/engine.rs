@@ -505,3 +505,82 @@ impl Delivery<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::nest::params::TimeGrid;
+
+    /// Every instruction set the dispatcher may pick gives the portable loop's bits, including
+    /// neurons that are refractory, clamped at V_min, at threshold and far from it.
+    #[test]
+    fn update_kernels_agree_bit_for_bit_on_every_instruction_set_this_cpu_has() {
+        let params = IafPscAlphaParams {
+            i_e_pa: 376.0,
+            v_min_mv: Some(-80.0),
+            ..IafPscAlphaParams::paper()
+        };
+        let grid = TimeGrid::new(0.1).unwrap();
+        let ctx = StepContext::new(&params, &Propagators::new(&params, &grid), 1);
+        let n = 1003; // not a multiple of any vector width
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut uniform = |lo: f64, hi: f64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            lo + (hi - lo) * (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        type Arrays = (Vec<Vec<f64>>, Vec<u32>, Vec<u8>);
+        let start: Arrays = (
+            vec![
+                (0..n).map(|_| uniform(-12.0, 16.0)).collect(), // V − E_L around θ = 15 mV
+                (0..n).map(|_| uniform(-50.0, 50.0)).collect(),
+                (0..n).map(|_| uniform(-200.0, 200.0)).collect(),
+                (0..n).map(|_| uniform(-50.0, 50.0)).collect(),
+                (0..n).map(|_| uniform(-200.0, 200.0)).collect(),
+                (0..n).map(|_| uniform(-300.0, 300.0)).collect(),
+                (0..n).map(|_| uniform(-300.0, 300.0)).collect(),
+            ],
+            (0..n)
+                .map(|i| (i % 5) as u32 * (i % 3 == 0) as u32)
+                .collect(),
+            vec![0; n],
+        );
+        let run = |kernel: fn(NeuronState<'_>, &StepContext)| {
+            let (mut f, mut refr, mut fired) = start.clone();
+            for _ in 0..40 {
+                let [v, di_ex, i_ex, di_in, i_in, b_ex, b_in] = &mut f[..] else {
+                    unreachable!()
+                };
+                let state = NeuronState {
+                    v,
+                    di_ex,
+                    i_ex,
+                    di_in,
+                    i_in,
+                    refr: &mut refr,
+                    fired: &mut fired,
+                    b_ex,
+                    b_in,
+                };
+                kernel(state, &ctx);
+            }
+            let bits: Vec<u64> = f.iter().flatten().map(|v| v.to_bits()).collect();
+            (bits, refr, fired)
+        };
+        let portable = run(update_neurons_portable);
+        assert!(portable.1.iter().any(|&r| r > 0), "no neuron refractory");
+        assert_eq!(run(update_neurons), portable);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked on the line above).
+                assert_eq!(run(|s, c| unsafe { update_neurons_avx2(s, c) }), portable);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU supports AVX-512F (checked on the line above).
+                assert_eq!(run(|s, c| unsafe { update_neurons_avx512(s, c) }), portable);
+            }
+        }
+    }
+}

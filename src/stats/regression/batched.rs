@@ -405,3 +405,68 @@ pub fn elastic_net_residual_many(
     }
     Ok(fits)
 }
+
+#[cfg(test)]
+mod isa_tests {
+    use super::*;
+    use faer::Mat;
+
+    /// The group kernel gives the same bits on every instruction set this CPU has (the dispatcher
+    /// may pick any of them on another machine).
+    #[test]
+    fn group_kernels_agree_bit_for_bit_on_every_instruction_set_this_cpu_has() {
+        let (n, p) = (203, 37);
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Sparse binned-count-like columns, one of them all zero.
+        let x = Mat::from_fn(n, p, |_, k| {
+            let v = next();
+            if k == 5 || v < 0.6 {
+                0.0
+            } else {
+                (v * 10.0).floor() / 10.0
+            }
+        });
+        let y: Vec<Lanes> = (0..n)
+            .map(|_| Lanes(std::array::from_fn(|_| next() * 4.0 - 2.0)))
+            .collect();
+        let cols = SparseColumns::new(x.as_ref());
+        let xtx: Vec<f64> = (0..p)
+            .map(|k| dot(column(x.as_ref(), k), column(x.as_ref(), k)))
+            .collect();
+        let opts = ElasticNetOptions::statsmodels(0.001, 0.05, p);
+        let shared = Shared {
+            cols: &cols,
+            xtx: &xtx,
+            nobs: n as f64,
+            opts: &opts,
+        };
+        let bits = |f: GroupFit| {
+            let beta: Vec<u64> = f.beta.iter().flat_map(|l| l.0.map(f64::to_bits)).collect();
+            (beta, f.sweeps, f.updates, f.converged, f.tainted)
+        };
+        for width in [LANES, 5] {
+            let portable = bits(run_group_portable(&shared, &y, width));
+            assert!(portable.0.iter().any(|&b| f64::from_bits(b) != 0.0));
+            assert_eq!(bits(run_group(&shared, &y, width)), portable);
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked on the line above).
+                    let avx2 = unsafe { run_group_avx2(&shared, &y, width) };
+                    assert_eq!(bits(avx2), portable, "AVX2, width {width}");
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU supports AVX-512F (checked on the line above).
+                    let avx512 = unsafe { run_group_avx512(&shared, &y, width) };
+                    assert_eq!(bits(avx512), portable, "AVX-512, width {width}");
+                }
+            }
+        }
+    }
+}

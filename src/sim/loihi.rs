@@ -595,6 +595,9 @@ pub struct LoihiSim {
     pending_input: Vec<i32>,
     /// Ids of this step's spikes in `spike_buf[..n_spikes]` (one slot per neuron, never reallocated).
     spike_buf: Vec<u32>,
+    /// 1 where the compartment spiked in this step (uniform parameters: the update loop writes
+    /// flags, which keeps it free of data-dependent stores and so vectorisable).
+    fired: Vec<u8>,
     n_spikes: usize,
     steps_done: u64,
     synaptic_events: u64,
@@ -611,6 +614,7 @@ impl LoihiSim {
             refractory: vec![0; n],
             pending_input: vec![0; n],
             spike_buf: vec![0; n],
+            fired: vec![0; n],
             n_spikes: 0,
             steps_done: 0,
             synaptic_events: 0,
@@ -699,25 +703,40 @@ impl LoihiSim {
     /// [`Self::step`] for input whose ids are known to be in range.
     pub(crate) fn step_unchecked(&mut self, external: &[(u32, i32)]) {
         let net = &*self.net;
-        let state = self
-            .u
-            .iter_mut()
-            .zip(self.v.iter_mut())
-            .zip(self.refractory.iter_mut())
-            .zip(self.pending_input.iter_mut());
-        // Every id is written, and the count advances only on a spike: no branch per neuron.
         let buf = &mut self.spike_buf[..];
         let mut n_spikes = 0;
         match &net.prototype_of {
             None => {
-                let c = net.constants[0];
-                for (i, (((u, v), r), a)) in state.enumerate() {
-                    let fired = step_compartment(u, v, r, std::mem::take(a), &c);
-                    buf[n_spikes] = i as u32;
-                    n_spikes += fired as usize;
+                let state = UniformState {
+                    u: &mut self.u,
+                    v: &mut self.v,
+                    refractory: &mut self.refractory,
+                    pending: &mut self.pending_input,
+                    fired: &mut self.fired,
+                };
+                step_uniform(state, &net.constants[0]);
+                // Eight flags at a time: most words are zero.
+                for (word_index, word) in self.fired.chunks(8).enumerate() {
+                    let mut bytes = [0u8; 8];
+                    bytes[..word.len()].copy_from_slice(word);
+                    let mut bits = u64::from_le_bytes(bytes);
+                    while bits != 0 {
+                        let j = bits.trailing_zeros() as usize / 8;
+                        buf[n_spikes] = (word_index * 8 + j) as u32;
+                        n_spikes += 1;
+                        bits &= !(0xffu64 << (8 * j));
+                    }
                 }
             }
             Some(index) => {
+                let state = self
+                    .u
+                    .iter_mut()
+                    .zip(self.v.iter_mut())
+                    .zip(self.refractory.iter_mut())
+                    .zip(self.pending_input.iter_mut());
+                // Every id is written, and the count advances only on a spike: no branch per
+                // neuron.
                 for (i, ((((u, v), r), a), &p)) in state.zip(index.iter()).enumerate() {
                     let fired =
                         step_compartment(u, v, r, std::mem::take(a), &net.constants[p as usize]);
@@ -766,6 +785,74 @@ impl LoihiSim {
         self.synaptic_events += events;
         self.steps_done += 1;
     }
+}
+
+/// The state arrays of a network whose compartments share one parameter set.
+struct UniformState<'a> {
+    u: &'a mut [i32],
+    v: &'a mut [i32],
+    refractory: &'a mut [u8],
+    pending: &'a mut [i32],
+    fired: &'a mut [u8],
+}
+
+/// Steps 2–6 for every compartment (flags in `fired`; the pending input is consumed).
+#[inline(always)]
+fn step_uniform_generic(s: UniformState<'_>, c: &StepConstants) {
+    let n = s.u.len();
+    let (u, v, r, a, fired) = (
+        &mut s.u[..n],
+        &mut s.v[..n],
+        &mut s.refractory[..n],
+        &mut s.pending[..n],
+        &mut s.fired[..n],
+    );
+    for i in 0..n {
+        fired[i] = step_compartment(
+            &mut u[i],
+            &mut v[i],
+            &mut r[i],
+            std::mem::take(&mut a[i]),
+            c,
+        ) as u8;
+    }
+}
+
+fn step_uniform_portable(s: UniformState<'_>, c: &StepConstants) {
+    step_uniform_generic(s, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
+fn step_uniform_avx512(s: UniformState<'_>, c: &StepConstants) {
+    step_uniform_generic(s, c)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn step_uniform_avx2(s: UniformState<'_>, c: &StepConstants) {
+    step_uniform_generic(s, c)
+}
+
+/// The same integer loop compiled for the widest instruction set this CPU has (integers: every
+/// instruction set gives the same values).
+fn step_uniform(s: UniformState<'_>, c: &StepConstants) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+        {
+            // SAFETY: the CPU supports these AVX-512 subsets (checked above).
+            return unsafe { step_uniform_avx512(s, c) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked on the line above).
+            return unsafe { step_uniform_avx2(s, c) };
+        }
+    }
+    step_uniform_portable(s, c)
 }
 
 /// Result of [`simulate`].

@@ -314,3 +314,67 @@ fn external_and_param_errors_are_reported() {
         .contains("cover 1 neurons"));
     assert!(NeuronParams::indexed(vec![CompartmentParams::paper_aniso()], vec![0, 1]).is_err());
 }
+
+/// The uniform-parameter step gives the same state and spike flags on every instruction set this
+/// CPU has, for states that spike, are refractory, saturate v and wrap u.
+#[test]
+fn uniform_step_kernels_agree_on_every_instruction_set_this_cpu_has() {
+    let n = 1001;
+    let mut x = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = |range: i64| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x % (2 * range as u64 + 1)) as i64 - range
+    };
+    let params = CompartmentParams {
+        weight_exp: 2,
+        bias_mant: 3,
+        ..CompartmentParams::paper_aniso()
+    };
+    let c = StepConstants::new(&params);
+    let start: (Vec<i32>, Vec<i32>, Vec<u8>, Vec<i32>) = (
+        (0..n).map(|_| next(1 << 23) as i32).collect(),
+        (0..n).map(|_| next(1 << 23) as i32).collect(),
+        (0..n).map(|i| (i % 3) as u8).collect(),
+        (0..n).map(|_| next(20000) as i32).collect(),
+    );
+    let run = |kernel: fn(UniformState<'_>, &StepConstants)| {
+        let (mut u, mut v, mut refractory, mut pending) = start.clone();
+        let mut fired = vec![0u8; n];
+        let mut all_fired = Vec::new();
+        for step in 0..20 {
+            if step % 4 == 0 {
+                pending.clone_from(&start.3);
+            }
+            let state = UniformState {
+                u: &mut u,
+                v: &mut v,
+                refractory: &mut refractory,
+                pending: &mut pending,
+                fired: &mut fired,
+            };
+            kernel(state, &c);
+            all_fired.extend_from_slice(&fired);
+        }
+        (u, v, refractory, all_fired)
+    };
+    let portable = run(step_uniform_portable);
+    assert!(portable.3.iter().any(|&f| f == 1), "nothing spiked");
+    assert_eq!(run(step_uniform), portable);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked on the line above).
+            assert_eq!(run(|s, c| unsafe { step_uniform_avx2(s, c) }), portable);
+        }
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+        {
+            // SAFETY: the CPU supports these AVX-512 subsets (checked above).
+            assert_eq!(run(|s, c| unsafe { step_uniform_avx512(s, c) }), portable);
+        }
+    }
+}

@@ -18,6 +18,7 @@
 //!   scheduler, verified Parquet artifacts in a cache many writers share, shards and Slurm scripts
 //! * [`table`] — flat typed tables and their Parquet form
 //! * [`rng`] — seeded ChaCha8 streams, one per purpose
+//! * `simd` — hot loops compiled for AVX-512 / AVX2 / baseline, picked at run time (same bits)
 //! * [`cli`] — the command line
 //! * [`sweep_cli`] — `aniso sweep NAME`: locally, one shard, or as a Slurm job array; SWEEPS.md
 //!
@@ -37,6 +38,7 @@ pub mod pipeline;
 pub mod report;
 pub mod rng;
 pub mod sim;
+mod simd;
 pub mod stats;
 pub mod sweep_cli;
 pub mod table;

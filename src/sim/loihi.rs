@@ -14,6 +14,8 @@ use anyhow::{bail, ensure, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
 
+use crate::simd::for_each_set_flag;
+
 use super::csr::{
     all_below, count_by_source, group_by_source, offsets_if_in_source_order, prefetch_range,
     sort_by_bits, source_pieces, split_by_pieces, RadixKey,
@@ -715,18 +717,10 @@ impl LoihiSim {
                     fired: &mut self.fired,
                 };
                 step_uniform(state, &net.constants[0]);
-                // Eight flags at a time: most words are zero.
-                for (word_index, word) in self.fired.chunks(8).enumerate() {
-                    let mut bytes = [0u8; 8];
-                    bytes[..word.len()].copy_from_slice(word);
-                    let mut bits = u64::from_le_bytes(bytes);
-                    while bits != 0 {
-                        let j = bits.trailing_zeros() as usize / 8;
-                        buf[n_spikes] = (word_index * 8 + j) as u32;
-                        n_spikes += 1;
-                        bits &= !(0xffu64 << (8 * j));
-                    }
-                }
+                for_each_set_flag(&self.fired, |i| {
+                    buf[n_spikes] = i as u32;
+                    n_spikes += 1;
+                });
             }
             Some(index) => {
                 let state = self
@@ -818,41 +812,12 @@ fn step_uniform_generic(s: UniformState<'_>, c: &StepConstants) {
     }
 }
 
-fn step_uniform_portable(s: UniformState<'_>, c: &StepConstants) {
-    step_uniform_generic(s, c)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
-fn step_uniform_avx512(s: UniformState<'_>, c: &StepConstants) {
-    step_uniform_generic(s, c)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn step_uniform_avx2(s: UniformState<'_>, c: &StepConstants) {
-    step_uniform_generic(s, c)
-}
-
-/// The same integer loop compiled for the widest instruction set this CPU has (integers: every
-/// instruction set gives the same values).
-fn step_uniform(s: UniformState<'_>, c: &StepConstants) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512bw")
-            && std::arch::is_x86_feature_detected!("avx512dq")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-        {
-            // SAFETY: the CPU supports these AVX-512 subsets (checked above).
-            return unsafe { step_uniform_avx512(s, c) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked on the line above).
-            return unsafe { step_uniform_avx2(s, c) };
-        }
-    }
-    step_uniform_portable(s, c)
+crate::simd::simd_variants! {
+    /// [`step_uniform_generic`] for the widest instruction set this CPU has (integers: every
+    /// instruction set gives the same values).
+    fn step_uniform(s: UniformState<'_>, c: &StepConstants) = step_uniform_generic;
+    portable step_uniform_portable, avx2 step_uniform_avx2,
+    avx512 step_uniform_avx512 ["avx512f", "avx512bw", "avx512dq", "avx512vl"]
 }
 
 /// Result of [`simulate`].

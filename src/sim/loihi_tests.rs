@@ -360,7 +360,7 @@ fn uniform_step_kernels_agree_on_every_instruction_set_this_cpu_has() {
         (u, v, refractory, all_fired)
     };
     let portable = run(step_uniform_portable);
-    assert!(portable.3.iter().any(|&f| f == 1), "nothing spiked");
+    assert!(portable.3.contains(&1), "nothing spiked");
     assert_eq!(run(step_uniform), portable);
     #[cfg(target_arch = "x86_64")]
     {

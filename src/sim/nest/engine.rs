@@ -12,6 +12,7 @@ use anyhow::{bail, ensure, Result};
 use rayon::prelude::*;
 
 use crate::sim::csr::prefetch_range;
+use crate::simd::for_each_set_flag;
 
 use super::network::{schedule_inputs, Channel, InputSpike, NestNetwork, ScheduledInput};
 use super::params::IafPscAlphaParams;
@@ -357,18 +358,8 @@ impl Partition {
             b_in: &mut self.buf_in_pa[row][..n],
         };
         update_neurons(state, ctx);
-        // Eight flags at a time: most words are zero at biological rates.
-        for (word_index, word) in self.fired.chunks(8).enumerate() {
-            let mut bytes = [0u8; 8];
-            bytes[..word.len()].copy_from_slice(word);
-            let mut bits = u64::from_le_bytes(bytes);
-            while bits != 0 {
-                let j = bits.trailing_zeros() as usize / 8;
-                self.block_spikes
-                    .push((step, self.lo + (word_index * 8 + j) as u32));
-                bits &= !(0xffu64 << (8 * j));
-            }
-        }
+        let (lo, spikes) = (self.lo, &mut self.block_spikes);
+        for_each_set_flag(&self.fired, |i| spikes.push((step, lo + i as u32)));
     }
 }
 
@@ -443,38 +434,12 @@ fn update_neurons_generic(s: NeuronState<'_>, ctx: &StepContext) {
     }
 }
 
-fn update_neurons_portable(s: NeuronState<'_>, ctx: &StepContext) {
-    update_neurons_generic(s, ctx)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn update_neurons_avx512(s: NeuronState<'_>, ctx: &StepContext) {
-    update_neurons_generic(s, ctx)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn update_neurons_avx2(s: NeuronState<'_>, ctx: &StepContext) {
-    update_neurons_generic(s, ctx)
-}
-
-/// The same loop compiled for the widest instruction set this CPU has. Rust never contracts
-/// a·b + c into an FMA and the loop has no reduction, so every instruction set gives the same bits
-/// (the cross-check against NEST runs on whichever this machine picks).
-fn update_neurons(s: NeuronState<'_>, ctx: &StepContext) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked on the line above).
-            return unsafe { update_neurons_avx512(s, ctx) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked on the line above).
-            return unsafe { update_neurons_avx2(s, ctx) };
-        }
-    }
-    update_neurons_portable(s, ctx)
+crate::simd::simd_variants! {
+    /// [`update_neurons_generic`] for the widest instruction set this CPU has (the loop has no
+    /// reduction, so every one gives the same bits; the cross-check against NEST runs on whichever
+    /// this machine picks).
+    fn update_neurons(s: NeuronState<'_>, ctx: &StepContext) = update_neurons_generic;
+    portable update_neurons_portable, avx2 update_neurons_avx2, avx512 update_neurons_avx512 ["avx512f"]
 }
 
 /// What delivery needs besides the partition itself.

@@ -279,36 +279,10 @@ fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
     }
 }
 
-fn run_group_portable(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
-    run_group_generic(s, y, width)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn run_group_avx512(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
-    run_group_generic(s, y, width)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn run_group_avx2(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
-    run_group_generic(s, y, width)
-}
-
-/// The same computation compiled for the widest instruction set this CPU has.
-fn run_group(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked on the line above).
-            return unsafe { run_group_avx512(s, y, width) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked on the line above).
-            return unsafe { run_group_avx2(s, y, width) };
-        }
-    }
-    run_group_portable(s, y, width)
+crate::simd::simd_variants! {
+    /// [`run_group_generic`] for the widest instruction set this CPU has.
+    fn run_group(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit = run_group_generic;
+    portable run_group_portable, avx2 run_group_avx2, avx512 run_group_avx512 ["avx512f"]
 }
 
 /// [`elastic_net_residual`] for every column of `ys` (one target each): the same coefficients,

@@ -101,19 +101,25 @@ impl Cache {
         Ok(LockState::Busy)
     }
 
+    /// The stage directories of the cache (name, path): every directory under the root except the
+    /// dot-directories (`.locks`). None when the cache does not exist yet.
+    fn stage_dirs(&self) -> Vec<(String, PathBuf)> {
+        let Ok(entries) = fs::read_dir(&self.root) else {
+            return Vec::new();
+        };
+        entries
+            .flatten()
+            .map(|e| (e.file_name().to_string_lossy().to_string(), e.path()))
+            .filter(|(name, path)| path.is_dir() && !name.starts_with('.'))
+            .collect()
+    }
+
     /// Removes temporary directories of dead writers: those whose key nobody holds. Directories of
     /// live writers (their key lock is held) are left alone, on any host that shares the locks.
     pub fn remove_orphans(&self) -> Result<usize> {
         let mut removed = 0;
-        let Ok(stages) = fs::read_dir(&self.root) else {
-            return Ok(0);
-        };
-        for stage in stages.flatten() {
-            let dir_name = stage.file_name().to_string_lossy().to_string();
-            if !stage.path().is_dir() || dir_name.starts_with('.') {
-                continue;
-            }
-            for entry in fs::read_dir(stage.path())?.flatten() {
+        for (dir_name, stage_path) in self.stage_dirs() {
+            for entry in fs::read_dir(&stage_path)?.flatten() {
                 let name = entry.file_name().to_string_lossy().to_string();
                 let Some(key) = temp_key(&name) else { continue };
                 match self.try_lock_key(&dir_name, key)? {
@@ -133,15 +139,8 @@ impl Cache {
     /// temporary directories (a live writer's, on any host) stay. Returns how many artifacts went.
     pub fn remove_artifacts_except(&self, keep: &BTreeSet<PathBuf>) -> Result<usize> {
         let mut removed = 0;
-        let Ok(stages) = fs::read_dir(&self.root) else {
-            return Ok(0);
-        };
-        for stage in stages.flatten() {
-            let dir_name = stage.file_name().to_string_lossy().to_string();
-            if !stage.path().is_dir() || dir_name.starts_with('.') {
-                continue;
-            }
-            for entry in fs::read_dir(stage.path())?.flatten() {
+        for (_, stage_path) in self.stage_dirs() {
+            for entry in fs::read_dir(&stage_path)?.flatten() {
                 let path = entry.path();
                 let name = entry.file_name().to_string_lossy().to_string();
                 if path.is_dir() && !name.starts_with(".tmp-") && !keep.contains(&path) {
@@ -151,7 +150,7 @@ impl Cache {
                 }
             }
             // An empty stage directory goes too (a live writer's temp directory keeps it).
-            fs::remove_dir(stage.path()).ok();
+            fs::remove_dir(&stage_path).ok();
         }
         Ok(removed)
     }

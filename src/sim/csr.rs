@@ -140,7 +140,7 @@ pub(crate) fn offsets_if_in_source_order(
 
 /// Whether the rows are already grouped by source (sources non-decreasing), checked in parallel
 /// chunks that overlap by one row.
-fn in_source_order(m: usize, source: &(impl Fn(usize) -> u32 + Sync)) -> bool {
+pub(crate) fn in_source_order(m: usize, source: &(impl Fn(usize) -> u32 + Sync)) -> bool {
     (0..m.div_ceil(CHUNK)).into_par_iter().all(|c| {
         let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK + 1).min(m));
         (lo + 1..hi).all(|row| source(row - 1) <= source(row))
@@ -149,16 +149,19 @@ fn in_source_order(m: usize, source: &(impl Fn(usize) -> u32 + Sync)) -> bool {
 
 /// The rows grouped by source: `keys[offsets[s]..offsets[s + 1]]` are `key(row, pos)` for source
 /// s's rows in input order, `pos` counting them from 0. Each piece of `pieces` is filled by one
-/// worker that scans all rows — unless the rows already come in source order (edge lists written
-/// source by source usually do), where row i simply goes to place i.
+/// worker that scans all rows — unless the rows already come in source order (`in_order`, from
+/// [`in_source_order`]: edge lists written source by source usually do), where row i simply goes
+/// to place i.
 pub(crate) fn group_by_source<K: Copy + Default + Send + Sync>(
     offsets: &[usize],
     pieces: &[(usize, usize)],
+    in_order: bool,
     source: &(impl Fn(usize) -> u32 + Sync),
     key: &(impl Fn(usize, usize) -> K + Sync),
 ) -> Vec<K> {
     let m = offsets[offsets.len() - 1];
-    if in_source_order(m, source) {
+    debug_assert!(!in_order || in_source_order(m, source));
+    if in_order {
         return (0..m)
             .into_par_iter()
             .with_min_len(CHUNK)
@@ -317,9 +320,15 @@ mod tests {
                 assert_eq!(found.as_ref(), Some(&offsets));
             }
             let pieces = source_pieces(&offsets);
-            let got = group_by_source(&offsets, &pieces, &|row| sources[row], &|row, pos| {
-                (row as u64) << 32 | pos as u64
-            });
+            let in_order = in_source_order(m, &|row| sources[row]);
+            assert_eq!(in_order, sorted);
+            let got = group_by_source(
+                &offsets,
+                &pieces,
+                in_order,
+                &|row| sources[row],
+                &|row, pos| (row as u64) << 32 | pos as u64,
+            );
             let mut expected = Vec::new();
             for s in 0..n as u32 {
                 let rows = (0..m).filter(|&r| sources[r] == s);

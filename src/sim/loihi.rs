@@ -395,7 +395,9 @@ fn merge_rows<K: SynapseKey + RadixKey, F: Fn(usize) -> (u32, u32, i16) + Sync>(
     let mut raw = if in_order {
         Vec::new()
     } else {
-        group_by_source(raw_start, &pieces, &|row| edge(row).0, &|row, _| key(row))
+        group_by_source(raw_start, &pieces, false, &|row| edge(row).0, &|row, _| {
+            key(row)
+        })
     };
     let mut targets = vec![0u32; m];
     let mut weights = vec![0i16; m];

@@ -4,8 +4,8 @@ use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 
 use crate::sim::csr::{
-    all_below, all_finite, all_same_bits, count_by_source, group_by_source, sort_by_bits,
-    source_pieces, split_by_pieces, RadixKey,
+    all_below, all_finite, all_same_bits, count_by_source, group_by_source, in_source_order,
+    sort_by_bits, source_pieces, split_by_pieces, RadixKey,
 };
 
 use super::params::TimeGrid;
@@ -378,6 +378,7 @@ fn build_csr_keyed<F: Fn(usize) -> Edge + Sync>(
         n_neurons,
         edge_offsets: &edge_offsets,
         pieces: source_pieces(&edge_offsets),
+        in_order: in_source_order(m, &|row| edge(row).source),
         delays: &delays,
         min_delay,
         layout,
@@ -417,6 +418,8 @@ struct Csr<'a> {
     edge_offsets: &'a [usize],
     /// Source ranges, one per worker.
     pieces: Vec<(usize, usize)>,
+    /// The rows already come in source order (grouping is then a copy).
+    in_order: bool,
     delays: &'a Delays,
     min_delay: u32,
     layout: KeyLayout,
@@ -445,7 +448,7 @@ impl Csr<'_> {
         let source = |row| edge(row).source;
         // Grouped by source in input order; the key carries the edge's position among its
         // source's rows, `by_source` its weight (only needed without a weight per source).
-        let mut keys = group_by_source(off, pieces, &source, &|row, pos| {
+        let mut keys = group_by_source(off, pieces, self.in_order, &source, &|row, pos| {
             let e = edge(row);
             K::pack(
                 l,
@@ -457,7 +460,9 @@ impl Csr<'_> {
         });
         let per_edge_weights = self.source_weight.is_none();
         let by_source = if per_edge_weights {
-            group_by_source(off, pieces, &source, &|row, _| edge(row).weight_pa)
+            group_by_source(off, pieces, self.in_order, &source, &|row, _| {
+                edge(row).weight_pa
+            })
         } else {
             Vec::new()
         };

@@ -342,3 +342,63 @@ fn bad_user_input_gets_clear_errors() {
         stderr(&o)
     );
 }
+
+/// The NEST backend names the file, column, row and `--neurons` for an id out of range, and the
+/// file for a delay off the dt grid.
+#[test]
+fn nest_backend_names_bad_edges() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("params.toml"),
+        "C_m = 250.0\ntau_m = 10.0\nE_L = -70.0\nV_th = -55.0\nV_reset = -70.0\nt_ref = 2.0\n\
+         tau_syn_ex = 5.0\ntau_syn_in = 5.0\n",
+    )
+    .unwrap();
+    let edges = |name: &str, target: u32, delay_ms: f64| {
+        let path = d.join(name);
+        write(
+            &path,
+            Table::new()
+                .with("source", Column::U32(vec![0, 1, 2]))
+                .with("target", Column::U32(vec![1, 2, target]))
+                .with("weight_pA", Column::F64(vec![40.0; 3]))
+                .with("delay_ms", Column::F64(vec![1.0, 1.0, delay_ms])),
+        );
+        path
+    };
+    let args = |edges: &Path| {
+        run(&[
+            "simulate",
+            "--backend",
+            "nest",
+            "--edges",
+            edges.to_str().unwrap(),
+            "--params",
+            d.join("params.toml").to_str().unwrap(),
+            "--neurons",
+            "5",
+            "--t-ms",
+            "1",
+            "--out",
+            d.join("o.parquet").to_str().unwrap(),
+        ])
+    };
+    let o = args(&edges("far.parquet", 7, 1.0));
+    assert!(
+        !o.status.success()
+            && stderr(&o)
+                .contains("far.parquet: column `target` row 2: neuron 7 is not below --neurons 5"),
+        "{}",
+        stderr(&o)
+    );
+    let o = args(&edges("offgrid.parquet", 3, 1.05));
+    assert!(
+        !o.status.success() && stderr(&o).contains("offgrid.parquet"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.join("o.parquet").exists(), "no output after an error");
+    let o = args(&edges("ok.parquet", 3, 1.0));
+    assert!(o.status.success(), "{}", stderr(&o));
+}

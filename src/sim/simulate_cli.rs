@@ -186,6 +186,22 @@ fn check_ids(path: &Path, name: &str, ids: &[u32], n: u32) -> Result<()> {
     Ok(())
 }
 
+/// The error of a network build from the edge file: the builders check every id themselves
+/// (vectorised, once); when that fails, the CLI's wording — the column and `--neurons` — is looked
+/// up, and any other problem is reported with the file's name.
+fn edge_error(
+    path: &Path,
+    source: &[u32],
+    target: &[u32],
+    n: u32,
+    e: anyhow::Error,
+) -> anyhow::Error {
+    check_ids(path, "source", source, n)
+        .and_then(|()| check_ids(path, "target", target, n))
+        .err()
+        .unwrap_or_else(|| anyhow!("{}: {e}", path.display()))
+}
+
 fn write_out(path: &Path, t: &Table, command: &str) -> Result<()> {
     let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
     write_parquet(
@@ -255,14 +271,8 @@ fn run_loihi(a: &SimulateArgs) -> Result<()> {
             "the 8-bit mantissa range",
         ),
     )?;
-    // from_columns checks every id itself (vectorised); the CLI's wording, with the column and
-    // `--neurons`, is looked up only when that fails.
-    let store = SynapseStore::from_columns(a.neurons, &src, &tgt, &w).map_err(|e| {
-        check_ids(&a.edges, "source", &src, a.neurons)
-            .and_then(|()| check_ids(&a.edges, "target", &tgt, a.neurons))
-            .err()
-            .unwrap_or_else(|| anyhow!("{}: {e}", a.edges.display()))
-    })?;
+    let store = SynapseStore::from_columns(a.neurons, &src, &tgt, &w)
+        .map_err(|e| edge_error(&a.edges, &src, &tgt, a.neurons, e))?;
     drop((src, tgt, w));
     drop(e);
     phases.mark("build synapses");
@@ -388,8 +398,6 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         col(&a.edges, e.finite_f64s_ref("weight_pA"))?,
         col(&a.edges, e.finite_f64s_ref("delay_ms"))?,
     );
-    check_ids(&a.edges, "source", &src, a.neurons)?;
-    check_ids(&a.edges, "target", &tgt, a.neurons)?;
     let edges = nest::EdgeColumns {
         source: &src,
         target: &tgt,
@@ -397,7 +405,7 @@ fn run_nest(a: &SimulateArgs) -> Result<()> {
         delay_ms: &d,
     };
     let net = NestNetwork::from_columns(a.neurons as usize, edges, a.dt_ms)
-        .map_err(|e| anyhow!("{}: {e}", a.edges.display()))?;
+        .map_err(|e| edge_error(&a.edges, &src, &tgt, a.neurons, e))?;
     drop((src, tgt, w, d));
     drop(e);
     phases.mark("build network");

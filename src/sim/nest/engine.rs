@@ -285,11 +285,8 @@ impl Partition {
             }
             for si in d.segments_of(source) {
                 let seg = &net.segments[si];
-                let (a, b) = {
-                    let share = d.share(si, self.index);
-                    (share.start, share.end)
-                };
-                if a == b {
+                let share = d.share(si, self.index);
+                if share.is_empty() {
                     continue;
                 }
                 let slot = (step as usize + seg.delay_steps as usize) % d.ring_len;
@@ -298,7 +295,7 @@ impl Partition {
                     Channel::In => &mut self.buf_in_pa,
                 };
                 let row = &mut buf[slot * n..(slot + 1) * n];
-                let targets = &net.targets[a..b];
+                let targets = &net.targets[share.clone()];
                 match seg.uniform_weight_pa {
                     Some(w) => {
                         for &t in targets {
@@ -306,7 +303,7 @@ impl Partition {
                         }
                     }
                     None => {
-                        for (&t, &w) in targets.iter().zip(&net.weights_pa[a..b]) {
+                        for (&t, &w) in targets.iter().zip(&net.weights_pa[share]) {
                             row[(t - lo) as usize] += w;
                         }
                     }

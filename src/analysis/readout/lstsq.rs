@@ -13,7 +13,8 @@
 //! level (≤ 16·m·eps·‖x_j‖), so its reflectors span the "pivot" columns X_r and the skipped
 //! columns X_d are dependent on them. A certificate then shows that the SVD path would keep
 //! exactly rank(X_r) singular values, so both project on the same space: with
-//! E = (I − P_r)·X_d (its norm is that of the last rows of Qᵀ·X_d),
+//! E = (I − P_r)·X_d (its norm is at most that of the residuals of each skipped column on the
+//! reflectors made before it, rounded up to a whole block: the last rows of Q_cᵀ·x_j),
 //! σ_min(X_r) ≥ 1/‖R_r⁻¹‖_F and max‖x_j‖ ≤ s_max ≤ ‖X‖_F, Weyl's inequality puts rank(X_r)
 //! singular values of X at or above 1/‖R_r⁻¹‖_F − ‖E‖_F and the others at or below ‖E‖_F. The
 //! QR path is taken when the first bound exceeds 2·rcond·‖X‖_F and the second is below
@@ -210,8 +211,15 @@ impl Qr {
 
     /// Qᵀ·B for the full Q = H_1·…·H_r of the r reflectors.
     fn apply_qt(&self, b: MatRef<'_, f64>) -> Mat<f64> {
-        let (n, r) = (self.factors.nrows(), self.rank);
+        self.apply_qt_prefix(b, self.rank)
+    }
+
+    /// Q_cᵀ·B for Q_c = H_1·…·H_c, the first c reflectors (c a multiple of the block size, or r,
+    /// so that it ends on a block of the stored sequence).
+    fn apply_qt_prefix(&self, b: MatRef<'_, f64>, r: usize) -> Mat<f64> {
+        let n = self.factors.nrows();
         let bs = self.h.nrows();
+        debug_assert!(r == self.rank || (r % bs == 0 && r < self.rank));
         let mut z = b.to_owned();
         let req =
             householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
@@ -241,10 +249,28 @@ impl Qr {
         z
     }
 
-    /// ‖(I − Q_r·Q_rᵀ)·B‖_F, as the norm of the last n − r rows of Qᵀ·B (Q is orthogonal).
-    fn residual_norm(&self, b: MatRef<'_, f64>) -> f64 {
-        let z = self.apply_qt(b);
-        frobenius(z.as_ref().subrows(self.rank, z.nrows() - self.rank))
+    /// An upper bound of ‖(I − Q_r·Q_rᵀ)·x_j‖² for the columns x_j of `b`, column j taking only
+    /// the first `reflectors[j]` reflectors (rounded up to a whole block): the first c columns
+    /// of Q span a subspace of the r columns' span, so the residual on them, the norm of rows
+    /// c.. of Q_cᵀ·x_j (Q is orthogonal), is at least the residual on all r. A column that faer
+    /// skipped after i reflectors is in the span of the first i up to rounding, so this costs
+    /// i instead of r reflectors per column.
+    fn residual_squares_bound(&self, b: MatRef<'_, f64>, reflectors: &[usize]) -> f64 {
+        let bs = self.h.nrows();
+        let prefix = |i: usize| (i.div_ceil(bs) * bs).min(self.rank);
+        let mut order: Vec<usize> = (0..b.ncols()).collect();
+        order.sort_by_key(|&j| prefix(reflectors[j]));
+        let mut ss = 0.0;
+        for group in order.chunk_by(|&a, &c| prefix(reflectors[a]) == prefix(reflectors[c])) {
+            let c = prefix(reflectors[group[0]]);
+            let z = self.apply_qt_prefix(
+                Mat::from_fn(b.nrows(), group.len(), |i, g| b[(i, group[g])]).as_ref(),
+                c,
+            );
+            let tail = frobenius(z.as_ref().subrows(c, z.nrows() - c));
+            ss += tail * tail;
+        }
+        ss
     }
 }
 
@@ -413,7 +439,16 @@ fn certify_qr(
         0.0
     } else {
         let columns: Vec<Vec<f64>> = dependent.iter().map(|&j| column(j)).collect();
-        qr.residual_norm(Mat::from_fn(n, columns.len(), |i, c| columns[c][i]).as_ref())
+        // Column j was skipped after the reflectors of the pivots before it.
+        let before: Vec<usize> = dependent
+            .iter()
+            .map(|&j| pivots.partition_point(|&p| p < j))
+            .collect();
+        qr.residual_squares_bound(
+            Mat::from_fn(n, columns.len(), |i, c| columns[c][i]).as_ref(),
+            &before,
+        )
+        .sqrt()
     };
     // A fixed, non-special w (no zero entries, no symmetry).
     let w: Vec<f64> = (0..pivots.len())
@@ -487,4 +522,69 @@ pub fn apply(x: MatRef<'_, f64>, beta: &[f64]) -> Vec<f64> {
     (0..x.nrows())
         .map(|i| beta.iter().enumerate().map(|(j, b)| x[(i, j)] * b).sum())
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The residual bound on a prefix of the reflectors is the residual on the span of the first
+    /// pivot columns (checked against an SVD least-squares fit on those columns), and a
+    /// dependent column's bound, from the reflectors before it only, is at rounding level.
+    #[test]
+    fn residual_bound_on_a_prefix_is_the_residual_on_the_first_pivot_columns() {
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(3);
+        let (n, p) = (600, 300);
+        let mut x = Mat::<f64>::from_fn(n, p, |_, _| f64::from(rng.random_range(0u8..=10)) / 10.0);
+        for i in 0..n {
+            x[(i, 150)] = x[(i, 3)] + x[(i, 100)];
+            x[(i, 290)] = 0.5 * x[(i, 7)] - x[(i, 200)];
+        }
+        let norms: Vec<f64> = (0..p)
+            .map(|j| frobenius(x.as_ref().subcols(j, 1)))
+            .collect();
+        let qr = Qr::new(x.clone());
+        let bs = qr.h.nrows();
+        assert!(
+            bs < 100 && qr.rank == p - 2,
+            "block size {bs}, rank {}",
+            qr.rank
+        );
+        let pivots = qr.pivots(&norms).expect("pivots recovered");
+        assert!(!pivots.contains(&150) && !pivots.contains(&290));
+
+        let b = Mat::<f64>::from_fn(n, 3, |_, _| rng.random::<f64>() - 0.5);
+        for c in [bs, 3 * bs, qr.rank] {
+            let first = Mat::from_fn(n, c, |i, k| x[(i, pivots[k])]);
+            let fit =
+                svd_min_norm_predictions(first.as_ref(), b.as_ref(), first.as_ref(), 0.0).unwrap();
+            let expected: f64 = (0..3)
+                .map(|t| {
+                    (0..n)
+                        .map(|i| (b[(i, t)] - fit[(i, t)]).powi(2))
+                        .sum::<f64>()
+                })
+                .sum();
+            let bound = qr.residual_squares_bound(b.as_ref(), &[c, c, c]);
+            assert!(
+                (bound - expected).abs() <= 1e-10 * expected,
+                "{c} reflectors: {bound} vs {expected}"
+            );
+        }
+        // Mixed prefixes are summed group by group; the full-rank prefix is the full residual.
+        let full = qr.residual_squares_bound(b.as_ref(), &[qr.rank; 3]);
+        let mixed = qr.residual_squares_bound(b.as_ref(), &[1, qr.rank, 2 * bs + 1]);
+        assert!(mixed > full);
+
+        let dependent = Mat::from_fn(n, 2, |i, c| x[(i, [150, 290][c])]);
+        let before: Vec<usize> = [150, 290]
+            .iter()
+            .map(|&j| pivots.partition_point(|&q| q < j))
+            .collect();
+        let bound = qr
+            .residual_squares_bound(dependent.as_ref(), &before)
+            .sqrt();
+        assert!(bound < 1e-12 * norms[150].max(norms[290]), "{bound}");
+    }
 }

@@ -219,7 +219,7 @@ impl Qr {
     fn apply_qt_prefix(&self, b: MatRef<'_, f64>, r: usize) -> Mat<f64> {
         let n = self.factors.nrows();
         let bs = self.h.nrows();
-        debug_assert!(r == self.rank || (r % bs == 0 && r < self.rank));
+        debug_assert!(r == self.rank || (r.is_multiple_of(bs) && r < self.rank));
         let mut z = b.to_owned();
         let req =
             householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<

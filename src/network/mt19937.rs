@@ -88,14 +88,25 @@ impl Mt19937 {
         rng
     }
 
-    /// Regenerates all 624 words (the "twist").
+    /// Regenerates all 624 words (the "twist"): word i becomes a function of the old words i and
+    /// i + 1 and of word i + 397 (mod 624), which for i ≥ 227 is already new. The three ranges
+    /// without wrap-around are the same updates in the same order as one loop taken mod 624, and
+    /// the first, whose words are independent, vectorises.
     fn twist(&mut self) {
-        let mt = &mut self.key;
-        for i in 0..STATE_LEN {
-            let y = (mt[i] & UPPER_MASK) | (mt[(i + 1) % STATE_LEN] & LOWER_MASK);
-            let mag = if y & 1 == 1 { MATRIX_A } else { 0 };
-            mt[i] = mt[(i + SHIFT_M) % STATE_LEN] ^ (y >> 1) ^ mag;
+        #[inline(always)]
+        fn word(i0: u32, i1: u32, m: u32) -> u32 {
+            let y = (i0 & UPPER_MASK) | (i1 & LOWER_MASK);
+            m ^ (y >> 1) ^ ((y & 1).wrapping_neg() & MATRIX_A)
         }
+        let mt = &mut self.key;
+        const HEAD: usize = STATE_LEN - SHIFT_M;
+        for i in 0..HEAD {
+            mt[i] = word(mt[i], mt[i + 1], mt[i + SHIFT_M]);
+        }
+        for i in HEAD..STATE_LEN - 1 {
+            mt[i] = word(mt[i], mt[i + 1], mt[i - HEAD]);
+        }
+        mt[STATE_LEN - 1] = word(mt[STATE_LEN - 1], mt[0], mt[SHIFT_M - 1]);
         self.pos = 0;
     }
 

@@ -211,16 +211,17 @@ impl Qr {
 
     /// Qᵀ·B for the full Q = H_1·…·H_r of the r reflectors.
     fn apply_qt(&self, b: MatRef<'_, f64>) -> Mat<f64> {
-        self.apply_qt_prefix(b, self.rank)
+        let mut z = b.to_owned();
+        self.apply_qt_prefix(&mut z, self.rank);
+        z
     }
 
-    /// Q_cᵀ·B for Q_c = H_1·…·H_c, the first c reflectors (c a multiple of the block size, or r,
-    /// so that it ends on a block of the stored sequence).
-    fn apply_qt_prefix(&self, b: MatRef<'_, f64>, r: usize) -> Mat<f64> {
+    /// Z ← Q_cᵀ·Z for Q_c = H_1·…·H_c, the first c reflectors (c a multiple of the block size,
+    /// or r, so that it ends on a block of the stored sequence).
+    fn apply_qt_prefix(&self, z: &mut Mat<f64>, r: usize) {
         let n = self.factors.nrows();
         let bs = self.h.nrows();
         debug_assert!(r == self.rank || (r.is_multiple_of(bs) && r < self.rank));
-        let mut z = b.to_owned();
         let req =
             householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
                 f64,
@@ -234,7 +235,6 @@ impl Qr {
             Par::Seq,
             MemStack::new(&mut mem),
         );
-        z
     }
 
     /// Q_r·Q_rᵀ·B: the projection on the span of the pivot columns.
@@ -249,24 +249,26 @@ impl Qr {
         z
     }
 
-    /// An upper bound of ‖(I − Q_r·Q_rᵀ)·x_j‖² for the columns x_j of `b`, column j taking only
+    /// An upper bound of Σ_j ‖(I − Q_r·Q_rᵀ)·x_j‖² for the `columns` x_j, column j taking only
     /// the first `reflectors[j]` reflectors (rounded up to a whole block): the first c columns
     /// of Q span a subspace of the r columns' span, so the residual on them, the norm of rows
     /// c.. of Q_cᵀ·x_j (Q is orthogonal), is at least the residual on all r. A column that faer
     /// skipped after i reflectors is in the span of the first i up to rounding, so this costs
     /// i instead of r reflectors per column.
-    fn residual_squares_bound(&self, b: MatRef<'_, f64>, reflectors: &[usize]) -> f64 {
+    fn residual_squares_bound(&self, columns: &[Vec<f64>], reflectors: &[usize]) -> f64 {
         let bs = self.h.nrows();
-        let prefix = |i: usize| (i.div_ceil(bs) * bs).min(self.rank);
-        let mut order: Vec<usize> = (0..b.ncols()).collect();
-        order.sort_by_key(|&j| prefix(reflectors[j]));
+        let prefix: Vec<usize> = reflectors
+            .iter()
+            .map(|i| (i.div_ceil(bs) * bs).min(self.rank))
+            .collect();
+        let mut order: Vec<usize> = (0..columns.len()).collect();
+        order.sort_by_key(|&j| prefix[j]);
+        let n = self.factors.nrows();
         let mut ss = 0.0;
-        for group in order.chunk_by(|&a, &c| prefix(reflectors[a]) == prefix(reflectors[c])) {
-            let c = prefix(reflectors[group[0]]);
-            let z = self.apply_qt_prefix(
-                Mat::from_fn(b.nrows(), group.len(), |i, g| b[(i, group[g])]).as_ref(),
-                c,
-            );
+        for group in order.chunk_by(|&a, &b| prefix[a] == prefix[b]) {
+            let c = prefix[group[0]];
+            let mut z = Mat::from_fn(n, group.len(), |i, g| columns[group[g]][i]);
+            self.apply_qt_prefix(&mut z, c);
             let tail = frobenius(z.as_ref().subrows(c, z.nrows() - c));
             ss += tail * tail;
         }
@@ -444,11 +446,7 @@ fn certify_qr(
             .iter()
             .map(|&j| pivots.partition_point(|&p| p < j))
             .collect();
-        qr.residual_squares_bound(
-            Mat::from_fn(n, columns.len(), |i, c| columns[c][i]).as_ref(),
-            &before,
-        )
-        .sqrt()
+        qr.residual_squares_bound(&columns, &before).sqrt()
     };
     // A fixed, non-special w (no zero entries, no symmetry).
     let w: Vec<f64> = (0..pivots.len())
@@ -555,6 +553,9 @@ mod tests {
         assert!(!pivots.contains(&150) && !pivots.contains(&290));
 
         let b = Mat::<f64>::from_fn(n, 3, |_, _| rng.random::<f64>() - 0.5);
+        let b_columns: Vec<Vec<f64>> = (0..3)
+            .map(|t| (0..n).map(|i| b[(i, t)]).collect())
+            .collect();
         for c in [bs, 3 * bs, qr.rank] {
             let first = Mat::from_fn(n, c, |i, k| x[(i, pivots[k])]);
             let fit =
@@ -566,25 +567,26 @@ mod tests {
                         .sum::<f64>()
                 })
                 .sum();
-            let bound = qr.residual_squares_bound(b.as_ref(), &[c, c, c]);
+            let bound = qr.residual_squares_bound(&b_columns, &[c, c, c]);
             assert!(
                 (bound - expected).abs() <= 1e-10 * expected,
                 "{c} reflectors: {bound} vs {expected}"
             );
         }
         // Mixed prefixes are summed group by group; the full-rank prefix is the full residual.
-        let full = qr.residual_squares_bound(b.as_ref(), &[qr.rank; 3]);
-        let mixed = qr.residual_squares_bound(b.as_ref(), &[1, qr.rank, 2 * bs + 1]);
+        let full = qr.residual_squares_bound(&b_columns, &[qr.rank; 3]);
+        let mixed = qr.residual_squares_bound(&b_columns, &[1, qr.rank, 2 * bs + 1]);
         assert!(mixed > full);
 
-        let dependent = Mat::from_fn(n, 2, |i, c| x[(i, [150, 290][c])]);
+        let dependent: Vec<Vec<f64>> = [150, 290]
+            .iter()
+            .map(|&j| (0..n).map(|i| x[(i, j)]).collect())
+            .collect();
         let before: Vec<usize> = [150, 290]
             .iter()
             .map(|&j| pivots.partition_point(|&q| q < j))
             .collect();
-        let bound = qr
-            .residual_squares_bound(dependent.as_ref(), &before)
-            .sqrt();
+        let bound = qr.residual_squares_bound(&dependent, &before).sqrt();
         assert!(bound < 1e-12 * norms[150].max(norms[290]), "{bound}");
     }
 }

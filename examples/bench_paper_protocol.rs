@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use aniso::config::{self, Generator, Net};
 use aniso::network::generate;
-use aniso::sim::stage::simulate_protocol;
+use aniso::sim::setup::simulate_protocol;
 
 fn main() -> anyhow::Result<()> {
     let repeats: usize = std::env::args()

@@ -17,7 +17,7 @@ use aniso::analysis::readout::features::{bin_means, design_matrix, Binned, Recor
 use aniso::analysis::readout::fit::{fit_cell, Readout, Task};
 use aniso::analysis::readout::settings;
 use aniso::config;
-use aniso::sim::stage::simulate_protocol;
+use aniso::sim::setup::simulate_protocol;
 
 fn binned(
     spikes: &[(u16, u32, u32)],
@@ -78,7 +78,7 @@ fn main() -> anyhow::Result<()> {
         };
         let t = Instant::now();
         let reservoir = binned(&out.exc_spikes, rec(network.n_exc), c)?;
-        let n_pool = aniso::sim::stage::pool_params(c, net).n_pool() as usize;
+        let n_pool = aniso::sim::setup::pool_params(c, net).n_pool() as usize;
         let pool_binned = binned(&out.pool_spikes, rec(n_pool), c)?;
         let bin_s = t.elapsed().as_secs_f64();
         let t = Instant::now();

@@ -15,7 +15,7 @@ use std::time::Instant;
 use aniso::analysis::readout::features::{bin_means, design_matrix, Recording};
 use aniso::analysis::readout::lstsq::{fitted_values, svd_min_norm_predictions};
 use aniso::config;
-use aniso::sim::stage::simulate_protocol;
+use aniso::sim::setup::simulate_protocol;
 use faer::Mat;
 
 #[path = "bench_support/readout.rs"]

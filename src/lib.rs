@@ -1,26 +1,32 @@
 //! # aniso — the Loihi trajectory paper, rebuilt without the chip
 //!
 //! One config file (`pipeline.toml`) drives a staged, content-addressed pipeline that rebuilds
-//! every figure and statistic of Michaelis, Lehr & Tetzlaff (2020). Modules follow the data:
+//! every figure and statistic of Michaelis, Lehr & Tetzlaff (2020). The crate has three layers
+//! (docs/architecture.md is the map; `tests/layering.rs` keeps them apart):
+//!
+//! **The science** — pure functions on plain data; no stage, no cache, no artifact path:
 //!
 //! * [`config`] — `pipeline.toml` → typed, validated [`config::Config`] (errors name key and line)
-//! * [`network`] — the anisotropic and random reservoirs (native and the authors' exact generator)
-//!   and the `connectivity` stage
-//! * [`sim`] — the bit-accurate Loihi compartment, the 25-trial protocol, pooling, the NEST-style
-//!   `iaf_psc_alpha` simulator, the `spikes` and `timings` stages, `aniso simulate`
-//! * [`analysis`] — stability, read-outs, target trajectories, the NEST comparison and parameter
-//!   sweeps, as stages
 //! * [`stats`] — scipy/statsmodels-exact statistics and the paper's legacy conventions
+//! * [`network`] — the anisotropic and random reservoirs (native and the authors' exact generator)
+//! * [`sim`] — the bit-accurate Loihi compartment, the 25-trial protocol, pooling, the NEST-style
+//!   `iaf_psc_alpha` simulator
+//! * [`analysis`] — stability, read-outs, target trajectories, the NEST comparison, sweep metrics
 //! * [`figures`] — every figure, PNG and SVG from the same code
-//! * [`numbers`] — `numbers.parquet`, the reported numbers of a stage
-//! * [`report`] — REPORT.md and the seed ensemble
-//! * [`pipeline`] — the stage DAG: config variants, keys known before running, a ready-queue
-//!   scheduler, verified Parquet artifacts in a cache many writers share, shards and Slurm scripts
-//! * [`table`] — flat typed tables and their Parquet form
-//! * [`rng`] — seeded ChaCha8 streams, one per purpose
-//! * `simd` — hot loops compiled for AVX-512 / AVX2 / baseline, picked at run time (same bits)
-//! * [`cli`] — the command line
-//! * [`sweep_cli`] — `aniso sweep NAME`: locally, one shard, or as a Slurm job array; SWEEPS.md
+//! * [`report`] — REPORT.md's rows, verdicts, findings and Markdown
+//!
+//! **The stages** — [`stages`]: one file per stage kind that reads its inputs' artifacts, calls the
+//! science and writes its own artifacts, and [`stages::graph`], which instances a config defines.
+//!
+//! **The engine** — [`pipeline`]: keys known before running, a ready-queue scheduler, verified
+//! Parquet artifacts in a cache many writers share, shards and Slurm scripts. It knows the
+//! [`pipeline::Stage`] trait and no stage kind.
+//!
+//! Beneath all three: [`table`] (flat typed tables and their Parquet form), [`numbers`]
+//! (`numbers.parquet`, the reported numbers of a stage), [`rng`] (seeded ChaCha8 streams, one per
+//! purpose), [`text`] (text that fits a width), `simd` (hot loops compiled for AVX-512 / AVX2 /
+//! baseline, picked at run time, same bits). Above them: [`cli`], the command line, which builds
+//! the graph with [`stages::graph::build`] and hands it to the engine.
 //!
 //! A stage is a pure function from its config slice and its inputs' artifacts to its own
 //! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.
@@ -39,6 +45,7 @@ pub mod report;
 pub mod rng;
 pub mod sim;
 mod simd;
+pub mod stages;
 pub mod stats;
-pub mod sweep_cli;
 pub mod table;
+pub mod text;

@@ -7,8 +7,8 @@ use common::*;
 
 use std::collections::HashSet;
 
-use aniso::figures::static_stage::figure_sizes;
 use aniso::numbers::Numbers;
+use aniso::stages::figures_static::figure_sizes;
 
 /// Width, height and the RGB(A) pixels of a PNG, as 8-bit RGB triples.
 fn decode_png(path: &std::path::Path) -> (u32, u32, Vec<[u8; 3]>) {

@@ -9,12 +9,12 @@ use std::collections::BTreeMap;
 
 use aniso::analysis::nest_comparison::runs::{nest_network, plan, simulate_run, Case};
 use aniso::config::{Config, Net};
-use aniso::network::stage::network_from_tables;
 use aniso::network::Network;
 use aniso::numbers::Numbers;
 use aniso::sim::loihi::{simulate, NeuronParams};
 use aniso::sim::protocol::patch_neurons;
-use aniso::sim::stage::{compartment, simulate_protocol};
+use aniso::sim::setup::{compartment, simulate_protocol};
+use aniso::stages::connectivity::network_from_tables;
 use aniso::table::{read_parquet, Table};
 
 fn stage_dir(ws: &Workspace, stage: &str) -> std::path::PathBuf {

@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 
-use aniso::sim::stage::spikes_from_table;
+use aniso::stages::spikes::spikes_from_table;
 
 fn reference_spikes() -> Vec<(u16, u32, u32)> {
     let text =

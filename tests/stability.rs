@@ -11,10 +11,10 @@ use std::path::PathBuf;
 
 use aniso::analysis::stability::cube::SpikeCube;
 use aniso::analysis::stability::pca::binned_means;
-use aniso::analysis::stability_summary::mann_whitney_both;
 use aniso::config::Net;
 use aniso::numbers::Numbers;
-use aniso::sim::stage::spikes_from_table;
+use aniso::stages::spikes::spikes_from_table;
+use aniso::stats::mannwhitney::mann_whitney_both;
 use aniso::stats::pca::{pca, SignRule};
 use aniso::table::{read_parquet, Table};
 use faer::Mat;

@@ -1,8 +1,8 @@
 //! What the read-out benchmarks share: the cpu clock, the config's targets and the networks they
 //! name.
 
+use aniso::analysis::trajectories::load_options;
 use aniso::analysis::trajectories::load_trajectory;
-use aniso::analysis::trajectories_stage::load_options;
 use aniso::config::{Config, Generator, Loaded, Net};
 use aniso::network::{generate, Network};
 

@@ -1,15 +1,12 @@
-//! Stage `readout[net]`: linear read-outs of the seven target trajectories from one network's
-//! spikes, computed the way the authors' code did (docs/model.md §6, §10 items 10–11).
+//! Linear read-outs of the seven target trajectories from one network's spikes, computed the way
+//! the authors' code did (docs/model.md §6, §10 items 10–11). The `readout` stage
+//! (`crate::stages::readout`) runs them on each network's spikes.
 //!
 //! * [`features`] — 10-step forward bin means, intercept column, stacked train trials
 //! * [`reduce`] — exact reductions of a design: zero and repeated columns, repeated rows
 //! * [`lstsq`] — minimum-norm least squares for many targets: certified QR projection, SVD fallback
 //! * [`fit`] — tasks (representation, generalisation) × read-outs (reservoir, pool), NRMSE
-//! * [`tables`] — the Parquet tables
-//!
-//! Inputs `spikes[net]` (`spikes_exc`, `spikes_pool`) and `trajectories` (`targets`). Outputs
-//! `predictions.parquet`, `nrmse.parquet`, `fits.parquet` and `numbers.parquet` (see docs/artifacts.md's
-//! schema table and [`ReadoutStage::run`] for the statistics).
+//! * [`tables`] — the tables of predictions, NRMSEs and fits
 
 pub mod features;
 pub mod fit;
@@ -19,24 +16,14 @@ pub mod tables;
 #[cfg(test)]
 mod tests;
 
-use anyhow::{bail, Context, Result};
-use serde_json::json;
+use anyhow::{Context, Result};
 
-use self::features::{bin_means, Binned, Recording};
-use self::fit::{fit_all, outputs, Cell, Readout, Settings, Task};
-use crate::analysis::trajectories_stage::targets_from_table;
-use crate::config::{Config, Loaded, Net};
-use crate::numbers::{self, Numbers};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
-use crate::sim::stage::{pool_params, spikes_from_table};
+use self::fit::{Cell, Readout, Settings, Task};
+use crate::config::{Config, Net};
+use crate::numbers::Numbers;
 use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
 use crate::stats::ttest::ttest_ind;
 use crate::stats::Alternative;
-
-pub struct ReadoutStage {
-    pub net: Net,
-    pub variant: VariantName,
-}
 
 pub fn settings(cfg: &Config) -> Settings {
     let r = &cfg.readout;
@@ -107,111 +94,4 @@ pub fn network_numbers(net: Net, cells: &[Cell]) -> Result<Numbers> {
         &find(Readout::Pool)?.nrmse,
     )?;
     Ok(numbers)
-}
-
-impl ReadoutStage {
-    fn trajectories(&self) -> StageId {
-        StageId::new(StageKind::Trajectories).in_variant(self.variant)
-    }
-
-    fn spikes(&self) -> StageId {
-        StageId::for_net(StageKind::Spikes, self.net).in_variant(self.variant)
-    }
-
-    fn binned(&self, ctx: &Ctx, file: &str, neurons: usize) -> Result<Binned> {
-        let c = ctx.config();
-        let spikes = spikes_from_table(&ctx.read(&self.spikes(), file)?)?;
-        let rec = Recording {
-            trials: c.protocol.trials as usize,
-            steps: c.protocol.record_steps as usize,
-            neurons,
-        };
-        bin_means(
-            &spikes,
-            rec,
-            c.readout.bin_steps as usize,
-            c.readout.n_bins as usize,
-        )
-        .with_context(|| format!("{} {file}", self.spikes()))
-    }
-}
-
-impl Stage for ReadoutStage {
-    fn id(&self) -> StageId {
-        StageId::for_net(StageKind::Readout, self.net).in_variant(self.variant)
-    }
-    fn version(&self) -> u32 {
-        // 2: least squares on the reduced design (duplicate columns dropped, repeated rows
-        // merged), which changes the last bits of some predictions.
-        // 3: NRMSE means and SDs sum pairwise, as numpy does.
-        3
-    }
-    fn inputs(&self) -> Vec<StageId> {
-        vec![self.spikes(), self.trajectories()]
-    }
-    fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
-        let c = &cfg.config;
-        let r = &c.readout;
-        Ok(json!({
-            "readout": {
-                "bin_steps": r.bin_steps, "n_bins": r.n_bins, "test_trial": r.test_trial,
-                "generalisation_train_trials": r.generalisation_train_trials,
-                "reservoir_representation": r.reservoir_representation, "lstsq_rcond": r.lstsq_rcond,
-                "elastic_net_alpha": r.elastic_net_alpha, "elastic_net_l1_wt": r.elastic_net_l1_wt,
-                "elastic_net_maxiter": r.elastic_net_maxiter, "elastic_net_cnvrg_tol": r.elastic_net_cnvrg_tol,
-                "elastic_net_zero_tol": r.elastic_net_zero_tol,
-                "savgol_window": r.savgol_window, "savgol_polyorder": r.savgol_polyorder,
-            },
-            // The shape of the spike data: trials and steps recorded, E and pool neurons.
-            "protocol": { "trials": c.protocol.trials, "record_steps": c.protocol.record_steps },
-            "exc_side": c.exc_side(self.net),
-            "pooling_window_grid_units": c.pooling.window_grid_units,
-        }))
-    }
-    fn run(&self, ctx: &mut Ctx) -> Result<()> {
-        let c = ctx.config();
-        let n_exc = (c.exc_side(self.net) as usize).pow(2);
-        let n_pool = pool_params(c, self.net).n_pool() as usize;
-        let s = settings(c);
-        let reservoir = self.binned(ctx, "spikes_exc.parquet", n_exc)?;
-        let pool = self.binned(ctx, "spikes_pool.parquet", n_pool)?;
-        let targets_table = ctx.read(&self.trajectories(), "targets.parquet")?;
-        let targets = targets_from_table(&targets_table)?;
-        let names = trajectory_names(&targets_table, targets.len())?;
-        let outs = outputs(&targets);
-        let bar = ctx.progress_bar(4, "fits");
-        let cells = fit_all(&reservoir, &pool, &outs, &s, &|| bar.inc(1))?;
-        bar.finish_and_clear();
-        ctx.write(
-            "predictions.parquet",
-            &tables::predictions_table(&cells, &outs, &names),
-        )?;
-        ctx.write("nrmse.parquet", &tables::nrmse_table(&cells, &names))?;
-        ctx.write("fits.parquet", &tables::fits_table(&cells))?;
-        ctx.write(numbers::FILE, &network_numbers(self.net, &cells)?.table())?;
-        for cell in &cells {
-            let key = format!("{} {}", cell.task.as_str(), cell.readout.as_str());
-            ctx.note(
-                &key,
-                format!(
-                    "{:.4} ± {:.4} ({})",
-                    cell.nrmse_mean, cell.nrmse_sd, cell.info.solver
-                ),
-            );
-        }
-        Ok(())
-    }
-}
-
-/// The file stem of each trajectory index, from `targets.parquet`.
-fn trajectory_names(t: &crate::table::Table, n: usize) -> Result<Vec<String>> {
-    let (k, name) = (t.u32s("trajectory")?, t.strs("name")?);
-    let mut names = vec![String::new(); n];
-    for (row, &traj) in k.iter().enumerate() {
-        names[traj as usize] = name[row].clone();
-    }
-    if names.iter().any(String::is_empty) {
-        bail!("targets table: a trajectory has no name");
-    }
-    Ok(names)
 }

@@ -129,6 +129,19 @@ pub fn targets_matrix(trajs: &[Trajectory]) -> anyhow::Result<Vec<[Vec<f64>; 3]>
     Ok(trajs.iter().map(|t| t.xyz_m.clone()).collect())
 }
 
+/// One read-out bin stands for `bin_steps` Loihi steps of 1 ms (the robot's 10 ms samples).
+pub fn bin_rate_hz(cfg: &crate::config::Loaded) -> f64 {
+    1000.0 / cfg.config.readout.bin_steps as f64
+}
+
+pub fn load_options(cfg: &crate::config::Loaded) -> LoadOptions {
+    LoadOptions {
+        n_samples: cfg.config.readout.n_bins as usize,
+        bin_rate_hz: bin_rate_hz(cfg),
+        sample_rate_hz: Some(cfg.config.readout.sample_rate_hz),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,12 +1,23 @@
-//! The command line: `aniso all | run | status | clean | …`.
+//! The command line: `aniso all | run | status | clean | sweep | simulate | …`.
+//!
+//! * [`sweep`] — `aniso sweep NAME`: locally, one shard, or as a Slurm job array; SWEEPS.md
+//! * [`simulate`] — `aniso simulate`: either simulator on a network the user brings as Parquet
+//!
+//! The CLI builds the stage graph of the config ([`crate::stages::graph::build`]) and hands it to
+//! the engine ([`Pipeline`]).
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
+pub mod simulate;
+pub mod sweep;
+
 use crate::config;
-use crate::pipeline::runner::Pipeline;
+use crate::pipeline::runner::{closing_line, Pipeline};
+use crate::stages::graph;
+use crate::text::fit;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -54,14 +65,14 @@ pub enum Command {
         times: bool,
     },
     /// Run a parameter sweep (`[sweeps.NAME]`): locally, one shard of it, or as a Slurm job array.
-    Sweep(SweepArgs),
+    Sweep(sweep::SweepArgs),
     /// Delete the cache (`--stale`: only artifacts the current config no longer uses).
     Clean {
         #[arg(long)]
         stale: bool,
     },
     /// Simulate a user-supplied network with the Loihi or the NEST backend (see docs/cli.md).
-    Simulate(crate::sim::simulate_cli::SimulateArgs),
+    Simulate(simulate::SimulateArgs),
     /// Compute every statistics case of a cases file (schema of tests/vectors/stats/cases.json)
     /// and write the results JSON; unknown kinds are reported and skipped.
     StatsCases {
@@ -74,41 +85,6 @@ pub enum Command {
         #[command(subcommand)]
         action: TrajectoriesCommand,
     },
-}
-
-#[derive(clap::Args, Debug)]
-pub struct SweepArgs {
-    /// The sweep's name, as in `[sweeps.NAME]`.
-    pub name: String,
-    /// Compute only shard I of N of the sweep's chains (0-based; what a Slurm array task runs).
-    /// Without it, every chain and then the sweep's summaries, figure and SWEEPS.md section.
-    #[arg(long, value_name = "I/N", conflicts_with = "slurm")]
-    pub shard: Option<String>,
-    /// Write `sweep_NAME.sbatch` (a job array, one task per shard) and
-    /// `sweep_NAME.collect.sbatch` (runs after it) next to the config, instead of running.
-    #[arg(long)]
-    pub slurm: bool,
-    /// With `--slurm`: also submit both scripts with `sbatch` and print the job ids.
-    #[arg(long, requires = "slurm")]
-    pub submit: bool,
-    /// With `--slurm`: array tasks (shards).
-    #[arg(long, default_value_t = 8, requires = "slurm")]
-    pub shards: usize,
-    /// With `--slurm`: at most this many array tasks at once (`--array=0-(N-1)%M`).
-    #[arg(long, value_name = "M", requires = "slurm")]
-    pub max_running: Option<usize>,
-    /// With `--slurm`: CPUs per array task (its `--jobs`); default: `--jobs`, else 2.
-    #[arg(long, requires = "slurm")]
-    pub cpus_per_task: Option<usize>,
-    /// With `--slurm`: an extra `#SBATCH` option, e.g. `--sbatch-arg=--partition=short`
-    /// (repeatable: partition, account, time, qos …).
-    #[arg(
-        long = "sbatch-arg",
-        value_name = "ARG",
-        allow_hyphen_values = true,
-        requires = "slurm"
-    )]
-    pub sbatch_args: Vec<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -132,7 +108,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
         return stats_cases(cases, out, cli.quiet);
     }
     if let Command::Simulate(args) = &cli.command {
-        return crate::sim::simulate_cli::run(args);
+        return simulate::run(args);
     }
     if let Command::Trajectories {
         action: TrajectoriesCommand::Synth { out },
@@ -148,14 +124,14 @@ pub fn main_with(cli: Cli) -> Result<()> {
     let loaded = config::load(&cli.config)?;
     match cli.command {
         Command::All => {
-            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
             let all = p.all_ids();
-            finish(&p, &p.run(&all)?);
+            p.progress.line(&closing_line(&p.run(&all)?));
         }
         Command::Run { stages } => {
-            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
             let ids = p.select(&stages)?;
-            finish(&p, &p.run(&ids)?);
+            p.progress.line(&closing_line(&p.run(&ids)?));
         }
         Command::Status {
             sweep,
@@ -163,7 +139,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
             verbose,
             times,
         } => {
-            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
             if times {
                 for line in p.times()? {
                     println!("{line}");
@@ -178,7 +154,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
             for l in p.status(&ids)? {
                 println!(
                     "{:<44} {:<8} {}",
-                    crate::pipeline::progress::fit(&l.id.to_string(), 44),
+                    fit(&l.id.to_string(), 44),
                     l.state,
                     l.why.join("; ")
                 );
@@ -189,9 +165,9 @@ pub fn main_with(cli: Cli) -> Result<()> {
                 }
             }
         }
-        Command::Sweep(args) => crate::sweep_cli::run(&loaded, &args, cli.jobs, cli.quiet)?,
+        Command::Sweep(args) => sweep::run(&loaded, &args, cli.jobs, cli.quiet)?,
         Command::Clean { stale } => {
-            let p = Pipeline::new(&loaded, cli.quiet)?;
+            let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
             let removed = p.clean(stale)?;
             if !cli.quiet {
                 println!(
@@ -221,20 +197,6 @@ fn sweep_plan(
     let mut ids: Vec<_> = plan.units.iter().flat_map(|u| u.targets.clone()).collect();
     ids.push(plan.stage);
     Ok((ids, plan.stage))
-}
-
-pub fn finish(p: &Pipeline, reports: &[crate::pipeline::runner::StageReport]) {
-    use crate::pipeline::runner::Outcome;
-    let computed = reports
-        .iter()
-        .filter(|r| r.outcome == Outcome::Computed)
-        .count();
-    let msg = if computed == 0 {
-        format!("all {} stages cached, nothing to do", reports.len())
-    } else {
-        format!("{computed} of {} stages computed", reports.len())
-    };
-    p.progress.line(&msg);
 }
 
 fn stats_cases(cases: &std::path::Path, out: &std::path::Path, quiet: bool) -> Result<()> {

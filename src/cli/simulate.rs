@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, ensure, Context, Result};
 use serde::Deserialize;
 
-use super::loihi::{
+use crate::sim::loihi::{
     simulate_store, CompartmentParams, NeuronParams, SynapseStore, WEIGHT_MANT_MAX, WEIGHT_MANT_MIN,
 };
-use super::nest::{self, IafPscAlphaParams, InputSpike, NestNetwork, RunSpec};
+use crate::sim::nest::{self, IafPscAlphaParams, InputSpike, NestNetwork, RunSpec};
 use crate::table::{read_parquet, write_parquet, Column, Table};
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -175,7 +175,7 @@ fn col<T>(path: &Path, r: Result<T>) -> Result<T> {
 
 fn check_ids(path: &Path, name: &str, ids: &[u32], n: u32) -> Result<()> {
     // Vectorised and parallel; the row is looked up only when there is a bad one.
-    if !super::csr::all_below(ids, n as usize) {
+    if !crate::sim::csr::all_below(ids, n as usize) {
         let row = ids.iter().position(|&i| i >= n).unwrap_or(0);
         bail!(
             "{}: column `{name}` row {row}: neuron {} is not below --neurons {n}",

@@ -4,17 +4,52 @@
 use anyhow::{Context, Result};
 
 use crate::analysis::sweep::sweeps_markdown;
-use crate::cli::{finish, SweepArgs};
 use crate::config::Loaded;
 use crate::pipeline::cache::write_atomic;
 use crate::pipeline::plan::Plan;
-use crate::pipeline::runner::{Outcome, Pipeline};
+use crate::pipeline::runner::{closing_line, Outcome, Pipeline};
 use crate::pipeline::shard::Shard;
 use crate::pipeline::slurm::{self, SlurmOptions};
+use crate::stages::graph;
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// The sweep's name, as in `[sweeps.NAME]`.
+    pub name: String,
+    /// Compute only shard I of N of the sweep's chains (0-based; what a Slurm array task runs).
+    /// Without it, every chain and then the sweep's summaries, figure and SWEEPS.md section.
+    #[arg(long, value_name = "I/N", conflicts_with = "slurm")]
+    pub shard: Option<String>,
+    /// Write `sweep_NAME.sbatch` (a job array, one task per shard) and
+    /// `sweep_NAME.collect.sbatch` (runs after it) next to the config, instead of running.
+    #[arg(long)]
+    pub slurm: bool,
+    /// With `--slurm`: also submit both scripts with `sbatch` and print the job ids.
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
+    /// With `--slurm`: array tasks (shards).
+    #[arg(long, default_value_t = 8, requires = "slurm")]
+    pub shards: usize,
+    /// With `--slurm`: at most this many array tasks at once (`--array=0-(N-1)%M`).
+    #[arg(long, value_name = "M", requires = "slurm")]
+    pub max_running: Option<usize>,
+    /// With `--slurm`: CPUs per array task (its `--jobs`); default: `--jobs`, else 2.
+    #[arg(long, requires = "slurm")]
+    pub cpus_per_task: Option<usize>,
+    /// With `--slurm`: an extra `#SBATCH` option, e.g. `--sbatch-arg=--partition=short`
+    /// (repeatable: partition, account, time, qos …).
+    #[arg(
+        long = "sbatch-arg",
+        value_name = "ARG",
+        allow_hyphen_values = true,
+        requires = "slurm"
+    )]
+    pub sbatch_args: Vec<String>,
+}
 
 pub fn run(loaded: &Loaded, args: &SweepArgs, jobs: Option<usize>, quiet: bool) -> Result<()> {
     loaded.sweep(&args.name)?;
-    let p = Pipeline::new(loaded, quiet)?;
+    let p = Pipeline::new(loaded, graph::build(loaded)?, quiet);
     let plan = p
         .graph
         .sweep(&args.name)
@@ -52,7 +87,7 @@ pub fn run(loaded: &Loaded, args: &SweepArgs, jobs: Option<usize>, quiet: bool) 
     }
     let stage = plan.stage;
     let reports = p.run(&[stage])?;
-    finish(&p, &reports);
+    p.progress.line(&closing_line(&reports));
     write_sweeps_md(&p, loaded)?;
     Ok(())
 }

@@ -563,5 +563,5 @@ impl Fig2 {
 
 /// 900000 → "900,000".
 fn group(n: usize) -> String {
-    crate::pipeline::runner::group_digits(n as u64)
+    crate::text::group_digits(n as u64)
 }

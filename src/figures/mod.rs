@@ -1,7 +1,7 @@
 //! Figures: every figure is drawn once per backend (PNG and SVG) from the same code.
 //!
-//! A figure implements [`Figure`]; [`save`] renders it into the stage's artifact directory as
-//! `<stem>.png` and `<stem>.svg` and publishes both to `figures/`. Text uses the bundled DejaVu
+//! A figure implements [`Figure`]; [`render`] draws it as PNG and SVG (the stage that makes it
+//! stores both as artifacts and publishes them to `figures/`). Text uses the bundled DejaVu
 //! Sans (plotters' `ab_glyph` backend has no system fonts), so output does not depend on the
 //! machine. Spike rasters are drawn as bitmaps ([`raster`]): exact pixels in the PNG, an embedded
 //! PNG image in the SVG rather than hundreds of thousands of `<rect>` elements.
@@ -11,19 +11,20 @@ pub mod fig1;
 pub mod fig2;
 pub mod fig3;
 pub mod fig4;
+pub mod fig5;
 pub mod fig6;
 pub mod fig_s1;
 pub mod geometry;
 pub mod raster;
-pub mod static_stage;
 pub mod stream;
 pub mod style;
+pub mod sweep;
+
+use std::path::Path;
 
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-
-use crate::pipeline::Ctx;
 
 /// One figure, drawable on any plotters backend.
 pub trait Figure {
@@ -32,20 +33,15 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Renders `fig` as `<stem>.png` and `<stem>.svg` of `size` pixels, records both as artifacts of
-/// the running stage and publishes them under the configured figures directory.
-pub fn save(ctx: &mut Ctx, stem: &str, size: (u32, u32), fig: &impl Figure) -> Result<()> {
+/// Draws `fig` at `size` pixels twice: as PNG into `png_path`, and as SVG, returned as text.
+pub fn render(fig: &impl Figure, size: (u32, u32), png_path: &Path) -> Result<String> {
     style::register_fonts()?;
-    let png = format!("{stem}.png");
     {
-        let path = ctx.output_path(&png);
-        let root = BitMapBackend::new(&path, size).into_drawing_area();
+        let root = BitMapBackend::new(png_path, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         fig.draw(&root)?;
         root.present().map_err(plot_err)?;
     }
-    ctx.record_written(&png)?;
-    let svg = format!("{stem}.svg");
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
@@ -53,16 +49,7 @@ pub fn save(ctx: &mut Ctx, stem: &str, size: (u32, u32), fig: &impl Figure) -> R
         fig.draw(&root)?;
         root.present().map_err(plot_err)?;
     }
-    ctx.write_bytes(&svg, text.as_bytes())?;
-    let dir = ctx
-        .config()
-        .paths
-        .figures_dir
-        .trim_end_matches('/')
-        .to_string();
-    ctx.publish(&png, &format!("{dir}/{png}"));
-    ctx.publish(&svg, &format!("{dir}/{svg}"));
-    Ok(())
+    Ok(text)
 }
 
 /// plotters' errors carry the backend's error type; turn them into anyhow errors.

@@ -12,8 +12,7 @@ use anyhow::{ensure, Result};
 use crate::config::{Config, Net};
 use crate::network::Network;
 use crate::sim::protocol::{run_protocol, ProtocolParams};
-use crate::sim::stage::ReservoirEdges;
-use crate::sim::stage::{compartment, protocol_params};
+use crate::sim::setup::{compartment, protocol_params, ReservoirEdges};
 
 /// The E activity of the stream run, binned.
 #[derive(Clone, Debug, PartialEq)]

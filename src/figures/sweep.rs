@@ -5,7 +5,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::summary::{metric, MetricRow, SummaryRow};
+use crate::analysis::sweep::{median_range, metric, sig, MetricRow, SummaryRow, METRICS};
 use crate::config::{Convention, Net, Sweep};
 use crate::figures::canvas::figure_title;
 use crate::figures::style::{self, FONT, TICK_PX};
@@ -76,7 +76,7 @@ impl SweepFigure {
         };
         let mut names: Vec<&'static str> = rows.iter().map(|r| r.metric).collect();
         names.dedup();
-        names.sort_by_key(|n| super::METRICS.iter().position(|m| m.name == *n));
+        names.sort_by_key(|n| METRICS.iter().position(|m| m.name == *n));
         names.dedup();
         let panels = names
             .into_iter()
@@ -103,7 +103,7 @@ impl SweepFigure {
                                     // The CI of a log makes no sense for p-values; show the median's
                                     // log and the range of the seeds instead.
                                     let logs: Vec<f64> = r.values.iter().map(|&v| tf(v)).collect();
-                                    super::markdown::median_range(&logs)
+                                    median_range(&logs)
                                 } else {
                                     (r.stats.mean, r.stats.ci95.0, r.stats.ci95.1)
                                 }
@@ -171,7 +171,7 @@ impl Figure for SweepFigure {
             self.x_label
         );
         root.draw_text(
-            &crate::pipeline::progress::fit(&legend, (w as usize / 9).max(40)),
+            &crate::text::fit(&legend, (w as usize / 9).max(40)),
             &font(TICK_PX),
             (10, h as i32 - 30),
         )
@@ -218,7 +218,7 @@ impl SweepFigure {
                     .unwrap_or_default()
             })
             .y_labels(5)
-            .y_label_formatter(&|v| super::markdown::sig(*v))
+            .y_label_formatter(&|v| sig(*v))
             .label_style(font(TICK_PX))
             .light_line_style(WHITE)
             .draw()

@@ -1,4 +1,5 @@
-//! Reservoir networks: the shared [`Network`] type, the generators and the `connectivity` stage.
+//! Reservoir networks: the shared [`Network`] type and the generators (the `connectivity` stage,
+//! `crate::stages::connectivity`, writes them as tables).
 //!
 //! * [`native`] — our generator on seeded ChaCha8 streams (seed ensembles)
 //! * [`pelenet`] — the authors' exact generator on [`mt19937`] (numpy-legacy) and [`pnoise`]
@@ -6,7 +7,6 @@
 //! * [`spectral`] — the spectral radius of W/255, a check value
 //! * [`landscape`] — the native periodic Perlin field and its direction mapping
 //! * [`degrees`] — per-block degree statistics
-//! * [`stage`] — the `connectivity` stage and its Parquet artifacts
 
 pub mod degrees;
 pub mod landscape;
@@ -15,11 +15,12 @@ pub mod native;
 pub mod pelenet;
 pub mod pnoise;
 pub mod spectral;
-pub mod stage;
 mod types;
 
 #[cfg(test)]
 mod pelenet_tests;
+#[cfg(test)]
+mod pnoise_tests;
 #[cfg(test)]
 mod test_json;
 

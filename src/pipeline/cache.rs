@@ -228,7 +228,7 @@ impl Cache {
 
     /// Where `.latest/` keeps what instance `id` was when last brought up to date.
     pub fn latest_path(&self, id: &StageId) -> PathBuf {
-        let variant = if id.variant.is_base() || id.kind == super::StageKind::Sweep {
+        let variant = if id.variant.is_base() || id.kind.collects_family() {
             "base".to_string()
         } else {
             id.variant.as_str().replace(' ', "_")

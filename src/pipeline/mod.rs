@@ -11,7 +11,7 @@
 //! writes into a temporary directory that is fsynced and renamed into place; writers on several
 //! hosts may share one cache (first writer wins, see [`cache`]).
 //!
-//! * [`registry`] — every instance the config defines (base run, ensemble, sweeps)
+//! * [`graph`] — what the engine is handed: the instances of one config, their variants' configs
 //! * [`plan`] — keys and jobs (instances with equal keys run once) before anything runs
 //! * [`scheduler`] — a ready queue: a job starts as soon as its own inputs are done
 //! * [`runner`] — running a plan, `status`, `clean`, `status --times`
@@ -24,10 +24,10 @@
 
 pub mod cache;
 pub mod ctx;
+pub mod graph;
 pub mod manifest;
 pub mod plan;
 pub mod progress;
-pub mod registry;
 pub mod runner;
 pub mod scheduler;
 pub mod shard;
@@ -39,63 +39,46 @@ use anyhow::Result;
 
 use crate::config::{Loaded, Net};
 pub use ctx::Ctx;
+pub use graph::Graph;
 
-/// What a stage computes.
+/// What a stage instance computes. The stage layer names the kinds (`crate::stages::kind`); the
+/// engine orders, files and prints instances by their kind but knows none of them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum StageKind {
-    Connectivity,
-    Spikes,
-    Stability,
-    /// Between-network stability tests and Figs. 5, S2 (both networks).
-    StabilitySummary,
-    Trajectories,
-    Readout,
-    /// Read-out figures 6, S1 and cross-network read-out tests (both networks).
-    ReadoutSummary,
-    NestComparison,
-    FiguresStatic,
-    /// Wall-clock time per trial (the one non-reproducible artifact).
-    Timings,
-    /// Numbers of every ensemble seed's run, and their summary.
-    Ensemble,
-    Report,
-    /// One sweep's table, summary, figure and SWEEPS.md section.
-    Sweep,
+pub struct StageKind {
+    /// Where instances of the kind sort (a graph lists, plans and reports them in this order).
+    order: u8,
+    name: &'static str,
+    /// One instance per named family of variants (a sweep): it runs with the base config, and its
+    /// variant name says which family it collects (also in its directory name).
+    collects_family: bool,
 }
 
 impl StageKind {
-    pub const ALL: [StageKind; 13] = [
-        StageKind::Connectivity,
-        StageKind::Spikes,
-        StageKind::Stability,
-        StageKind::StabilitySummary,
-        StageKind::Trajectories,
-        StageKind::Readout,
-        StageKind::ReadoutSummary,
-        StageKind::NestComparison,
-        StageKind::FiguresStatic,
-        StageKind::Timings,
-        StageKind::Ensemble,
-        StageKind::Report,
-        StageKind::Sweep,
-    ];
+    /// A kind whose instances run with their variant's config; `name` is its directory name.
+    pub const fn new(order: u8, name: &'static str) -> Self {
+        StageKind {
+            order,
+            name,
+            collects_family: false,
+        }
+    }
+
+    /// A kind with one instance per named family of variants (see [`StageKind::collects_family`]).
+    pub const fn family(order: u8, name: &'static str) -> Self {
+        StageKind {
+            order,
+            name,
+            collects_family: true,
+        }
+    }
 
     pub fn as_str(self) -> &'static str {
-        match self {
-            StageKind::Connectivity => "connectivity",
-            StageKind::Spikes => "spikes",
-            StageKind::Stability => "stability",
-            StageKind::StabilitySummary => "stability_summary",
-            StageKind::Trajectories => "trajectories",
-            StageKind::Readout => "readout",
-            StageKind::ReadoutSummary => "readout_summary",
-            StageKind::NestComparison => "nest_comparison",
-            StageKind::FiguresStatic => "figures_static",
-            StageKind::Timings => "timings",
-            StageKind::Ensemble => "ensemble",
-            StageKind::Report => "report",
-            StageKind::Sweep => "sweep",
-        }
+        self.name
+    }
+
+    /// Whether an instance's variant names the family it collects rather than its config.
+    pub fn collects_family(self) -> bool {
+        self.collects_family
     }
 }
 
@@ -156,17 +139,18 @@ impl StageId {
         StageId { variant, ..self }
     }
 
-    /// The config variant the instance runs with (a sweep's own stage runs with the base config;
-    /// its `variant` field names the sweep).
+    /// The config variant the instance runs with (an instance that collects a family, such as a
+    /// sweep's own stage, runs with the base config; its `variant` field names the family).
     pub fn variant_config(&self) -> VariantName {
-        if self.kind == StageKind::Sweep {
+        if self.kind.collects_family() {
             VariantName::BASE
         } else {
             self.variant
         }
     }
 
-    /// Directory name under `data/cache/`, e.g. `connectivity-anisotropic` or `sweep-anisotropy`.
+    /// Directory name under `data/cache/`, e.g. `connectivity-anisotropic` or `sweep-anisotropy`
+    /// (a family's name is part of its collecting kind's directory).
     /// Variants share their kind's directory: an artifact is found by its key, so variants whose
     /// config slices agree share one artifact.
     pub fn dir_name(&self) -> String {
@@ -175,7 +159,7 @@ impl StageId {
             s.push('-');
             s.push_str(n.as_str());
         }
-        if self.kind == StageKind::Sweep {
+        if self.kind.collects_family() {
             s.push('-');
             s.push_str(self.variant.as_str());
         }
@@ -211,6 +195,11 @@ pub trait Stage: Send + Sync {
     /// Only what the stage reads, as JSON (object keys are sorted when hashed).
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value>;
     fn run(&self, ctx: &mut Ctx) -> Result<()>;
+    /// Rough seconds on 2 cores, to start long chains first: enough to order work, not to
+    /// predict it.
+    fn expected_seconds(&self) -> f64 {
+        0.1
+    }
     /// Checks the stage's own input files (outside the cache) before anything runs; the pipeline
     /// calls it for every planned instance, so a missing or malformed file stops the run first.
     fn preflight(&self, _cfg: &Loaded) -> Result<()> {

@@ -7,9 +7,9 @@ use std::collections::{BTreeMap, HashMap};
 
 use anyhow::{anyhow, bail, Context, Result};
 
+use super::graph::Graph;
 use super::manifest::stage_key;
-use super::registry::Graph;
-use super::{StageId, StageKind};
+use super::StageId;
 
 pub struct Job {
     /// The instance that runs (the first of `ids`); the others share its artifact.
@@ -26,19 +26,6 @@ pub struct Job {
 pub struct Plan {
     pub jobs: Vec<Job>,
     pub job_of: BTreeMap<StageId, usize>,
-}
-
-/// Rough seconds per stage kind on 2 cores: enough to order work, not to predict it.
-fn expected_cost(kind: StageKind) -> f64 {
-    match kind {
-        StageKind::Readout => 4.0,
-        StageKind::NestComparison => 8.0,
-        StageKind::Timings => 3.0,
-        StageKind::Spikes | StageKind::Stability => 0.7,
-        StageKind::Connectivity => 0.3,
-        StageKind::FiguresStatic | StageKind::StabilitySummary => 0.5,
-        _ => 0.1,
-    }
 }
 
 impl Plan {
@@ -87,7 +74,7 @@ impl Plan {
                 .iter()
                 .map(|&d| plan.jobs[d].priority)
                 .fold(0.0, f64::max);
-            plan.jobs[j].priority = expected_cost(plan.jobs[j].id.kind) + after;
+            plan.jobs[j].priority = graph.stages[&plan.jobs[j].id].expected_seconds() + after;
         }
         Ok(plan)
     }

@@ -100,22 +100,3 @@ impl Progress {
         self.multi.suspend(|| eprintln!("warning: {text}"));
     }
 }
-
-/// `text` cut to `width` characters, ending in `…` when cut.
-pub fn fit(text: &str, width: usize) -> String {
-    if text.chars().count() <= width {
-        return text.to_string();
-    }
-    let mut s: String = text.chars().take(width.saturating_sub(1)).collect();
-    s.push('…');
-    s
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn fit_cuts_with_an_ellipsis() {
-        assert_eq!(super::fit("abcdef", 4), "abc…");
-        assert_eq!(super::fit("abc", 4), "abc");
-    }
-}

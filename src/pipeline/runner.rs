@@ -8,13 +8,14 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context, Result};
 
 use super::cache::{write_atomic, Cache, Latest, LockState};
+use super::graph::Graph;
 use super::manifest::{artifact_hash, hash_file, slice_diff, Manifest, MANIFEST_FILE};
 use super::plan::{Job, Plan};
-use super::progress::{fit, Progress, LINE_WIDTH};
-use super::registry::Graph;
+use super::progress::{Progress, LINE_WIDTH};
 use super::scheduler::{execute, Attempt};
 use super::{Ctx, Stage, StageId};
 use crate::config::{Loaded, Net};
+use crate::text::{fit, fit_items, group_digits};
 
 /// Test hook: `ANISO_TEST_ABORT_IN_STAGE=<stage-dir>` aborts the process after that stage has
 /// written its files but before it is committed — exactly what a kill at that moment leaves.
@@ -62,13 +63,14 @@ pub struct StatusLine {
 }
 
 impl<'a> Pipeline<'a> {
-    pub fn new(cfg: &'a Loaded, quiet: bool) -> Result<Self> {
-        Ok(Pipeline {
+    /// The engine for `graph`, the instances `cfg` defines (built by `crate::stages::graph`).
+    pub fn new(cfg: &'a Loaded, graph: Graph, quiet: bool) -> Self {
+        Pipeline {
             cfg,
-            graph: Graph::new(cfg)?,
+            graph,
             cache: Cache::new(cfg.cache_dir()),
             progress: Progress::new(quiet),
-        })
+        }
     }
 
     /// What `aniso all` builds.
@@ -528,6 +530,19 @@ impl<'a> Pipeline<'a> {
     }
 }
 
+/// The run's last line: how many stages were computed, or that everything was cached.
+pub fn closing_line(reports: &[StageReport]) -> String {
+    let computed = reports
+        .iter()
+        .filter(|r| r.outcome == Outcome::Computed)
+        .count();
+    if computed == 0 {
+        format!("all {} stages cached, nothing to do", reports.len())
+    } else {
+        format!("{computed} of {} stages computed", reports.len())
+    }
+}
+
 /// `spikes[random, seed 1003]   computed in 0.72 s   E rate 0.1453, pool rate 0.1960` — at most
 /// [`LINE_WIDTH`] columns; the full detail is in the manifest and `aniso status --verbose`.
 pub fn summary_line(r: &StageReport) -> String {
@@ -545,12 +560,10 @@ pub fn summary_line(r: &StageReport) -> String {
         .iter()
         .map(|(k, v)| format!("{k} {v}"))
         .collect();
-    // Names of sweep instances are long; keep them whole and give the notes what is left.
+    // Names of sweep instances are long; keep them whole and give the notes what is left: every
+    // note that fits whole, the others counted (`aniso status --verbose` shows them all).
     let head = format!("{:<40} {:<19}", fit(&name, 60), what);
-    fit(
-        format!("{head} {}", notes.join(", ")).trim_end(),
-        LINE_WIDTH,
-    )
+    fit_items(&head, &notes, LINE_WIDTH)
 }
 
 /// Every file of an artifact with its rows, and its notes (for `status --verbose`).
@@ -570,17 +583,5 @@ pub fn detail_lines(m: &Manifest) -> Vec<String> {
         .collect();
     out.extend(m.summary.iter().map(|(k, v)| format!("    {k}: {v}")));
     out.push(format!("    computed in {:.2} s", m.compute_seconds));
-    out
-}
-
-pub fn group_digits(n: u64) -> String {
-    let s = n.to_string();
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
-    }
     out
 }

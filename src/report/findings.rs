@@ -4,12 +4,12 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write;
 
-use super::render::{fmt_like, network_label};
+use super::format::{fmt_like, network_label};
 use super::rows::{EnsembleCell, Evaluated, MIN_SEEDS_FOR_Z, NOT_YET_COMPUTED};
+use super::source::Source;
 use super::verdict::{Scale, Verdict};
 use crate::config::{Config, Net};
 use crate::numbers::Numbers;
-use crate::pipeline::{StageId, StageKind};
 
 /// The verdict-count table sits between these markers; README.md carries a copy that
 /// `tests/report.rs` compares with a freshly generated report.
@@ -60,7 +60,7 @@ pub fn verdict_counts(rows: &[Evaluated]) -> String {
 pub fn summary(
     w: &mut String,
     rows: &[Evaluated],
-    sources: &[(StageId, Numbers)],
+    sources: &[(Source, Numbers)],
     per_seed: Option<&Numbers>,
     cfg: &Config,
 ) {
@@ -401,10 +401,10 @@ fn silent_trials(rows: &[Evaluated], per_seed: Option<&Numbers>, cfg: &Config) -
     ))
 }
 
-fn nest_input(sources: &[(StageId, Numbers)], runs: u32) -> Option<String> {
+fn nest_input(sources: &[(Source, Numbers)], runs: u32) -> Option<String> {
     let nest = sources
         .iter()
-        .find(|(id, _)| id.kind == StageKind::NestComparison)
+        .find(|(s, _)| s.kind == "nest_comparison")
         .map(|(_, n)| n)?;
     let get = |s: &str| nest.get(s, None, "");
     let peak = get("nest_input_peak_mV_paper_input")?;
@@ -457,7 +457,7 @@ mod tests {
         Evaluated {
             row,
             ours: verdict.map(|_| 1.0),
-            from: StageId::new(StageKind::Connectivity),
+            from: Source::new("connectivity", None),
             verdict,
             ensemble: Ensemble::Off,
         }

@@ -3,17 +3,18 @@
 //! * [`paper`] — `data/paper_values.toml`, the paper's (and the notebook's) printed numbers as data,
 //!   compiled in
 //! * [`verdict`] — the rule and the parsing of printed values
-//! * [`ensemble`] — the seed-ensemble stage
-//! * [`rows`] — one evaluated row: our value, its artifact, its verdict, its ensemble cell
+//! * [`source`] — the stage instances the report reads, as plain names, and where files live
+//! * [`rows`] — one evaluated row: our value, its source, its verdict, its ensemble cell
 //! * [`findings`] — the summary at the top: verdict counts and findings, each by a stated rule
-//! * [`artifact`] — how the report names an artifact and where a reader finds it
-//! * [`stage`], [`render`], [`summary`] — the `report` stage, its Markdown and `summary.parquet`
-pub mod artifact;
-pub mod ensemble;
+//! * [`format`](mod@format) — how numbers and networks are printed
+//! * [`render`], [`summary`] — the Markdown and `summary.parquet`
+//!
+//! The `report` and `ensemble` stages (`crate::stages`) read the numbers and call these.
 pub mod findings;
+pub mod format;
 pub mod paper;
 pub mod render;
 pub mod rows;
-pub mod stage;
+pub mod source;
 pub mod summary;
 pub mod verdict;

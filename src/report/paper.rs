@@ -27,8 +27,8 @@
 use anyhow::{anyhow, bail, Context, Result};
 use serde::Deserialize;
 
+use super::source::NUMBER_STAGES;
 use super::verdict::{Printed, Scale};
-use crate::pipeline::StageKind;
 
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -99,12 +99,6 @@ impl Row {
             Scale::Linear
         }
     }
-    pub fn stage_kind(&self) -> StageKind {
-        StageKind::ALL
-            .into_iter()
-            .find(|k| k.as_str() == self.stage)
-            .expect("validated on load")
-    }
 }
 
 /// Where the table lives in the repository (for messages and docs).
@@ -131,8 +125,13 @@ impl PaperValues {
         for (i, r) in self.rows.iter().enumerate() {
             let at = || format!("row {} (`{}`)", i + 1, r.label);
             Printed::parse(&r.printed).with_context(|| format!("{}: printed", at()))?;
-            if !StageKind::ALL.iter().any(|k| k.as_str() == r.stage) {
-                bail!("{}: unknown stage `{}`", at(), r.stage);
+            if !NUMBER_STAGES.contains(&r.stage.as_str()) {
+                bail!(
+                    "{}: unknown stage `{}` (a row cites one of: {})",
+                    at(),
+                    r.stage,
+                    NUMBER_STAGES.join(", ")
+                );
             }
             if !["", "anisotropic", "random"].contains(&r.network.as_str()) {
                 bail!(

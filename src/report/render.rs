@@ -2,56 +2,14 @@
 
 use std::fmt::Write;
 
-use std::path::Path;
-
-use super::artifact;
 use super::findings;
+use super::format::{fmt_like, network_label};
 use super::paper::PaperValues;
 use super::rows::{Evaluated, NOT_YET_COMPUTED};
-use super::verdict::{Printed, Scale};
+use super::source::{Locations, Source};
+use super::verdict::Scale;
 use crate::config::{Config, Net};
 use crate::numbers::{Numbers, FILE as NUMBERS};
-use crate::pipeline::{StageId, StageKind};
-
-/// `x` with a little more precision than the paper printed.
-pub fn fmt_like(p: &Printed, x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    match *p {
-        Printed::Fixed { decimals, .. } => {
-            if decimals == 0 && x.fract() == 0.0 {
-                format!("{x:.0}")
-            } else {
-                // Two digits more than printed, but never beyond what an f64 holds (17 significant).
-                let int_digits = if x.abs() >= 1.0 {
-                    x.abs().log10().floor() as i64 + 1
-                } else {
-                    0
-                };
-                let lead_zeros = if x != 0.0 && x.abs() < 1.0 {
-                    -(x.abs().log10().floor() as i64) - 1
-                } else {
-                    0
-                };
-                let max_decimals = (17 - int_digits + lead_zeros).max(0) as usize;
-                format!("{:.*}", (decimals as usize + 2).min(max_decimals), x)
-            }
-        }
-        Printed::Scientific { significant, .. } => {
-            format!("{:.*e}", (significant as usize).min(16), x)
-        }
-        Printed::Range { .. } => format!("{x:.4}"),
-    }
-}
-
-pub fn network_label(n: &str) -> &str {
-    match n {
-        "anisotropic" => "aniso",
-        "random" => "random",
-        _ => "—",
-    }
-}
 
 /// A `docs/<file>#<anchor>` citation in a note becomes a link (REPORT.md sits at the repository
 /// root).
@@ -103,14 +61,14 @@ fn ensemble_text(r: &Evaluated) -> String {
 }
 
 /// REPORT.md. `sources` are the paper-run stages' numbers, `per_seed` the ensemble's per-seed
-/// numbers (when it ran), `cache_dir` the cache as the config spells it (for artifact paths).
+/// numbers (when it ran), `locations` where the reading guide tells a reader to find the files.
 pub fn render(
     paper: &PaperValues,
     rows: &[Evaluated],
-    sources: &[(StageId, Numbers)],
+    sources: &[(Source, Numbers)],
     per_seed: Option<&Numbers>,
     cfg: &Config,
-    cache_dir: &Path,
+    locations: &Locations,
 ) -> String {
     let mut md = String::new();
     let w = &mut md;
@@ -136,7 +94,7 @@ pub fn render(
         }
     );
     findings::summary(w, rows, sources, per_seed, cfg);
-    render_reading_guide(w, cache_dir);
+    render_reading_guide(w, locations);
     let mut section = String::new();
     for r in rows {
         if r.row.section != section {
@@ -171,7 +129,7 @@ pub fn render(
             r.row.source,
             r.row.printed,
             ensemble_text(r),
-            artifact::name(&r.from, NUMBERS),
+            r.from.file(NUMBERS),
             notes.join(" ")
         );
     }
@@ -180,7 +138,7 @@ pub fn render(
     }
     let timings = sources
         .iter()
-        .filter(|(id, _)| id.kind == StageKind::Timings)
+        .filter(|(s, _)| s.kind == "timings")
         .flat_map(|(_, n)| n.rows.iter().cloned())
         .collect::<Vec<_>>();
     render_timings(w, paper, &Numbers { rows: timings }, cfg);
@@ -198,7 +156,7 @@ pub fn render(
 }
 
 /// The verdict rule and how to read the columns.
-fn render_reading_guide(w: &mut String, cache_dir: &Path) {
+fn render_reading_guide(w: &mut String, at: &Locations) {
     let _ = writeln!(w, "## Verdict rule\n");
     let _ = writeln!(
         w,
@@ -211,8 +169,6 @@ fn render_reading_guide(w: &mut String, cache_dir: &Path) {
          value for a contrast) and ours lies on the same side of r as the paper's.\n\
          4. **differs** — anything else.\n"
     );
-    let example = StageId::for_net(StageKind::Stability, Net::Anisotropic);
-    let ensemble = StageId::new(StageKind::Ensemble);
     let _ = writeln!(
         w,
         "**Reading the tables.** Source `notebook` means the value was printed in the authors' notebooks \
@@ -225,11 +181,7 @@ fn render_reading_guide(w: &mut String, cache_dir: &Path) {
          ours in the per-seed distribution (see the summary). Its numbers come from `{}` (per seed: `{}`). \
          A row without ensemble numbers says why; `{NOT_YET_COMPUTED}` is reserved for a number the \
          pipeline should produce and did not.\n",
-        artifact::name(&example, NUMBERS),
-        artifact::path(cache_dir, &example, NUMBERS),
-        artifact::latest_record(cache_dir, &example),
-        artifact::name(&ensemble, "ensemble_summary.parquet"),
-        artifact::name(&ensemble, "ensemble.parquet"),
+        at.example, at.example_path, at.example_latest, at.ensemble_summary, at.ensemble_per_seed,
     );
 }
 

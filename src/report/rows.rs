@@ -3,12 +3,12 @@
 
 use anyhow::{bail, Result};
 
-use super::ensemble::summarise;
 use super::paper::Row;
+use super::source::Source;
 use super::verdict::{verdict, Scale, Verdict};
 use crate::config::{Config, Net};
 use crate::numbers::Numbers;
-use crate::pipeline::{StageId, StageKind};
+use crate::stats::summary::summarise;
 use crate::table::{Column, Table};
 
 /// Fewer seeds than this and the report gives no z for the row: an SD of two values says little.
@@ -23,7 +23,7 @@ pub struct Evaluated {
     /// Our value on the paper's networks (`None`: not yet computed).
     pub ours: Option<f64>,
     /// The stage instance whose `numbers.parquet` holds (or should hold) our value.
-    pub from: StageId,
+    pub from: Source,
     pub verdict: Option<Verdict>,
     pub ensemble: Ensemble,
 }
@@ -78,14 +78,14 @@ pub struct EnsembleCell {
 }
 
 /// Why a stage kind's numbers are never in the seed ensemble; `None` for kinds that should be.
-pub fn not_ensembled_reason(kind: StageKind, cfg: &Config) -> Option<String> {
+pub fn not_ensembled_reason(kind: &str, cfg: &Config) -> Option<String> {
     match kind {
-        StageKind::NestComparison => Some(format!(
+        "nest_comparison" => Some(format!(
             "not ensembled: its {n} networks and {n} input locations are its own ensemble",
             n = cfg.nest.runs
         )),
-        StageKind::Timings => Some("not ensembled: wall-clock time of the paper's networks".into()),
-        StageKind::FiguresStatic => Some("not ensembled: the illustration run of Fig. 2C".into()),
+        "timings" => Some("not ensembled: wall-clock time of the paper's networks".into()),
+        "figures_static" => Some("not ensembled: the illustration run of Fig. 2C".into()),
         _ => None,
     }
 }
@@ -94,18 +94,18 @@ pub fn not_ensembled_reason(kind: StageKind, cfg: &Config) -> Option<String> {
 /// wrote none). `ensemble`: `ensemble_summary.parquet` and the per-seed numbers, when it ran.
 pub fn evaluate(
     row: &Row,
-    sources: &[(StageId, Numbers)],
+    sources: &[(Source, Numbers)],
     ensemble: Option<(&Table, &Numbers)>,
     cfg: &Config,
 ) -> Result<Evaluated> {
-    let kind = row.stage_kind();
+    let kind = row.stage.as_str();
     let net = Net::parse(&row.network);
     let found = sources
         .iter()
-        .filter(|(id, _)| id.kind == kind)
-        .find_map(|(id, n)| {
+        .filter(|(s, _)| s.kind == kind)
+        .find_map(|(s, n)| {
             n.get(&row.statistic, net, &row.convention)
-                .map(|v| (*id, v))
+                .map(|v| (s.clone(), v))
         });
     let (from, ours) = match found {
         Some((id, v)) => (id, Some(v)),
@@ -134,21 +134,14 @@ pub fn evaluate(
 }
 
 /// The instance a missing number should have come from: the row's network's, else the kind's one.
-fn expected_source(kind: StageKind, net: Option<Net>, sources: &[(StageId, Numbers)]) -> StageId {
-    let of_kind = || {
-        sources
-            .iter()
-            .map(|(id, _)| *id)
-            .filter(|id| id.kind == kind)
-    };
+fn expected_source(kind: &str, net: Option<Net>, sources: &[(Source, Numbers)]) -> Source {
+    let of_kind = || sources.iter().map(|(s, _)| s).filter(|s| s.kind == kind);
     of_kind()
-        .find(|id| id.net == net)
-        .or_else(|| of_kind().find(|id| id.net.is_none()))
+        .find(|s| s.net == net)
+        .or_else(|| of_kind().find(|s| s.net.is_none()))
         .or_else(|| of_kind().next())
-        .unwrap_or(StageId {
-            net,
-            ..StageId::new(kind)
-        })
+        .cloned()
+        .unwrap_or_else(|| Source::new(kind, net))
 }
 
 fn ensemble_cell(

@@ -1,6 +1,5 @@
 //! `summary.parquet`: every REPORT.md row as data (schema in docs/artifacts.md).
 
-use super::artifact;
 use super::rows::{Evaluated, NOT_YET_COMPUTED};
 use crate::numbers::FILE as NUMBERS;
 use crate::table::{Column, Table};
@@ -18,7 +17,7 @@ pub fn summary_table(rows: &[Evaluated]) -> Table {
         .with("source", strs(&|r| r.row.source.clone()))
         .with("statistic", strs(&|r| r.row.statistic.clone()))
         .with("convention", strs(&|r| r.row.convention.clone()))
-        .with("artifact", strs(&|r| artifact::name(&r.from, NUMBERS)))
+        .with("artifact", strs(&|r| r.from.file(NUMBERS)))
         .with("paper_printed", strs(&|r| r.row.printed.clone()))
         .with(
             "paper_value",

@@ -10,11 +10,13 @@
 use anyhow::{bail, Result};
 use serde_json::json;
 
-use super::degrees::block_degrees;
-use super::{generate, Edge, Network};
+use super::kind;
 use crate::config::{Generator, Loaded, Net};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
+use crate::network::degrees::block_degrees;
+use crate::network::{generate, Edge, Network};
+use crate::pipeline::{Ctx, Stage, StageId, VariantName};
 use crate::table::{Column, Table};
+use crate::text::group_digits;
 
 pub struct ConnectivityStage {
     pub net: Net,
@@ -33,7 +35,7 @@ impl ConnectivityStage {
 
 impl Stage for ConnectivityStage {
     fn id(&self) -> StageId {
-        StageId::for_net(StageKind::Connectivity, self.net).in_variant(self.variant)
+        StageId::for_net(kind::CONNECTIVITY, self.net).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         2
@@ -74,10 +76,7 @@ impl Stage for ConnectivityStage {
         }
         numbers.push("synapses", Some(self.net), "", net.edges.len() as f64);
         ctx.write(crate::numbers::FILE, &numbers.table())?;
-        ctx.note(
-            "synapses",
-            crate::pipeline::runner::group_digits(net.edges.len() as u64),
-        );
+        ctx.note("synapses", group_digits(net.edges.len() as u64));
         Ok(())
     }
 }

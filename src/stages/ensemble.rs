@@ -1,6 +1,6 @@
 //! Stage `ensemble`: the numbers of every ensemble seed's run in one table, and their summary.
 //!
-//! With `[ensemble] seeds = N`, the registry adds, for each seed s = ensemble_first + i, a config
+//! With `[ensemble] seeds = N`, the graph adds, for each seed s = ensemble_first + i, a config
 //! variant (`ensemble.generator`, both network seeds = s) and its whole chain connectivity →
 //! spikes → stability / readout for both networks, each cached under its own key. This stage
 //! collects their `numbers.parquet`.
@@ -14,11 +14,12 @@ use std::collections::BTreeMap;
 
 use anyhow::Result;
 use serde_json::json;
-use statrs::distribution::{ContinuousCDF, StudentsT};
 
+use super::kind;
 use crate::config::Loaded;
 use crate::numbers::{Numbers, FILE as NUMBERS};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId};
+use crate::stats::summary::summarise;
 use crate::table::{Column, Table};
 
 pub struct EnsembleStage {
@@ -26,46 +27,9 @@ pub struct EnsembleStage {
     pub members: Vec<(u64, StageId)>,
 }
 
-#[derive(Clone, Debug, PartialEq)]
-pub struct Summary {
-    pub n: usize,
-    pub mean: f64,
-    pub sd: f64,
-    pub ci95: (f64, f64),
-}
-
-pub fn summarise(values: &[f64]) -> Summary {
-    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    let n = v.len();
-    let mean = if n > 0 {
-        v.iter().sum::<f64>() / n as f64
-    } else {
-        f64::NAN
-    };
-    if n < 2 {
-        return Summary {
-            n,
-            mean,
-            sd: f64::NAN,
-            ci95: (f64::NAN, f64::NAN),
-        };
-    }
-    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
-    let t = StudentsT::new(0.0, 1.0, (n - 1) as f64)
-        .expect("df > 0")
-        .inverse_cdf(0.975);
-    let half = t * sd / (n as f64).sqrt();
-    Summary {
-        n,
-        mean,
-        sd,
-        ci95: (mean - half, mean + half),
-    }
-}
-
 impl Stage for EnsembleStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::Ensemble)
+        StageId::new(kind::ENSEMBLE)
     }
     fn version(&self) -> u32 {
         1
@@ -144,21 +108,5 @@ impl Stage for EnsembleStage {
                 .len(),
         );
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn summary_of_known_values() {
-        let s = summarise(&[1.0, 2.0, 3.0, f64::NAN]);
-        assert_eq!(s.n, 3);
-        assert_eq!(s.mean, 2.0);
-        assert!((s.sd - 1.0).abs() < 1e-15);
-        // t(0.975, 2) = 4.302652729911275 (tables); half width = t·1/√3.
-        assert!((s.ci95.1 - (2.0 + 4.302652729911275 / 3f64.sqrt())).abs() < 1e-9);
-        assert!(summarise(&[5.0]).sd.is_nan());
     }
 }

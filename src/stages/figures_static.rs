@@ -15,17 +15,18 @@
 use anyhow::{bail, Result};
 use serde_json::json;
 
-use super::fig1::Fig1;
-use super::fig2::Fig2;
-use super::fig4::Fig4;
-use super::geometry::{connection_profile, direction_counts, pool_windows};
-use super::stream::{run_stream, StreamRun};
+use super::connectivity::network_from_tables;
+use super::{kind, save_figure};
 use crate::config::{Config, Generator, Loaded, Net};
-use crate::network::stage::network_from_tables;
+use crate::figures::fig1::Fig1;
+use crate::figures::fig2::Fig2;
+use crate::figures::fig4::Fig4;
+use crate::figures::geometry::{connection_profile, direction_counts, pool_windows};
+use crate::figures::stream::{run_stream, StreamRun};
 use crate::numbers::Numbers;
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId};
 use crate::sim::protocol::omitted_neurons;
-use crate::sim::stage::{pool_params, protocol_params};
+use crate::sim::setup::{pool_params, protocol_params};
 use crate::table::{Column, Table};
 
 pub struct FiguresStaticStage;
@@ -49,12 +50,12 @@ pub fn figure_sizes(cfg: &Config) -> [(&'static str, (u32, u32)); 3] {
 }
 
 fn connectivity() -> StageId {
-    StageId::for_net(StageKind::Connectivity, Net::Anisotropic)
+    StageId::for_net(kind::CONNECTIVITY, Net::Anisotropic)
 }
 
 impl Stage for FiguresStaticStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::FiguresStatic)
+        StageId::new(kind::FIGURES_STATIC)
     }
     fn version(&self) -> u32 {
         1
@@ -121,7 +122,7 @@ impl Stage for FiguresStaticStage {
             pool_weight_mant_random: cfg.pooling.random.weight_mant,
             windows: pool_windows(&pool)?,
         };
-        super::save(ctx, sizes[0].0, sizes[0].1, &fig1)?;
+        save_figure(ctx, sizes[0].0, sizes[0].1, &fig1)?;
 
         let (source, k) = profile_source(&network.direction, side)?;
         let a = &cfg.network.anisotropic;
@@ -153,7 +154,7 @@ impl Stage for FiguresStaticStage {
             stream_decays: (cfg.figures.stream_decay_u_4096, cfg.figures.stream_decay_v_4096),
             trial_note: stream_trial_note(&cfg, side)?,
         };
-        super::save(ctx, sizes[1].0, sizes[1].1, &fig2)?;
+        save_figure(ctx, sizes[1].0, sizes[1].1, &fig2)?;
 
         let patch_ids = crate::sim::protocol::patch_neurons(&protocol, side as u32)?;
         let omitted = omitted_neurons(&protocol, side as u32)?
@@ -170,14 +171,14 @@ impl Stage for FiguresStaticStage {
             n_bins: cfg.readout.n_bins,
             omitted,
         };
-        super::save(ctx, sizes[2].0, sizes[2].1, &fig4)?;
+        save_figure(ctx, sizes[2].0, sizes[2].1, &fig4)?;
         Ok(())
     }
 }
 
 /// "input: trial 0 of the protocol, patch neuron (24, 44) omitted".
 fn stream_trial_note(cfg: &Config, side: usize) -> Result<String> {
-    let omitted = omitted_neurons(&super::stream::stream_protocol(cfg), side as u32)?;
+    let omitted = omitted_neurons(&crate::figures::stream::stream_protocol(cfg), side as u32)?;
     let names: Vec<String> = omitted[0]
         .iter()
         .map(|&n| format!("({}, {})", n as usize / side, n as usize % side))

@@ -7,71 +7,71 @@
 //! axis, and a sweep point at the default values reuses the ensemble's artifacts.
 
 use std::collections::BTreeMap;
+use std::ops::{Deref, DerefMut};
 
 use anyhow::Result;
 
-use super::{Stage, StageId, StageKind, VariantName};
-use crate::analysis::nest_comparison::NestComparisonStage;
-use crate::analysis::readout::ReadoutStage;
-use crate::analysis::readout_summary::ReadoutSummaryStage;
-use crate::analysis::stability::StabilityStage;
-use crate::analysis::stability_summary::StabilitySummaryStage;
-use crate::analysis::sweep::{SweepMember, SweepStage};
-use crate::analysis::trajectories_stage::TrajectoriesStage;
+use super::connectivity::ConnectivityStage;
+use super::ensemble::EnsembleStage;
+use super::figures_static::FiguresStaticStage;
+use super::kind;
+use super::nest_comparison::NestComparisonStage;
+use super::readout::ReadoutStage;
+use super::readout_summary::ReadoutSummaryStage;
+use super::report::ReportStage;
+use super::spikes::SpikesStage;
+use super::stability::StabilityStage;
+use super::stability_summary::StabilitySummaryStage;
+use super::sweep::{SweepMember, SweepStage};
+use super::timings::TimingsStage;
+use super::trajectories::TrajectoriesStage;
 use crate::config::sweeps::{ensemble_seeds, seed_overrides};
 use crate::config::{ChainStage, Loaded, Net, Sweep};
-use crate::figures::static_stage::FiguresStaticStage;
-use crate::network::stage::ConnectivityStage;
-use crate::report::ensemble::EnsembleStage;
-use crate::report::stage::ReportStage;
-use crate::sim::stage::SpikesStage;
-use crate::sim::timing_stage::TimingsStage;
-
-/// The whole stage graph of one config.
-pub struct Graph {
-    pub stages: BTreeMap<StageId, Box<dyn Stage>>,
-    /// The config each variant runs with (`VariantName::BASE` is the file as written).
-    pub configs: BTreeMap<VariantName, Loaded>,
-    /// What `aniso all` builds: the base run, the ensemble and the report.
-    pub all: Vec<StageId>,
-    pub sweeps: Vec<SweepPlan>,
-}
-
-/// One sweep: its collecting stage and its chains, grouped into shardable units.
-pub struct SweepPlan {
-    pub name: String,
-    pub stage: StageId,
-    /// One unit per (seed, point): the chain stages of every network, seed-major so that the
-    /// chains sharing a seed (and often its random network) sit next to each other.
-    pub units: Vec<SweepUnit>,
-}
-
-pub struct SweepUnit {
-    pub seed: u64,
-    pub point: usize,
-    pub targets: Vec<StageId>,
-}
+use crate::pipeline::graph::{Graph, SweepPlan, SweepUnit};
+use crate::pipeline::{Stage, StageId, StageKind, VariantName};
 
 /// Stage kinds that write `numbers.parquet`.
 pub const REPORTING: [StageKind; 8] = [
-    StageKind::Connectivity,
-    StageKind::Stability,
-    StageKind::StabilitySummary,
-    StageKind::Readout,
-    StageKind::ReadoutSummary,
-    StageKind::NestComparison,
-    StageKind::FiguresStatic,
-    StageKind::Timings,
+    kind::CONNECTIVITY,
+    kind::STABILITY,
+    kind::STABILITY_SUMMARY,
+    kind::READOUT,
+    kind::READOUT_SUMMARY,
+    kind::NEST_COMPARISON,
+    kind::FIGURES_STATIC,
+    kind::TIMINGS,
 ];
 
-impl Graph {
-    pub fn new(cfg: &Loaded) -> Result<Graph> {
-        let mut g = Graph {
-            stages: BTreeMap::new(),
-            configs: BTreeMap::new(),
-            all: Vec::new(),
-            sweeps: Vec::new(),
-        };
+/// Every stage instance `cfg` defines, for the engine to plan and run.
+pub fn build(cfg: &Loaded) -> Result<Graph> {
+    Builder(Graph {
+        stages: BTreeMap::new(),
+        configs: BTreeMap::new(),
+        all: Vec::new(),
+        sweeps: Vec::new(),
+    })
+    .build(cfg)
+}
+
+/// The graph while it is being built.
+struct Builder(Graph);
+
+impl Deref for Builder {
+    type Target = Graph;
+    fn deref(&self) -> &Graph {
+        &self.0
+    }
+}
+
+impl DerefMut for Builder {
+    fn deref_mut(&mut self) -> &mut Graph {
+        &mut self.0
+    }
+}
+
+impl Builder {
+    fn build(mut self, cfg: &Loaded) -> Result<Graph> {
+        let g = &mut self;
         g.configs.insert(VariantName::BASE, cfg.clone());
         g.add_chain(
             VariantName::BASE,
@@ -109,7 +109,7 @@ impl Graph {
                     .map(|id| (seed, *id)),
             );
         }
-        let ensemble = (!members.is_empty()).then(|| StageId::new(StageKind::Ensemble));
+        let ensemble = (!members.is_empty()).then(|| StageId::new(kind::ENSEMBLE));
         if ensemble.is_some() {
             g.add(Box::new(EnsembleStage { members }));
         }
@@ -120,7 +120,7 @@ impl Graph {
             let plan = g.add_sweep(cfg, sweep)?;
             g.sweeps.push(plan);
         }
-        Ok(g)
+        Ok(self.0)
     }
 
     fn add(&mut self, stage: Box<dyn Stage>) {
@@ -158,14 +158,8 @@ impl Graph {
             if needs_trajectories {
                 self.add(Box::new(ReadoutStage { net, variant: v }));
             }
-            for s in upto {
-                let kind = match s {
-                    ChainStage::Connectivity => StageKind::Connectivity,
-                    ChainStage::Spikes => StageKind::Spikes,
-                    ChainStage::Stability => StageKind::Stability,
-                    ChainStage::Readout => StageKind::Readout,
-                };
-                targets.push(StageId::for_net(kind, net).in_variant(v));
+            for &s in upto {
+                targets.push(StageId::for_net(kind::of_chain(s), net).in_variant(v));
             }
         }
         targets
@@ -210,8 +204,15 @@ impl Graph {
             units,
         })
     }
+}
 
-    pub fn sweep(&self, name: &str) -> Option<&SweepPlan> {
-        self.sweeps.iter().find(|s| s.name == name)
+#[cfg(test)]
+mod tests {
+    use super::REPORTING;
+
+    #[test]
+    fn the_report_may_cite_exactly_the_stages_that_write_numbers() {
+        let names: Vec<&str> = REPORTING.iter().map(|k| k.as_str()).collect();
+        assert_eq!(names, crate::report::source::NUMBER_STAGES);
     }
 }

@@ -11,81 +11,28 @@
 //! | `nest_spikes_ks_run.parquet` | `time_ms`, `neuron` (the raw NEST E spikes of the KS run) |
 //! | `numbers.parquet` | see [`crate::numbers`]; the statistics are listed in [`stats`] |
 //!
-//! * [`runs`] — which runs, and one run of both simulators
-//! * [`engine`] — `nest.engine`: the NEST side in our simulator or in NEST itself
-//! * [`binning`] — the authors' 1 ms binning of NEST spikes and the per-run statistics
-//! * [`groups`] — the Fig. 3B group rates
-//! * [`stats`] — summaries over runs, the KS test and the input analysis (numbers.parquet)
-//! * [`tables`] — the Parquet tables
-//!
-//! Runs are independent and run in parallel (rayon); each run is single-threaded and every
-//! reduction happens after the runs are collected in plan order, so the artifacts are bit-identical
-//! for any thread count.
-
-pub mod binning;
-pub mod engine;
-pub mod groups;
-pub mod runs;
-pub mod stats;
-pub mod tables;
+//! The runs and their statistics are `crate::analysis::nest_comparison`.
 
 use anyhow::{Context, Result};
-use rayon::prelude::*;
 use serde_json::json;
 
-use crate::config::{Config, Loaded, NestEngine, Net};
-use crate::network::stage::network_from_tables;
-use crate::network::{generate, Network};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
-use engine::Engine;
-use runs::{plan, simulate_run_with, RunOutput, RunPlan};
+use super::connectivity::network_from_tables;
+use super::{kind, save_figure};
+use crate::analysis::nest_comparison::engine::{self, Engine};
+use crate::analysis::nest_comparison::{run_all, stats, tables};
+use crate::config::{Loaded, NestEngine, Net};
+use crate::figures::fig3::Fig3;
+use crate::pipeline::{Ctx, Stage, StageId};
 
 pub struct NestComparisonStage;
 
 fn connectivity() -> StageId {
-    StageId::for_net(StageKind::Connectivity, Net::Anisotropic)
-}
-
-/// Every run of the plan, in plan order, with the NEST side on `engine`. The network of
-/// `seeds.network_anisotropic` is `paper` (the connectivity stage's), prepared for NEST once and
-/// shared by its runs; the other networks are generated here.
-pub fn run_all(
-    cfg: &Config,
-    paper: &Network,
-    engine: &Engine,
-    on_done: impl Fn() + Sync,
-) -> Result<Vec<(RunPlan, RunOutput)>> {
-    let paper_nest = engine.network(cfg, paper, "paper")?;
-    plan(cfg)?
-        .into_par_iter()
-        .map(|p| {
-            let tag = format!("{}-{}", p.case.as_str(), p.run);
-            let out = if p.network_seed == cfg.seeds.network_anisotropic {
-                simulate_run_with(cfg, paper, &p, |spec| {
-                    engine.simulate(&paper_nest, spec, &tag)
-                })
-            } else {
-                generate(
-                    Net::Anisotropic,
-                    cfg.network.generator,
-                    &cfg.network,
-                    p.network_seed,
-                )
-                .and_then(|net| {
-                    let nest_net = engine.network(cfg, &net, &tag)?;
-                    simulate_run_with(cfg, &net, &p, |spec| engine.simulate(&nest_net, spec, &tag))
-                })
-            }
-            .with_context(|| format!("nest_comparison: {} run {}", p.case.as_str(), p.run))?;
-            on_done();
-            Ok((p, out))
-        })
-        .collect()
+    StageId::for_net(kind::CONNECTIVITY, Net::Anisotropic)
 }
 
 impl Stage for NestComparisonStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::NestComparison)
+        StageId::new(kind::NEST_COMPARISON)
     }
     fn version(&self) -> u32 {
         1
@@ -147,8 +94,8 @@ impl Stage for NestComparisonStage {
             ctx.write(file, &table)?;
         }
         ctx.write(crate::numbers::FILE, &summary.numbers.table())?;
-        let fig = crate::figures::fig3::Fig3::new(&cfg, &results, &summary, paper.n_exc)?;
-        crate::figures::save(
+        let fig = Fig3::new(&cfg, &results, &summary, paper.n_exc)?;
+        save_figure(
             ctx,
             "fig3",
             (cfg.figures.width_px, cfg.figures.height_px),

@@ -13,13 +13,14 @@
 use anyhow::{bail, Context, Result};
 use serde_json::json;
 
-use super::readout::fit::{Readout, Task};
-use super::readout::tables::{nrmse_of, predictions_from_table, PredictionRow};
+use super::kind;
+use crate::analysis::readout::fit::{Readout, Task};
+use crate::analysis::readout::tables::{nrmse_of, predictions_from_table, PredictionRow};
 use crate::config::{Loaded, Net};
 use crate::figures::fig6::{Bar, Fig6, Series, NET_COLOURS};
 use crate::figures::fig_s1::{FigS1, Panel};
 use crate::numbers::{self, Numbers};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId};
 use crate::stats::ttest::ttest_ind;
 use crate::stats::Alternative;
 
@@ -33,7 +34,7 @@ const EXAMPLE_TASK: Task = Task::Generalisation;
 const EXAMPLE_READOUT: Readout = Readout::Pool;
 
 fn readout_id(net: Net) -> StageId {
-    StageId::for_net(StageKind::Readout, net)
+    StageId::for_net(kind::READOUT, net)
 }
 
 fn net_index(net: Net) -> usize {
@@ -79,7 +80,7 @@ fn series(
 
 impl Stage for ReadoutSummaryStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::ReadoutSummary)
+        StageId::new(kind::READOUT_SUMMARY)
     }
     fn version(&self) -> u32 {
         1
@@ -193,8 +194,8 @@ impl Stage for ReadoutSummaryStage {
             ctx.config().figures.width_px,
             ctx.config().figures.height_px,
         );
-        crate::figures::save(ctx, "fig6", size, &fig6)?;
-        crate::figures::save(ctx, "figS1", size, &FigS1 { name, panels })?;
+        super::save_figure(ctx, "fig6", size, &fig6)?;
+        super::save_figure(ctx, "figS1", size, &FigS1 { name, panels })?;
         Ok(())
     }
 }

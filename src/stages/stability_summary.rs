@@ -12,20 +12,19 @@
 //! | `numbers.parquet` | `mwu_U_<quantity>`, `mwu_p_<quantity>` (network empty), see [`crate::numbers`] |
 //! | `fig5A`, `fig5B`, `fig5C`, `fig5C_common_basis`, `figS2` | PNG + SVG, published to `figures/` |
 
-mod figures;
-
 use anyhow::Result;
 use serde_json::json;
 
-use self::figures::{
+use super::spikes::spikes_from_table;
+use super::{kind, save_figure};
+use crate::config::{Loaded, Net};
+use crate::figures::fig5::{
     Fig5Rasters, Fig5TrialDifferences, FigPcaTrajectories, FigS2Rasters, NetSpikes,
 };
-use crate::config::{Loaded, Net};
 use crate::numbers::{self, Numbers};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
-use crate::sim::stage::{pool_params, spikes_from_table};
-use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
-use crate::stats::{Alternative, TestResult};
+use crate::pipeline::{Ctx, Stage, StageId, VariantName};
+use crate::sim::setup::pool_params;
+use crate::stats::mannwhitney::mann_whitney_both;
 use crate::table::Table;
 
 /// The between-network tests; for the base config's run also Figs. 5 and S2.
@@ -36,11 +35,11 @@ pub struct StabilitySummaryStage {
 
 impl StabilitySummaryStage {
     fn stability(&self, net: Net) -> StageId {
-        StageId::for_net(StageKind::Stability, net).in_variant(self.variant)
+        StageId::for_net(kind::STABILITY, net).in_variant(self.variant)
     }
 
     fn spikes(&self, net: Net) -> StageId {
-        StageId::for_net(StageKind::Spikes, net).in_variant(self.variant)
+        StageId::for_net(kind::SPIKES, net).in_variant(self.variant)
     }
 }
 
@@ -83,30 +82,9 @@ fn samples(ctx: &Ctx, s: StageId) -> Result<Vec<(String, Vec<f64>)>> {
     Ok(out)
 }
 
-/// Both conventions of the Mann–Whitney test; NaN where a sample holds NaN (e.g. trial
-/// differences of a silent network) or every value is tied, where the test is undefined.
-pub fn mann_whitney_both(x: &[f64], y: &[f64]) -> [(&'static str, TestResult); 2] {
-    let nan = TestResult {
-        statistic: f64::NAN,
-        pvalue: f64::NAN,
-    };
-    let defined = !x.is_empty() && !y.is_empty() && !x.iter().chain(y).any(|v| v.is_nan());
-    let legacy = if defined {
-        mannwhitneyu_legacy(x, y).unwrap_or(nan)
-    } else {
-        nan
-    };
-    let modern = if defined {
-        mannwhitneyu(x, y, true, Alternative::TwoSided, MwuMethod::Auto).unwrap_or(nan)
-    } else {
-        nan
-    };
-    [("paper", legacy), ("modern", modern)]
-}
-
 impl Stage for StabilitySummaryStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::StabilitySummary).in_variant(self.variant)
+        StageId::new(kind::STABILITY_SUMMARY).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         1
@@ -203,8 +181,8 @@ impl StabilitySummaryStage {
             trials: &trials,
             steps: f.raster_steps,
         };
-        crate::figures::save(ctx, "fig5A", size, &rasters)?;
-        crate::figures::save(
+        save_figure(ctx, "fig5A", size, &rasters)?;
+        save_figure(
             ctx,
             "fig5B",
             size,
@@ -217,7 +195,7 @@ impl StabilitySummaryStage {
             ("fig5C", "per_trial"),
             ("fig5C_common_basis", "common_basis"),
         ] {
-            crate::figures::save(
+            save_figure(
                 ctx,
                 stem,
                 size,
@@ -227,7 +205,7 @@ impl StabilitySummaryStage {
                 },
             )?;
         }
-        crate::figures::save(
+        save_figure(
             ctx,
             "figS2",
             size,

@@ -8,19 +8,15 @@
 //! | `sweep_NAME.png/.svg` | one panel per metric: mean ± 95 % CI against the axis, seeds as dots, the random control as a band |
 //! | `section.md` | the sweep's section of SWEEPS.md: a table and one sentence per metric by a stated rule |
 
-mod figure;
-mod markdown;
-mod summary;
-
-use anyhow::Result;
+use anyhow::{Context, Result};
 use serde_json::json;
 
-pub use markdown::{sweeps_markdown, RULES};
-pub use summary::{metric_values, MetricRow, SummaryRow, METRICS};
-
+use super::{kind, save_figure};
+use crate::analysis::sweep::{metric_values, section, summarise_points, MetricRow, SummaryRow};
 use crate::config::{Loaded, Net, Sweep};
+use crate::figures::sweep::SweepFigure;
 use crate::numbers::{Numbers, FILE as NUMBERS};
-use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
+use crate::pipeline::{Ctx, Stage, StageId, VariantName};
 use crate::table::{Column, Table};
 
 /// One chain stage the sweep reads: which point and seed it belongs to.
@@ -38,7 +34,7 @@ pub struct SweepStage {
 
 impl Stage for SweepStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::Sweep).in_variant(VariantName::new(&self.sweep.name))
+        StageId::new(kind::SWEEP).in_variant(VariantName::new(&self.sweep.name))
     }
     fn version(&self) -> u32 {
         1
@@ -67,18 +63,20 @@ impl Stage for SweepStage {
         let mut rows = Vec::new();
         for m in &self.members {
             let numbers = Numbers::from_table(&ctx.read(&m.id, NUMBERS)?)?;
-            rows.extend(metric_values(&numbers, m.id.kind, m.point, m.seed));
+            let stage = kind::chain_stage(m.id.kind)
+                .with_context(|| format!("internal: sweep member {} is not a chain stage", m.id))?;
+            rows.extend(metric_values(&numbers, stage, m.point, m.seed));
         }
         rows.sort_by_key(|r| r.sort_key());
         ctx.write("sweep.parquet", &self.long_table(&rows))?;
-        let summary = summary::summarise_points(&rows, self.sweep.default_point);
+        let summary = summarise_points(&rows, self.sweep.default_point);
         ctx.write("sweep_summary.parquet", &self.summary_table(&summary))?;
         let convention = ctx.config().stats.convention;
-        let fig = figure::SweepFigure::new(&self.sweep, &rows, &summary, convention);
+        let fig = SweepFigure::new(&self.sweep, &rows, &summary, convention);
         let f = &ctx.config().figures;
         let size = (f.width_px * 2, f.height_px * 2);
-        crate::figures::save(ctx, &format!("sweep_{}", self.sweep.name), size, &fig)?;
-        let section = markdown::section(&self.sweep, &ctx.config().seeds, &summary, convention);
+        save_figure(ctx, &format!("sweep_{}", self.sweep.name), size, &fig)?;
+        let section = section(&self.sweep, &ctx.config().seeds, &summary, convention);
         ctx.write_bytes("section.md", section.as_bytes())?;
         ctx.note("chains", self.chains());
         ctx.note("rows", rows.len());

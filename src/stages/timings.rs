@@ -18,13 +18,13 @@ use std::time::Instant;
 use anyhow::Result;
 use serde_json::json;
 
-use super::protocol::PreparedProtocol;
-use super::stage::ReservoirEdges;
-use super::stage::{compartment, pool_params, protocol_params};
+use super::connectivity::network_from_tables;
+use super::kind;
 use crate::config::{Loaded, Net};
-use crate::network::stage::network_from_tables;
 use crate::numbers::Numbers;
-use crate::pipeline::{Ctx, Stage, StageId, StageKind};
+use crate::pipeline::{Ctx, Stage, StageId};
+use crate::sim::protocol::PreparedProtocol;
+use crate::sim::setup::{compartment, pool_params, protocol_params, ReservoirEdges};
 use crate::table::{Column, Table};
 
 const REPEATS: u16 = 3;
@@ -33,7 +33,7 @@ pub struct TimingsStage;
 
 impl Stage for TimingsStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::Timings)
+        StageId::new(kind::TIMINGS)
     }
     fn version(&self) -> u32 {
         1
@@ -41,7 +41,7 @@ impl Stage for TimingsStage {
     fn inputs(&self) -> Vec<StageId> {
         Net::ALL
             .iter()
-            .map(|&n| StageId::for_net(StageKind::Connectivity, n))
+            .map(|&n| StageId::for_net(kind::CONNECTIVITY, n))
             .collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
@@ -67,7 +67,7 @@ impl Stage for TimingsStage {
             "timing trials",
         );
         for net in Net::ALL {
-            let conn = StageId::for_net(StageKind::Connectivity, net);
+            let conn = StageId::for_net(kind::CONNECTIVITY, net);
             let network = network_from_tables(
                 &ctx.read(&conn, "neurons.parquet")?,
                 &ctx.read(&conn, "edges.parquet")?,

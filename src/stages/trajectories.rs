@@ -9,32 +9,20 @@
 use anyhow::{Context, Result};
 use serde_json::json;
 
-use super::trajectories::{load_trajectory, LoadOptions, Trajectory};
+use super::kind;
+use crate::analysis::trajectories::{load_options, load_trajectory, Trajectory};
 use crate::config::Loaded;
 use crate::pipeline::manifest::hash_file;
-use crate::pipeline::{Ctx, Stage, StageId, StageKind, VariantName};
+use crate::pipeline::{Ctx, Stage, StageId, VariantName};
 use crate::table::{Column, Table};
 
 pub struct TrajectoriesStage {
     pub variant: VariantName,
 }
 
-/// One read-out bin stands for `bin_steps` Loihi steps of 1 ms (the robot's 10 ms samples).
-pub fn bin_rate_hz(cfg: &Loaded) -> f64 {
-    1000.0 / cfg.config.readout.bin_steps as f64
-}
-
-pub fn load_options(cfg: &Loaded) -> LoadOptions {
-    LoadOptions {
-        n_samples: cfg.config.readout.n_bins as usize,
-        bin_rate_hz: bin_rate_hz(cfg),
-        sample_rate_hz: Some(cfg.config.readout.sample_rate_hz),
-    }
-}
-
 impl Stage for TrajectoriesStage {
     fn id(&self) -> StageId {
-        StageId::new(StageKind::Trajectories).in_variant(self.variant)
+        StageId::new(kind::TRAJECTORIES).in_variant(self.variant)
     }
     fn version(&self) -> u32 {
         1

@@ -189,6 +189,27 @@ pub fn mannwhitneyu_legacy(x: &[f64], y: &[f64]) -> anyhow::Result<TestResult> {
     })
 }
 
+/// Both conventions of the Mann–Whitney test; NaN where a sample holds NaN (e.g. trial
+/// differences of a silent network) or every value is tied, where the test is undefined.
+pub fn mann_whitney_both(x: &[f64], y: &[f64]) -> [(&'static str, TestResult); 2] {
+    let nan = TestResult {
+        statistic: f64::NAN,
+        pvalue: f64::NAN,
+    };
+    let defined = !x.is_empty() && !y.is_empty() && !x.iter().chain(y).any(|v| v.is_nan());
+    let legacy = if defined {
+        mannwhitneyu_legacy(x, y).unwrap_or(nan)
+    } else {
+        nan
+    };
+    let modern = if defined {
+        mannwhitneyu(x, y, true, Alternative::TwoSided, MwuMethod::Auto).unwrap_or(nan)
+    } else {
+        nan
+    };
+    [("paper", legacy), ("modern", modern)]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -31,8 +31,7 @@ use crate::sim::nest::{
     PulsePacket, RunSpec,
 };
 use crate::sim::protocol::{patch_neurons, run_protocol, ProtocolParams};
-use crate::sim::stage::compartment;
-use crate::sim::stage::ReservoirEdges;
+use crate::sim::setup::{compartment, ReservoirEdges};
 
 /// The two variations of Fig. 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]

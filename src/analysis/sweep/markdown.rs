@@ -26,7 +26,7 @@ and the range. A metric with two conventions (Levene) is shown in the primary on
 `sweep_summary.parquet` holds both, and Welch's t-test besides.";
 
 /// Three significant digits (scientific outside 1e-3 ..= 1e5).
-pub(super) fn sig(v: f64) -> String {
+pub fn sig(v: f64) -> String {
     if !v.is_finite() {
         return "n/a".into();
     }
@@ -43,7 +43,7 @@ pub(super) fn sig(v: f64) -> String {
 }
 
 /// Median, minimum and maximum of the finite values (NaN when there are none).
-pub(super) fn median_range(values: &[f64]) -> (f64, f64, f64) {
+pub fn median_range(values: &[f64]) -> (f64, f64, f64) {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return (f64::NAN, f64::NAN, f64::NAN);

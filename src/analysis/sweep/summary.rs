@@ -3,18 +3,18 @@
 
 use std::collections::BTreeMap;
 
-use crate::config::Net;
+use crate::config::{ChainStage, Net};
 use crate::numbers::Numbers;
-use crate::pipeline::StageKind;
-use crate::report::ensemble::{summarise, Summary};
 use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
+use crate::stats::summary::{summarise, Summary};
 use crate::stats::ttest::ttest_ind;
 use crate::stats::Alternative;
 
 /// A metric of the sweep: its name, the stage that reports it and the statistic there.
 pub struct Metric {
     pub name: &'static str,
-    pub kind: StageKind,
+    /// The chain stage whose `numbers.parquet` reports it.
+    pub stage: ChainStage,
     pub statistic: &'static str,
     /// What the figure's axis says.
     pub label: &'static str,
@@ -24,14 +24,14 @@ pub struct Metric {
 
 const fn m(
     name: &'static str,
-    kind: StageKind,
+    stage: ChainStage,
     statistic: &'static str,
     label: &'static str,
     log10: bool,
 ) -> Metric {
     Metric {
         name,
-        kind,
+        stage,
         statistic,
         label,
         log10,
@@ -42,98 +42,98 @@ const fn m(
 pub const METRICS: [Metric; 14] = [
     m(
         "mean_E_rate",
-        StageKind::Stability,
+        ChainStage::Stability,
         "mean_rate",
         "mean E rate (spikes/neuron/step)",
         false,
     ),
     m(
         "silent_trials",
-        StageKind::Stability,
+        ChainStage::Stability,
         "silent_trials",
         "silent trials (of 25)",
         false,
     ),
     m(
         "fano_mean",
-        StageKind::Stability,
+        ChainStage::Stability,
         "fano_mean",
         "Fano factor, mean over trials",
         false,
     ),
     m(
         "levene_W",
-        StageKind::Stability,
+        ChainStage::Stability,
         "levene_W",
         "Levene W (trial differences)",
         false,
     ),
     m(
         "levene_p",
-        StageKind::Stability,
+        ChainStage::Stability,
         "levene_p",
         "log10 Levene p",
         true,
     ),
     m(
         "trialdiff_sd_t150",
-        StageKind::Stability,
+        ChainStage::Stability,
         "trialdiff_sd_t150",
         "SD of trial differences, t = 150",
         false,
     ),
     m(
         "pca_nmse",
-        StageKind::Stability,
+        ChainStage::Stability,
         "pca_norm_mse_mean_per_trial",
         "PCA nMSE of PC1 (per trial)",
         false,
     ),
     m(
         "pca_sigma",
-        StageKind::Stability,
+        ChainStage::Stability,
         "pca_pc1_sd_mean_per_trial",
         "PCA σ-bar: SD of PC1 over trials (per trial)",
         false,
     ),
     m(
         "nrmse_representation_reservoir",
-        StageKind::Readout,
+        ChainStage::Readout,
         "nrmse_mean_representation_reservoir",
         "NRMSE representation, reservoir",
         false,
     ),
     m(
         "nrmse_representation_pool",
-        StageKind::Readout,
+        ChainStage::Readout,
         "nrmse_mean_representation_pool",
         "NRMSE representation, pool",
         false,
     ),
     m(
         "nrmse_generalisation_reservoir",
-        StageKind::Readout,
+        ChainStage::Readout,
         "nrmse_mean_generalisation_reservoir",
         "NRMSE generalisation, reservoir",
         false,
     ),
     m(
         "nrmse_generalisation_pool",
-        StageKind::Readout,
+        ChainStage::Readout,
         "nrmse_mean_generalisation_pool",
         "NRMSE generalisation, pool",
         false,
     ),
     m(
         "synapses",
-        StageKind::Connectivity,
+        ChainStage::Connectivity,
         "synapses",
         "synapses",
         false,
     ),
     m(
         "out_degree_EE",
-        StageKind::Connectivity,
+        ChainStage::Connectivity,
         "out_degree_mean_EE",
         "distinct E→E targets per E neuron",
         false,
@@ -174,12 +174,12 @@ impl MetricRow {
 /// The sweep metrics among a chain stage's numbers.
 pub fn metric_values(
     numbers: &Numbers,
-    kind: StageKind,
+    stage: ChainStage,
     point: usize,
     seed: u64,
 ) -> Vec<MetricRow> {
     let mut out = Vec::new();
-    for m in METRICS.iter().filter(|m| m.kind == kind) {
+    for m in METRICS.iter().filter(|m| m.stage == stage) {
         for r in numbers.rows.iter().filter(|r| r.statistic == m.statistic) {
             let Some(network) = Net::parse(&r.network) else {
                 continue;

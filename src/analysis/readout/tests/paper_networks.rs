@@ -13,11 +13,11 @@ use faer::Mat;
 
 use super::super::features::{bin_means, design_matrix, Recording};
 use super::super::lstsq::{fitted_values, svd_min_norm_predictions, LstsqPath};
+use crate::analysis::trajectories::load_options;
 use crate::analysis::trajectories::load_trajectory;
-use crate::analysis::trajectories_stage::load_options;
 use crate::config::{self, Loaded, Net};
 use crate::network::generate;
-use crate::sim::stage::simulate_protocol;
+use crate::sim::setup::simulate_protocol;
 
 const TOLERANCE_OF_RANGE: f64 = 1e-9;
 

@@ -1,0 +1,90 @@
+//! From the config to the simulators' parameters: the compartment, the protocol and the pooling
+//! layer of one network as `[loihi.*]`, `[protocol]` and `[pooling]` state them, and the protocol
+//! run of one reservoir (what the `spikes` stage does, also used by benchmarks and figures).
+
+use anyhow::Result;
+
+use super::loihi::CompartmentParams;
+use super::pooling::PoolParams;
+use super::protocol::{run_protocol, ProtocolOutput, ProtocolParams, Reservoir};
+use crate::config::{Config, LoihiNeuron, Net};
+use crate::network::Network;
+
+/// The config's compartment section as simulator parameters (ranges were validated on load).
+pub fn compartment(n: &LoihiNeuron) -> CompartmentParams {
+    CompartmentParams {
+        decay_u_4096: n.decay_u_4096 as u16,
+        decay_v_4096: n.decay_v_4096 as u16,
+        vth_mant: n.vth_mant as i32,
+        refractory_delay: n.refractory_delay_steps as u8,
+        bias_mant: n.bias_mant as i32,
+        bias_exp: n.bias_exp as u8,
+        weight_exp: n.weight_exp as i8,
+    }
+}
+
+pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
+    let p = &cfg.protocol;
+    let pos = p.patch(net);
+    ProtocolParams {
+        trials: p.trials as u16,
+        reset_steps: p.reset_steps,
+        input_step: p.input_step,
+        record_start_step: p.record_start_step,
+        record_steps: p.record_steps,
+        gens_per_neuron: p.gens_per_neuron,
+        input_weight_mant: p.input_weight_mant as i16,
+        patch_row: pos.patch_row,
+        patch_col: pos.patch_col,
+        patch_size: p.patch_size,
+        omitted_per_trial: p.omitted_per_trial,
+    }
+}
+
+pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
+    PoolParams {
+        grid_side: cfg.exc_side(net),
+        window: cfg.pooling.window_grid_units,
+        weight_mant: cfg.pooling.weight(net) as i16,
+    }
+}
+
+/// A network as the Loihi simulator takes it: (source, target, mantissa) triples and sizes.
+pub struct ReservoirEdges {
+    edges: Vec<(u32, u32, i16)>,
+    n_neurons: u32,
+    n_exc: u32,
+}
+
+impl ReservoirEdges {
+    pub fn of(network: &Network) -> Self {
+        ReservoirEdges {
+            edges: network
+                .edges
+                .iter()
+                .map(|e| (e.source, e.target, e.weight_mantissa))
+                .collect(),
+            n_neurons: network.n_neurons() as u32,
+            n_exc: network.n_exc as u32,
+        }
+    }
+
+    pub fn reservoir(&self) -> Reservoir<'_> {
+        Reservoir {
+            edges: &self.edges,
+            n_neurons: self.n_neurons,
+            n_exc: self.n_exc,
+        }
+    }
+}
+
+/// Runs the protocol of `cfg` on `network` (what the `spikes` stage does, also used by benchmarks).
+pub fn simulate_protocol(cfg: &Config, net: Net, network: &Network) -> Result<ProtocolOutput> {
+    let edges = ReservoirEdges::of(network);
+    run_protocol(
+        &edges.reservoir(),
+        &compartment(cfg.loihi.get(net)),
+        Some(&pool_params(cfg, net)),
+        &protocol_params(cfg, net),
+    )
+}

@@ -15,19 +15,26 @@
 //! * [`figures`] — every figure, PNG and SVG from the same code
 //! * [`report`] — REPORT.md's rows, verdicts, findings and Markdown
 //!
-//! **The stages** — [`stages`]: one file per stage kind that reads its inputs' artifacts, calls the
-//! science and writes its own artifacts, and [`stages::graph`], which instances a config defines.
+//! **The stages** — pure functions of their config slice and their inputs' artifacts:
 //!
-//! **The engine** — [`pipeline`]: keys known before running, a ready-queue scheduler, verified
-//! Parquet artifacts in a cache many writers share, shards and Slurm scripts. It knows the
-//! [`pipeline::Stage`] trait and no stage kind.
+//! * [`stages`] — one file per stage kind that reads its inputs' artifacts, calls the science and
+//!   writes its own artifacts; [`stages::graph`] says which instances a config defines
 //!
-//! Beneath all three: [`table`] (flat typed tables and their Parquet form), [`numbers`]
-//! (`numbers.parquet`, the reported numbers of a stage), [`rng`] (seeded ChaCha8 streams, one per
-//! purpose), [`text`] (text that fits a width), `simd` (hot loops compiled for AVX-512 / AVX2 /
-//! baseline, picked at run time, same bits). Above them: [`cli`], the command line, which builds
-//! the graph with [`stages::graph::build`] and hands it to the engine.
+//! **The engine** — it knows the [`pipeline::Stage`] trait and no stage kind:
 //!
+//! * [`pipeline`] — keys known before running, a ready-queue scheduler, verified Parquet artifacts
+//!   in a cache many writers share, shards and Slurm scripts
+//!
+//! **Beneath all three**, and **above them**:
+//!
+//! * [`table`] — flat typed tables and their Parquet form
+//! * [`numbers`] — `numbers.parquet`, the reported numbers of a stage
+//! * [`rng`] — seeded ChaCha8 streams, one per purpose
+//! * [`text`] — text that fits a width, by whole words and whole items
+//! * `simd` — hot loops compiled for AVX-512 / AVX2 / baseline, picked at run time (same bits)
+//! * [`cli`] — the command line: builds the graph with [`stages::graph::build`] and hands it to
+//!   the engine
+
 //! A stage is a pure function from its config slice and its inputs' artifacts to its own
 //! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.
 

@@ -18,6 +18,7 @@
 //! * [`ensemble`], [`report`] — the seed ensemble's numbers and REPORT.md
 //! * [`sweep`] — one sweep's tables, figure and SWEEPS.md section
 //! * [`graph`] — every stage instance of a config: the base run, the ensemble, the sweeps
+//! * [`kind`] — the stage kinds, their order and directory names
 
 pub mod connectivity;
 pub mod ensemble;

@@ -29,6 +29,7 @@
 //!
 //! * [`table`] — flat typed tables and their Parquet form
 //! * [`numbers`] — `numbers.parquet`, the reported numbers of a stage
+//! * [`review`] — `NUMBERS.csv`, every reported number on a line, and what two of them disagree on
 //! * [`rng`] — seeded ChaCha8 streams, one per purpose
 //! * [`text`] — text that fits a width, by whole words and whole items
 //! * `simd` — hot loops compiled for AVX-512 / AVX2 / baseline, picked at run time (same bits)
@@ -49,6 +50,7 @@ pub mod network;
 pub mod numbers;
 pub mod pipeline;
 pub mod report;
+pub mod review;
 pub mod rng;
 pub mod sim;
 mod simd;

@@ -48,7 +48,12 @@ fn listed(text: &str) -> BTreeSet<String> {
 fn declared(text: &str) -> BTreeSet<String> {
     text.lines()
         .filter_map(|l| l.strip_prefix("pub mod "))
-        .map(|l| l.trim_end_matches(';').trim_end_matches('{').trim().to_string())
+        .map(|l| {
+            l.trim_end_matches(';')
+                .trim_end_matches('{')
+                .trim()
+                .to_string()
+        })
         .collect()
 }
 

@@ -41,6 +41,7 @@ const LAYERS: &[(&str, Group, u8)] = &[
     ("text", Group::Base, 0),
     ("config", Group::Base, 1),
     ("numbers", Group::Base, 2),
+    ("review", Group::Base, 2),
     ("stats", Group::Science, 10),
     ("network", Group::Science, 11),
     ("sim", Group::Science, 12),

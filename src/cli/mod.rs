@@ -1,6 +1,8 @@
 //! The command line: `aniso all | run | status | clean | sweep | simulate | …`.
 //!
-//! * [`sweep`] — `aniso sweep NAME`: locally, one shard, or as a Slurm job array; SWEEPS.md
+//! * [`sweep`] — `aniso sweep NAME`: locally, one shard, or as a Slurm job array
+//! * [`outputs`] — NUMBERS.csv and SWEEPS.md, assembled from the current artifacts
+//! * [`diff`] — `aniso diff`: the numbers and figures two revisions disagree on
 //! * [`simulate`] — `aniso simulate`: either simulator on a network the user brings as Parquet
 //!
 //! The CLI builds the stage graph of the config ([`crate::stages::graph::build`]) and hands it to
@@ -11,6 +13,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
+pub mod diff;
+pub mod outputs;
 pub mod simulate;
 pub mod sweep;
 
@@ -71,6 +75,9 @@ pub enum Command {
         #[arg(long)]
         stale: bool,
     },
+    /// Which reported numbers, verdicts and figures differ between two revisions (default: HEAD
+    /// and the working tree) or two numbers files; `--md` for a pull request (docs/reviewing.md).
+    Diff(diff::DiffArgs),
     /// Simulate a user-supplied network with the Loihi or the NEST backend (see docs/cli.md).
     Simulate(simulate::SimulateArgs),
     /// Compute every statistics case of a cases file (schema of tests/vectors/stats/cases.json)
@@ -127,6 +134,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
             let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
             let all = p.all_ids();
             p.progress.line(&closing_line(&p.run(&all)?));
+            outputs::write_numbers_file(&p, &loaded)?;
         }
         Command::Run { stages } => {
             let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
@@ -166,6 +174,11 @@ pub fn main_with(cli: Cli) -> Result<()> {
             }
         }
         Command::Sweep(args) => sweep::run(&loaded, &args, cli.jobs, cli.quiet)?,
+        Command::Diff(args) => {
+            if diff::run(&loaded, &args)? {
+                std::process::exit(1);
+            }
+        }
         Command::Clean { stale } => {
             let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);
             let removed = p.clean(stale)?;

@@ -1,12 +1,10 @@
 //! `aniso sweep NAME`: a sweep run locally, one shard of it, or written (and submitted) as a Slurm
 //! job array; afterwards SWEEPS.md holds a section for every sweep whose artifact is current.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
-use crate::analysis::sweep::sweeps_markdown;
+use super::outputs::{write_numbers_file, write_sweeps_md};
 use crate::config::Loaded;
-use crate::pipeline::cache::write_atomic;
-use crate::pipeline::plan::Plan;
 use crate::pipeline::runner::{closing_line, Outcome, Pipeline};
 use crate::pipeline::shard::Shard;
 use crate::pipeline::slurm::{self, SlurmOptions};
@@ -89,22 +87,7 @@ pub fn run(loaded: &Loaded, args: &SweepArgs, jobs: Option<usize>, quiet: bool) 
     let reports = p.run(&[stage])?;
     p.progress.line(&closing_line(&reports));
     write_sweeps_md(&p, loaded)?;
-    Ok(())
-}
-
-/// SWEEPS.md from every defined sweep whose current artifact exists (keys need no computing).
-pub fn write_sweeps_md(p: &Pipeline, loaded: &Loaded) -> Result<()> {
-    let mut sections = Vec::new();
-    for s in &p.graph.sweeps {
-        let plan = Plan::new(&p.graph, &[s.stage])?;
-        let dir = p.artifact_dir(&plan, &s.stage);
-        let section = std::fs::read_to_string(dir.join("section.md")).ok();
-        sections.push((s.name.clone(), section));
-    }
-    let path = loaded.resolve(&loaded.config.paths.sweeps_path);
-    write_atomic(&path, sweeps_markdown(&sections).as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    p.progress.line(&format!("wrote {}", path.display()));
+    write_numbers_file(&p, loaded)?;
     Ok(())
 }
 

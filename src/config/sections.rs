@@ -51,6 +51,8 @@ pub struct Paths {
     pub figures_dir: String,
     pub report_path: String,
     pub sweeps_path: String,
+    pub numbers_path: String,
+    pub timings_path: String,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

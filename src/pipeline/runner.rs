@@ -352,6 +352,22 @@ impl<'a> Pipeline<'a> {
         Ok(())
     }
 
+    /// The verified current artifact of each of `ids` (its directory and key), or `None` where the
+    /// current key has no artifact yet. Keys are computed, nothing is run.
+    pub fn current(&self, ids: &[StageId]) -> Result<Vec<Option<(PathBuf, String)>>> {
+        let plan = Plan::new(&self.graph, ids)?;
+        ids.iter()
+            .map(|id| {
+                let job = &plan.jobs[plan.job_of[id]];
+                match self.cache.lookup(id, &job.key) {
+                    Ok(Some(_)) => Ok(Some((self.cache.artifact_dir(&job.id, &job.key), job.key.clone()))),
+                    Ok(None) => Ok(None),
+                    Err(reason) => bail!("{id}: the artifact failed verification ({reason}); `aniso run {id}` recomputes it"),
+                }
+            })
+            .collect()
+    }
+
     /// The path of a committed artifact file of instance `id` (for readers outside a stage).
     pub fn artifact_dir(&self, plan: &Plan, id: &StageId) -> PathBuf {
         let job = &plan.jobs[plan.job_of[id]];

@@ -84,7 +84,6 @@ pub fn not_ensembled_reason(kind: &str, cfg: &Config) -> Option<String> {
             "not ensembled: its {n} networks and {n} input locations are its own ensemble",
             n = cfg.nest.runs
         )),
-        "timings" => Some("not ensembled: wall-clock time of the paper's networks".into()),
         "figures_static" => Some("not ensembled: the illustration run of Fig. 2C".into()),
         _ => None,
     }

@@ -5,8 +5,9 @@
 use crate::config::Net;
 
 /// The stage kinds whose `numbers.parquet` a row of `data/paper_values.toml` may cite
-/// (`stage = …`).
-pub const NUMBER_STAGES: [&str; 8] = [
+/// (`stage = …`): every stage that reports numbers but `timings`, whose wall-clock numbers are in
+/// TIMINGS.md, not in REPORT.md.
+pub const NUMBER_STAGES: [&str; 7] = [
     "connectivity",
     "stability",
     "stability_summary",
@@ -14,7 +15,6 @@ pub const NUMBER_STAGES: [&str; 8] = [
     "readout_summary",
     "nest_comparison",
     "figures_static",
-    "timings",
 ];
 
 /// One stage instance of the paper's run whose numbers the report shows.
@@ -74,6 +74,6 @@ mod tests {
             s.file("numbers.parquet"),
             "stability[anisotropic] numbers.parquet"
         );
-        assert_eq!(Source::new("timings", None).name, "timings");
+        assert_eq!(Source::new("readout_summary", None).name, "readout_summary");
     }
 }

@@ -37,6 +37,9 @@ impl Stage for ConnectivityStage {
     fn id(&self) -> StageId {
         StageId::for_net(kind::CONNECTIVITY, self.net).in_variant(self.variant)
     }
+    fn expected_seconds(&self) -> f64 {
+        0.3
+    }
     fn version(&self) -> u32 {
         2
     }

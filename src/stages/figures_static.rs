@@ -57,6 +57,9 @@ impl Stage for FiguresStaticStage {
     fn id(&self) -> StageId {
         StageId::new(kind::FIGURES_STATIC)
     }
+    fn expected_seconds(&self) -> f64 {
+        0.5
+    }
     fn version(&self) -> u32 {
         1
     }

@@ -85,10 +85,11 @@ impl Builder {
         g.add(Box::new(NestComparisonStage));
         g.add(Box::new(FiguresStaticStage));
         g.add(Box::new(TimingsStage));
+        // The report shows every number but the wall-clock ones (TIMINGS.md has those).
         let sources: Vec<StageId> = g
             .stages
             .keys()
-            .filter(|id| REPORTING.contains(&id.kind))
+            .filter(|id| REPORTING.contains(&id.kind) && id.kind != kind::TIMINGS)
             .copied()
             .collect();
 
@@ -211,8 +212,12 @@ mod tests {
     use super::REPORTING;
 
     #[test]
-    fn the_report_may_cite_exactly_the_stages_that_write_numbers() {
-        let names: Vec<&str> = REPORTING.iter().map(|k| k.as_str()).collect();
+    fn the_report_may_cite_exactly_the_stages_that_write_reproducible_numbers() {
+        let names: Vec<&str> = REPORTING
+            .iter()
+            .filter(|&&k| k != super::kind::TIMINGS)
+            .map(|k| k.as_str())
+            .collect();
         assert_eq!(names, crate::report::source::NUMBER_STAGES);
     }
 }

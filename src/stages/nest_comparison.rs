@@ -34,6 +34,9 @@ impl Stage for NestComparisonStage {
     fn id(&self) -> StageId {
         StageId::new(kind::NEST_COMPARISON)
     }
+    fn expected_seconds(&self) -> f64 {
+        8.0
+    }
     fn version(&self) -> u32 {
         1
     }

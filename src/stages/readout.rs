@@ -55,6 +55,9 @@ impl Stage for ReadoutStage {
     fn id(&self) -> StageId {
         StageId::for_net(kind::READOUT, self.net).in_variant(self.variant)
     }
+    fn expected_seconds(&self) -> f64 {
+        4.0
+    }
     fn version(&self) -> u32 {
         // 2: least squares on the reduced design (duplicate columns dropped, repeated rows
         // merged), which changes the last bits of some predictions.

@@ -31,7 +31,8 @@ impl Stage for ReportStage {
         StageId::new(kind::REPORT)
     }
     fn version(&self) -> u32 {
-        4
+        // 5: the timings table moved to TIMINGS.md (timings stage); REPORT.md links to it.
+        5
     }
     fn inputs(&self) -> Vec<StageId> {
         self.sources.iter().copied().chain(self.ensemble).collect()
@@ -40,6 +41,7 @@ impl Stage for ReportStage {
         Ok(json!({
             "paper_values_blake3": blake3::hash(SHIPPED.as_bytes()).to_hex().to_string(),
             "report_path": cfg.config.paths.report_path,
+            "timings_path": cfg.config.paths.timings_path,
             "figures_dir": cfg.config.paths.figures_dir,
             // REPORT.md says where each artifact lives.
             "cache_dir": cache_dir(cfg),

@@ -51,6 +51,9 @@ impl Stage for SpikesStage {
     fn id(&self) -> StageId {
         StageId::for_net(kind::SPIKES, self.net).in_variant(self.variant)
     }
+    fn expected_seconds(&self) -> f64 {
+        0.7
+    }
     fn version(&self) -> u32 {
         1
     }

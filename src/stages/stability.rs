@@ -40,6 +40,9 @@ impl Stage for StabilityStage {
     fn id(&self) -> StageId {
         StageId::for_net(kind::STABILITY, self.net).in_variant(self.variant)
     }
+    fn expected_seconds(&self) -> f64 {
+        0.7
+    }
     fn version(&self) -> u32 {
         // 4: per-trial PCA of rank < components takes null-space components (no p × p eigh).
         // 5: means and variances sum pairwise, as numpy does.

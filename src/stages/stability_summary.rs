@@ -86,6 +86,9 @@ impl Stage for StabilitySummaryStage {
     fn id(&self) -> StageId {
         StageId::new(kind::STABILITY_SUMMARY).in_variant(self.variant)
     }
+    fn expected_seconds(&self) -> f64 {
+        0.5
+    }
     fn version(&self) -> u32 {
         1
     }

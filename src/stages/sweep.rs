@@ -37,7 +37,8 @@ impl Stage for SweepStage {
         StageId::new(kind::SWEEP).in_variant(VariantName::new(&self.sweep.name))
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the common-basis PCA metrics (pca_nmse_common, pca_sigma_common).
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         self.members.iter().map(|m| m.id).collect()

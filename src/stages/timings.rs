@@ -11,7 +11,9 @@
 //!
 //! `timings.parquet`: `network: str`, `trial: u16`, `repeat: u16`, `wall_s: f64`, `exc_spikes`,
 //! `pool_spikes: u32`. `numbers.parquet`: `trial_wall_s_median` and `realtime_factor` per network
-//! (robot time of the 200 read-out bins, 2 s at 100 Hz, over the median wall time).
+//! (robot time of the 200 read-out bins, 2 s at 100 Hz, over the median wall time). `TIMINGS.md`
+//! (published to `paths.timings_path`): these beside the chip's per-trial times; REPORT.md links to
+//! it and stays bit-reproducible.
 
 use std::time::Instant;
 
@@ -23,6 +25,8 @@ use super::kind;
 use crate::config::{Loaded, Net};
 use crate::numbers::Numbers;
 use crate::pipeline::{Ctx, Stage, StageId};
+use crate::report::paper::{PaperValues, SHIPPED};
+use crate::report::render::timings_markdown;
 use crate::sim::protocol::PreparedProtocol;
 use crate::sim::setup::{compartment, pool_params, protocol_params, ReservoirEdges};
 use crate::table::{Column, Table};
@@ -35,8 +39,12 @@ impl Stage for TimingsStage {
     fn id(&self) -> StageId {
         StageId::new(kind::TIMINGS)
     }
+    fn expected_seconds(&self) -> f64 {
+        3.0
+    }
     fn version(&self) -> u32 {
-        1
+        // 2: publishes TIMINGS.md (the table REPORT.md had).
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         Net::ALL
@@ -47,7 +55,7 @@ impl Stage for TimingsStage {
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
         Ok(
-            json!({ "loihi": c.loihi, "protocol": c.protocol, "pooling": c.pooling, "readout_bins": c.readout.n_bins, "bin_steps": c.readout.bin_steps, "repeats": REPEATS }),
+            json!({ "loihi": c.loihi, "protocol": c.protocol, "pooling": c.pooling, "readout_bins": c.readout.n_bins, "bin_steps": c.readout.bin_steps, "repeats": REPEATS, "timings_path": c.paths.timings_path, "paper_values_blake3": blake3::hash(SHIPPED.as_bytes()).to_hex().to_string() }),
         )
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
@@ -113,6 +121,9 @@ impl Stage for TimingsStage {
                 .with("pool_spikes", Column::U32(rows.5)),
         )?;
         ctx.write(crate::numbers::FILE, &numbers.table())?;
+        let md = timings_markdown(&PaperValues::shipped()?, &numbers, &cfg);
+        ctx.write_bytes("TIMINGS.md", md.as_bytes())?;
+        ctx.publish("TIMINGS.md", &cfg.paths.timings_path);
         Ok(())
     }
 }

@@ -6,5 +6,5 @@
 mod markdown;
 mod summary;
 
-pub use markdown::{median_range, section, sig, sweeps_markdown, RULES};
+pub use markdown::{median_range, parse_sweeps_markdown, section, sig, sweeps_markdown, RULES};
 pub use summary::{metric, metric_values, summarise_points, MetricRow, SummaryRow, METRICS};

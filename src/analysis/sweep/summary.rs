@@ -39,7 +39,7 @@ const fn m(
 }
 
 /// Every metric a sweep reports, in display order.
-pub const METRICS: [Metric; 14] = [
+pub const METRICS: [Metric; 16] = [
     m(
         "mean_E_rate",
         ChainStage::Stability,
@@ -94,6 +94,22 @@ pub const METRICS: [Metric; 14] = [
         ChainStage::Stability,
         "pca_pc1_sd_mean_per_trial",
         "PCA σ-bar: SD of PC1 over trials (per trial)",
+        false,
+    ),
+    // The same on one basis for all trials: free of the per-trial eigenvector signs, which
+    // dominate the per-trial numbers' spread over seeds.
+    m(
+        "pca_nmse_common",
+        ChainStage::Stability,
+        "pca_norm_mse_mean_common_basis",
+        "PCA nMSE of PC1 (common basis)",
+        false,
+    ),
+    m(
+        "pca_sigma_common",
+        ChainStage::Stability,
+        "pca_pc1_sd_mean_common_basis",
+        "PCA σ-bar: SD of PC1 over trials (common basis)",
         false,
     ),
     m(

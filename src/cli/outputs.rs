@@ -1,0 +1,303 @@
+//! The committed outputs assembled from current artifacts after a run: `NUMBERS.csv` (every
+//! reported number on a line) and `SWEEPS.md` (one section per sweep).
+//!
+//! Both have parts — the paper's run (with its ensemble) and each sweep. A part whose artifacts
+//! are current is written afresh; a part that is not (a sweep not run on this machine, the paper
+//! run before `aniso all`) keeps what the existing file holds for it, so that running one command
+//! never erases the committed results of another. Each SWEEPS.md section records the key of the
+//! artifact it was made from; `tests/fresh_outputs.rs` fails when that key is no longer current.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::analysis::sweep::{parse_sweeps_markdown, sweeps_markdown};
+use crate::config::sweeps::show;
+use crate::config::{Loaded, Sweep};
+use crate::numbers::{Numbers, FILE as NUMBERS};
+use crate::pipeline::cache::write_atomic;
+use crate::pipeline::runner::Pipeline;
+use crate::pipeline::StageId;
+use crate::review::numbers_file::{parse, to_csv, NumberLine};
+use crate::stages::kind;
+use crate::table::{read_parquet, Table};
+
+/// The fields of a sweep's per-point summary that go into the numbers file (p-values only where
+/// they are defined: a default point has none against itself, the random network none against
+/// itself).
+const SWEEP_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
+const SWEEP_P_FIELDS: [&str; 6] = [
+    "mwu_p_vs_default_paper",
+    "mwu_p_vs_default_modern",
+    "welch_p_vs_default",
+    "mwu_p_vs_random_paper",
+    "mwu_p_vs_random_modern",
+    "welch_p_vs_random",
+];
+const ENSEMBLE_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
+
+fn read(dir: &Path, file: &str) -> Result<Table> {
+    Ok(read_parquet(&dir.join(file))?.0)
+}
+
+/// A column as f64 (the counts are u32).
+fn f64s(t: &Table, col: &str) -> Result<Vec<f64>> {
+    match t.f64s(col) {
+        Ok(v) => Ok(v),
+        Err(_) => Ok(t.u32s(col)?.into_iter().map(f64::from).collect()),
+    }
+}
+
+/// The paper run's lines: every number of every stage the report reads, with the paper's printed
+/// value (and whether the paper or the notebook printed it) and REPORT.md's verdict where a row
+/// shows it, and the ensemble's summary. `None` when the
+/// report is not current.
+fn paper_lines(p: &Pipeline) -> Result<Option<Vec<NumberLine>>> {
+    let report = StageId::new(kind::REPORT);
+    let inputs = p
+        .graph
+        .stages
+        .get(&report)
+        .context("internal: the graph has no report stage")?
+        .inputs();
+    let mut ids = vec![report];
+    ids.extend(inputs.iter().copied());
+    let current = p.current(&ids)?;
+    if current.iter().any(Option::is_none) {
+        return Ok(None);
+    }
+    let dirs: Vec<&Path> = current.iter().flatten().map(|(d, _)| d.as_path()).collect();
+    // (instance, statistic, network, convention) → (printed, verdict) of REPORT.md's rows.
+    let summary = read(dirs[0], "summary.parquet")?;
+    let mut shown: BTreeMap<(String, String, String, String), (String, String)> = BTreeMap::new();
+    let (artifact, statistic, network, convention, printed, source, verdict) = (
+        summary.strs("artifact")?,
+        summary.strs("statistic")?,
+        summary.strs("network")?,
+        summary.strs("convention")?,
+        summary.strs("paper_printed")?,
+        summary.strs("source")?,
+        summary.strs("verdict")?,
+    );
+    for i in 0..artifact.len() {
+        let instance = artifact[i]
+            .strip_suffix(&format!(" {NUMBERS}"))
+            .unwrap_or(&artifact[i])
+            .to_string();
+        // A number REPORT.md shows in several rows (the paper's and the notebook's printed value)
+        // gets all of them, in the report's order.
+        let e = shown
+            .entry((
+                instance,
+                statistic[i].clone(),
+                network[i].clone(),
+                convention[i].clone(),
+            ))
+            .or_default();
+        let sep = if e.0.is_empty() { "" } else { "; " };
+        e.0.push_str(&format!("{sep}{} ({})", printed[i], source[i]));
+        e.1.push_str(&format!("{sep}{}", verdict[i]));
+    }
+    let mut out = Vec::new();
+    for (id, dir) in inputs.iter().zip(&dirs[1..]) {
+        if id.kind == kind::ENSEMBLE {
+            let t = read(dir, "ensemble_summary.parquet")?;
+            let (s, n, c) = (
+                t.strs("statistic")?,
+                t.strs("network")?,
+                t.strs("convention")?,
+            );
+            for field in ENSEMBLE_FIELDS {
+                for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
+                    out.push(NumberLine {
+                        instance: id.to_string(),
+                        point: String::new(),
+                        statistic: format!("{}:{field}", s[i]),
+                        network: n[i].clone(),
+                        convention: c[i].clone(),
+                        value: v,
+                        paper: String::new(),
+                        verdict: String::new(),
+                    });
+                }
+            }
+            continue;
+        }
+        if !dir.join(NUMBERS).exists() {
+            continue;
+        }
+        for r in Numbers::from_table(&read(dir, NUMBERS)?)?.rows {
+            let (paper, verdict) = shown
+                .get(&(
+                    id.to_string(),
+                    r.statistic.clone(),
+                    r.network.clone(),
+                    r.convention.clone(),
+                ))
+                .cloned()
+                .unwrap_or_default();
+            out.push(NumberLine {
+                instance: id.to_string(),
+                point: String::new(),
+                statistic: r.statistic,
+                network: r.network,
+                convention: r.convention,
+                value: r.value,
+                paper,
+                verdict,
+            });
+        }
+    }
+    Ok(Some(out))
+}
+
+/// `p2: network.anisotropic.shift_grid_units=2`.
+fn point_label(sweep: &Sweep, point: usize) -> String {
+    let values: Vec<String> = sweep.points[point]
+        .values
+        .iter()
+        .map(|(k, v)| format!("{k}={}", show(v)))
+        .collect();
+    format!("p{point}: {}", values.join("; "))
+}
+
+/// One sweep's lines from its `sweep_summary.parquet`.
+fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine>> {
+    let t = read(dir, "sweep_summary.parquet")?;
+    let points = t.u32s("point")?;
+    let (network, metric, convention) =
+        (t.strs("network")?, t.strs("metric")?, t.strs("convention")?);
+    let mut out = Vec::new();
+    for (field, always) in SWEEP_FIELDS
+        .iter()
+        .map(|f| (*f, true))
+        .chain(SWEEP_P_FIELDS.iter().map(|f| (*f, false)))
+    {
+        for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
+            if !always && v.is_nan() {
+                continue;
+            }
+            out.push(NumberLine {
+                instance: id.to_string(),
+                point: point_label(sweep, points[i] as usize),
+                statistic: format!("{}:{field}", metric[i]),
+                network: network[i].clone(),
+                convention: convention[i].clone(),
+                value: v,
+                paper: String::new(),
+                verdict: String::new(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The point index of a sweep line (`p12: …` → 12), so that points sort in their order.
+fn point_index(point: &str) -> usize {
+    point
+        .strip_prefix('p')
+        .and_then(|s| s.split(':').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(0)
+}
+
+/// Writes `paths.numbers_path` from every current part, keeping the existing lines of the parts
+/// that are not current.
+pub fn write_numbers_file(p: &Pipeline, loaded: &Loaded) -> Result<()> {
+    let path = loaded.resolve(&loaded.config.paths.numbers_path);
+    let existing = match std::fs::read_to_string(&path) {
+        Ok(text) => match parse(&text, &path.display().to_string()) {
+            Ok(lines) => lines,
+            Err(e) => {
+                p.progress.warn(&format!(
+                    "{e:#}; it is rebuilt from the current artifacts only"
+                ));
+                Vec::new()
+            }
+        },
+        Err(_) => Vec::new(),
+    };
+    let mut kept: Vec<String> = Vec::new();
+    let mut lines = match paper_lines(p)? {
+        Some(l) => l,
+        None => {
+            kept.push("the paper run's (not current: `aniso all` recomputes them)".into());
+            existing.iter().filter(|l| !l.is_sweep()).cloned().collect()
+        }
+    };
+    for plan in &p.graph.sweeps {
+        let sweep = loaded.sweep(&plan.name)?;
+        match &p.current(&[plan.stage])?[0] {
+            Some((dir, _)) => lines.extend(sweep_lines(sweep, &plan.stage, dir)?),
+            None => {
+                let name = plan.stage.to_string();
+                let old: Vec<NumberLine> = existing
+                    .iter()
+                    .filter(|l| l.instance == name)
+                    .cloned()
+                    .collect();
+                if !old.is_empty() {
+                    kept.push(format!(
+                        "{name}'s (not current: `aniso sweep {}`)",
+                        plan.name
+                    ));
+                }
+                lines.extend(old);
+            }
+        }
+    }
+    lines.sort_by(|a, b| {
+        (
+            &a.instance,
+            point_index(&a.point),
+            &a.statistic,
+            &a.network,
+            &a.convention,
+        )
+            .cmp(&(
+                &b.instance,
+                point_index(&b.point),
+                &b.statistic,
+                &b.network,
+                &b.convention,
+            ))
+    });
+    write_atomic(&path, to_csv(&lines)?.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    p.progress.line(&format!(
+        "wrote {} ({} numbers)",
+        path.display(),
+        lines.len()
+    ));
+    for k in kept {
+        p.progress
+            .line(&format!("  kept the committed lines of {k}"));
+    }
+    Ok(())
+}
+
+/// SWEEPS.md: the section of every defined sweep whose artifact is current, the existing section
+/// of one that is not, or a line saying it has not been computed.
+pub fn write_sweeps_md(p: &Pipeline, loaded: &Loaded) -> Result<()> {
+    let path = loaded.resolve(&loaded.config.paths.sweeps_path);
+    let existing = std::fs::read_to_string(&path)
+        .map(|t| parse_sweeps_markdown(&t))
+        .unwrap_or_default();
+    let mut sections = Vec::new();
+    for s in &p.graph.sweeps {
+        let section = match &p.current(&[s.stage])?[0] {
+            Some((dir, key)) => Some((
+                key.clone(),
+                std::fs::read_to_string(dir.join("section.md"))
+                    .with_context(|| format!("{}: section.md", s.stage))?,
+            )),
+            None => existing.get(&s.name).cloned(),
+        };
+        sections.push((s.name.clone(), section));
+    }
+    write_atomic(&path, sweeps_markdown(&sections).as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    p.progress.line(&format!("wrote {}", path.display()));
+    Ok(())
+}

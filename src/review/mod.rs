@@ -1,0 +1,8 @@
+//! Reviewing a change by its numbers: the committed numbers file and what differs between two of
+//! them (`aniso diff`, docs/reviewing.md).
+//!
+//! * [`numbers_file`] — `NUMBERS.csv`: every reported number on its own line, full precision
+//! * [`diff`] — the lines two numbers files disagree on, and how they are printed
+
+pub mod diff;
+pub mod numbers_file;

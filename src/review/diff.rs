@@ -99,13 +99,17 @@ pub fn compare(a: &[NumberLine], b: &[NumberLine], tol: Tolerance) -> Vec<Change
     out.into_iter().map(|(_, c)| c).collect()
 }
 
-/// (new − old) / |old|, as a percentage with three significant digits.
+/// (new − old) / |old| as a percentage: three decimals, or three significant digits below 0.01 %.
 fn relative(old: f64, new: f64) -> String {
     if !(old.is_finite() && new.is_finite()) || old == 0.0 {
         return "—".into();
     }
     let r = (new - old) / old.abs() * 100.0;
-    format!("{r:+.3}%")
+    if r.abs() >= 0.01 || r == 0.0 {
+        format!("{r:+.3}%")
+    } else {
+        format!("{r:+.2e}%")
+    }
 }
 
 fn verdict_text(c: &Change) -> String {

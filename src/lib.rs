@@ -35,7 +35,7 @@
 //! * `simd` — hot loops compiled for AVX-512 / AVX2 / baseline, picked at run time (same bits)
 //! * [`cli`] — the command line: builds the graph with [`stages::graph::build`] and hands it to
 //!   the engine
-
+//!
 //! A stage is a pure function from its config slice and its inputs' artifacts to its own
 //! artifacts; see [`pipeline::Stage`]. `cargo run --release -- all` builds everything.
 

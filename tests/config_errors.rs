@@ -124,14 +124,14 @@ fn missing_key_is_named() {
     let text = std::fs::read_to_string(ws.config()).unwrap();
     let text: String = text
         .lines()
-        .filter(|l| !l.starts_with("record_steps"))
+        .filter(|l| !l.starts_with("movement_s"))
         .map(|l| format!("{l}\n"))
         .collect();
     ws.write_config(&text);
     let out = ws.aniso(&["status"]);
     assert!(!out.status.success());
     assert!(
-        stderr(&out).contains("missing field `record_steps`"),
+        stderr(&out).contains("missing field `movement_s`"),
         "{}",
         stderr(&out)
     );

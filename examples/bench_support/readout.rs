@@ -1,8 +1,6 @@
 //! What the read-out benchmarks share: the cpu clock, the config's targets and the networks they
 //! name.
 
-use aniso::analysis::trajectories::load_options;
-use aniso::analysis::trajectories::load_trajectory;
 use aniso::config::{Config, Generator, Loaded, Net};
 use aniso::network::{generate, Network};
 
@@ -21,14 +19,7 @@ pub fn cpu_seconds() -> f64 {
 
 /// The read-out's 21 target series (x, y, z of each configured trajectory), as the stage loads them.
 pub fn readout_targets(cfg: &Loaded) -> anyhow::Result<Vec<Vec<f64>>> {
-    let opts = load_options(cfg);
-    Ok(cfg
-        .config
-        .readout
-        .trajectories
-        .iter()
-        .map(|p| load_trajectory(&cfg.resolve(p), &opts))
-        .collect::<anyhow::Result<Vec<_>>>()?
+    Ok(aniso::analysis::trajectories::load_configured(cfg)?
         .into_iter()
         .flat_map(|t| t.xyz_m)
         .collect())

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 pub use load::{from_columns, load_trajectory, LoadOptions};
-pub use synth::{synthesize_all, write_synthetic_csvs};
+pub use synth::{synthesize_all, synthesize_stretched, write_synthetic_csvs};
 
 /// Samples per trajectory = bins of the read-out (docs/model.md §6.1).
 pub const N_SAMPLES: usize = 200;
@@ -140,6 +140,27 @@ pub fn load_options(cfg: &crate::config::Loaded) -> LoadOptions {
         bin_rate_hz: bin_rate_hz(cfg),
         sample_rate_hz: Some(cfg.config.readout.sample_rate_hz),
     }
+}
+
+/// Every file of `readout.trajectories`, resolved against the config's directory, or the
+/// synthetic stand-ins stretched to the movement's bins.
+pub fn load_configured(cfg: &crate::config::Loaded) -> anyhow::Result<Vec<Trajectory>> {
+    let r = &cfg.config.readout;
+    let Some(paths) = r.trajectories.files() else {
+        return Ok(synthesize_stretched(r.n_bins as usize, bin_rate_hz(cfg)));
+    };
+    let opts = load_options(cfg);
+    paths
+        .iter()
+        .map(|p| {
+            load_trajectory(&cfg.resolve(p), &opts).with_context(|| {
+                format!(
+                    "trajectory file `{p}` (key `readout.trajectories`; protocol.movement_s = {} s needs {} samples of {} ms)",
+                    cfg.config.protocol.movement_s, r.n_bins, r.bin_steps
+                )
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

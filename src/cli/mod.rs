@@ -101,6 +101,10 @@ pub enum TrajectoriesCommand {
         /// Output directory.
         #[arg(long, default_value = "data/trajectories")]
         out: PathBuf,
+        /// Movement length: the same via-points, their times stretched (default: the table's 2 s,
+        /// the committed files).
+        #[arg(long)]
+        seconds: Option<f64>,
     },
 }
 
@@ -118,10 +122,10 @@ pub fn main_with(cli: Cli) -> Result<()> {
         return simulate::run(args);
     }
     if let Command::Trajectories {
-        action: TrajectoriesCommand::Synth { out },
+        action: TrajectoriesCommand::Synth { out, seconds },
     } = &cli.command
     {
-        for p in crate::analysis::trajectories::write_synthetic_csvs(out)? {
+        for p in crate::analysis::trajectories::write_synthetic_csvs(out, *seconds)? {
             if !cli.quiet {
                 println!("wrote {}", p.display());
             }

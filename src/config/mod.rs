@@ -7,6 +7,7 @@
 
 mod locate;
 mod sections;
+pub mod size;
 pub mod sweeps;
 mod validate;
 
@@ -177,13 +178,17 @@ fn parse_source(text: &str, path: &Path) -> Result<(Config, Source), ConfigError
         message: format_toml_error(&e, text),
     };
     let doc: toml::Table = toml::from_str(text).map_err(parse_error)?;
-    let config: Config = toml::from_str(text).map_err(parse_error)?;
     let locator = KeyLocator::new(text);
     let invalid = |problems| ConfigError::Invalid {
         path: path.to_path_buf(),
         problems,
     };
-    let problems = config.validate(&locator);
+    let derived = derived_keys(&doc, &locator);
+    if !derived.is_empty() {
+        return Err(invalid(derived));
+    }
+    let mut config: Config = toml::from_str(text).map_err(parse_error)?;
+    let problems = config.finish(&locator);
     if !problems.is_empty() {
         return Err(invalid(problems));
     }
@@ -196,6 +201,77 @@ fn parse_source(text: &str, path: &Path) -> Result<(Config, Source), ConfigError
             sweeps,
         },
     ))
+}
+
+/// Keys that are derived from others and must not be written (they were keys once).
+pub(crate) fn derived_keys(doc: &toml::Table, loc: &KeyLocator) -> Vec<String> {
+    let mut out = Vec::new();
+    for (section, key, from) in [
+        ("protocol", "record_steps", "protocol.movement_s"),
+        ("readout", "n_bins", "protocol.movement_s"),
+    ] {
+        if doc
+            .get(section)
+            .and_then(|s| s.as_table())
+            .is_some_and(|t| t.contains_key(key))
+        {
+            out.push(format!(
+                "  {}: is derived from `{from}` (record_steps = n_bins + bin_steps, n_bins = movement_s · 1000 / bin_steps); remove it and set `{from}`",
+                loc.describe(&format!("{section}.{key}"))
+            ));
+        }
+    }
+    out
+}
+
+impl Config {
+    /// The checks and derivations after parsing, in order: the values derived from the movement
+    /// length, every range and cross-key check of the values as written, the size rule, and the
+    /// checks again on what the size rule derived. Empty when the config is valid.
+    pub(crate) fn finish(&mut self, loc: &KeyLocator) -> Vec<String> {
+        let problems = self.derive_movement(loc);
+        if !problems.is_empty() {
+            return problems;
+        }
+        let problems = self.validate(loc);
+        if !problems.is_empty() {
+            return problems;
+        }
+        let problems = self.apply_size(loc);
+        if !problems.is_empty() {
+            return problems;
+        }
+        self.validate(loc)
+            .into_iter()
+            .map(|p| format!("{p} (as `size.side = {}` derives it)", self.size.side))
+            .collect()
+    }
+
+    /// `readout.n_bins` and `protocol.record_steps` from `protocol.movement_s`: one bin per robot
+    /// sample of `readout.bin_steps` ms, and `bin_steps` more recorded steps than bins (2 s: 200
+    /// bins, 210 steps).
+    fn derive_movement(&mut self, loc: &KeyLocator) -> Vec<String> {
+        let (m, b) = (self.protocol.movement_s, self.readout.bin_steps);
+        let fail = |msg: String| vec![format!("  {}: {msg}", loc.describe("protocol.movement_s"))];
+        if b == 0 || b > 1000 {
+            return vec![format!(
+                "  {}: {b} is outside 1..=1000 (steps per bin)",
+                loc.describe("readout.bin_steps")
+            )];
+        }
+        if !(m.is_finite() && m > 0.0 && m <= 100.0) {
+            return fail(format!("{m} must be in (0, 100] seconds"));
+        }
+        let bins = m * 1000.0 / b as f64;
+        if (bins - bins.round()).abs() > 1e-9 * bins.max(1.0) {
+            return fail(format!(
+                "{m} s is not a whole number of {b}-ms read-out bins ({bins} bins)"
+            ));
+        }
+        self.readout.n_bins = bins.round() as u32;
+        self.protocol.record_steps = self.readout.n_bins + b;
+        Vec::new()
+    }
 }
 
 /// toml's messages carry a span; turn it into "line N" up front so the key is easy to find.

@@ -14,6 +14,7 @@ pub struct Config {
     pub paths: Paths,
     pub seeds: Seeds,
     pub network: NetworkSection,
+    pub size: SizeSection,
     pub loihi: PerNet<LoihiNeuron>,
     pub protocol: ProtocolSection,
     pub pooling: PoolingSection,
@@ -40,6 +41,13 @@ impl<T> PerNet<T> {
         match net {
             Net::Anisotropic => &self.anisotropic,
             Net::Random => &self.random,
+        }
+    }
+
+    pub fn get_mut(&mut self, net: Net) -> &mut T {
+        match net {
+            Net::Anisotropic => &mut self.anisotropic,
+            Net::Random => &mut self.random,
         }
     }
 }
@@ -110,6 +118,16 @@ pub struct AnisotropicNetwork {
     pub perlin_cells_per_side: u32,
     pub weight_exc_mant: i32,
     pub weight_inh_mant: i32,
+    /// Draws per source onto E / I targets when a size rule fixes them (`[size] rule =
+    /// "fixed_in_degree"`); `None`: int(p_conn · N_target), the authors' rule. Set only by the size
+    /// rule, never read from the file, and absent from the stage keys when `None`.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub draws_to_exc: Option<u32>,
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub draws_to_inh: Option<u32>,
+    /// What the size rule did to the weights (`None` at the sides the file states).
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub scaled_weights: Option<ScaledWeights>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -120,6 +138,65 @@ pub struct RandomNetwork {
     pub p_conn: f64,
     pub weight_exc_mant: i32,
     pub weight_inh_mant: i32,
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub scaled_weights: Option<ScaledWeights>,
+}
+
+/// The weights a size rule chose for one network: the ideal (real) mantissas at weight exponent
+/// 0, and the largest relative rounding error of the integer mantissas at the chosen exponents
+/// (docs/model.md, "Network size").
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+pub struct ScaledWeights {
+    pub ideal_exc: f64,
+    pub ideal_inh: f64,
+    pub ideal_pool: f64,
+    pub max_rounding_error: f64,
+}
+
+/// `[size]`: network size as one axis (docs/model.md, "Network size").
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SizeSection {
+    /// E grid side S of both networks; 0: the sides `[network.*]` state (the paper's 60).
+    pub side: u32,
+    pub rule: SizeRule,
+    pub perlin: PerlinScaling,
+}
+
+impl SizeSection {
+    /// Whether the size rule changes anything (a side other than the one the file states).
+    pub fn applies(&self, stated_side: u32) -> bool {
+        self.side != 0 && self.side != stated_side
+    }
+}
+
+/// How a network follows its side S.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SizeRule {
+    /// As Spreizer et al.'s network: connection probability fixed (draws ∝ N), weights ∝ 1/draws.
+    FullModel,
+    /// Draws (and the random network's expected in-degree) fixed, weights unchanged.
+    FixedInDegree,
+}
+
+impl SizeRule {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SizeRule::FullModel => "full_model",
+            SizeRule::FixedInDegree => "fixed_in_degree",
+        }
+    }
+}
+
+/// What of the Perlin landscape stays fixed as the side grows.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PerlinScaling {
+    /// Perlin cells per side (κ) fixed: Spreizer's `size`, a count per side.
+    CellsPerSide,
+    /// Perlin cells keep their size in grid units (κ ∝ S).
+    CellSize,
 }
 
 /// Loihi compartment parameters (NxSDK conventions, docs/loihi.md §2).
@@ -140,6 +217,10 @@ pub struct LoihiNeuron {
 pub struct PatchPosition {
     pub patch_row: u32,
     pub patch_col: u32,
+    /// Spike generators per patch neuron when a size rule changed the weight exponent (so that the
+    /// input stays the same); `None`: `protocol.gens_per_neuron`. Set only by the size rule.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub gens_per_neuron: Option<u32>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -149,6 +230,11 @@ pub struct ProtocolSection {
     pub reset_steps: u32,
     pub input_step: u32,
     pub record_start_step: u32,
+    /// Seconds of robot movement per trial; `record_steps` and `readout.n_bins` follow from it.
+    pub movement_s: f64,
+    /// Recorded steps per trial: `readout.n_bins + readout.bin_steps` (210 for 2 s), derived from
+    /// `movement_s` on load.
+    #[serde(skip_deserializing, default)]
     pub record_steps: u32,
     pub gens_per_neuron: u32,
     pub input_weight_mant: i32,
@@ -165,12 +251,30 @@ impl ProtocolSection {
             Net::Random => &self.random,
         }
     }
+
+    pub fn patch_mut(&mut self, net: Net) -> &mut PatchPosition {
+        match net {
+            Net::Anisotropic => &mut self.anisotropic,
+            Net::Random => &mut self.random,
+        }
+    }
+
+    /// Spike generators per patch neuron of `net`'s input.
+    pub fn gens(&self, net: Net) -> u32 {
+        self.patch(net)
+            .gens_per_neuron
+            .unwrap_or(self.gens_per_neuron)
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PoolWeight {
     pub weight_mant: i32,
+    /// Weight exponent of the pool compartments when a size rule needs one of their own; `None`:
+    /// the network's `[loihi.*] weight_exp`. Set only by the size rule.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub weight_exp: Option<i32>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -187,6 +291,22 @@ impl PoolingSection {
             Net::Anisotropic => self.anisotropic.weight_mant,
             Net::Random => self.random.weight_mant,
         }
+    }
+
+    pub fn weight_mut(&mut self, net: Net) -> &mut PoolWeight {
+        match net {
+            Net::Anisotropic => &mut self.anisotropic,
+            Net::Random => &mut self.random,
+        }
+    }
+
+    /// The weight exponent of `net`'s pool compartments, given the reservoir's.
+    pub fn weight_exp(&self, net: Net, reservoir_exp: i32) -> i32 {
+        match net {
+            Net::Anisotropic => self.anisotropic.weight_exp,
+            Net::Random => self.random.weight_exp,
+        }
+        .unwrap_or(reservoir_exp)
     }
 }
 
@@ -243,6 +363,28 @@ pub struct NestSection {
     pub group_grid_units: u32,
 }
 
+/// Where the target trajectories come from.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum Trajectories {
+    /// Seven files in the paper's index order (CSV or Parquet).
+    Files(Vec<String>),
+    /// `"synthetic"`: the seven stand-ins generated for `protocol.movement_s` (no files).
+    Synthetic(String),
+}
+
+impl Trajectories {
+    pub const SYNTHETIC: &'static str = "synthetic";
+
+    /// The files, or `None` for the synthetic stand-ins.
+    pub fn files(&self) -> Option<&[String]> {
+        match self {
+            Trajectories::Files(f) => Some(f),
+            Trajectories::Synthetic(_) => None,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ReservoirFit {
@@ -254,8 +396,11 @@ pub enum ReservoirFit {
 #[serde(deny_unknown_fields)]
 pub struct ReadoutSection {
     pub bin_steps: u32,
+    /// Bins per trial, one per robot sample: `protocol.movement_s · 1000 / bin_steps` (200 for
+    /// 2 s), derived on load.
+    #[serde(skip_deserializing, default)]
     pub n_bins: u32,
-    pub trajectories: Vec<String>,
+    pub trajectories: Trajectories,
     pub sample_rate_hz: f64,
     pub test_trial: u32,
     pub generalisation_train_trials: u32,

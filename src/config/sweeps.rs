@@ -172,10 +172,14 @@ pub fn apply_overrides(
     for (k, v) in overrides {
         set_dotted(&mut doc, k, v.clone()).map_err(|e| vec![e])?;
     }
-    let config: Config = toml::Value::Table(doc)
+    let derived = super::derived_keys(&doc, loc);
+    if !derived.is_empty() {
+        return Err(derived.iter().map(|p| p.trim().to_string()).collect());
+    }
+    let mut config: Config = toml::Value::Table(doc)
         .try_into()
         .map_err(|e: toml::de::Error| vec![e.message().trim().to_string()])?;
-    let problems = config.validate(loc);
+    let problems = config.finish(loc);
     if problems.is_empty() {
         Ok(config)
     } else {

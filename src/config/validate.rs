@@ -3,7 +3,7 @@
 
 use std::fmt::Display;
 
-use super::{Config, Generator, KeyLocator, LoihiNeuron, NestEngine, Net};
+use super::{Config, Generator, KeyLocator, LoihiNeuron, NestEngine, Net, Trajectories};
 
 struct Checker<'a> {
     loc: &'a KeyLocator,
@@ -226,11 +226,11 @@ impl Config {
             ),
         );
         c.range(
-            "protocol.record_steps",
+            "protocol.movement_s",
             p.record_steps,
             1,
-            100_000,
-            "recorded steps per trial",
+            100_010,
+            "recorded steps per trial (n_bins + bin_steps)",
         );
         for net in Net::ALL {
             let side = self.exc_side(net);
@@ -252,10 +252,10 @@ impl Config {
         let sides: std::collections::BTreeSet<u32> =
             Net::ALL.iter().map(|&n| self.exc_side(n)).collect();
         c.require(
-            w >= 2 && w.is_multiple_of(2) && sides.iter().all(|s| s.is_multiple_of(w)),
+            w >= 1 && sides.iter().all(|s| s.is_multiple_of(w)),
             "pooling.window_grid_units",
             format!(
-                "{w} must be even and divide the E grid side ({})",
+                "{w} must divide the E grid side ({}): the windows tile the grid",
                 sides
                     .iter()
                     .map(|s| s.to_string())
@@ -397,7 +397,7 @@ impl Config {
         );
         c.require(
             r.n_bins >= 1 && r.n_bins + r.bin_steps.max(1) - 1 <= p.record_steps,
-            "readout.n_bins",
+            "protocol.movement_s",
             format!(
                 "{} forward bins of {} steps need {} recorded steps, protocol.record_steps is {}",
                 r.n_bins,
@@ -406,11 +406,21 @@ impl Config {
                 p.record_steps
             ),
         );
-        c.require(
-            !r.trajectories.is_empty(),
-            "readout.trajectories",
-            "at least one trajectory file is needed",
-        );
+        match &r.trajectories {
+            Trajectories::Files(f) => c.require(
+                !f.is_empty(),
+                "readout.trajectories",
+                "at least one trajectory file is needed",
+            ),
+            Trajectories::Synthetic(s) => c.require(
+                s == Trajectories::SYNTHETIC,
+                "readout.trajectories",
+                format!(
+                    "`{s}`: expected a list of trajectory files or \"{}\" (the seven stand-ins generated for protocol.movement_s)",
+                    Trajectories::SYNTHETIC
+                ),
+            ),
+        }
         c.positive(
             "readout.sample_rate_hz",
             r.sample_rate_hz,

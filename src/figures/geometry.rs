@@ -340,6 +340,9 @@ mod tests {
             perlin_cells_per_side: 4,
             weight_exc_mant: 12,
             weight_inh_mant: -48,
+            draws_to_exc: None,
+            draws_to_inh: None,
+            scaled_weights: None,
         };
         for generator in [Generator::Pelenet, Generator::Native] {
             for k in [1u8, 4] {

@@ -47,6 +47,8 @@ pub fn generate(
                 exc_side: a.exc_side as usize,
                 inh_side: a.inh_side as usize,
                 p_conn: a.p_conn,
+                draws_to_exc: a.draws_to_exc.map(|d| d as usize),
+                draws_to_inh: a.draws_to_inh.map(|d| d as usize),
                 sigma_exc_grid_units: a.sigma_exc_grid_units,
                 sigma_inh_grid_units: a.sigma_inh_grid_units,
                 shift: a.shift_grid_units as i64,

@@ -59,8 +59,12 @@ fn sorted_unique(mut v: Vec<u32>) -> Vec<u32> {
 pub fn anisotropic(p: &AnisotropicNetwork, seed: u64) -> Network {
     let (es, is) = (p.exc_side as usize, p.inh_side as usize);
     let (n_exc, n_inh) = (es * es, is * is);
-    let ncon_e = (p.p_conn * n_exc as f64) as usize;
-    let ncon_i = (p.p_conn * n_inh as f64) as usize;
+    let ncon_e = p
+        .draws_to_exc
+        .map_or((p.p_conn * n_exc as f64) as usize, |d| d as usize);
+    let ncon_i = p
+        .draws_to_inh
+        .map_or((p.p_conn * n_inh as f64) as usize, |d| d as usize);
     let direction = native_directions(seed, es, p.perlin_cells_per_side);
     let shift = p.shift_grid_units as i64;
 

@@ -25,6 +25,10 @@ pub struct PelenetAnisoParams {
     pub inh_side: usize,
     /// Draws per source = int(p_conn · N_target), with replacement.
     pub p_conn: f64,
+    /// Draws per source onto E and I targets instead of int(p_conn · N_target) (a size rule that
+    /// fixes the in-degree, `crate::config::size`); `None` for the authors' rule.
+    pub draws_to_exc: Option<usize>,
+    pub draws_to_inh: Option<usize>,
     /// σ of the radius for E targets, in E-grid units (used by E→E and I→E).
     pub sigma_exc_grid_units: f64,
     /// σ of the radius for I targets, in I-grid units (used by E→I and I→I).
@@ -47,6 +51,8 @@ impl PelenetAnisoParams {
             exc_side: 60,
             inh_side: 30,
             p_conn: 0.05,
+            draws_to_exc: None,
+            draws_to_inh: None,
             sigma_exc_grid_units: 12.0,
             sigma_inh_grid_units: 9.0,
             shift: 1,
@@ -296,8 +302,12 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
     };
     let n_exc = p.exc_side * p.exc_side;
     let n_inh = p.inh_side * p.inh_side;
-    let ncon_e = draws_per_source(p.p_conn, n_exc);
-    let ncon_i = draws_per_source(p.p_conn, n_inh);
+    let ncon_e = p
+        .draws_to_exc
+        .unwrap_or_else(|| draws_per_source(p.p_conn, n_exc));
+    let ncon_i = p
+        .draws_to_inh
+        .unwrap_or_else(|| draws_per_source(p.p_conn, n_inh));
 
     let landscape = landscape_index(p);
     let moves = move_table(p.exc_side);

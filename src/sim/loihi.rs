@@ -553,6 +553,29 @@ pub struct LoihiNetwork {
     synapses: SynapseStore,
     constants: Vec<StepConstants>,
     prototype_of: Option<Vec<u16>>,
+    /// The same as contiguous runs `(start, end, prototype)` when there are few (a reservoir and
+    /// its pool layer): each run steps with the vectorised uniform kernel.
+    runs: Option<Vec<(usize, usize, u16)>>,
+}
+
+/// Most runs of one prototype for which stepping run by run beats the per-neuron loop.
+const MAX_UNIFORM_RUNS: usize = 8;
+
+/// The runs of equal prototypes of `index`, if there are at most [`MAX_UNIFORM_RUNS`].
+fn prototype_runs(index: &[u16]) -> Option<Vec<(usize, usize, u16)>> {
+    let mut runs: Vec<(usize, usize, u16)> = Vec::new();
+    for (i, &p) in index.iter().enumerate() {
+        match runs.last_mut() {
+            Some(r) if r.2 == p => r.1 = i + 1,
+            _ => {
+                if runs.len() == MAX_UNIFORM_RUNS {
+                    return None;
+                }
+                runs.push((i, i + 1, p));
+            }
+        }
+    }
+    Some(runs)
 }
 
 impl LoihiNetwork {
@@ -575,6 +598,7 @@ impl LoihiNetwork {
         Ok(Self {
             synapses,
             constants,
+            runs: params.index.as_deref().and_then(prototype_runs),
             prototype_of: params.index.clone(),
         })
     }
@@ -709,8 +733,24 @@ impl LoihiSim {
         let net = &*self.net;
         let buf = &mut self.spike_buf[..];
         let mut n_spikes = 0;
-        match &net.prototype_of {
-            None => {
+        match (&net.prototype_of, &net.runs) {
+            (Some(_), Some(runs)) => {
+                for &(start, end, p) in runs {
+                    let state = UniformState {
+                        u: &mut self.u[start..end],
+                        v: &mut self.v[start..end],
+                        refractory: &mut self.refractory[start..end],
+                        pending: &mut self.pending_input[start..end],
+                        fired: &mut self.fired[start..end],
+                    };
+                    step_uniform(state, &net.constants[p as usize]);
+                }
+                for_each_set_flag(&self.fired, |i| {
+                    buf[n_spikes] = i as u32;
+                    n_spikes += 1;
+                });
+            }
+            (None, _) => {
                 let state = UniformState {
                     u: &mut self.u,
                     v: &mut self.v,
@@ -724,7 +764,7 @@ impl LoihiSim {
                     n_spikes += 1;
                 });
             }
-            Some(index) => {
+            (Some(index), None) => {
                 let state = self
                     .u
                     .iter_mut()

@@ -378,3 +378,57 @@ fn uniform_step_kernels_agree_on_every_instruction_set_this_cpu_has() {
         }
     }
 }
+
+/// Two prototypes in contiguous runs (a reservoir and a pool with its own weight exponent) step
+/// with the uniform kernel run by run: the same spikes and states as the per-neuron loop.
+#[test]
+fn prototype_runs_step_like_the_per_neuron_loop() {
+    let n = 300u32;
+    let reservoir = CompartmentParams::paper_aniso();
+    let pool = CompartmentParams {
+        weight_exp: -2,
+        ..reservoir
+    };
+    // Recurrent edges from a fixed pattern, and steady input into the first neurons.
+    let edges: Vec<(u32, u32, i16)> = (0..n)
+        .flat_map(|s| {
+            (1..6).map(move |k| (s, (s * 7 + k * 13) % n, if s % 5 == 0 { -48 } else { 12 }))
+        })
+        .filter(|&(s, t, _)| s != t)
+        .collect();
+    let mut dedup = edges.clone();
+    dedup.sort();
+    dedup.dedup_by_key(|e| (e.0, e.1));
+    // Input into the first reservoir neurons, and (four times as strong, for its exponent) into
+    // some pool neurons.
+    let external: Vec<(u32, u32, i32)> = (0..40)
+        .flat_map(|step| {
+            (0..25)
+                .map(move |k| (step, k, 2550))
+                .chain((240..250).map(move |k| (step, k, 10200)))
+        })
+        .collect();
+    let split = 228usize;
+    let runs = NeuronParams::indexed(
+        vec![reservoir, pool],
+        (0..n as usize).map(|i| (i >= split) as u16).collect(),
+    )
+    .unwrap();
+    // The same dynamics with a third, identical prototype alternating in the pool: too many runs,
+    // so the per-neuron loop.
+    let per_neuron = NeuronParams::indexed(
+        vec![reservoir, pool, pool],
+        (0..n as usize)
+            .map(|i| if i < split { 0 } else { 1 + (i % 2) as u16 })
+            .collect(),
+    )
+    .unwrap();
+    let a = simulate(n, &dedup, &runs, &external, 60, true).unwrap();
+    let b = simulate(n, &dedup, &per_neuron, &external, 60, true).unwrap();
+    assert!(!a.spikes.is_empty());
+    assert!(
+        a.spikes.iter().any(|&(_, i)| i as usize >= split),
+        "the pool part spikes"
+    );
+    assert_eq!(a, b);
+}

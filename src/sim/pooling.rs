@@ -3,7 +3,8 @@
 //!
 //! With T[r, c] = side·r + c and i, j = 0..side/window, k = 2·(grid·i + j):
 //! - pool neuron k (even) receives rows window·i .. +window × cols window·j .. +window;
-//! - pool neuron k+1 (odd) receives the same window moved by (−window/2, −window/2), torus-wrapped.
+//! - pool neuron k+1 (odd) receives the same window moved by (−⌊window/2⌋, −⌊window/2⌋),
+//!   torus-wrapped (an odd window, which only a size rule makes, moves by the smaller half).
 //!
 //! So every E neuron feeds exactly two pool neurons, and for the paper (side 60, window 10) there are
 //! 2·36 = 72 pool neurons.
@@ -20,6 +21,9 @@ pub struct PoolParams {
     pub window: u32,
     /// E→pool weight mantissa (`outputWeightValue`).
     pub weight_mant: i16,
+    /// Weight exponent of the pool compartments, where it differs from the reservoir's (a size
+    /// rule that scales the pool weight, `crate::config::size`); `None`: the reservoir's.
+    pub weight_exp: Option<i8>,
 }
 
 impl PoolParams {
@@ -29,6 +33,7 @@ impl PoolParams {
             grid_side: 60,
             window: 10,
             weight_mant: 4,
+            weight_exp: None,
         }
     }
 
@@ -38,6 +43,7 @@ impl PoolParams {
             grid_side: 60,
             window: 10,
             weight_mant: 1,
+            weight_exp: None,
         }
     }
 
@@ -54,7 +60,6 @@ impl PoolParams {
             self.window,
             self.grid_side
         );
-        ensure!(self.window.is_multiple_of(2), "pool layer: window {} is odd, so the offset grid's half-window shift is not an integer", self.window);
         ensure!(
             (WEIGHT_MANT_MIN..=WEIGHT_MANT_MAX).contains(&self.weight_mant),
             "pool layer: weight mantissa {} is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX}",
@@ -188,12 +193,23 @@ mod tests {
             ..PoolParams::paper_aniso()
         })
         .contains("does not divide"));
-        assert!(err(PoolParams {
-            grid_side: 45,
-            window: 9,
-            weight_mant: 4
-        })
-        .contains("odd"));
+        // An odd window (a size rule at side 30 needs 5): the offset grid moves by ⌊window/2⌋.
+        let odd = pool_edges(
+            &PoolParams {
+                grid_side: 45,
+                window: 9,
+                weight_mant: 4,
+                weight_exp: None,
+            },
+            0,
+        )
+        .unwrap();
+        assert_eq!(odd.len(), 2 * 45 * 45);
+        let mut per_source = vec![0; 45 * 45];
+        for e in &odd {
+            per_source[e.0 as usize] += 1;
+        }
+        assert!(per_source.iter().all(|&n| n == 2));
         assert!(err(PoolParams {
             window: 0,
             ..PoolParams::paper_aniso()
@@ -209,7 +225,8 @@ mod tests {
                 &PoolParams {
                     grid_side: 12,
                     window: 4,
-                    weight_mant: 2
+                    weight_mant: 2,
+                    weight_exp: None,
                 },
                 0
             )

@@ -339,7 +339,21 @@ impl TrialPlan {
             .checked_add(n_pool)
             .ok_or_else(|| anyhow::anyhow!("reservoir + pool neurons overflow u32 ids"))?;
         let store = SynapseStore::from_edges(n_total, &edges)?;
-        let net = Arc::new(LoihiNetwork::new(store, &NeuronParams::uniform(*neuron))?);
+        // Pool compartments with a weight exponent of their own (a size rule) are a second
+        // prototype; the reservoir and the pool are contiguous runs, stepped by the uniform kernel.
+        let params = match pool.and_then(|p| p.weight_exp) {
+            Some(e) if e != neuron.weight_exp => {
+                let pool_neuron = CompartmentParams {
+                    weight_exp: e,
+                    ..*neuron
+                };
+                let mut index = vec![0u16; n_total as usize];
+                index[reservoir.n_neurons as usize..].fill(1);
+                NeuronParams::indexed(vec![*neuron, pool_neuron], index)?
+            }
+            _ => NeuronParams::uniform(*neuron),
+        };
+        let net = Arc::new(LoihiNetwork::new(store, &params)?);
         let patch = patch_neurons(protocol, side)?;
         let per_neuron = protocol.input_per_neuron_mant() as i32;
         let inputs = omitted_neurons(protocol, side)?

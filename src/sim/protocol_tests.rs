@@ -75,6 +75,7 @@ fn reset_window_silences_an_active_network_and_zeroes_state() {
         grid_side: 10,
         window: 10,
         weight_mant: 1,
+        weight_exp: None,
     };
     let plan = TrialPlan::new(&reservoir, &params, Some(&pool), &protocol).unwrap();
     let mut sim = LoihiSim::new(plan.net.clone());
@@ -314,6 +315,7 @@ fn output_is_identical_for_one_and_two_threads() {
         grid_side: 30,
         window: 10,
         weight_mant: 4,
+        weight_exp: None,
     };
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()

@@ -32,7 +32,7 @@ pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
         input_step: p.input_step,
         record_start_step: p.record_start_step,
         record_steps: p.record_steps,
-        gens_per_neuron: p.gens_per_neuron,
+        gens_per_neuron: p.gens(net),
         input_weight_mant: p.input_weight_mant as i16,
         patch_row: pos.patch_row,
         patch_col: pos.patch_col,
@@ -42,10 +42,13 @@ pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
 }
 
 pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
+    let reservoir_exp = cfg.loihi.get(net).weight_exp;
+    let pool_exp = cfg.pooling.weight_exp(net, reservoir_exp);
     PoolParams {
         grid_side: cfg.exc_side(net),
         window: cfg.pooling.window_grid_units,
         weight_mant: cfg.pooling.weight(net) as i16,
+        weight_exp: (pool_exp != reservoir_exp).then_some(pool_exp as i8),
     }
 }
 

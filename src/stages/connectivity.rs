@@ -78,6 +78,36 @@ impl Stage for ConnectivityStage {
             );
         }
         numbers.push("synapses", Some(self.net), "", net.edges.len() as f64);
+        // A size rule's weights (docs/model.md, "Network size"): their largest rounding error.
+        let n = &ctx.config().network;
+        let (scaled, mants) = match self.net {
+            Net::Anisotropic => (
+                &n.anisotropic.scaled_weights,
+                (n.anisotropic.weight_exc_mant, n.anisotropic.weight_inh_mant),
+            ),
+            Net::Random => (
+                &n.random.scaled_weights,
+                (n.random.weight_exc_mant, n.random.weight_inh_mant),
+            ),
+        };
+        if let Some(w) = scaled {
+            numbers.push(
+                "weight_rounding_error_max",
+                Some(self.net),
+                "",
+                w.max_rounding_error,
+            );
+            let wexp = ctx.config().loihi.get(self.net).weight_exp;
+            ctx.note(
+                "weights",
+                format!(
+                    "E {} I {} exp {wexp}, err {:.2} %",
+                    mants.0,
+                    mants.1,
+                    w.max_rounding_error * 100.0
+                ),
+            );
+        }
         ctx.write(crate::numbers::FILE, &numbers.table())?;
         ctx.note("synapses", group_digits(net.edges.len() as u64));
         Ok(())

@@ -107,14 +107,17 @@ impl Stage for ReadoutStage {
         ctx.write("nrmse.parquet", &tables::nrmse_table(&cells, &names))?;
         ctx.write("fits.parquet", &tables::fits_table(&cells))?;
         ctx.write(numbers::FILE, &network_numbers(self.net, &cells)?.table())?;
+        // Short keys, so that a stage line of 100 columns shows whole notes (`status --verbose`
+        // shows all; the solver of each fit is in fits.parquet).
         for cell in &cells {
-            let key = format!("{} {}", cell.task.as_str(), cell.readout.as_str());
+            let readout = match cell.readout.as_str() {
+                "reservoir" => "res",
+                other => other,
+            };
+            let key = format!("NRMSE {} {readout}", &cell.task.as_str()[..3]);
             ctx.note(
                 &key,
-                format!(
-                    "{:.4} ± {:.4} ({})",
-                    cell.nrmse_mean, cell.nrmse_sd, cell.info.solver
-                ),
+                format!("{:.4} ± {:.4}", cell.nrmse_mean, cell.nrmse_sd),
             );
         }
         Ok(())

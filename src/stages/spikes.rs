@@ -13,7 +13,7 @@ use super::connectivity::network_from_tables;
 use super::kind;
 use crate::config::{Loaded, Net};
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
-use crate::sim::setup::simulate_protocol;
+use crate::sim::setup::{pool_params, simulate_protocol};
 use crate::table::{Column, Table};
 
 pub struct SpikesStage {
@@ -63,6 +63,11 @@ impl Stage for SpikesStage {
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
         let p = &c.protocol;
+        let mut pooling = json!({ "window_grid_units": c.pooling.window_grid_units, "weight_mant": c.pooling.weight(self.net) });
+        // Only a size rule gives the pool compartments an exponent of their own.
+        if let Some(e) = pool_params(c, self.net).weight_exp {
+            pooling["weight_exp"] = json!(e);
+        }
         Ok(json!({
             "loihi": c.loihi.get(self.net),
             "protocol": {
@@ -72,7 +77,7 @@ impl Stage for SpikesStage {
                 "patch_size": p.patch_size, "omitted_per_trial": p.omitted_per_trial,
                 "patch": p.patch(self.net),
             },
-            "pooling": { "window_grid_units": c.pooling.window_grid_units, "weight_mant": c.pooling.weight(self.net) },
+            "pooling": pooling,
         }))
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {

@@ -1,7 +1,10 @@
-//! Stage `trajectories`: loads the configured target files into one table.
+//! Stage `trajectories`: the configured target files, or the synthetic stand-ins for the
+//! movement length (`readout.trajectories = "synthetic"`), as one table.
 //!
 //! The files are outside the cache, so the config slice carries each file's blake3: editing a
-//! trajectory file invalidates the stage (and every read-out) just like editing a parameter.
+//! trajectory file invalidates the stage (and every read-out) just like editing a parameter. The
+//! synthetic stand-ins are a function of the compiled-in knot table (its blake3 is in the slice)
+//! and the number of bins.
 //!
 //! `targets.parquet`: `trajectory: u32` (index in `readout.trajectories`), `name: str` (file stem),
 //! `sample: u32` (0..n_bins), `t_s: f64`, `x_m`, `y_m`, `z_m: f64`.
@@ -10,7 +13,8 @@ use anyhow::{Context, Result};
 use serde_json::json;
 
 use super::kind;
-use crate::analysis::trajectories::{load_options, load_trajectory, Trajectory};
+use crate::analysis::trajectories::synth::VIA_POINTS_TOML;
+use crate::analysis::trajectories::{load_configured, Trajectory};
 use crate::config::Loaded;
 use crate::pipeline::manifest::hash_file;
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
@@ -31,10 +35,16 @@ impl Stage for TrajectoriesStage {
         vec![]
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
-        let files = cfg
-            .config
-            .readout
-            .trajectories
+        let r = &cfg.config.readout;
+        let Some(paths) = r.trajectories.files() else {
+            return Ok(json!({
+                "synthetic": {
+                    "via_points_blake3": blake3::hash(VIA_POINTS_TOML.as_bytes()).to_hex().to_string(),
+                },
+                "n_bins": r.n_bins, "bin_steps": r.bin_steps,
+            }));
+        };
+        let files = paths
             .iter()
             .map(|p| {
                 let (hash, _) = hash_file(&cfg.resolve(p)).with_context(|| {
@@ -43,34 +53,19 @@ impl Stage for TrajectoriesStage {
                 Ok(json!({ "path": p, "blake3": hash }))
             })
             .collect::<Result<Vec<_>>>()?;
-        let r = &cfg.config.readout;
         Ok(
             json!({ "files": files, "n_bins": r.n_bins, "bin_steps": r.bin_steps, "sample_rate_hz": r.sample_rate_hz }),
         )
     }
     fn preflight(&self, cfg: &Loaded) -> Result<()> {
-        load_all(cfg).map(|_| ())
+        load_configured(cfg).map(|_| ())
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
-        let trajs = load_all(ctx.cfg)?;
+        let trajs = load_configured(ctx.cfg)?;
         ctx.write("targets.parquet", &targets_table(&trajs))?;
         ctx.note("trajectories", trajs.len());
         Ok(())
     }
-}
-
-/// Every file of `readout.trajectories`, resolved against the config's directory.
-fn load_all(cfg: &Loaded) -> Result<Vec<Trajectory>> {
-    let opts = load_options(cfg);
-    cfg.config
-        .readout
-        .trajectories
-        .iter()
-        .map(|p| {
-            load_trajectory(&cfg.resolve(p), &opts)
-                .with_context(|| format!("trajectory file `{p}` (key `readout.trajectories`)"))
-        })
-        .collect()
 }
 
 pub fn targets_table(trajs: &[Trajectory]) -> Table {

@@ -235,16 +235,62 @@ pub fn synthesize_all() -> Vec<Trajectory> {
     synthesize_table(&table)
 }
 
+/// The seven stand-ins as movements of `n_samples` samples at `rate_hz`: the same knots, their
+/// times stretched from the table's 2 s to `n_samples / rate_hz` (a 4-s movement passes the same
+/// via-points as the 2-s one, at half the speed). With the table's own length and rate this is
+/// exactly [`synthesize_all`].
+pub fn synthesize_stretched(n_samples: usize, rate_hz: f64) -> Vec<Trajectory> {
+    let table = builtin_via_points().expect("built-in via-point table is invalid");
+    let stretch = (n_samples as f64 / rate_hz) / (table.n_samples as f64 / table.sample_rate_hz);
+    // Knot steps are samples of the table's rate; sample i here sits at table step
+    // i · (table rate / rate) / stretch (exactly i for the table's own length and rate).
+    let per_sample = (table.sample_rate_hz / rate_hz) / stretch;
+    table
+        .trajectories
+        .iter()
+        .map(|spec| {
+            let t_s = (0..n_samples).map(|i| i as f64 / rate_hz).collect();
+            let axis = |d: usize| {
+                (0..n_samples)
+                    .map(|i| axis_position_m(spec.knots(d), i as f64 * per_sample))
+                    .collect()
+            };
+            Trajectory {
+                name: spec.name.clone(),
+                t_s,
+                xyz_m: [axis(0), axis(1), axis(2)],
+            }
+        })
+        .collect()
+}
+
+/// The built-in table's sampling rate and length (100 Hz, 200 samples: 2 s).
+pub fn builtin_rate_and_samples() -> (f64, usize) {
+    let table = builtin_via_points().expect("built-in via-point table is invalid");
+    (table.sample_rate_hz, table.n_samples)
+}
+
 /// File name of trajectory `index`: `<index>_<name>.csv`.
 pub fn csv_file_name(index: usize, name: &str) -> String {
     format!("{index}_{name}.csv")
 }
 
-/// Writes the seven stand-ins to `dir/<index>_<name>.csv` (the `aniso trajectories synth` action) and
-/// returns the paths written.
-pub fn write_synthetic_csvs(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+/// Writes the seven stand-ins, as movements of `seconds` (`None`: the table's 2 s), to
+/// `dir/<index>_<name>.csv` (the `aniso trajectories synth` action) and returns the paths written.
+pub fn write_synthetic_csvs(dir: &Path, seconds: Option<f64>) -> anyhow::Result<Vec<PathBuf>> {
+    let trajs = match seconds {
+        None => synthesize_all(),
+        Some(s) => {
+            let (rate, _) = builtin_rate_and_samples();
+            let n = s * rate;
+            if !(s.is_finite() && s > 0.0 && s <= 100.0) || (n - n.round()).abs() > 1e-9 * n {
+                bail!("--seconds {s}: expected a duration in (0, 100] s that is a whole number of {rate}-Hz samples");
+            }
+            synthesize_stretched(n.round() as usize, rate)
+        }
+    };
     let mut paths = Vec::new();
-    for (index, traj) in synthesize_all().iter().enumerate() {
+    for (index, traj) in trajs.iter().enumerate() {
         let path = dir.join(csv_file_name(index, &traj.name));
         write_csv(traj, &path)?;
         paths.push(path);

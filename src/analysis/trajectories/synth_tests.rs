@@ -206,7 +206,7 @@ fn committed_csvs_match_the_generator() {
 #[test]
 fn write_synthetic_csvs_names_files_by_index_and_name() {
     let dir = tempfile::tempdir().unwrap();
-    let paths = write_synthetic_csvs(dir.path()).unwrap();
+    let paths = write_synthetic_csvs(dir.path(), None).unwrap();
     let names: Vec<String> = paths
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
@@ -269,4 +269,36 @@ fn bad_tables_are_rejected_with_reasons() {
             "expected '{needle}' in: {err}"
         );
     }
+}
+
+#[test]
+fn a_longer_movement_passes_the_same_knots_at_the_stretched_times() {
+    // The table's own length and rate: exactly the 2-s stand-ins.
+    assert_eq!(synthesize_stretched(200, 100.0), synthesize_all());
+    // 4 s: sample 2j is the 2-s sample j, bit for bit; odd samples lie between.
+    let two = synthesize_all();
+    let four = synthesize_stretched(400, 100.0);
+    for (a, b) in two.iter().zip(&four) {
+        assert_eq!(b.len(), 400);
+        assert_eq!(b.t_s[399], 3.99);
+        for d in 0..3 {
+            for j in 0..200 {
+                assert_eq!(
+                    b.xyz_m[d][2 * j].to_bits(),
+                    a.xyz_m[d][j].to_bits(),
+                    "{} {d} {j}",
+                    a.name
+                );
+            }
+        }
+    }
+    // A movement of 8 s written as files has 800 rows per file.
+    let dir = tempfile::tempdir().unwrap();
+    let paths = write_synthetic_csvs(dir.path(), Some(8.0)).unwrap();
+    let text = std::fs::read_to_string(&paths[0]).unwrap();
+    assert_eq!(text.lines().count(), 801);
+    let e = write_synthetic_csvs(dir.path(), Some(0.005))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--seconds 0.005"), "{e}");
 }

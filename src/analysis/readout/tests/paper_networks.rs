@@ -13,8 +13,6 @@ use faer::Mat;
 
 use super::super::features::{bin_means, design_matrix, Recording};
 use super::super::lstsq::{fitted_values, svd_min_norm_predictions, LstsqPath};
-use crate::analysis::trajectories::load_options;
-use crate::analysis::trajectories::load_trajectory;
 use crate::config::{self, Loaded, Net};
 use crate::network::generate;
 use crate::sim::setup::simulate_protocol;
@@ -51,12 +49,10 @@ fn paper_design(cfg: &Loaded, net: Net, stride: usize) -> (Mat<f64>, Mat<f64>, V
     )
     .unwrap();
     let x = design_matrix(&binned, &(0..rec.trials).collect::<Vec<_>>());
-    let opts = load_options(cfg);
-    let targets: Vec<Vec<f64>> = c
-        .readout
-        .trajectories
-        .iter()
-        .flat_map(|p| load_trajectory(&cfg.resolve(p), &opts).unwrap().xyz_m)
+    let targets: Vec<Vec<f64>> = crate::analysis::trajectories::load_configured(cfg)
+        .unwrap()
+        .into_iter()
+        .flat_map(|t| t.xyz_m)
         .collect();
     let ranges = targets
         .iter()

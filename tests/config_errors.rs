@@ -99,7 +99,7 @@ fn pool_window_must_divide_grid() {
         &[("window_grid_units = 10", "window_grid_units = 7")],
         &[
             "`pooling.window_grid_units`",
-            "must be even and divide the E grid side",
+            "must divide the E grid side (60): the windows tile the grid",
         ],
     );
 }

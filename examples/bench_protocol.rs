@@ -11,7 +11,7 @@
 
 use aniso::sim::loihi::CompartmentParams;
 use aniso::sim::pooling::PoolParams;
-use aniso::sim::protocol::{run_protocol, ProtocolOutput, ProtocolParams, Reservoir};
+use aniso::sim::protocol::{run_protocol, Edges, ProtocolOutput, ProtocolParams, Reservoir};
 use std::collections::BTreeSet;
 use std::time::Instant;
 
@@ -143,7 +143,7 @@ fn main() {
     let t0 = Instant::now();
     let edges = build_network(2);
     let reservoir = Reservoir {
-        edges: &edges,
+        edges: Edges::Triples(&edges),
         n_neurons: 4500,
         n_exc: 3600,
     };

@@ -14,14 +14,14 @@ fn main() -> anyhow::Result<()> {
     println!(
         "generate_anisotropic: {:.3} s, {} edges",
         t.elapsed().as_secs_f64(),
-        aniso.edges.len()
+        aniso.n_edges()
     );
     let t = Instant::now();
     let random = generate_random(&PelenetRandomParams::paper())?;
     println!(
         "generate_random: {:.3} s, {} edges",
         t.elapsed().as_secs_f64(),
-        random.edges.len()
+        random.n_edges()
     );
     if args.iter().any(|a| a == "--dump") {
         use std::io::Write;
@@ -30,7 +30,7 @@ fn main() -> anyhow::Result<()> {
             (&random, "/tmp/pyref/random_edges_rs.txt"),
         ] {
             let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-            for e in &net.edges {
+            for e in net.edges() {
                 writeln!(f, "{} {} {}", e.source, e.target, e.weight_mantissa)?;
             }
         }

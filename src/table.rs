@@ -43,6 +43,13 @@ pub enum Column {
     F64(Vec<f64>),
     OptF64(Vec<Option<f64>>),
     Str(Vec<String>),
+    /// Strings from a few labels, one byte per row: `labels[codes[i]]` (a block column of 10⁸
+    /// synapses). Written as an ordinary string column, so readers see strings; never read back
+    /// as this variant.
+    Labels {
+        codes: Vec<u8>,
+        labels: Vec<&'static str>,
+    },
 }
 
 impl Column {
@@ -60,6 +67,7 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::OptF64(v) => v.len(),
             Column::Str(v) => v.len(),
+            Column::Labels { codes, .. } => codes.len(),
         }
     }
 
@@ -81,66 +89,75 @@ impl Column {
             Column::F64(v) => v.reserve(additional),
             Column::OptF64(v) => v.reserve(additional),
             Column::Str(v) => v.reserve(additional),
+            Column::Labels { codes, .. } => codes.reserve(additional),
         }
     }
 
-    fn to_arrow(&self) -> (DataType, bool, ArrayRef) {
+    /// Rows `r` of the column as an Arrow array (a copy of just those rows).
+    fn to_arrow_range(&self, r: std::ops::Range<usize>) -> (DataType, bool, ArrayRef) {
         match self {
             Column::Bool(v) => (
                 DataType::Boolean,
                 false,
-                Arc::new(BooleanArray::from(v.clone())),
+                Arc::new(BooleanArray::from(v[r.clone()].to_vec())),
             ),
             Column::U8(v) => (
                 DataType::UInt8,
                 false,
-                Arc::new(UInt8Array::from(v.clone())),
+                Arc::new(UInt8Array::from(v[r.clone()].to_vec())),
             ),
-            Column::OptU8(v) => (DataType::UInt8, true, Arc::new(UInt8Array::from(v.clone()))),
+            Column::OptU8(v) => (DataType::UInt8, true, Arc::new(UInt8Array::from(v[r.clone()].to_vec()))),
             Column::U16(v) => (
                 DataType::UInt16,
                 false,
-                Arc::new(UInt16Array::from(v.clone())),
+                Arc::new(UInt16Array::from(v[r.clone()].to_vec())),
             ),
             Column::U32(v) => (
                 DataType::UInt32,
                 false,
-                Arc::new(UInt32Array::from(v.clone())),
+                Arc::new(UInt32Array::from(v[r.clone()].to_vec())),
             ),
             Column::U64(v) => (
                 DataType::UInt64,
                 false,
-                Arc::new(UInt64Array::from(v.clone())),
+                Arc::new(UInt64Array::from(v[r.clone()].to_vec())),
             ),
             Column::I16(v) => (
                 DataType::Int16,
                 false,
-                Arc::new(Int16Array::from(v.clone())),
+                Arc::new(Int16Array::from(v[r.clone()].to_vec())),
             ),
             Column::I32(v) => (
                 DataType::Int32,
                 false,
-                Arc::new(Int32Array::from(v.clone())),
+                Arc::new(Int32Array::from(v[r.clone()].to_vec())),
             ),
             Column::I64(v) => (
                 DataType::Int64,
                 false,
-                Arc::new(Int64Array::from(v.clone())),
+                Arc::new(Int64Array::from(v[r.clone()].to_vec())),
             ),
             Column::F64(v) => (
                 DataType::Float64,
                 false,
-                Arc::new(Float64Array::from(v.clone())),
+                Arc::new(Float64Array::from(v[r.clone()].to_vec())),
             ),
             Column::OptF64(v) => (
                 DataType::Float64,
                 true,
-                Arc::new(Float64Array::from(v.clone())),
+                Arc::new(Float64Array::from(v[r.clone()].to_vec())),
             ),
             Column::Str(v) => (
                 DataType::Utf8,
                 false,
-                Arc::new(StringArray::from(v.clone())),
+                Arc::new(StringArray::from(v[r.clone()].to_vec())),
+            ),
+            Column::Labels { codes, labels } => (
+                DataType::Utf8,
+                false,
+                Arc::new(StringArray::from_iter_values(
+                    codes[r.clone()].iter().map(|&c| labels[c as usize]),
+                )),
             ),
         }
     }
@@ -165,6 +182,12 @@ impl Table {
 
     pub fn n_rows(&self) -> usize {
         self.columns.first().map_or(0, |(_, c)| c.len())
+    }
+
+    /// Removes column `name` and returns it (moves a large column out without a copy).
+    pub fn take(&mut self, name: &str) -> Option<Column> {
+        let i = self.columns.iter().position(|(n, _)| n == name)?;
+        Some(self.columns.remove(i).1)
     }
 
     pub fn column(&self, name: &str) -> Result<&Column> {
@@ -304,7 +327,9 @@ impl Table {
                 .enumerate()
                 .map(|(row, x)| x.ok_or_else(|| anyhow!("column `{name}` row {row} is null")))
                 .collect::<Result<_>>()?,
-            Column::Str(_) => bail!("column `{name}` must hold numbers, found strings"),
+            Column::Str(_) | Column::Labels { .. } => {
+                bail!("column `{name}` must hold numbers, found strings")
+            }
             _ => self.ints(name)?.into_iter().map(|x| x as f64).collect(),
         })
     }
@@ -352,7 +377,7 @@ fn type_name(c: &Column) -> &'static str {
         }
         Column::I16(_) | Column::I32(_) | Column::I64(_) => "integers",
         Column::F64(_) | Column::OptF64(_) => "floats",
-        Column::Str(_) => "strings",
+        Column::Str(_) | Column::Labels { .. } => "strings",
     }
 }
 
@@ -360,8 +385,6 @@ fn type_name(c: &Column) -> &'static str {
 /// table and metadata give the same bytes.
 pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) -> Result<()> {
     let n = table.n_rows();
-    let mut fields = Vec::new();
-    let mut arrays = Vec::new();
     for (name, col) in &table.columns {
         if col.len() != n {
             bail!(
@@ -369,12 +392,21 @@ pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) 
                 col.len()
             );
         }
-        let (dt, nullable, arr) = col.to_arrow();
-        fields.push(Field::new(name, dt, nullable));
-        arrays.push(arr);
     }
-    let schema = Arc::new(Schema::new(fields));
-    let batch = RecordBatch::try_new(schema.clone(), arrays)?;
+    // One row group at a time: the Arrow copy is of one group's rows, not of the whole table.
+    // Groups of the writer's own size give the very bytes one batch of all rows would.
+    let batch = |r: std::ops::Range<usize>| -> Result<RecordBatch> {
+        let mut fields = Vec::new();
+        let mut arrays = Vec::new();
+        for (name, col) in &table.columns {
+            let (dt, nullable, arr) = col.to_arrow_range(r.clone());
+            fields.push(Field::new(name, dt, nullable));
+            arrays.push(arr);
+        }
+        Ok(RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)?)
+    };
+    let first = batch(0..n.min(ROW_GROUP_ROWS))?;
+    let schema = first.schema();
     // Metadata goes into the Parquet key–value list (a Vec: deterministic order). The embedded
     // `ARROW:schema` is skipped: it would carry its own, HashMap-ordered copy of the metadata
     // (different bytes on every run), and pyarrow then shows the key–value list as the schema
@@ -392,10 +424,20 @@ pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) 
         .with_skip_arrow_metadata(true);
     let file = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
     let mut w = ArrowWriter::try_new_with_options(file, schema, options)?;
-    w.write(&batch)?;
+    w.write(&first)?;
+    let mut start = ROW_GROUP_ROWS;
+    while start < n {
+        let end = (start + ROW_GROUP_ROWS).min(n);
+        w.write(&batch(start..end)?)?;
+        start = end;
+    }
     w.close()?;
     Ok(())
 }
+
+/// Rows per Parquet row group: the writer's default, so writing a table one group at a time gives
+/// the bytes a single batch would.
+const ROW_GROUP_ROWS: usize = parquet::file::properties::DEFAULT_MAX_ROW_GROUP_ROW_COUNT;
 
 /// Reads a whole Parquet file into a [`Table`], plus its key–value metadata. The columns are
 /// decoded in parallel (one reader per column on the current rayon pool); the result does not
@@ -408,7 +450,19 @@ pub fn read_parquet(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
 /// batch stays in cache while it is copied into the column.
 const READ_BATCH_ROWS: usize = 1 << 16;
 
+/// Reads only the columns `names` (in that order) of a Parquet file: what a stage needs of a large
+/// artifact, without decoding the rest.
+pub fn read_parquet_columns(path: &Path, names: &[&str]) -> Result<Table> {
+    read_selected(path, Some(names))
+        .map(|(t, _)| t)
+        .with_context(|| format!("cannot read Parquet file {}", path.display()))
+}
+
 fn read_inner(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
+    read_selected(path, None)
+}
+
+fn read_selected(path: &Path, names: Option<&[&str]>) -> Result<(Table, Vec<(String, String)>)> {
     let file = File::open(path)?;
     let meta = ArrowReaderMetadata::load(&file, ArrowReaderOptions::default())?;
     let file_meta = meta.metadata().file_metadata();
@@ -422,7 +476,18 @@ fn read_inner(path: &Path) -> Result<(Table, Vec<(String, String)>)> {
         .unwrap_or_default();
     let n_rows = usize::try_from(file_meta.num_rows()).unwrap_or(0);
     let schema = meta.schema().clone();
-    let columns = (0..schema.fields().len())
+    let indices: Vec<usize> = match names {
+        None => (0..schema.fields().len()).collect(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                schema
+                    .index_of(n)
+                    .map_err(|_| anyhow!("no column `{n}` (the file has {})", schema.fields().iter().map(|f| f.name().as_str()).collect::<Vec<_>>().join(", ")))
+            })
+            .collect::<Result<_>>()?,
+    };
+    let columns = indices
         .into_par_iter()
         .map(|i| {
             let field = schema.field(i);
@@ -506,6 +571,7 @@ fn extend_optional<P: ArrowPrimitiveType, T>(
 fn append(col: &mut Column, arr: &dyn Array) -> Result<()> {
     use arrow_array::types::*;
     match col {
+        Column::Labels { .. } => bail!("internal: a labels column is never read back"),
         Column::Bool(v) => {
             no_nulls(arr, v.len())?;
             v.extend(downcast::<BooleanArray>(arr)?.values().iter());

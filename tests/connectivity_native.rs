@@ -60,7 +60,7 @@ fn out_degrees(net: &Network, block: Block) -> Vec<f64> {
         (net.n_exc, net.n_inh)
     };
     let mut d = vec![0.0; n];
-    for e in net.edges.iter().filter(|e| net.block_of(e) == block) {
+    for e in net.edges().filter(|&e| net.block_of(e) == block) {
         d[e.source as usize - off] += 1.0;
     }
     d
@@ -77,7 +77,7 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
 #[test]
 fn no_autapses_and_draw_bounds() {
     let net = aniso_net();
-    assert!(net.edges.iter().all(|e| e.source != e.target));
+    assert!(net.edges().all(|e| e.source != e.target));
     let d = block_degrees(&net);
     for b in &d {
         let bound = if matches!(b.block, Block::EE | Block::IE) {
@@ -150,7 +150,7 @@ fn ee_shift_follows_each_sources_direction() {
     let wrap = |d: i64| (d + side / 2).rem_euclid(side) - side / 2; // minimal image
     let mut sum = [[0.0f64; 2]; 8];
     let mut n = [0usize; 8];
-    for e in net.edges.iter().filter(|e| net.block_of(e) == Block::EE) {
+    for e in net.edges().filter(|&e| net.block_of(e) == Block::EE) {
         let k = net.direction[e.source as usize].unwrap() as usize;
         let (sr, sc) = ((e.source as i64) / side, (e.source as i64) % side);
         let (tr, tc) = ((e.target as i64) / side, (e.target as i64) % side);
@@ -175,7 +175,7 @@ fn random_network_in_degree_mean() {
     let net = native::random(&cfg.network.random, 2);
     let n = net.n_neurons();
     let mut indeg = vec![0.0; n];
-    for e in &net.edges {
+    for e in net.edges() {
         indeg[e.target as usize] += 1.0;
     }
     let (m, _) = mean_sd(&indeg);
@@ -185,7 +185,7 @@ fn random_network_in_degree_mean() {
         (m - expected).abs() < 1.0,
         "in-degree mean {m:.3}, expected {expected:.3}"
     );
-    assert!(net.edges.iter().all(|e| e.source != e.target));
+    assert!(net.edges().all(|e| e.source != e.target));
 }
 
 #[test]
@@ -196,7 +196,7 @@ fn same_seed_same_network_other_seed_other_network() {
         native::anisotropic(&cfg.network.anisotropic, 5)
     );
     assert_ne!(
-        native::anisotropic(&cfg.network.anisotropic, 5).edges,
-        native::anisotropic(&cfg.network.anisotropic, 6).edges
+        native::anisotropic(&cfg.network.anisotropic, 5).synapses(),
+        native::anisotropic(&cfg.network.anisotropic, 6).synapses()
     );
 }

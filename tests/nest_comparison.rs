@@ -33,7 +33,7 @@ fn paper_network(ws: &Workspace) -> Network {
     let c = "connectivity-anisotropic";
     network_from_tables(
         &artifact(ws, c, "neurons.parquet"),
-        &artifact(ws, c, "edges.parquet"),
+        artifact(ws, c, "edges.parquet"),
     )
     .unwrap()
 }
@@ -184,8 +184,7 @@ fn nest_comparison_on_the_default_config() {
         .map(|&n| (0, n, 10 * 255))
         .collect();
     let edges: Vec<(u32, u32, i16)> = network
-        .edges
-        .iter()
+        .edges()
         .map(|e| (e.source, e.target, e.weight_mantissa))
         .collect();
     let params = NeuronParams::uniform(compartment(&cfg.loihi.anisotropic));

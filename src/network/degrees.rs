@@ -42,7 +42,7 @@ pub fn block_degrees(net: &Network) -> Vec<BlockDegrees> {
             let mut out = vec![0u32; n_src];
             let mut inn = vec![0u32; n_tgt];
             let mut nnz = 0u64;
-            for e in net.edges.iter().filter(|e| net.block_of(e) == block) {
+            for e in net.edges().filter(|&e| net.block_of(e) == block) {
                 out[e.source as usize - src_off] += 1;
                 inn[e.target as usize - tgt_off] += 1;
                 nnz += 1;

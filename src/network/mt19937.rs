@@ -29,7 +29,8 @@ pub struct Mt19937 {
     /// Next index into `key`; `STATE_LEN` means "regenerate before the next output".
     pos: usize,
     /// numpy `has_gauss` / `gauss`: the first value of the last polar pair, not yet returned.
-    cached_gauss: Option<f64>,
+    /// The second value of the last polar pair, as (r², x₁): its value is f(r²)·x₁.
+    cached_gauss: Option<(f64, f64)>,
 }
 
 impl Mt19937 {
@@ -110,6 +111,33 @@ impl Mt19937 {
         self.pos = 0;
     }
 
+    /// `out.len()` consecutive outputs of [`Self::next_u32`], tempered a block at a time (the
+    /// tempering of independent words vectorises): the same values and the same state after.
+    pub fn fill_u32(&mut self, out: &mut [u32]) {
+        #[inline(always)]
+        fn temper(mut y: u32) -> u32 {
+            y ^= y >> 11;
+            y ^= (y << 7) & 0x9d2c_5680;
+            y ^= (y << 15) & 0xefc6_0000;
+            y ^ (y >> 18)
+        }
+        let mut done = 0;
+        while done < out.len() {
+            if self.pos >= STATE_LEN {
+                self.twist();
+            }
+            let take = (STATE_LEN - self.pos).min(out.len() - done);
+            for (o, &k) in out[done..done + take]
+                .iter_mut()
+                .zip(&self.key[self.pos..self.pos + take])
+            {
+                *o = temper(k);
+            }
+            self.pos += take;
+            done += take;
+        }
+    }
+
     /// The next tempered 32-bit output (`genrand_int32`).
     pub fn next_u32(&mut self) -> u32 {
         if self.pos >= STATE_LEN {
@@ -139,6 +167,14 @@ impl Mt19937 {
 
     /// numpy legacy `standard_normal()` / `randn()` (polar Box–Muller with a one-value cache).
     pub fn standard_normal(&mut self) -> f64 {
+        let (r2, x) = self.standard_normal_parts();
+        polar_value(r2, x)
+    }
+
+    /// [`Self::standard_normal`] without its logarithm: the accepted (r², x) of the polar method,
+    /// whose value is [`polar_value`]`(r², x)`. The draws and the cache are the same, so the
+    /// expensive part can be computed later, elsewhere (the generator does it in parallel).
+    pub fn standard_normal_parts(&mut self) -> (f64, f64) {
         if let Some(g) = self.cached_gauss.take() {
             return g;
         }
@@ -147,12 +183,38 @@ impl Mt19937 {
             let x2 = 2.0 * self.random_sample() - 1.0;
             let r2 = x1 * x1 + x2 * x2;
             if r2 < 1.0 && r2 != 0.0 {
-                // Same expression order as numpy, so the rounding is identical.
-                let f = (-2.0 * r2.ln() / r2).sqrt();
-                self.cached_gauss = Some(f * x1);
-                return f * x2;
+                self.cached_gauss = Some((r2, x1));
+                return (r2, x2);
             }
         }
+    }
+
+    /// The positions of the ones of [`Self::choice01`]`(p1, n)`, appended to `out`: the same draws,
+    /// compared in integers. `random_sample` is k / 2⁵³ for the integer k = (a ≫ 5)·2²⁶ + (b ≫ 6),
+    /// so `u ≥ cdf0` holds exactly when k ≥ ⌈cdf0 · 2⁵³⌉ (a power-of-two scaling, exact).
+    pub fn choice01_ones(&mut self, p1: f64, n: usize, out: &mut Vec<u32>) -> anyhow::Result<()> {
+        if !(0.0..=1.0).contains(&p1) {
+            anyhow::bail!("choice01: probability of 1 must lie in [0, 1], got {p1}");
+        }
+        let p0 = 1.0 - p1;
+        let cdf0 = p0 / (p0 + p1);
+        let threshold = (cdf0 * 9_007_199_254_740_992.0).ceil() as u64;
+        // Two outputs per draw, a block of draws at a time.
+        const DRAWS: usize = 2048;
+        let mut buf = [0u32; 2 * DRAWS];
+        let mut j = 0;
+        while j < n {
+            let m = DRAWS.min(n - j);
+            self.fill_u32(&mut buf[..2 * m]);
+            for (k, pair) in buf[..2 * m].chunks_exact(2).enumerate() {
+                let (a, b) = ((pair[0] >> 5) as u64, (pair[1] >> 6) as u64);
+                if (a << 26) + b >= threshold {
+                    out.push((j + k) as u32);
+                }
+            }
+            j += m;
+        }
+        Ok(())
     }
 
     /// numpy legacy `choice([0, 1], size=n, p=[1 - p1, p1])`, one `random_sample` per draw.
@@ -207,8 +269,30 @@ impl SeedableRng for Mt19937 {
     }
 }
 
+/// The polar method's normal from its accepted (r², x): f·x with f = √(−2 ln r² / r²), in numpy's
+/// expression order (so the rounding is identical).
+#[inline]
+pub fn polar_value(r2: f64, x: f64) -> f64 {
+    let f = (-2.0 * r2.ln() / r2).sqrt();
+    f * x
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn choice01_ones_are_the_ones_of_choice01() {
+        for (seed, p) in [(2u32, 0.035), (7, 0.5), (11, 1e-9), (3, 1.0), (5, 0.0), (9, 0.999999)] {
+            let mut a = Mt19937::new(seed);
+            let mut b = Mt19937::new(seed);
+            let row = a.choice01(p, 5000).unwrap();
+            let mut ones = Vec::new();
+            b.choice01_ones(p, 5000, &mut ones).unwrap();
+            let want: Vec<u32> = (0..5000u32).filter(|&j| row[j as usize] == 1).collect();
+            assert_eq!(ones, want, "seed {seed} p {p}");
+            assert_eq!(a.next_u32(), b.next_u32(), "the same draws were consumed");
+        }
+    }
+
     use super::*;
 
     /// First outputs of mt19937ar.c after init_genrand(5489), the reference implementation's

@@ -115,14 +115,15 @@ pub fn anisotropic(p: &AnisotropicNetwork, seed: u64) -> Network {
         .into_par_iter()
         .flat_map_iter(targets_of)
         .collect();
-    Network {
+    Network::from_edges(
         n_exc,
         n_inh,
-        exc_side: es,
-        inh_side: is,
-        direction: direction.into_iter().map(Some).collect(),
+        es,
+        is,
+        direction.into_iter().map(Some).collect(),
         edges,
-    }
+    )
+    .expect("native edges are unique and sorted by (source, target)")
 }
 
 pub fn random(p: &RandomNetwork, seed: u64) -> Network {
@@ -148,14 +149,8 @@ pub fn random(p: &RandomNetwork, seed: u64) -> Network {
         })
         .collect();
     edges.par_sort_unstable_by_key(|e| (e.source, e.target));
-    Network {
-        n_exc,
-        n_inh,
-        exc_side: es,
-        inh_side: is,
-        direction: vec![None; n_exc],
-        edges,
-    }
+    Network::from_edges(n_exc, n_inh, es, is, vec![None; n_exc], edges)
+        .expect("native edges are unique and sorted by (source, target)")
 }
 
 #[cfg(test)]

@@ -9,10 +9,11 @@
 use std::f64::consts::PI;
 
 use anyhow::{bail, ensure, Result};
+use rayon::prelude::*;
 
-use crate::network::mt19937::Mt19937;
+use crate::network::mt19937::{polar_value, Mt19937};
 use crate::network::pnoise::pnoise2;
-use crate::network::types::{Edge, Network};
+use crate::network::types::{Edge, Network, Synapses, SynapsesBuilder};
 
 /// Parameters of `drawSparseAnisotropicMaskMatrix`.
 #[derive(Clone, Debug, PartialEq)]
@@ -175,34 +176,60 @@ impl TargetDrawer {
 
     /// `lcrn_gauss_targets`: `ncon` target ids (with replacement) of source `s`, in draw order.
     pub(crate) fn draw(&mut self, proj: &Projection, s: usize, out: &mut Vec<i64>) {
-        let (src, tgt) = (proj.src, proj.tgt);
-        let grid_scale = tgt.rows as f64 / src.rows as f64;
-        let x0 = (s % src.cols) as f64 * grid_scale;
-        // Python 3 true division: the source row is fractional (row + col/cols), a py2→py3
-        // artefact that the paper's run had.
-        let y0 = (s as f64 / src.cols as f64) * grid_scale;
+        let mut raw = Vec::new();
+        self.draw_raw(proj, &mut raw);
+        targets_from_draws(proj, s, &raw, out);
+    }
 
-        // All angles first (one `uniform` call), then all radii (one `randn` call).
+    /// The random part of [`Self::draw`], in the RNG's order: per draw its angle and the polar
+    /// parts (r², x) of its radius's normal. All angles first (one `uniform` call), then all
+    /// radii (one `randn` call), as the original.
+    pub(crate) fn draw_raw(&mut self, proj: &Projection, raw: &mut Vec<Draw>) {
         let rng = &mut self.rng;
         self.phi.clear();
         self.phi
             .extend((0..proj.ncon).map(|_| rng.uniform(-PI, PI)));
-        out.clear();
-        let n_target = (tgt.rows * tgt.cols) as f64;
-        for &angle in &self.phi {
-            let mut radius = proj.sigma * rng.standard_normal();
-            // Pushed one grid unit away from the source (an exact 0 stays 0, as in the original).
-            if radius > 0.0 {
-                radius += 1.0;
-            } else if radius < 0.0 {
-                radius -= 1.0;
-            }
-            let tx = py_mod(radius * angle.cos() + x0, tgt.cols as f64);
-            let ty = py_mod(radius * angle.sin() + y0, tgt.rows as f64);
-            // round(tx) may equal `cols`: it spills into the next row (a wrap in id space).
-            let id = tgt.cols as f64 * ty.round_ties_even() + tx.round_ties_even();
-            out.push(py_mod(id, n_target) as i64);
+        raw.clear();
+        raw.extend(self.phi.iter().map(|&angle| {
+            let (r2, x) = rng.standard_normal_parts();
+            Draw { angle, r2, x }
+        }));
+    }
+}
+
+/// One draw of `lcrn_gauss_targets` before its arithmetic: the angle, and the radius's normal as
+/// the polar method's (r², x) (see [`Mt19937::standard_normal_parts`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Draw {
+    angle: f64,
+    r2: f64,
+    x: f64,
+}
+
+/// The target ids of source `s`'s draws (the deterministic part of [`TargetDrawer::draw`]: no RNG,
+/// so sources can be computed in parallel with bit-identical results).
+pub(crate) fn targets_from_draws(proj: &Projection, s: usize, raw: &[Draw], out: &mut Vec<i64>) {
+    let (src, tgt) = (proj.src, proj.tgt);
+    let grid_scale = tgt.rows as f64 / src.rows as f64;
+    let x0 = (s % src.cols) as f64 * grid_scale;
+    // Python 3 true division: the source row is fractional (row + col/cols), a py2→py3
+    // artefact that the paper's run had.
+    let y0 = (s as f64 / src.cols as f64) * grid_scale;
+    out.clear();
+    let n_target = (tgt.rows * tgt.cols) as f64;
+    for d in raw {
+        let mut radius = proj.sigma * polar_value(d.r2, d.x);
+        // Pushed one grid unit away from the source (an exact 0 stays 0, as in the original).
+        if radius > 0.0 {
+            radius += 1.0;
+        } else if radius < 0.0 {
+            radius -= 1.0;
         }
+        let tx = py_mod(radius * d.angle.cos() + x0, tgt.cols as f64);
+        let ty = py_mod(radius * d.angle.sin() + y0, tgt.rows as f64);
+        // round(tx) may equal `cols`: it spills into the next row (a wrap in id space).
+        let id = tgt.cols as f64 * ty.round_ties_even() + tx.round_ties_even();
+        out.push(py_mod(id, n_target) as i64);
     }
 }
 
@@ -273,19 +300,22 @@ pub(crate) fn draws_per_source(p_conn: f64, n_target: usize) -> usize {
 /// Sorts and deduplicates the targets of one source (the 0/1 mask collapses repeats) and appends
 /// them as edges with global target ids `offset + t`.
 fn push_unique(
-    edges: &mut Vec<Edge>,
+    edges: &mut SynapsesBuilder,
     source: usize,
     targets: &mut Vec<i64>,
     offset: usize,
     mant: i16,
-) {
+) -> Result<()> {
     targets.sort_unstable();
     targets.dedup();
-    edges.extend(targets.iter().map(|&t| Edge {
-        source: source as u32,
-        target: (offset as i64 + t) as u32,
-        weight_mantissa: mant,
-    }));
+    for &t in targets.iter() {
+        edges.push(Edge {
+            source: source as u32,
+            target: (offset as i64 + t) as u32,
+            weight_mantissa: mant,
+        })?;
+    }
+    Ok(())
 }
 
 /// The anisotropic (Perlin-landscape) reservoir of docs/model.md §1, in the original RNG order:
@@ -331,40 +361,86 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
     };
     let (ee, ei, ie, ii) = (to_e(e_grid), to_i(e_grid), to_e(i_grid), to_i(i_grid));
 
+    // The RNG stream is sequential, the arithmetic of each source's draws is not: sources are
+    // drawn in order a batch at a time, and each batch's targets are computed in parallel while
+    // the next batch is drawn. Rows are appended in source order, so the result is the
+    // sequential loop's, bit for bit, whatever the thread count.
     let mut drawer = TargetDrawer::new(p.seed);
-    let mut edges = Vec::with_capacity((n_exc + n_inh) * (ncon_e + ncon_i));
-    let mut targets = Vec::new();
-    for (s, dir) in direction.iter().enumerate() {
-        drawer.draw(&ee, s, &mut targets);
-        // L = 0 means "no shift" in the original (`if landscape[idx] != 0`); the shift is in id
-        // space, so a column-edge target moves into the neighbouring row.
-        if let Some(k) = *dir {
-            shift_targets(&mut targets, p.shift * moves[k as usize], n_exc);
+    // Grown as the unique targets come (draws collapse, so reserving the draws would overshoot).
+    let mut edges = SynapsesBuilder::new();
+    let n = n_exc + n_inh;
+    // For source s: its two projections and the mantissa of its synapses.
+    let plan = |s: usize| -> [(&Projection, usize, usize, i16); 2] {
+        if s < n_exc {
+            [(&ee, s, 0, p.weight_exc_mant), (&ei, s, n_exc, p.weight_exc_mant)]
+        } else {
+            let i = s - n_exc;
+            [(&ie, i, 0, p.weight_inh_mant), (&ii, i, n_exc, p.weight_inh_mant)]
         }
-        targets.retain(|&t| t != s as i64);
-        push_unique(&mut edges, s, &mut targets, 0, p.weight_exc_mant);
-
-        drawer.draw(&ei, s, &mut targets);
-        push_unique(&mut edges, s, &mut targets, n_exc, p.weight_exc_mant);
+    };
+    let draw_batch = |drawer: &mut TargetDrawer, range: std::ops::Range<usize>| -> Vec<[Vec<Draw>; 2]> {
+        range
+            .map(|s| {
+                plan(s).map(|(proj, _, _, _)| {
+                    let mut raw = Vec::new();
+                    drawer.draw_raw(proj, &mut raw);
+                    raw
+                })
+            })
+            .collect()
+    };
+    let rows_of = |start: usize, raws: &[[Vec<Draw>; 2]]| -> Vec<[Vec<i64>; 2]> {
+        raws.par_iter()
+            .enumerate()
+            .map(|(k, raw)| {
+                let s = start + k;
+                let [(p0, i0, _, _), (p1, i1, _, _)] = plan(s);
+                let mut a = Vec::new();
+                targets_from_draws(p0, i0, &raw[0], &mut a);
+                let mut b = Vec::new();
+                targets_from_draws(p1, i1, &raw[1], &mut b);
+                if s < n_exc {
+                    // L = 0 means "no shift" in the original (`if landscape[idx] != 0`); the shift
+                    // is in id space, so a column-edge target moves into the neighbouring row.
+                    if let Some(k) = direction[s] {
+                        shift_targets(&mut a, p.shift * moves[k as usize], n_exc);
+                    }
+                    a.retain(|&t| t != s as i64);
+                } else {
+                    let i = s - n_exc;
+                    b.retain(|&t| t != i as i64);
+                }
+                [a, b]
+            })
+            .collect()
+    };
+    const BATCH: usize = 256;
+    let mut start = 0;
+    let mut raws = draw_batch(&mut drawer, 0..BATCH.min(n));
+    while start < n {
+        let next = (start + BATCH).min(n);
+        let (rows, next_raws) = rayon::join(
+            || rows_of(start, &raws),
+            || draw_batch(&mut drawer, next..(next + BATCH).min(n)),
+        );
+        for (k, mut pair) in rows.into_iter().enumerate() {
+            let s = start + k;
+            let [(_, _, off0, mant), (_, _, off1, _)] = plan(s);
+            push_unique(&mut edges, s, &mut pair[0], off0, mant)?;
+            push_unique(&mut edges, s, &mut pair[1], off1, mant)?;
+        }
+        raws = next_raws;
+        start = next;
     }
-    for i in 0..n_inh {
-        let source = n_exc + i;
-        drawer.draw(&ie, i, &mut targets);
-        push_unique(&mut edges, source, &mut targets, 0, p.weight_inh_mant);
 
-        drawer.draw(&ii, i, &mut targets);
-        targets.retain(|&t| t != i as i64);
-        push_unique(&mut edges, source, &mut targets, n_exc, p.weight_inh_mant);
-    }
-
-    Ok(Network {
+    Ok(Network::new(
         n_exc,
         n_inh,
-        exc_side: p.exc_side,
-        inh_side: p.inh_side,
+        p.exc_side,
+        p.inh_side,
         direction,
-        edges,
-    })
+        edges.finish(n_exc + n_inh)?,
+    ))
 }
 
 /// Side of a square grid holding `n` neurons, if `n` is a perfect square.
@@ -393,40 +469,59 @@ pub fn generate_random(p: &PelenetRandomParams) -> Result<Network> {
     };
 
     let mut rng = Mt19937::new(p.seed);
-    // The draw is per target row, the output is sorted by source: collect (source, target).
-    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    // The draw is per target row, the output is by source. Keep the sources of each target row
+    // (4 bytes a synapse), then count and fill the rows by source: iterating the targets in
+    // order leaves every source's targets increasing.
+    let mut row_start: Vec<u64> = Vec::with_capacity(n + 1);
+    row_start.push(0);
+    let mut row_sources: Vec<u32> = Vec::new();
+    let mut out_degree = vec![0u64; n];
+    let mut ones = Vec::new();
     for target in 0..n {
-        let row = rng.choice01(p.p_conn, n - 1)?;
-        for (j, &bit) in row.iter().enumerate() {
-            if bit == 1 {
-                // np.insert(row, target, 0): entries at j ≥ target move one column right.
-                let source = if j < target { j } else { j + 1 };
-                pairs.push((source as u32, target as u32));
-            }
+        ones.clear();
+        rng.choice01_ones(p.p_conn, n - 1, &mut ones)?;
+        for &j in &ones {
+            // np.insert(row, target, 0): entries at j ≥ target move one column right.
+            let source = if (j as usize) < target { j as usize } else { j as usize + 1 };
+            row_sources.push(source as u32);
+            out_degree[source] += 1;
+        }
+        row_start.push(row_sources.len() as u64);
+    }
+    let mut offsets = Vec::with_capacity(n + 1);
+    offsets.push(0u64);
+    for d in &out_degree {
+        offsets.push(offsets.last().expect("starts with 0") + d);
+    }
+    drop(out_degree);
+    let mut fill: Vec<u64> = offsets[..n].to_vec();
+    let mut targets = vec![0u32; row_sources.len()];
+    for target in 0..n {
+        for &source in &row_sources[row_start[target] as usize..row_start[target + 1] as usize] {
+            let slot = &mut fill[source as usize];
+            targets[*slot as usize] = target as u32;
+            *slot += 1;
         }
     }
-    pairs.sort_unstable();
-    let edges = pairs
-        .into_iter()
-        .map(|(source, target)| Edge {
-            source,
-            target,
-            weight_mantissa: if (source as usize) < p.n_exc {
+    drop((row_sources, row_start, fill));
+    let weights = (0..n)
+        .flat_map(|s| {
+            let w = if s < p.n_exc {
                 p.weight_exc_mant
             } else {
                 p.weight_inh_mant
-            },
+            };
+            std::iter::repeat_n(w, (offsets[s + 1] - offsets[s]) as usize)
         })
         .collect();
-
-    Ok(Network {
-        n_exc: p.n_exc,
-        n_inh: p.n_inh,
+    Ok(Network::new(
+        p.n_exc,
+        p.n_inh,
         exc_side,
         inh_side,
-        direction: vec![None; p.n_exc],
-        edges,
-    })
+        vec![None; p.n_exc],
+        Synapses::from_offsets(offsets, targets, weights),
+    ))
 }
 
 #[cfg(test)]

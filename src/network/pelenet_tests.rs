@@ -47,22 +47,23 @@ fn label(b: Block) -> &'static str {
 /// Structural invariants plus every per-block number of `want["blocks"]`.
 fn check_network(net: &Network, want: &Value) {
     let n = net.n_neurons();
+    let edges: Vec<_> = net.edges().collect();
     assert!(
-        net.edges
+        edges
             .windows(2)
             .all(|w| (w[0].source, w[0].target) < (w[1].source, w[1].target)),
         "edges must be unique and sorted by (source, target)"
     );
-    let self_conn = net.edges.iter().filter(|e| e.source == e.target).count();
+    let self_conn = net.edges().filter(|e| e.source == e.target).count();
     assert_eq!(self_conn as u64, want["self_connections"].as_u64().unwrap());
-    assert_eq!(net.edges.len() as u64, want["total_nnz"].as_u64().unwrap());
-    for e in &net.edges {
+    assert_eq!(net.n_edges() as u64, want["total_nnz"].as_u64().unwrap());
+    for e in net.edges() {
         assert!((e.target as usize) < n);
     }
 
     let mut out_deg = vec![[0u64; 2]; n]; // [to E, to I] per source
     let mut in_deg = vec![[0u64; 2]; n]; // [from E, from I] per target
-    for e in &net.edges {
+    for e in net.edges() {
         out_deg[e.source as usize][usize::from(!net.is_exc(e.target))] += 1;
         in_deg[e.target as usize][usize::from(!net.is_exc(e.source))] += 1;
     }
@@ -75,11 +76,7 @@ fn check_network(net: &Network, want: &Value) {
             Block::II => (false, false),
         };
         let w = &want["blocks"][label(block)];
-        let nnz = net
-            .edges
-            .iter()
-            .filter(|e| net.block_of(e) == block)
-            .count();
+        let nnz = net.edges().filter(|&e| net.block_of(e) == block).count();
         assert_eq!(
             nnz as u64,
             w["nnz"].as_u64().unwrap(),
@@ -115,7 +112,7 @@ fn aniso_seed2_blocks_and_weights() {
         (3600, 900, 60, 30)
     );
     check_network(&net, want);
-    for e in &net.edges {
+    for e in net.edges() {
         let key = label(net.block_of(e));
         assert_eq!(
             e.weight_mantissa as i64,
@@ -207,7 +204,7 @@ fn random_seed2_blocks_and_weights() {
     check_network(&net, want);
     let mut ins = vec![0u64; 4500];
     let mut outs = vec![0u64; 4500];
-    for e in &net.edges {
+    for e in net.edges() {
         ins[e.target as usize] += 1;
         outs[e.source as usize] += 1;
         let key = if net.is_exc(e.source) {

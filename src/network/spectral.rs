@@ -73,7 +73,7 @@ fn dense_weights(net: &Network) -> Result<Mat<f64>> {
         "spectral_radius: {n} neurons, expected at most {MAX_DENSE_NEURONS} for the dense method"
     );
     let mut w = Mat::<f64>::zeros(n, n);
-    for e in &net.edges {
+    for e in net.edges() {
         let (s, t) = (e.source as usize, e.target as usize);
         ensure!(
             s < n && t < n,
@@ -93,21 +93,14 @@ mod tests {
     /// two complex pairs and one real value, like the rim of the reservoirs' spectra.
     #[test]
     fn cycle_has_known_radius() {
-        let edges = (0..5u32)
+        let edges: Vec<Edge> = (0..5u32)
             .map(|s| Edge {
                 source: s,
                 target: (s + 1) % 5,
                 weight_mantissa: if s < 4 { 51 } else { -51 },
             })
             .collect();
-        let net = Network {
-            n_exc: 4,
-            n_inh: 1,
-            exc_side: 2,
-            inh_side: 1,
-            direction: vec![None; 4],
-            edges,
-        };
+        let net = Network::from_edges(4, 1, 2, 1, vec![None; 4], edges).unwrap();
         // The product of the cycle's weights is −0.2⁵, so λ⁵ = −0.2⁵ and |λ| = 0.2.
         let r = spectral_radius(&net).unwrap();
         assert!((r - 0.2).abs() < 1e-14, "{r}");
@@ -131,14 +124,8 @@ mod tests {
             target: 0,
             weight_mantissa: 100,
         });
-        let net = Network {
-            n_exc: 1,
-            n_inh: 2,
-            exc_side: 1,
-            inh_side: 1,
-            direction: vec![None],
-            edges,
-        };
+        edges.sort();
+        let net = Network::from_edges(1, 2, 1, 1, vec![None], edges).unwrap();
         let r = spectral_radius(&net).unwrap();
         assert!((r - 200.0 / 255.0).abs() < 1e-14, "{r}");
     }
@@ -150,14 +137,7 @@ mod tests {
             target: 7,
             weight_mantissa: 1,
         }];
-        let net = Network {
-            n_exc: 1,
-            n_inh: 0,
-            exc_side: 1,
-            inh_side: 0,
-            direction: vec![None],
-            edges,
-        };
+        let net = Network::from_edges(1, 0, 1, 0, vec![None], edges).unwrap();
         assert!(spectral_radius(&net).is_err());
     }
 }

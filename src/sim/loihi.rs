@@ -254,6 +254,68 @@ impl SynapseStore {
         )
     }
 
+    /// Rows already by source with each row's targets increasing (no duplicates): checked, and
+    /// stored as they are; what [`Self::from_edges`] would build from the same synapses (zero
+    /// weights, which add nothing, are dropped as it drops them).
+    pub fn from_sorted_rows(
+        n_neurons: u32,
+        mut row_start: Vec<usize>,
+        mut targets: Vec<u32>,
+        mut weights: Vec<i16>,
+    ) -> Result<Self> {
+        let n = n_neurons as usize;
+        ensure!(
+            row_start.len() == n + 1
+                && row_start[0] == 0
+                && row_start[n] == targets.len()
+                && targets.len() == weights.len(),
+            "internal: synapse rows do not cover {n} neurons"
+        );
+        for s in 0..n {
+            let (a, b) = (row_start[s], row_start[s + 1]);
+            ensure!(a <= b, "internal: synapse rows out of order at source {s}");
+            let row = &targets[a..b];
+            ensure!(
+                row.windows(2).all(|p| p[0] < p[1]),
+                "internal: the targets of source {s} are not unique and increasing"
+            );
+            if let Some(&t) = row.last() {
+                ensure!(t < n_neurons, "synapse of source {s}: target {t} is not a neuron id (expected 0..{n_neurons})");
+            }
+        }
+        let (lo, hi) = weights
+            .iter()
+            .fold((0i16, 0i16), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+        ensure!(
+            lo >= WEIGHT_MANT_MIN && hi <= WEIGHT_MANT_MAX,
+            "a weight mantissa is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX} ({lo}..={hi})"
+        );
+        if weights.contains(&0) {
+            let mut write = 0;
+            let mut start = 0;
+            for s in 0..n {
+                let end = row_start[s + 1];
+                for i in start..end {
+                    if weights[i] != 0 {
+                        targets[write] = targets[i];
+                        weights[write] = weights[i];
+                        write += 1;
+                    }
+                }
+                start = end;
+                row_start[s + 1] = write;
+            }
+            targets.truncate(write);
+            weights.truncate(write);
+        }
+        Ok(Self {
+            n_neurons,
+            row_start,
+            targets,
+            weights,
+        })
+    }
+
     /// `valid`: the caller has checked every row.
     fn build<F: Fn(usize) -> (u32, u32, i16) + Sync>(
         n_neurons: u32,

@@ -190,10 +190,63 @@ pub fn omitted_neurons(protocol: &ProtocolParams, grid_side: u32) -> Result<Vec<
 /// other (inhibitory) neurons.
 #[derive(Clone, Copy, Debug)]
 pub struct Reservoir<'a> {
-    /// `(source, target, weight_mantissa)`.
-    pub edges: &'a [(u32, u32, i16)],
+    pub edges: Edges<'a>,
     pub n_neurons: u32,
     pub n_exc: u32,
+}
+
+/// A reservoir's synapses: a list of triples (small networks, tests), or rows by source already
+/// unique and sorted by target (a generated network: no copy and no sorting pass).
+#[derive(Clone, Copy, Debug)]
+pub enum Edges<'a> {
+    /// `(source, target, weight_mantissa)`, any order.
+    Triples(&'a [(u32, u32, i16)]),
+    /// Source s has the synapses `offsets[s]..offsets[s + 1]`, targets increasing.
+    Rows {
+        offsets: &'a [u64],
+        targets: &'a [u32],
+        weights: &'a [i16],
+    },
+}
+
+/// The reservoir's rows with each E source's pool synapses appended (pool ids are above every
+/// reservoir id, so rows stay sorted), as one store: one copy, no sorting pass.
+fn merged_rows(
+    n_total: u32,
+    offsets: &[u64],
+    targets: &[u32],
+    weights: &[i16],
+    mut pool: Vec<(u32, u32, i16)>,
+) -> Result<SynapseStore> {
+    let n_res = offsets.len().saturating_sub(1);
+    ensure!(
+        n_res <= n_total as usize && offsets.last().copied() == Some(targets.len() as u64),
+        "internal: reservoir rows do not match their synapses"
+    );
+    pool.sort_unstable();
+    let mut row_start = Vec::with_capacity(n_total as usize + 1);
+    let mut t = Vec::with_capacity(targets.len() + pool.len());
+    let mut w = Vec::with_capacity(targets.len() + pool.len());
+    let mut next = pool.iter().peekable();
+    row_start.push(0usize);
+    for s in 0..n_total as usize {
+        if s < n_res {
+            let r = offsets[s] as usize..offsets[s + 1] as usize;
+            t.extend_from_slice(&targets[r.clone()]);
+            w.extend_from_slice(&weights[r]);
+        }
+        while let Some(&&(src, tgt, wt)) = next.peek() {
+            if src as usize != s {
+                break;
+            }
+            t.push(tgt);
+            w.push(wt);
+            next.next();
+        }
+        row_start.push(t.len());
+    }
+    ensure!(next.peek().is_none(), "internal: a pool synapse has a source beyond the neurons");
+    SynapseStore::from_sorted_rows(n_total, row_start, t, w)
 }
 
 /// Population rates of one trial, per recorded step.
@@ -321,24 +374,33 @@ impl TrialPlan {
             side >= 1 && side * side == n_exc,
             "reservoir: n_exc {n_exc} is not a square, so E ids 0..n_exc cannot form a square grid"
         );
-        let mut edges = reservoir.edges.to_vec();
-        let n_pool = match pool {
+        let (pool_syn, n_pool) = match pool {
             Some(p) => {
                 ensure!(
                     p.grid_side == side,
                     "pool layer: grid side {} differs from the E grid side {side}",
                     p.grid_side
                 );
-                edges.extend(pool_edges(p, reservoir.n_neurons)?);
-                p.n_pool()
+                (pool_edges(p, reservoir.n_neurons)?, p.n_pool())
             }
-            None => 0,
+            None => (Vec::new(), 0),
         };
         let n_total = reservoir
             .n_neurons
             .checked_add(n_pool)
             .ok_or_else(|| anyhow::anyhow!("reservoir + pool neurons overflow u32 ids"))?;
-        let store = SynapseStore::from_edges(n_total, &edges)?;
+        let store = match reservoir.edges {
+            Edges::Triples(edges) => {
+                let mut all = edges.to_vec();
+                all.extend(pool_syn);
+                SynapseStore::from_edges(n_total, &all)?
+            }
+            Edges::Rows {
+                offsets,
+                targets,
+                weights,
+            } => merged_rows(n_total, offsets, targets, weights, pool_syn)?,
+        };
         // Pool compartments with a weight exponent of their own (a size rule) are a second
         // prototype; the reservoir and the pool are contiguous runs, stepped by the uniform kernel.
         let params = match pool.and_then(|p| p.weight_exp) {

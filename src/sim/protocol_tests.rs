@@ -58,7 +58,7 @@ fn self_sustaining() -> (
     (
         edges,
         Reservoir {
-            edges: &[],
+            edges: Edges::Triples(&[]),
             n_neurons: 125,
             n_exc: 100,
         },
@@ -70,7 +70,7 @@ fn self_sustaining() -> (
 #[test]
 fn reset_window_silences_an_active_network_and_zeroes_state() {
     let (edges, r, params, protocol) = self_sustaining();
-    let reservoir = Reservoir { edges: &edges, ..r };
+    let reservoir = Reservoir { edges: Edges::Triples(&edges), ..r };
     let pool = PoolParams {
         grid_side: 10,
         window: 10,
@@ -137,7 +137,7 @@ fn a_trial_equals_a_plain_simulation_of_its_input() {
     // With the reset, block k on any simulator = a fresh run with the generators fired at
     // input_step − 1, cut to the recorded window.
     let (edges, r, params, protocol) = self_sustaining();
-    let reservoir = Reservoir { edges: &edges, ..r };
+    let reservoir = Reservoir { edges: Edges::Triples(&edges), ..r };
     let out = run_protocol(&reservoir, &params, None, &protocol).unwrap();
     let omitted = omitted_neurons(&protocol, 10).unwrap();
     for (k, omitted_k) in omitted.iter().enumerate() {
@@ -186,7 +186,7 @@ fn isolated_trial(
     k: usize,
 ) -> Vec<(u32, u32)> {
     let reservoir = Reservoir {
-        edges: &[],
+        edges: Edges::Triples(&[]),
         n_neurons: 3600,
         n_exc: 3600,
     };
@@ -297,7 +297,7 @@ fn output_is_identical_for_one_and_two_threads() {
     // 900 E + 225 I, uniform random, with the pool layer: active enough to exercise everything.
     let edges = random_network(1125, 900, 60, 12, -48, 11);
     let reservoir = Reservoir {
-        edges: &edges,
+        edges: Edges::Triples(&edges),
         n_neurons: 1125,
         n_exc: 900,
     };
@@ -357,7 +357,7 @@ fn output_is_identical_for_one_and_two_threads() {
 #[test]
 fn invalid_setups_are_rejected() {
     let reservoir = Reservoir {
-        edges: &[],
+        edges: Edges::Triples(&[]),
         n_neurons: 3600,
         n_exc: 3600,
     };
@@ -400,7 +400,7 @@ fn invalid_setups_are_rejected() {
     })
     .contains("after the end"));
     let not_square = Reservoir {
-        edges: &[],
+        edges: Edges::Triples(&[]),
         n_neurons: 3600,
         n_exc: 3500,
     };

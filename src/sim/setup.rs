@@ -6,7 +6,7 @@ use anyhow::Result;
 
 use super::loihi::CompartmentParams;
 use super::pooling::PoolParams;
-use super::protocol::{run_protocol, ProtocolOutput, ProtocolParams, Reservoir};
+use super::protocol::{run_protocol, Edges, ProtocolOutput, ProtocolParams, Reservoir};
 use crate::config::{Config, LoihiNeuron, Net};
 use crate::network::Network;
 
@@ -52,40 +52,24 @@ pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
     }
 }
 
-/// A network as the Loihi simulator takes it: (source, target, mantissa) triples and sizes.
-pub struct ReservoirEdges {
-    edges: Vec<(u32, u32, i16)>,
-    n_neurons: u32,
-    n_exc: u32,
-}
-
-impl ReservoirEdges {
-    pub fn of(network: &Network) -> Self {
-        ReservoirEdges {
-            edges: network
-                .edges
-                .iter()
-                .map(|e| (e.source, e.target, e.weight_mantissa))
-                .collect(),
-            n_neurons: network.n_neurons() as u32,
-            n_exc: network.n_exc as u32,
-        }
-    }
-
-    pub fn reservoir(&self) -> Reservoir<'_> {
-        Reservoir {
-            edges: &self.edges,
-            n_neurons: self.n_neurons,
-            n_exc: self.n_exc,
-        }
+/// A network as the Loihi simulator takes it: its rows by source, borrowed (no copy).
+pub fn reservoir_of(network: &Network) -> Reservoir<'_> {
+    let s = network.synapses();
+    Reservoir {
+        edges: Edges::Rows {
+            offsets: s.offsets(),
+            targets: s.targets(),
+            weights: s.weights(),
+        },
+        n_neurons: network.n_neurons() as u32,
+        n_exc: network.n_exc as u32,
     }
 }
 
 /// Runs the protocol of `cfg` on `network` (what the `spikes` stage does, also used by benchmarks).
 pub fn simulate_protocol(cfg: &Config, net: Net, network: &Network) -> Result<ProtocolOutput> {
-    let edges = ReservoirEdges::of(network);
     run_protocol(
-        &edges.reservoir(),
+        &reservoir_of(network),
         &compartment(cfg.loihi.get(net)),
         Some(&pool_params(cfg, net)),
         &protocol_params(cfg, net),

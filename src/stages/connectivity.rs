@@ -7,15 +7,15 @@
 //! | `degrees.parquet` | `block`, `nnz: u64`, `{out,in}_degree_{min,max}: u32`, `{out,in}_degree_mean: f64` |
 //! | `numbers.parquet` | `out_degree_mean_<block>`, `in_degree_mean_<block>`, `synapses` (see [`crate::numbers`]) |
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use serde_json::json;
 
 use super::kind;
 use crate::config::{Generator, Loaded, Net};
 use crate::network::degrees::block_degrees;
-use crate::network::{generate, Edge, Network};
+use crate::network::{generate, Block, Network, Synapses};
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
-use crate::table::{Column, Table};
+use crate::table::{read_parquet_columns, Column, Table};
 use crate::text::group_digits;
 
 pub struct ConnectivityStage {
@@ -60,10 +60,13 @@ impl Stage for ConnectivityStage {
         let net = generate(self.net, generator, &ctx.config().network, seed)?;
         check_invariants(&net)?;
         ctx.write("neurons.parquet", &neurons_table(&net))?;
-        ctx.write("edges.parquet", &edges_table(&net))?;
-        ctx.write("degrees.parquet", &degrees_table(&net))?;
+        let degrees = block_degrees(&net);
+        let n_edges = net.n_edges();
+        // The network is not needed after its edges table: the table takes its rows.
+        ctx.write("edges.parquet", &edges_table(net))?;
+        ctx.write("degrees.parquet", &degrees_table(&degrees))?;
         let mut numbers = crate::numbers::Numbers::new();
-        for b in block_degrees(&net) {
+        for b in &degrees {
             numbers.push(
                 &format!("out_degree_mean_{}", b.block.label()),
                 Some(self.net),
@@ -77,7 +80,7 @@ impl Stage for ConnectivityStage {
                 b.in_degree.mean,
             );
         }
-        numbers.push("synapses", Some(self.net), "", net.edges.len() as f64);
+        numbers.push("synapses", Some(self.net), "", n_edges as f64);
         // A size rule's weights (docs/model.md, "Network size"): their largest rounding error.
         let n = &ctx.config().network;
         let (scaled, mants) = match self.net {
@@ -109,22 +112,17 @@ impl Stage for ConnectivityStage {
             );
         }
         ctx.write(crate::numbers::FILE, &numbers.table())?;
-        ctx.note("synapses", group_digits(net.edges.len() as u64));
+        ctx.note("synapses", group_digits(n_edges as u64));
         Ok(())
     }
 }
 
-/// Guards the contract every later stage relies on.
+/// Guards the contract every later stage relies on (the rows are sorted and unique by
+/// construction, `Synapses`): ids in range, no self-connection.
 fn check_invariants(net: &Network) -> Result<()> {
     let n = net.n_neurons() as u32;
-    for w in net.edges.windows(2) {
-        if (w[0].source, w[0].target) >= (w[1].source, w[1].target) {
-            bail!("internal: edges are not unique and sorted at {:?}", w[1]);
-        }
-    }
     if let Some(e) = net
-        .edges
-        .iter()
+        .edges()
         .find(|e| e.source >= n || e.target >= n || e.source == e.target)
     {
         bail!("internal: invalid edge {e:?} (self-connection or id out of range)");
@@ -156,33 +154,32 @@ pub fn neurons_table(net: &Network) -> Table {
         .with("direction", Column::OptU8(direction))
 }
 
-pub fn edges_table(net: &Network) -> Table {
+/// The edges as a table (taking the network's rows, no copy); the block column holds one byte
+/// per synapse until it is written.
+pub fn edges_table(net: Network) -> Table {
+    let labels: Vec<&'static str> = Block::ALL.iter().map(|b| b.label()).collect();
+    let code = |b: Block| Block::ALL.iter().position(|&x| x == b).expect("a block") as u8;
+    let blocks: Vec<u8> = net.edges().map(|e| code(net.block_of(e))).collect();
+    let n = net.n_neurons();
+    let (offsets, targets, weights) = net.into_synapses().into_parts();
+    let sources: Vec<u32> = (0..n)
+        .flat_map(|s| std::iter::repeat_n(s as u32, (offsets[s + 1] - offsets[s]) as usize))
+        .collect();
+    drop(offsets);
     Table::new()
-        .with(
-            "source",
-            Column::U32(net.edges.iter().map(|e| e.source).collect()),
-        )
-        .with(
-            "target",
-            Column::U32(net.edges.iter().map(|e| e.target).collect()),
-        )
+        .with("source", Column::U32(sources))
+        .with("target", Column::U32(targets))
         .with(
             "block",
-            Column::Str(
-                net.edges
-                    .iter()
-                    .map(|e| net.block_of(e).label().to_string())
-                    .collect(),
-            ),
+            Column::Labels {
+                codes: blocks,
+                labels,
+            },
         )
-        .with(
-            "weight_mantissa",
-            Column::I16(net.edges.iter().map(|e| e.weight_mantissa).collect()),
-        )
+        .with("weight_mantissa", Column::I16(weights))
 }
 
-fn degrees_table(net: &Network) -> Table {
-    let d = block_degrees(net);
+fn degrees_table(d: &[crate::network::degrees::BlockDegrees]) -> Table {
     Table::new()
         .with(
             "block",
@@ -215,8 +212,19 @@ fn degrees_table(net: &Network) -> Table {
         )
 }
 
-/// Rebuilds a [`Network`] from the two tables (what downstream stages read).
-pub fn network_from_tables(neurons: &Table, edges: &Table) -> Result<Network> {
+/// The network of a connectivity artifact (what downstream stages read): the neurons table and
+/// the synapse columns of the edges table (not its block labels), in the compact rows.
+pub fn read_network(ctx: &Ctx, conn: &StageId) -> Result<Network> {
+    let neurons = ctx.read(conn, "neurons.parquet")?;
+    let path = ctx.input_path(conn, "edges.parquet")?;
+    let edges = read_parquet_columns(&path, &["source", "target", "weight_mantissa"])
+        .with_context(|| format!("{conn} edges.parquet"))?;
+    network_from_tables(&neurons, edges).with_context(|| format!("{conn}"))
+}
+
+/// Rebuilds a [`Network`] from the neurons table and the edges' `source`, `target` and
+/// `weight_mantissa` columns (consumed: the target and weight columns become the rows).
+pub fn network_from_tables(neurons: &Table, mut edges: Table) -> Result<Network> {
     let pop = neurons.strs("population")?;
     let n_exc = pop.iter().filter(|p| *p == "E").count();
     let n_inh = pop.len() - n_exc;
@@ -229,24 +237,22 @@ pub fn network_from_tables(neurons: &Table, edges: &Table) -> Result<Network> {
         Column::OptU8(d) => d[..n_exc].to_vec(),
         _ => bail!("neurons table: column `direction` must be nullable u8"),
     };
-    let (s, t) = (edges.u32s("source")?, edges.u32s("target")?);
-    let w = edges.ints("weight_mantissa")?;
-    let edges = s
-        .iter()
-        .zip(&t)
-        .zip(&w)
-        .map(|((&source, &target), &w)| Edge {
-            source,
-            target,
-            weight_mantissa: w as i16,
-        })
-        .collect();
-    Ok(Network {
-        n_exc,
-        n_inh,
-        exc_side,
-        inh_side,
-        direction,
-        edges,
-    })
+    let sources = match edges.take("source") {
+        Some(Column::U32(s)) => s,
+        _ => bail!("edges table: column `source` must be uint32"),
+    };
+    let targets = match edges.take("target") {
+        Some(Column::U32(t)) => t,
+        _ => bail!("edges table: column `target` must be uint32"),
+    };
+    let weights = match edges.take("weight_mantissa") {
+        Some(Column::I16(w)) => w,
+        _ => bail!("edges table: column `weight_mantissa` must be int16"),
+    };
+    let synapses = Synapses::from_sorted_columns(n_exc + n_inh, &sources, targets, weights)
+        .context("edges table")?;
+    drop(sources);
+    Ok(Network::new(
+        n_exc, n_inh, exc_side, inh_side, direction, synapses,
+    ))
 }

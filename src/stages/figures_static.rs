@@ -15,7 +15,7 @@
 use anyhow::{bail, Result};
 use serde_json::json;
 
-use super::connectivity::network_from_tables;
+use super::connectivity::read_network;
 use super::{kind, save_figure};
 use crate::config::{Config, Generator, Loaded, Net};
 use crate::figures::fig1::Fig1;
@@ -91,10 +91,7 @@ impl Stage for FiguresStaticStage {
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = connectivity();
-        let network = network_from_tables(
-            &ctx.read(&conn, "neurons.parquet")?,
-            &ctx.read(&conn, "edges.parquet")?,
-        )?;
+        let network = read_network(ctx, &conn)?;
         let cfg = ctx.config().clone();
         let protocol = protocol_params(&cfg, Net::Anisotropic);
         let pool = pool_params(&cfg, Net::Anisotropic);

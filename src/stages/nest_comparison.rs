@@ -16,7 +16,7 @@
 use anyhow::{Context, Result};
 use serde_json::json;
 
-use super::connectivity::network_from_tables;
+use super::connectivity::read_network;
 use super::{kind, save_figure};
 use crate::analysis::nest_comparison::engine::{self, Engine};
 use crate::analysis::nest_comparison::{run_all, stats, tables};
@@ -70,10 +70,7 @@ impl Stage for NestComparisonStage {
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = connectivity();
-        let paper = network_from_tables(
-            &ctx.read(&conn, "neurons.parquet")?,
-            &ctx.read(&conn, "edges.parquet")?,
-        )?;
+        let paper = read_network(ctx, &conn)?;
         let cfg = ctx.config().clone();
         let n_runs = 2 * cfg.nest.runs as u64;
         // The NEST engine's files live beside the artifacts while the stage runs, never in them.

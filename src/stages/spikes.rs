@@ -9,7 +9,7 @@
 use anyhow::Result;
 use serde_json::json;
 
-use super::connectivity::network_from_tables;
+use super::connectivity::read_network;
 use super::kind;
 use crate::config::{Loaded, Net};
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
@@ -82,10 +82,7 @@ impl Stage for SpikesStage {
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = self.connectivity();
-        let network = network_from_tables(
-            &ctx.read(&conn, "neurons.parquet")?,
-            &ctx.read(&conn, "edges.parquet")?,
-        )?;
+        let network = read_network(ctx, &conn)?;
         let out = simulate_protocol(ctx.config(), self.net, &network)?;
         ctx.write("spikes_exc.parquet", &spike_table(&out.exc_spikes))?;
         ctx.write("spikes_pool.parquet", &spike_table(&out.pool_spikes))?;

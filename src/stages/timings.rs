@@ -20,7 +20,7 @@ use std::time::Instant;
 use anyhow::Result;
 use serde_json::json;
 
-use super::connectivity::network_from_tables;
+use super::connectivity::read_network;
 use super::kind;
 use crate::config::{Loaded, Net};
 use crate::numbers::Numbers;
@@ -28,7 +28,7 @@ use crate::pipeline::{Ctx, Stage, StageId};
 use crate::report::paper::{PaperValues, SHIPPED};
 use crate::report::render::timings_markdown;
 use crate::sim::protocol::PreparedProtocol;
-use crate::sim::setup::{compartment, pool_params, protocol_params, ReservoirEdges};
+use crate::sim::setup::{compartment, pool_params, protocol_params, reservoir_of};
 use crate::table::{Column, Table};
 
 const REPEATS: u16 = 3;
@@ -76,12 +76,8 @@ impl Stage for TimingsStage {
         );
         for net in Net::ALL {
             let conn = StageId::for_net(kind::CONNECTIVITY, net);
-            let network = network_from_tables(
-                &ctx.read(&conn, "neurons.parquet")?,
-                &ctx.read(&conn, "edges.parquet")?,
-            )?;
-            let edges = ReservoirEdges::of(&network);
-            let reservoir = edges.reservoir();
+            let network = read_network(ctx, &conn)?;
+            let reservoir = reservoir_of(&network);
             let mut prepared = PreparedProtocol::new(
                 &reservoir,
                 &compartment(cfg.loihi.get(net)),

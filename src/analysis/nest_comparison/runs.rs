@@ -31,7 +31,7 @@ use crate::sim::nest::{
     PulsePacket, RunSpec,
 };
 use crate::sim::protocol::{patch_neurons, run_protocol, ProtocolParams};
-use crate::sim::setup::{compartment, ReservoirEdges};
+use crate::sim::setup::{compartment, reservoir_of};
 
 /// The two variations of Fig. 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -184,8 +184,7 @@ pub fn pulse_packet(cfg: &Config) -> PulsePacket {
 pub fn nest_edges(cfg: &Config, network: &Network) -> Vec<Edge> {
     let n = &cfg.nest;
     network
-        .edges
-        .iter()
+        .edges()
         .map(|e| Edge {
             source: e.source,
             target: e.target,
@@ -240,8 +239,7 @@ pub fn simulate_run_with(
     let steps = cfg.nest.loihi_steps as usize;
 
     let protocol = loihi_protocol(cfg, plan);
-    let edges = ReservoirEdges::of(network);
-    let reservoir = edges.reservoir();
+    let reservoir = reservoir_of(network);
     let out = run_protocol(
         &reservoir,
         &compartment(&cfg.loihi.anisotropic),
@@ -341,13 +339,7 @@ mod tests {
     #[test]
     fn nest_weights_follow_the_source_population() {
         let cfg = config();
-        let net = Network {
-            n_exc: 4,
-            n_inh: 1,
-            exc_side: 2,
-            inh_side: 1,
-            direction: vec![None; 4],
-            edges: vec![
+        let net = Network::from_edges(4, 1, 2, 1, vec![None; 4], vec![
                 crate::network::Edge {
                     source: 0,
                     target: 4,
@@ -358,8 +350,7 @@ mod tests {
                     target: 1,
                     weight_mantissa: -48,
                 },
-            ],
-        };
+            ]).unwrap();
         let e = nest_edges(&cfg, &net);
         assert_eq!(
             (e[0].weight_pa, e[1].weight_pa),

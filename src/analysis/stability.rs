@@ -88,6 +88,8 @@ pub fn analyse(cube: &SpikeCube, p: &StabilityParams) -> Result<StabilityResult>
         .collect::<Result<Vec<_>>>()?;
     let windows = WindowCounts::new(cube, p.trial_diff_window_steps);
     let differences = trial_differences(&windows);
+    // Twice the cube's size for a large network: gone before the PCA allocates its own.
+    drop(windows);
     let pair_means = differences.iter().map(|d| mean_sd(d).0).collect();
     let levene = vec![
         (

@@ -16,6 +16,8 @@ pub struct SweepFigure {
     x_label: String,
     /// x position and tick label of every point.
     xs: Vec<(f64, String)>,
+    /// x positions are log10 of the values (network size).
+    log_x: bool,
     panels: Vec<Panel>,
 }
 
@@ -39,41 +41,59 @@ impl SweepFigure {
         summary: &[SummaryRow],
         convention: Convention,
     ) -> SweepFigure {
-        let numeric_axis = sweep.axes.len() == 1
-            && sweep.axes[0]
-                .1
-                .iter()
-                .all(|v| v.is_integer() || v.is_float());
+        // The x axis is the one axis with more than one value (axes of one value, such as a
+        // size rule, are fixed for the whole sweep and go into the title); with several, the
+        // points are numbered.
+        let varying: Vec<usize> = (0..sweep.axes.len())
+            .filter(|&a| sweep.axes[a].1.len() > 1)
+            .collect();
+        let axis = match varying[..] {
+            [a] => Some(a),
+            [] if sweep.axes.len() == 1 => Some(0),
+            _ => None,
+        };
+        let numeric = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
+        let numeric_axis = axis.is_some_and(|a| sweep.axes[a].1.iter().all(|v| numeric(v).is_some()));
+        // Network size: neurons (E and I) on a log scale, as the size studies ask.
+        let size_axis = numeric_axis && axis.is_some_and(|a| sweep.axes[a].0 == "size.side");
+        let neurons = |side: f64| side * side + (side / 2.0).floor().powi(2);
         let xs: Vec<(f64, String)> = sweep
             .points
             .iter()
-            .map(|p| {
-                let v = &p.values[0].1;
-                let x = if numeric_axis {
-                    v.as_float()
-                        .or(v.as_integer().map(|i| i as f64))
-                        .unwrap_or(0.0)
-                } else {
-                    p.index as f64
-                };
-                let label = if sweep.axes.len() == 1 {
-                    crate::config::sweeps::show(v)
-                } else {
-                    format!("p{}", p.index)
-                };
-                (x, label)
+            .map(|p| match axis {
+                Some(a) => {
+                    let v = &p.values[a].1;
+                    if size_axis {
+                        let side = numeric(v).unwrap_or(0.0);
+                        (neurons(side).log10(), format!("{} ({side})", neurons(side)))
+                    } else if numeric_axis {
+                        (numeric(v).unwrap_or(0.0), crate::config::sweeps::show(v))
+                    } else {
+                        (p.index as f64, crate::config::sweeps::show(v))
+                    }
+                }
+                None => (p.index as f64, format!("p{}", p.index)),
             })
             .collect();
-        let x_label = if sweep.axes.len() == 1 {
-            sweep.axes[0].0.clone()
-        } else {
-            sweep
+        let x_label = match axis {
+            Some(a) if size_axis => format!(
+                "neurons, E + I (log scale; in brackets the E grid side, `{}`)",
+                sweep.axes[a].0
+            ),
+            Some(a) => sweep.axes[a].0.clone(),
+            None => sweep
                 .points
                 .iter()
                 .map(|p| format!("p{}: {}", p.index, p.label()))
                 .collect::<Vec<_>>()
-                .join("; ")
+                .join("; "),
         };
+        let fixed: Vec<String> = sweep
+            .axes
+            .iter()
+            .filter(|(_, values)| values.len() == 1 && sweep.axes.len() > 1)
+            .map(|(k, values)| format!("{k} = {}", crate::config::sweeps::show(&values[0])))
+            .collect();
         let mut names: Vec<&'static str> = rows.iter().map(|r| r.metric).collect();
         names.dedup();
         names.sort_by_key(|n| METRICS.iter().position(|m| m.name == *n));
@@ -130,15 +150,21 @@ impl SweepFigure {
                 })
             })
             .collect();
+        let fixed = if fixed.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", fixed.join(", "))
+        };
         SweepFigure {
             title: format!(
-                "Sweep `{}`: {} seeds per point ({} generator)",
+                "Sweep `{}`: {} seeds per point ({} generator){fixed}",
                 sweep.name,
                 sweep.def.seeds,
                 sweep.def.generator.as_str()
             ),
             x_label,
             xs,
+            log_x: size_axis,
             panels,
         }
     }
@@ -187,7 +213,11 @@ impl SweepFigure {
     {
         let xs: Vec<f64> = self.xs.iter().map(|x| x.0).collect();
         let (x0, x1) = finite_range(xs.iter().copied()).unwrap_or((0.0, 0.0));
-        let pad = ((x1 - x0) * 0.1).max(0.5);
+        let pad = if self.log_x {
+            ((x1 - x0) * 0.1).max(0.05)
+        } else {
+            ((x1 - x0) * 0.1).max(0.5)
+        };
         let all: Vec<f64> = p
             .series
             .iter()
@@ -267,7 +297,11 @@ impl SweepFigure {
                     c.stroke_width(2),
                 ))
                 .map_err(plot_err)?;
-            let jitter = (x1 - x0).max(1.0) * 0.015;
+            let jitter = if self.log_x {
+                (x1 - x0).max(0.1) * 0.015
+            } else {
+                (x1 - x0).max(1.0) * 0.015
+            };
             for (x, seeds) in xs.iter().zip(dots) {
                 let k = seeds.len().max(1) as f64;
                 chart

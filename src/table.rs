@@ -106,7 +106,11 @@ impl Column {
                 false,
                 Arc::new(UInt8Array::from(v[r.clone()].to_vec())),
             ),
-            Column::OptU8(v) => (DataType::UInt8, true, Arc::new(UInt8Array::from(v[r.clone()].to_vec()))),
+            Column::OptU8(v) => (
+                DataType::UInt8,
+                true,
+                Arc::new(UInt8Array::from(v[r.clone()].to_vec())),
+            ),
             Column::U16(v) => (
                 DataType::UInt16,
                 false,
@@ -481,9 +485,17 @@ fn read_selected(path: &Path, names: Option<&[&str]>) -> Result<(Table, Vec<(Str
         Some(names) => names
             .iter()
             .map(|n| {
-                schema
-                    .index_of(n)
-                    .map_err(|_| anyhow!("no column `{n}` (the file has {})", schema.fields().iter().map(|f| f.name().as_str()).collect::<Vec<_>>().join(", ")))
+                schema.index_of(n).map_err(|_| {
+                    anyhow!(
+                        "no column `{n}` (the file has {})",
+                        schema
+                            .fields()
+                            .iter()
+                            .map(|f| f.name().as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })
             })
             .collect::<Result<_>>()?,
     };

@@ -35,8 +35,6 @@ const MANT_MIN: i32 = -256;
 const MANT_MAX: i32 = 255;
 const EXP_MIN: i32 = -8;
 const EXP_MAX: i32 = 7;
-/// Windows per side of each of the pooling layer's two interleaved grids (2 · 6² = 72 pool neurons).
-const POOL_WINDOWS_PER_SIDE: u32 = 6;
 
 /// The mantissas of `ideal` (mantissas at exponent 0) at one common exponent: the exponent closest
 /// to 0 (0, −1, 1, −2, 2, …) at which every one is representable, non-zero where the ideal is,
@@ -113,17 +111,16 @@ impl Config {
         let rule = self.size.rule;
         let s0 = self.exc_side(net);
         let s = side as f64 / s0 as f64;
-        if !side.is_multiple_of(POOL_WINDOWS_PER_SIDE) {
+        // The pool keeps its number of neurons: the windows grow with the side.
+        let window = w0 as f64 * s;
+        if window.fract() != 0.0 || window < 1.0 || !s0.is_multiple_of(w0.max(1)) {
             return Err(format!(
-                "the pooling layer keeps 2 · {POOL_WINDOWS_PER_SIDE}² = 72 pool neurons, so the side must be a multiple of {POOL_WINDOWS_PER_SIDE}"
+                "the pooling layer keeps its {} pool neurons ({} windows per side) only if the window {w0} · {side} / {s0} = {window} is a whole number",
+                2 * (s0 / w0.max(1)).pow(2),
+                s0 / w0.max(1)
             ));
         }
-        if !(s0 / POOL_WINDOWS_PER_SIDE == w0 && s0.is_multiple_of(POOL_WINDOWS_PER_SIDE)) {
-            return Err(format!(
-                "the stated pool window {w0} does not give {POOL_WINDOWS_PER_SIDE} windows per side on the stated {s0} × {s0} grid"
-            ));
-        }
-        let window = side / POOL_WINDOWS_PER_SIDE;
+        let window = window as u32;
         let (inh0, n_exc0, n_inh0) = match net {
             Net::Anisotropic => {
                 let a = &self.network.anisotropic;
@@ -532,7 +529,10 @@ mod rule_tests {
     fn sides_that_cannot_hold_the_model_are_named() {
         let e = config(&[("side = 0 ", "side = 50 ")]).unwrap_err();
         assert!(
-            e.contains("`size.side`: 50") && e.contains("multiple of 6"),
+            e.contains("`size.side`: 50")
+                && e.contains(
+                    "72 pool neurons (6 windows per side) only if the window 10 · 50 / 60"
+                ),
             "{e}"
         );
         let e = config(&[

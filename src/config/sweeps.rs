@@ -290,10 +290,12 @@ fn build_sweep(
             fail(&at, format!("`{key}` is not a key of the config"));
             continue;
         };
-        if current.is_table() || current.is_array() {
+        // A list-valued key can be swept to a scalar its section accepts instead (e.g.
+        // `readout.trajectories = "synthetic"`); every point's config is validated below.
+        if current.is_table() {
             fail(
                 &at,
-                format!("`{key}` is not a number or string; only those can be swept"),
+                format!("`{key}` is a table; only numbers and strings can be swept"),
             );
             continue;
         }

@@ -53,7 +53,8 @@ impl SweepFigure {
             _ => None,
         };
         let numeric = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
-        let numeric_axis = axis.is_some_and(|a| sweep.axes[a].1.iter().all(|v| numeric(v).is_some()));
+        let numeric_axis =
+            axis.is_some_and(|a| sweep.axes[a].1.iter().all(|v| numeric(v).is_some()));
         // Network size: neurons (E and I) on a log scale, as the size studies ask.
         let size_axis = numeric_axis && axis.is_some_and(|a| sweep.axes[a].0 == "size.side");
         let neurons = |side: f64| side * side + (side / 2.0).floor().powi(2);

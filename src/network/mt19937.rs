@@ -281,7 +281,14 @@ pub fn polar_value(r2: f64, x: f64) -> f64 {
 mod tests {
     #[test]
     fn choice01_ones_are_the_ones_of_choice01() {
-        for (seed, p) in [(2u32, 0.035), (7, 0.5), (11, 1e-9), (3, 1.0), (5, 0.0), (9, 0.999999)] {
+        for (seed, p) in [
+            (2u32, 0.035),
+            (7, 0.5),
+            (11, 1e-9),
+            (3, 1.0),
+            (5, 0.0),
+            (9, 0.999999),
+        ] {
             let mut a = Mt19937::new(seed);
             let mut b = Mt19937::new(seed);
             let row = a.choice01(p, 5000).unwrap();

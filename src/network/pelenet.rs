@@ -372,23 +372,30 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
     // For source s: its two projections and the mantissa of its synapses.
     let plan = |s: usize| -> [(&Projection, usize, usize, i16); 2] {
         if s < n_exc {
-            [(&ee, s, 0, p.weight_exc_mant), (&ei, s, n_exc, p.weight_exc_mant)]
+            [
+                (&ee, s, 0, p.weight_exc_mant),
+                (&ei, s, n_exc, p.weight_exc_mant),
+            ]
         } else {
             let i = s - n_exc;
-            [(&ie, i, 0, p.weight_inh_mant), (&ii, i, n_exc, p.weight_inh_mant)]
+            [
+                (&ie, i, 0, p.weight_inh_mant),
+                (&ii, i, n_exc, p.weight_inh_mant),
+            ]
         }
     };
-    let draw_batch = |drawer: &mut TargetDrawer, range: std::ops::Range<usize>| -> Vec<[Vec<Draw>; 2]> {
-        range
-            .map(|s| {
-                plan(s).map(|(proj, _, _, _)| {
-                    let mut raw = Vec::new();
-                    drawer.draw_raw(proj, &mut raw);
-                    raw
+    let draw_batch =
+        |drawer: &mut TargetDrawer, range: std::ops::Range<usize>| -> Vec<[Vec<Draw>; 2]> {
+            range
+                .map(|s| {
+                    plan(s).map(|(proj, _, _, _)| {
+                        let mut raw = Vec::new();
+                        drawer.draw_raw(proj, &mut raw);
+                        raw
+                    })
                 })
-            })
-            .collect()
-    };
+                .collect()
+        };
     let rows_of = |start: usize, raws: &[[Vec<Draw>; 2]]| -> Vec<[Vec<i64>; 2]> {
         raws.par_iter()
             .enumerate()
@@ -482,7 +489,11 @@ pub fn generate_random(p: &PelenetRandomParams) -> Result<Network> {
         rng.choice01_ones(p.p_conn, n - 1, &mut ones)?;
         for &j in &ones {
             // np.insert(row, target, 0): entries at j ≥ target move one column right.
-            let source = if (j as usize) < target { j as usize } else { j as usize + 1 };
+            let source = if (j as usize) < target {
+                j as usize
+            } else {
+                j as usize + 1
+            };
             row_sources.push(source as u32);
             out_degree[source] += 1;
         }

@@ -150,7 +150,10 @@ impl Synapses {
             );
         }
         for &s in sources {
-            anyhow::ensure!((s as usize) < n_neurons, "synapse source {s} is not a neuron id (0..{n_neurons})");
+            anyhow::ensure!(
+                (s as usize) < n_neurons,
+                "synapse source {s} is not a neuron id (0..{n_neurons})"
+            );
             offsets[s as usize + 1] += 1;
         }
         for i in 0..n_neurons {
@@ -167,9 +170,11 @@ impl Synapses {
     /// increasing (the caller's construction guarantees it; debug builds check).
     pub fn from_offsets(offsets: Vec<u64>, targets: Vec<u32>, weights: Vec<i16>) -> Synapses {
         debug_assert_eq!(offsets.last().copied(), Some(targets.len() as u64));
-        debug_assert!(offsets.windows(2).all(|w| targets[w[0] as usize..w[1] as usize]
+        debug_assert!(offsets
             .windows(2)
-            .all(|t| t[0] < t[1])));
+            .all(|w| targets[w[0] as usize..w[1] as usize]
+                .windows(2)
+                .all(|t| t[0] < t[1])));
         Synapses {
             offsets,
             targets,
@@ -295,7 +300,14 @@ impl Network {
         for e in edges {
             b.push(e)?;
         }
-        Ok(Network::new(n_exc, n_inh, exc_side, inh_side, direction, b.finish(n_exc + n_inh)?))
+        Ok(Network::new(
+            n_exc,
+            n_inh,
+            exc_side,
+            inh_side,
+            direction,
+            b.finish(n_exc + n_inh)?,
+        ))
     }
 
     /// Every synapse, in (source, target) order.

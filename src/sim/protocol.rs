@@ -245,7 +245,10 @@ fn merged_rows(
         }
         row_start.push(t.len());
     }
-    ensure!(next.peek().is_none(), "internal: a pool synapse has a source beyond the neurons");
+    ensure!(
+        next.peek().is_none(),
+        "internal: a pool synapse has a source beyond the neurons"
+    );
     SynapseStore::from_sorted_rows(n_total, row_start, t, w)
 }
 

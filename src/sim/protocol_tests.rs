@@ -70,7 +70,10 @@ fn self_sustaining() -> (
 #[test]
 fn reset_window_silences_an_active_network_and_zeroes_state() {
     let (edges, r, params, protocol) = self_sustaining();
-    let reservoir = Reservoir { edges: Edges::Triples(&edges), ..r };
+    let reservoir = Reservoir {
+        edges: Edges::Triples(&edges),
+        ..r
+    };
     let pool = PoolParams {
         grid_side: 10,
         window: 10,
@@ -137,7 +140,10 @@ fn a_trial_equals_a_plain_simulation_of_its_input() {
     // With the reset, block k on any simulator = a fresh run with the generators fired at
     // input_step − 1, cut to the recorded window.
     let (edges, r, params, protocol) = self_sustaining();
-    let reservoir = Reservoir { edges: Edges::Triples(&edges), ..r };
+    let reservoir = Reservoir {
+        edges: Edges::Triples(&edges),
+        ..r
+    };
     let out = run_protocol(&reservoir, &params, None, &protocol).unwrap();
     let omitted = omitted_neurons(&protocol, 10).unwrap();
     for (k, omitted_k) in omitted.iter().enumerate() {

@@ -80,6 +80,13 @@ impl Workspace {
         all.extend_from_slice(edit);
         let ws = Workspace::with_ensemble_in(dir, 0, &all);
         let text = std::fs::read_to_string(ws.config()).unwrap();
+        // The size and duration sweeps scale the network the config states; from a 30 × 30 one
+        // with four times the paper's p, their largest points have no valid weights, and every
+        // sweep point is validated on load. A small workspace does not need them.
+        let text = match text.find(SIZE_SWEEPS) {
+            Some(i) => text[..i].to_string(),
+            None => text,
+        };
         ws.write_config(&format!("{text}{TINY_SWEEP}"));
         ws
     }
@@ -143,6 +150,9 @@ impl Workspace {
             .0
     }
 }
+
+/// Where `pipeline.toml`'s size and duration sweeps begin (a small workspace leaves them out).
+pub const SIZE_SWEEPS: &str = "# Network size and movement length";
 
 /// The sweep of [`Workspace::small`].
 pub const TINY_SWEEP: &str = r#"

@@ -339,7 +339,13 @@ mod tests {
     #[test]
     fn nest_weights_follow_the_source_population() {
         let cfg = config();
-        let net = Network::from_edges(4, 1, 2, 1, vec![None; 4], vec![
+        let net = Network::from_edges(
+            4,
+            1,
+            2,
+            1,
+            vec![None; 4],
+            vec![
                 crate::network::Edge {
                     source: 0,
                     target: 4,
@@ -350,7 +356,9 @@ mod tests {
                     target: 1,
                     weight_mantissa: -48,
                 },
-            ]).unwrap();
+            ],
+        )
+        .unwrap();
         let e = nest_edges(&cfg, &net);
         assert_eq!(
             (e[0].weight_pa, e[1].weight_pa),

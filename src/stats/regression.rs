@@ -9,11 +9,13 @@ use faer::{Mat, MatRef};
 
 mod batched;
 mod coord_descent;
-pub use batched::{elastic_net_residual_many, LANES as ELASTIC_NET_LANES};
+mod sparse;
+pub use batched::{elastic_net_residual_many, elastic_net_sparse_many, LANES as ELASTIC_NET_LANES};
 pub use coord_descent::{
-    elastic_net_gram, elastic_net_naive, elastic_net_residual, gram_and_xty, ElasticNetFit,
-    ElasticNetOptions,
+    elastic_net_gram, elastic_net_naive, elastic_net_residual, elastic_net_residual_sparse,
+    gram_and_xty, ElasticNetFit, ElasticNetOptions,
 };
+pub use sparse::SparseDesign;
 
 fn check_shapes(x: MatRef<'_, f64>, y: &[f64]) -> anyhow::Result<()> {
     if x.nrows() != y.len() {
@@ -67,6 +69,20 @@ pub fn fit_regularized_many(
             .collect();
     }
     elastic_net_residual_many(x, ys, opts)
+}
+
+/// [`fit_regularized_many`] on a sparse design: the same results as on the dense design it
+/// stands for. L1_wt = 0 is statsmodels' ridge, an SVD of the dense X, which is then built (the
+/// one case that needs it).
+pub fn fit_regularized_sparse_many(
+    x: &SparseDesign,
+    ys: MatRef<'_, f64>,
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<Vec<ElasticNetFit>> {
+    if opts.l1_wt == 0.0 {
+        return fit_regularized_many(x.to_dense().as_ref(), ys, opts);
+    }
+    elastic_net_sparse_many(x, ys, opts)
 }
 
 /// statsmodels `_fit_ridge(alpha)`: thin SVD X = U S Vᵀ; scalar α: β = V·diag(s/(s² + nα))·Uᵀy;

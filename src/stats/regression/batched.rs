@@ -5,8 +5,10 @@
 //! [`LANES`] (one SIMD register of f64), so each read of a column serves a whole group:
 //! * the residuals of a group are stored row-major (`r[i]` holds row i of all its targets), and
 //!   the dot x_kᵀ(r + x_kβ_k) and the update r −= x_k·Δβ_k are vector operations across targets;
-//! * X is kept without its zeros ([`SparseColumns`]): a zero x_ik adds an exact zero to the dot
-//!   and leaves r_i unchanged, so skipping it changes no bit (at most the sign of a zero);
+//! * X is kept without its zeros ([`SparseDesign`], as f64 values or as byte codes of a small
+//!   table; [`elastic_net_sparse_many`] takes one built without a dense X): a zero x_ik adds an
+//!   exact zero to the dot and leaves r_i unchanged, so skipping it changes no bit (at most the
+//!   sign of a zero);
 //! * the non-zeros of a column are split by row class i mod 4 and summed in row order within
 //!   each class, the four partial sums combined as `dot` does: each target's x_kᵀ(…) is the
 //!   per-target path's, bit for bit;
@@ -24,8 +26,10 @@
 //! instruction set gives the same bits.
 
 use super::coord_descent::{
-    column, coordinate_update, dot, elastic_net_residual, ElasticNetFit, ElasticNetOptions,
+    column, coordinate_update, elastic_net_residual, elastic_net_residual_sparse, ElasticNetFit,
+    ElasticNetOptions,
 };
+use super::sparse::{SparseDesign, Values};
 use faer::MatRef;
 use rayon::prelude::*;
 
@@ -41,52 +45,47 @@ impl Lanes {
     const ZERO: Lanes = Lanes([0.0; LANES]);
 }
 
-/// The non-zeros of X, column by column, in the order the per-target `dot` sums them: for
-/// column k, `rows`/`values[segments[k][l]..segments[k][l + 1]]` are the non-zeros of row class
-/// l (rows i < 4·⌊n/4⌋ with i mod 4 = l, increasing) for l = 0..4, then (l = 4) those of the last
-/// n mod 4 rows.
-struct SparseColumns {
-    segments: Vec<[usize; 6]>,
-    rows: Vec<u32>,
-    values: Vec<f64>,
+/// How a kernel reads a stored value: the f64 itself, or a byte code through its table.
+trait Decode: Copy + Sync {
+    type Stored: Copy + Sync;
+    fn value(self, s: Self::Stored) -> f64;
 }
 
-impl SparseColumns {
-    fn new(x: MatRef<'_, f64>) -> SparseColumns {
-        let n = x.nrows();
-        let body = n / 4 * 4;
-        let mut segments = Vec::with_capacity(x.ncols());
-        let (mut rows, mut values) = (Vec::new(), Vec::new());
-        for k in 0..x.ncols() {
-            let col = column(x, k);
-            let mut seg = [0usize; 6];
-            for l in 0..5 {
-                seg[l] = rows.len();
-                let range = if l < 4 {
-                    (l..body).step_by(4)
-                } else {
-                    (body..n).step_by(1)
-                };
-                for i in range {
-                    if col[i] != 0.0 {
-                        rows.push(i as u32);
-                        values.push(col[i]);
-                    }
-                }
-            }
-            seg[5] = rows.len();
-            segments.push(seg);
-        }
-        SparseColumns {
-            segments,
-            rows,
-            values,
-        }
-    }
+#[derive(Clone, Copy)]
+struct Real;
 
-    fn entries(&self, k: usize, l: usize) -> (&[u32], &[f64]) {
+impl Decode for Real {
+    type Stored = f64;
+    #[inline(always)]
+    fn value(self, s: f64) -> f64 {
+        s
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Table<'a>(&'a [f64; 256]);
+
+impl Decode for Table<'_> {
+    type Stored = u8;
+    #[inline(always)]
+    fn value(self, s: u8) -> f64 {
+        self.0[usize::from(s)]
+    }
+}
+
+/// A [`SparseDesign`]'s index and stored values, as the kernels read them.
+struct SparseColumns<'a, D: Decode> {
+    segments: &'a [[usize; 6]],
+    rows: &'a [u32],
+    stored: &'a [D::Stored],
+    decode: D,
+}
+
+impl<D: Decode> SparseColumns<'_, D> {
+    #[inline(always)]
+    fn entries(&self, k: usize, l: usize) -> (&[u32], &[D::Stored]) {
         let (a, b) = (self.segments[k][l], self.segments[k][l + 1]);
-        (&self.rows[a..b], &self.values[a..b])
+        (&self.rows[a..b], &self.stored[a..b])
     }
 }
 
@@ -94,11 +93,17 @@ impl SparseColumns {
 /// lock-step, so the additions pipeline), each in row order, then `(a0 + a1) + (a2 + a3) + tail`
 /// as in `dot`. The tail starts at −0.0 like `Iterator::sum`.
 #[inline(always)]
-fn partial_residual_dot(cols: &SparseColumns, k: usize, r: &[Lanes], b: Lanes) -> Lanes {
-    let classes: [(&[u32], &[f64]); 4] = std::array::from_fn(|l| cols.entries(k, l));
+fn partial_residual_dot<D: Decode>(
+    cols: &SparseColumns<'_, D>,
+    k: usize,
+    r: &[Lanes],
+    b: Lanes,
+) -> Lanes {
+    let classes: [(&[u32], &[D::Stored]); 4] = std::array::from_fn(|l| cols.entries(k, l));
     let common = classes.iter().map(|c| c.0.len()).min().unwrap_or(0);
     let mut acc = [Lanes::ZERO; 4];
-    let term = |a: &mut Lanes, i: u32, x: f64| {
+    let term = |a: &mut Lanes, i: u32, x: D::Stored| {
+        let x = cols.decode.value(x);
         let ri = &r[i as usize].0;
         for t in 0..LANES {
             a.0[t] += x * (ri[t] + x * b.0[t]);
@@ -128,18 +133,19 @@ fn partial_residual_dot(cols: &SparseColumns, k: usize, r: &[Lanes], b: Lanes) -
 
 /// r −= x_k·delta and fresh −= x_k·beta on the non-zeros of column k (every row class).
 #[inline(always)]
-fn update_residuals(
-    cols: &SparseColumns,
+fn update_residuals<D: Decode>(
+    cols: &SparseColumns<'_, D>,
     k: usize,
     r: &mut [Lanes],
     delta: Lanes,
     fresh: Option<(&mut [Lanes], Lanes)>,
 ) {
     let (a, b) = (cols.segments[k][0], cols.segments[k][5]);
-    let (rows, values) = (&cols.rows[a..b], &cols.values[a..b]);
+    let (rows, values) = (&cols.rows[a..b], &cols.stored[a..b]);
     match fresh {
         Some((fresh, beta)) => {
             for (&i, &x) in rows.iter().zip(values) {
+                let x = cols.decode.value(x);
                 let (ri, fi) = (&mut r[i as usize].0, &mut fresh[i as usize].0);
                 for t in 0..LANES {
                     ri[t] -= x * delta.0[t];
@@ -149,6 +155,7 @@ fn update_residuals(
         }
         None => {
             for (&i, &x) in rows.iter().zip(values) {
+                let x = cols.decode.value(x);
                 let ri = &mut r[i as usize].0;
                 for t in 0..LANES {
                     ri[t] -= x * delta.0[t];
@@ -169,8 +176,8 @@ struct GroupFit {
 }
 
 /// The data every group reads.
-struct Shared<'a> {
-    cols: &'a SparseColumns,
+struct Shared<'a, D: Decode> {
+    cols: SparseColumns<'a, D>,
     xtx: &'a [f64],
     nobs: f64,
     opts: &'a ElasticNetOptions,
@@ -179,7 +186,7 @@ struct Shared<'a> {
 /// Coordinate descent for the `width` ≤ 8 targets of `y` (row-major lanes): statsmodels'
 /// sweep loop of `coord_descent::coordinate_descent`, lane by lane.
 #[inline(always)]
-fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
+fn run_group_generic<D: Decode>(s: &Shared<'_, D>, y: &[Lanes], width: usize) -> GroupFit {
     let p = s.xtx.len();
     let opts = s.opts;
     let real: u8 = if width == LANES {
@@ -216,7 +223,7 @@ fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
             if active == 0 {
                 continue;
             }
-            let xr = partial_residual_dot(s.cols, k, &r, beta[k]);
+            let xr = partial_residual_dot(&s.cols, k, &r, beta[k]);
             let mut delta = Lanes::ZERO;
             let mut kept = Lanes::ZERO;
             let (mut any_delta, mut any_kept) = (false, false);
@@ -246,7 +253,7 @@ fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
             }
             let fresh = (any_kept && !last).then_some((&mut fresh[..], kept));
             if any_delta || fresh.is_some() {
-                update_residuals(s.cols, k, &mut r, delta, fresh);
+                update_residuals(&s.cols, k, &mut r, delta, fresh);
             }
         }
         // A non-finite residual would have met zeros of X that the sparse dot skips.
@@ -280,9 +287,17 @@ fn run_group_generic(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit {
 }
 
 crate::simd::simd_variants! {
-    /// [`run_group_generic`] for the widest instruction set this CPU has.
-    fn run_group(s: &Shared<'_>, y: &[Lanes], width: usize) -> GroupFit = run_group_generic;
+    /// [`run_group_generic`] on f64 values for the widest instruction set this CPU has.
+    fn run_group(s: &Shared<'_, Real>, y: &[Lanes], width: usize) -> GroupFit = run_group_generic;
     portable run_group_portable, avx2 run_group_avx2, avx512 run_group_avx512 ["avx512f"]
+}
+
+crate::simd::simd_variants! {
+    /// [`run_group_generic`] on coded values for the widest instruction set this CPU has.
+    fn run_group_coded(s: &Shared<'_, Table<'_>>, y: &[Lanes], width: usize) -> GroupFit =
+        run_group_generic;
+    portable run_group_coded_portable, avx2 run_group_coded_avx2,
+    avx512 run_group_coded_avx512 ["avx512f"]
 }
 
 /// [`elastic_net_residual`] for every column of `ys` (one target each): the same coefficients,
@@ -304,12 +319,8 @@ pub fn elastic_net_residual_many(
     if ys.ncols() == 0 {
         return Ok(Vec::new());
     }
-    let target = |t: usize| (0..ys.nrows()).map(|i| ys[(i, t)]).collect::<Vec<f64>>();
-    super::check_shapes(x, &target(0))?;
+    super::check_shapes(x, &target(ys, 0))?;
     opts.validate(x.ncols())?;
-    if x.nrows() > u32::MAX as usize {
-        anyhow::bail!("elastic net: more than 2³² rows");
-    }
     let owned;
     let x = if x.row_stride() == 1 {
         x
@@ -321,41 +332,111 @@ pub fn elastic_net_residual_many(
     if !finite_x {
         // Non-finite X: the per-target path for everything (module docs).
         return (0..ys.ncols())
-            .map(|t| elastic_net_residual(x, &target(t), opts))
+            .map(|t| elastic_net_residual(x, &target(ys, t), opts))
             .collect();
     }
-    let cols = SparseColumns::new(x);
-    let xtx: Vec<f64> = (0..x.ncols())
-        .map(|k| dot(column(x, k), column(x, k)))
-        .collect();
-    let shared = Shared {
-        cols: &cols,
-        xtx: &xtx,
-        nobs: x.nrows() as f64,
-        opts,
-    };
+    let design = SparseDesign::from_dense(x)?;
+    run_many(&design, ys, opts, |y| elastic_net_residual(x, y, opts))
+}
+
+/// [`elastic_net_residual_many`] on a sparse design (which holds finite values only): the same
+/// results as on the dense design it stands for, bit for bit.
+pub fn elastic_net_sparse_many(
+    x: &SparseDesign,
+    ys: MatRef<'_, f64>,
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<Vec<ElasticNetFit>> {
+    if x.nrows() != ys.nrows() {
+        anyhow::bail!(
+            "regression: X has {} rows but the targets have {}",
+            x.nrows(),
+            ys.nrows()
+        );
+    }
+    if x.nrows() == 0 || x.ncols() == 0 {
+        anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
+    }
+    if ys.ncols() == 0 {
+        return Ok(Vec::new());
+    }
+    opts.validate(x.ncols())?;
+    run_many(x, ys, opts, |y| elastic_net_residual_sparse(x, y, opts))
+}
+
+fn target(ys: MatRef<'_, f64>, t: usize) -> Vec<f64> {
+    (0..ys.nrows()).map(|i| ys[(i, t)]).collect()
+}
+
+/// The groups of targets on the kernel for the design's value storage; `per_target` refits a
+/// target that met a non-finite value.
+fn run_many(
+    design: &SparseDesign,
+    ys: MatRef<'_, f64>,
+    opts: &ElasticNetOptions,
+    per_target: impl Fn(&[f64]) -> anyhow::Result<ElasticNetFit>,
+) -> anyhow::Result<Vec<ElasticNetFit>> {
     let n_groups = ys.ncols().div_ceil(LANES);
-    let groups: Vec<(GroupFit, usize)> = (0..n_groups)
-        .into_par_iter()
-        .map(|g| {
-            let width = LANES.min(ys.ncols() - g * LANES);
-            let y: Vec<Lanes> = (0..ys.nrows())
-                .map(|i| {
-                    let mut row = Lanes::ZERO;
-                    for t in 0..width {
-                        row.0[t] = ys[(i, g * LANES + t)];
-                    }
-                    row
+    let lanes_of = |g: usize| {
+        let width = LANES.min(ys.ncols() - g * LANES);
+        let y: Vec<Lanes> = (0..ys.nrows())
+            .map(|i| {
+                let mut row = Lanes::ZERO;
+                for t in 0..width {
+                    row.0[t] = ys[(i, g * LANES + t)];
+                }
+                row
+            })
+            .collect();
+        (y, width)
+    };
+    let nobs = design.nrows() as f64;
+    let groups: Vec<(GroupFit, usize)> = match &design.values {
+        Values::Real(values) => {
+            let shared = Shared {
+                cols: SparseColumns {
+                    segments: &design.segments,
+                    rows: &design.rows,
+                    stored: values,
+                    decode: Real,
+                },
+                xtx: &design.xtx,
+                nobs,
+                opts,
+            };
+            (0..n_groups)
+                .into_par_iter()
+                .map(|g| {
+                    let (y, width) = lanes_of(g);
+                    (run_group(&shared, &y, width), width)
                 })
-                .collect();
-            (run_group(&shared, &y, width), width)
-        })
-        .collect();
+                .collect()
+        }
+        Values::Coded { codes, table } => {
+            let shared = Shared {
+                cols: SparseColumns {
+                    segments: &design.segments,
+                    rows: &design.rows,
+                    stored: codes,
+                    decode: Table(table),
+                },
+                xtx: &design.xtx,
+                nobs,
+                opts,
+            };
+            (0..n_groups)
+                .into_par_iter()
+                .map(|g| {
+                    let (y, width) = lanes_of(g);
+                    (run_group_coded(&shared, &y, width), width)
+                })
+                .collect()
+        }
+    };
     let mut fits = Vec::with_capacity(ys.ncols());
     for (g, (fit, width)) in groups.iter().enumerate() {
         for t in 0..*width {
             if fit.tainted & (1 << t) != 0 {
-                fits.push(elastic_net_residual(x, &target(g * LANES + t), opts)?);
+                fits.push(per_target(&target(ys, g * LANES + t))?);
                 continue;
             }
             let params = fit
@@ -385,8 +466,9 @@ mod isa_tests {
     use super::*;
     use faer::Mat;
 
-    /// The group kernel gives the same bits on every instruction set this CPU has (the dispatcher
-    /// may pick any of them on another machine).
+    /// The group kernels give the same bits on every instruction set this CPU has (the
+    /// dispatcher may pick any of them on another machine), and the coded kernel the same bits
+    /// as the f64 one.
     #[test]
     fn group_kernels_agree_bit_for_bit_on_every_instruction_set_this_cpu_has() {
         let (n, p) = (203, 37);
@@ -398,25 +480,52 @@ mod isa_tests {
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         // Sparse binned-count-like columns, one of them all zero.
-        let x = Mat::from_fn(n, p, |_, k| {
+        let codes = Mat::from_fn(n, p, |_, k| {
             let v = next();
             if k == 5 || v < 0.6 {
-                0.0
+                0u8
             } else {
-                (v * 10.0).floor() / 10.0
+                (v * 10.0).floor() as u8
             }
         });
+        let table: Vec<f64> = (0..=10).map(|c| c as f64 / 10.0).collect();
+        let x = Mat::from_fn(n, p, |i, k| table[usize::from(codes[(i, k)])]);
         let y: Vec<Lanes> = (0..n)
             .map(|_| Lanes(std::array::from_fn(|_| next() * 4.0 - 2.0)))
             .collect();
-        let cols = SparseColumns::new(x.as_ref());
-        let xtx: Vec<f64> = (0..p)
-            .map(|k| dot(column(x.as_ref(), k), column(x.as_ref(), k)))
-            .collect();
+        let real = SparseDesign::from_dense(x.as_ref()).unwrap();
+        let coded = SparseDesign::from_codes(n, p, &table, |k, buf| {
+            for (i, b) in buf.iter_mut().enumerate() {
+                *b = codes[(i, k)];
+            }
+        })
+        .unwrap();
         let opts = ElasticNetOptions::statsmodels(0.001, 0.05, p);
+        let Values::Real(values) = &real.values else {
+            unreachable!("from_dense stores f64")
+        };
+        let Values::Coded { codes, table } = &coded.values else {
+            unreachable!("from_codes stores codes")
+        };
         let shared = Shared {
-            cols: &cols,
-            xtx: &xtx,
+            cols: SparseColumns {
+                segments: &real.segments,
+                rows: &real.rows,
+                stored: values,
+                decode: Real,
+            },
+            xtx: &real.xtx,
+            nobs: n as f64,
+            opts: &opts,
+        };
+        let shared_coded = Shared {
+            cols: SparseColumns {
+                segments: &coded.segments,
+                rows: &coded.rows,
+                stored: codes,
+                decode: Table(table),
+            },
+            xtx: &coded.xtx,
             nobs: n as f64,
             opts: &opts,
         };
@@ -428,17 +537,34 @@ mod isa_tests {
             let portable = bits(run_group_portable(&shared, &y, width));
             assert!(portable.0.iter().any(|&b| f64::from_bits(b) != 0.0));
             assert_eq!(bits(run_group(&shared, &y, width)), portable);
+            assert_eq!(bits(run_group_coded(&shared_coded, &y, width)), portable);
+            assert_eq!(
+                bits(run_group_coded_portable(&shared_coded, &y, width)),
+                portable
+            );
             #[cfg(target_arch = "x86_64")]
             {
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2 (checked on the line above).
-                    let avx2 = unsafe { run_group_avx2(&shared, &y, width) };
+                    let (avx2, coded) = unsafe {
+                        (
+                            run_group_avx2(&shared, &y, width),
+                            run_group_coded_avx2(&shared_coded, &y, width),
+                        )
+                    };
                     assert_eq!(bits(avx2), portable, "AVX2, width {width}");
+                    assert_eq!(bits(coded), portable, "AVX2 coded, width {width}");
                 }
                 if std::arch::is_x86_feature_detected!("avx512f") {
                     // SAFETY: the CPU supports AVX-512F (checked on the line above).
-                    let avx512 = unsafe { run_group_avx512(&shared, &y, width) };
+                    let (avx512, coded) = unsafe {
+                        (
+                            run_group_avx512(&shared, &y, width),
+                            run_group_coded_avx512(&shared_coded, &y, width),
+                        )
+                    };
                     assert_eq!(bits(avx512), portable, "AVX-512, width {width}");
+                    assert_eq!(bits(coded), portable, "AVX-512 coded, width {width}");
                 }
             }
         }

@@ -9,6 +9,7 @@
 //! * [`elastic_net_naive`]: statsmodels' literal form, O(n·p) per coordinate (reference).
 
 use super::check_shapes;
+use super::sparse::SparseDesign;
 use faer::linalg::matmul::{matmul, triangular};
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -178,20 +179,47 @@ pub(super) fn column(x: MatRef<'_, f64>, k: usize) -> &[f64] {
         .as_slice()
 }
 
-struct Residual<'a> {
-    x: MatRef<'a, f64>,
-    y: &'a [f64],
-    r: Vec<f64>,
+/// Where the residual form reads column k of X: a dense matrix's column itself, or a sparse
+/// design's column written out with its zeros into `scratch` (the same values, so the same
+/// arithmetic).
+pub(super) trait ColumnSource {
+    fn column_of<'a>(&'a self, k: usize, scratch: &'a mut [f64]) -> &'a [f64];
 }
 
-impl PartialResidual for Residual<'_> {
+impl ColumnSource for MatRef<'_, f64> {
+    #[inline(always)]
+    fn column_of<'a>(&'a self, k: usize, _scratch: &'a mut [f64]) -> &'a [f64] {
+        column(*self, k)
+    }
+}
+
+impl ColumnSource for SparseDesign {
+    fn column_of<'a>(&'a self, k: usize, scratch: &'a mut [f64]) -> &'a [f64] {
+        self.densify_column(k, scratch);
+        scratch
+    }
+}
+
+struct Residual<'a, X: ColumnSource> {
+    x: &'a X,
+    y: &'a [f64],
+    r: Vec<f64>,
+    /// Column buffer of a sparse X (empty for a dense one).
+    scratch: Vec<f64>,
+}
+
+impl<X: ColumnSource> PartialResidual for Residual<'_, X> {
     fn sweep_start(&mut self, beta: &[f64]) {
         // Recompute r = y − Xβ from scratch (column by column in a fixed order, skipping zero
         // coefficients): bounds the drift of the running updates to one sweep.
         self.r.copy_from_slice(self.y);
         for (j, &b) in beta.iter().enumerate() {
             if b != 0.0 {
-                for (ri, xi) in self.r.iter_mut().zip(column(self.x, j)) {
+                for (ri, xi) in self
+                    .r
+                    .iter_mut()
+                    .zip(self.x.column_of(j, &mut self.scratch))
+                {
                     *ri -= xi * b;
                 }
             }
@@ -201,7 +229,7 @@ impl PartialResidual for Residual<'_> {
     fn xr(&mut self, k: usize, beta: &[f64]) -> f64 {
         // x_kᵀ(r + x_k β_k) = x_kᵀ(y − X₋ₖβ₋ₖ), element by element like statsmodels' y − offset.
         let bk = beta[k];
-        let xk = column(self.x, k);
+        let xk = self.x.column_of(k, &mut self.scratch);
         let mut acc = [0.0f64; 4];
         let (xc, rc) = (xk.chunks_exact(4), self.r.chunks_exact(4));
         let tail: f64 = xc
@@ -220,7 +248,11 @@ impl PartialResidual for Residual<'_> {
 
     fn changed(&mut self, k: usize, old: f64, new: f64) {
         let delta = new - old;
-        for (ri, xi) in self.r.iter_mut().zip(column(self.x, k)) {
+        for (ri, xi) in self
+            .r
+            .iter_mut()
+            .zip(self.x.column_of(k, &mut self.scratch))
+        {
             *ri -= xi * delta;
         }
     }
@@ -250,14 +282,50 @@ pub fn elastic_net_residual(
         .map(|k| dot(column(x, k), column(x, k)))
         .collect();
     let mut form = Residual {
-        x,
+        x: &x,
         y,
         r: y.to_vec(),
+        scratch: Vec::new(),
     };
     Ok(coordinate_descent(
         x.ncols(),
         x.nrows() as f64,
         &diag,
+        opts,
+        &mut form,
+    ))
+}
+
+/// [`elastic_net_residual`] on a sparse design: the same iterates, bit for bit (each column is
+/// written out with its zeros before it is used, and x_kᵀx_k is the dense dot's). O(n) per
+/// coordinate like the dense form; the batched path falls back to it for targets that meet a
+/// non-finite value.
+pub fn elastic_net_residual_sparse(
+    x: &SparseDesign,
+    y: &[f64],
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<ElasticNetFit> {
+    if x.nrows() != y.len() {
+        anyhow::bail!(
+            "regression: X has {} rows but y has {} values",
+            x.nrows(),
+            y.len()
+        );
+    }
+    if x.nrows() == 0 || x.ncols() == 0 {
+        anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
+    }
+    opts.validate(x.ncols())?;
+    let mut form = Residual {
+        x,
+        y,
+        r: y.to_vec(),
+        scratch: vec![0.0; x.nrows()],
+    };
+    Ok(coordinate_descent(
+        x.ncols(),
+        x.nrows() as f64,
+        &x.xtx,
         opts,
         &mut form,
     ))

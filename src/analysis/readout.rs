@@ -6,15 +6,27 @@
 //! * [`reduce`] — exact reductions of a design: zero and repeated columns, repeated rows
 //! * [`lstsq`] — minimum-norm least squares for many targets: certified QR projection, SVD fallback
 //! * [`fit`] — tasks (representation, generalisation) × read-outs (reservoir, pool), NRMSE
+//! * [`fit_wide`] — a cell whose design has more columns than rows, from the counts
+//! * [`counts`] — the reductions of [`reduce`] on the counts, without a dense design
+//! * [`gram`] — X·Xᵀ of the distinct rows in exact integer arithmetic (SIMD kernels)
+//! * [`wide`] — minimum-norm least squares on the rows' side, certified against numpy's cutoff
+//! * [`wide_svd`] — its fallback: a streamed QR and an SVD
+//! * [`sparse`] — the elastic net's coded sparse design and test predictions from the counts
 //! * [`tables`] — the tables of predictions, NRMSEs and fits
 
+pub mod counts;
 pub mod features;
 pub mod fit;
+pub mod fit_wide;
+pub mod gram;
 pub mod lstsq;
 pub mod reduce;
+pub mod sparse;
 pub mod tables;
 #[cfg(test)]
 mod tests;
+pub mod wide;
+pub mod wide_svd;
 
 use anyhow::{Context, Result};
 

@@ -27,9 +27,45 @@ pub struct Binned {
 }
 
 impl Binned {
-    fn counts(&self, trial: usize, neuron: usize) -> &[u16] {
+    /// Bin counts given directly, `counts[(t · neurons + n) · n_bins + i]` (for synthetic data
+    /// and tests). Errors if the length does not match or a count exceeds `bin_steps`.
+    pub fn from_counts(
+        trials: usize,
+        neurons: usize,
+        n_bins: usize,
+        bin_steps: usize,
+        counts: Vec<u16>,
+    ) -> Result<Binned> {
+        if bin_steps == 0 || n_bins == 0 || bin_steps > usize::from(u16::MAX) {
+            bail!("read-out binning: bin_steps ({bin_steps}) must be in 1..=65535 and n_bins ({n_bins}) at least 1");
+        }
+        if counts.len() != trials * neurons * n_bins {
+            bail!(
+                "read-out binning: {} counts for {trials} trials × {neurons} neurons × {n_bins} bins",
+                counts.len()
+            );
+        }
+        if let Some(c) = counts.iter().find(|&&c| usize::from(c) > bin_steps) {
+            bail!("read-out binning: a count of {c} spikes in a bin of {bin_steps} steps");
+        }
+        Ok(Binned {
+            trials,
+            neurons,
+            n_bins,
+            bin_steps,
+            counts,
+        })
+    }
+
+    /// The bin counts of one neuron in one trial.
+    pub fn counts(&self, trial: usize, neuron: usize) -> &[u16] {
         let start = (trial * self.neurons + neuron) * self.n_bins;
         &self.counts[start..start + self.n_bins]
+    }
+
+    /// The largest count of any bin.
+    pub fn max_count(&self) -> u16 {
+        self.counts.iter().copied().max().unwrap_or(0)
     }
 
     /// The bin series of one neuron in one trial.
@@ -46,8 +82,8 @@ impl Binned {
     }
 
     /// count/bin_steps: the correctly rounded mean, exactly what numpy's mean of the 0/1 values
-    /// gives.
-    fn mean(&self, count: u16) -> f64 {
+    /// gives (and what every design entry of this neuron and bin is).
+    pub fn mean(&self, count: u16) -> f64 {
         f64::from(count) / self.bin_steps as f64
     }
 }

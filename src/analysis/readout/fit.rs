@@ -7,6 +7,7 @@ use faer::Mat;
 use rayon::prelude::*;
 
 use super::features::{design_matrix, Binned};
+use super::fit_wide::{elastic_net_cell, lstsq_cell};
 use super::lstsq::{apply, fitted_values};
 use crate::config::ReservoirFit;
 use crate::stats::metrics::{error_metrics, nrmse_summary};
@@ -101,8 +102,9 @@ impl Settings {
 pub struct FitInfo {
     /// `lstsq` or `elastic_net`.
     pub method: &'static str,
-    /// `svd` (stats::regression::lstsq_min_norm), `qr` (certified projection, see
-    /// [`super::lstsq`]) or `coordinate_descent`.
+    /// `svd` (stats::regression::lstsq_min_norm), `qr` or `qr_rows` (certified projection, see
+    /// [`super::lstsq`]), on wide designs `gram_rows`, `gram_null` or `tsqr_svd`
+    /// ([`super::wide`]), or `coordinate_descent`.
     pub solver: &'static str,
     pub train_rows: usize,
     /// Design columns including the intercept.
@@ -142,6 +144,25 @@ fn target_matrix(outputs: &[Vec<f64>], times: usize) -> Mat<f64> {
     Mat::from_fn(nb * times, outputs.len(), |r, o| outputs[o][r % nb])
 }
 
+/// Which design a cell is fitted on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// A dense f64 design (`features::design_matrix`): the paper's 4800/5000 × 3601 and the
+    /// pool's 73 columns, fitted as they always have been.
+    Dense,
+    /// From the counts, without a dense design ([`super::fit_wide`]): a reservoir design with
+    /// more columns than rows, whose dense copy would take gigabytes.
+    Wide,
+}
+
+pub fn layout(rows: usize, features: usize, readout: Readout) -> Layout {
+    if readout == Readout::Reservoir && features > rows {
+        Layout::Wide
+    } else {
+        Layout::Dense
+    }
+}
+
 /// Predictions of the test trial for every output, and the fit's description.
 fn predict(
     binned: &Binned,
@@ -151,6 +172,10 @@ fn predict(
     s: &Settings,
 ) -> Result<(Vec<Vec<f64>>, FitInfo)> {
     let train = s.train_trials(task);
+    let (rows, features) = (train.len() * binned.n_bins, binned.neurons + 1);
+    if layout(rows, features, readout) == Layout::Wide {
+        return predict_wide(binned, outputs, task, readout, s, &train);
+    }
     let x = design_matrix(binned, &train);
     let x_test = design_matrix(binned, &[s.test_trial]);
     let y = target_matrix(outputs, train.len());
@@ -206,6 +231,47 @@ fn predict(
             .collect(),
         info,
     ))
+}
+
+/// [`predict`] on a wide design, from the counts.
+fn predict_wide(
+    binned: &Binned,
+    outputs: &[Vec<f64>],
+    task: Task,
+    readout: Readout,
+    s: &Settings,
+    train: &[usize],
+) -> Result<(Vec<Vec<f64>>, FitInfo)> {
+    let (n, p) = (train.len() * binned.n_bins, binned.neurons + 1);
+    let y = target_matrix(outputs, train.len());
+    let (method, cell) = if s.uses_elastic_net(task, readout) {
+        let opts = s.elastic_net_options(p);
+        let cell = elastic_net_cell(binned, train, s.test_trial, &y, &opts)?;
+        ("elastic_net", cell)
+    } else {
+        // Representation: the test trial is a train trial, so its predictions are fitted values.
+        let row0 = train
+            .iter()
+            .position(|&t| t == s.test_trial)
+            .context("internal: test trial not among the train trials")?
+            * binned.n_bins;
+        ("lstsq", lstsq_cell(binned, train, row0, &y, s.lstsq_rcond)?)
+    };
+    let info = FitInfo {
+        method,
+        solver: if method == "elastic_net" {
+            "coordinate_descent"
+        } else {
+            cell.solver
+        },
+        train_rows: n,
+        features: p,
+        zero_features: cell.zero_features,
+        rank: cell.rank,
+        sweeps_max: cell.sweeps_max,
+        converged: cell.converged,
+    };
+    Ok((cell.predictions, info))
 }
 
 /// Fits one cell and scores it on the test trial.

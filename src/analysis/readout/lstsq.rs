@@ -52,6 +52,15 @@ pub enum LstsqPath {
     QrRows,
     /// SVD (the certificate failed).
     Svd,
+    /// Wide design, certified full row rank from the exact integer Gram ([`super::wide`]):
+    /// fitted values are group means.
+    GramRows,
+    /// Wide design, certified exact row dependencies and a well-conditioned rest: the
+    /// projection off the exact null space.
+    GramNull,
+    /// Wide design whose Gram certificate failed: a streamed QR and the SVD of its R
+    /// ([`super::wide_svd`]).
+    TsqrSvd,
 }
 
 impl LstsqPath {
@@ -60,6 +69,9 @@ impl LstsqPath {
             LstsqPath::Qr => "qr",
             LstsqPath::QrRows => "qr_rows",
             LstsqPath::Svd => "svd",
+            LstsqPath::GramRows => "gram_rows",
+            LstsqPath::GramNull => "gram_null",
+            LstsqPath::TsqrSvd => "tsqr_svd",
         }
     }
 }

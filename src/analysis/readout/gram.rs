@@ -8,9 +8,9 @@
 //!
 //! The work is rows²·cols/2 multiply-adds of small integers. The counts of a panel of
 //! [`PANEL`] kept columns are packed row-major as bytes; a 4 × 4 tile of M is 16 dot products
-//! of 4 + 4 packed rows, widened to i16 and multiplied pairwise into i32 lanes (`pmaddwd`),
-//! compiled for AVX-512BW and AVX2 and picked at run time. Counts above 255 (bins of more than
-//! 255 steps) take a plain i64 loop instead.
+//! of 4 + 4 packed rows, by AVX-512 VNNI (`vpdpbusd`: 64 byte products summed into 16 i32
+//! lanes per instruction), AVX2 (bytes widened to i16, `vpmaddwd`) or plain loops, picked at
+//! run time. Counts above 255 (bins of more than 255 steps) take a plain i64 loop instead.
 
 use anyhow::{bail, Result};
 use faer::{MatMut, MatRef};
@@ -23,8 +23,6 @@ use super::counts::CountRows;
 const PANEL: usize = 512;
 /// Rows of the panel one pass over the output tiles reads (128 KB at [`PANEL`] bytes: L2).
 const ROW_BLOCK: usize = 256;
-/// i32 lanes of one accumulator (a 512-bit register).
-const LANES: usize = 16;
 
 /// A symmetric m × m matrix, column-major without padding (so that strips of columns are
 /// disjoint slices).
@@ -45,7 +43,9 @@ impl Square {
 }
 
 /// M = b²·1·1ᵀ + C·Cᵀ over the distinct rows of `rows` (all kept columns, repeated ones
-/// included), every entry an exact integer. Errors if an entry could reach 2⁵³.
+/// included), every entry an exact integer: its lower triangle, which is what the Cholesky
+/// reads (the entries above the diagonal hold b² or parts of sums). Errors if an entry could
+/// reach 2⁵³.
 pub fn row_gram(rows: &CountRows<'_>) -> Result<Square> {
     let m = rows.distinct_rows();
     let k = rows.kept.len();
@@ -65,41 +65,44 @@ pub fn row_gram(rows: &CountRows<'_>) -> Result<Square> {
     } else {
         wide_count_products(rows, &mut gram);
     }
-    // The tiles filled the upper triangle (and the diagonal tiles' lower parts): mirror it.
-    for j in 0..m {
-        for i in j + 1..m {
-            gram.data[j * m + i] = gram.data[i * m + j];
-        }
-    }
     Ok(gram)
 }
 
-/// Adds C·Cᵀ (upper triangle at least) to `gram` panel by panel.
+/// Adds C·Cᵀ (lower triangle) to `gram` panel by panel.
 fn packed_products(rows: &CountRows<'_>, gram: &mut Square) {
     let m = rows.distinct_rows();
+    let small = rows.binned.max_count() <= 127;
     let m4 = m.div_ceil(4) * 4;
     let k = rows.kept.len();
     let mut panel = vec![0u8; m4 * PANEL];
-    let mut column = vec![0u16; m];
+    // Columns are gathered 16 at a time, so that each panel row gets 16 contiguous bytes.
+    const GATHER: usize = 16;
+    let mut columns = vec![0u16; GATHER * m];
     for c0 in (0..k).step_by(PANEL) {
         let width = PANEL.min(k - c0);
         if width < PANEL {
             panel.fill(0);
         }
-        for c in 0..width {
-            rows.group_counts(c0 + c, &mut column);
-            for (g, &v) in column.iter().enumerate() {
-                panel[g * PANEL + c] = v as u8;
+        for s0 in (0..width).step_by(GATHER) {
+            let w = GATHER.min(width - s0);
+            for (c, column) in columns.chunks_exact_mut(m).take(w).enumerate() {
+                rows.group_counts(c0 + s0 + c, column);
+            }
+            for g in 0..m {
+                let dst = &mut panel[g * PANEL + s0..g * PANEL + s0 + w];
+                for (c, d) in dst.iter_mut().enumerate() {
+                    *d = columns[c * m + g] as u8;
+                }
             }
         }
-        add_panel_products(&panel, m, gram);
+        add_panel_products(&panel, m, small, gram);
     }
 }
 
-/// gram[g, h] += Σ_c panel[g, c]·panel[h, c] for every tile on or above the diagonal. Row
-/// blocks of the panel in turn; within one, the 4-column strips of the output in parallel
-/// (each task writes only its own strip).
-fn add_panel_products(panel: &[u8], m: usize, gram: &mut Square) {
+/// gram[g, h] += Σ_c panel[g, c]·panel[h, c] for every tile on or below the diagonal. Row
+/// blocks of the panel in turn (so that a block stays in L2); within one, the 4-column strips
+/// of the output in parallel (each task writes only its own strip).
+fn add_panel_products(panel: &[u8], m: usize, small: bool, gram: &mut Square) {
     let m4 = m.div_ceil(4) * 4;
     let row = |r: usize| &panel[r * PANEL..(r + 1) * PANEL];
     let stride = m;
@@ -108,12 +111,12 @@ fn add_panel_products(panel: &[u8], m: usize, gram: &mut Square) {
         let a1 = (a0 + ROW_BLOCK).min(m4);
         data.par_chunks_mut(4 * stride)
             .enumerate()
-            .skip(a0 / 4)
+            .take(a1 / 4)
             .for_each(|(bq, strip)| {
                 let b = 4 * bq;
                 let b_rows = [row(b), row(b + 1), row(b + 2), row(b + 3)];
-                for a in (a0..a1.min(b + 4)).step_by(4) {
-                    let t = tile([row(a), row(a + 1), row(a + 2), row(a + 3)], b_rows);
+                for a in (a0.max(b)..a1).step_by(4) {
+                    let t = tile([row(a), row(a + 1), row(a + 2), row(a + 3)], b_rows, small);
                     for (s, t_col) in t.iter().enumerate() {
                         let Some(col) = strip.get_mut(s * stride..(s + 1) * stride) else {
                             continue;
@@ -129,33 +132,116 @@ fn add_panel_products(panel: &[u8], m: usize, gram: &mut Square) {
     }
 }
 
-/// The 4 × 4 dot products of rows `a` with rows `b` (t[s][r] = a_r·b_s), in i32 lanes: each
-/// pair of adjacent bytes is widened and multiplied pairwise (the `pmaddwd` pattern).
-#[inline(always)]
-fn tile_generic(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
-    let mut acc = [[[0i32; LANES]; 4]; 4];
-    for kk in (0..PANEL).step_by(2 * LANES) {
-        let av: [&[u8]; 4] = std::array::from_fn(|r| &a[r][kk..kk + 2 * LANES]);
-        let bv: [&[u8]; 4] = std::array::from_fn(|s| &b[s][kk..kk + 2 * LANES]);
+/// The 4 × 4 dot products of byte rows `a` with byte rows `b` (t[s][r] = a_r·b_s, every row
+/// [`PANEL`] long), on the widest kernel this CPU has: AVX-512 VNNI (`vpdpbusd`, 64 products
+/// per instruction; the second operand is signed, so only when every count is ≤ 127), AVX2
+/// (bytes widened to i16, `vpmaddwd`), or plain loops. All sum exactly in i32, so all agree.
+fn tile(a: [&[u8]; 4], b: [&[u8]; 4], small: bool) -> [[i32; 4]; 4] {
+    assert!(a.iter().chain(&b).all(|r| r.len() == PANEL));
+    #[cfg(target_arch = "x86_64")]
+    {
+        if small
+            && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512bw")
+            && std::arch::is_x86_feature_detected!("avx512vnni")
+        {
+            // SAFETY: the CPU has these features (checked above) and every row is PANEL long.
+            return unsafe { tile_vnni(a, b) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked above) and every row is PANEL long.
+            return unsafe { tile_avx2(a, b) };
+        }
+    }
+    let _ = small;
+    tile_portable(a, b)
+}
+
+fn tile_portable(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
+    let mut t = [[0i32; 4]; 4];
+    for (s, row) in t.iter_mut().enumerate() {
+        for (r, v) in row.iter_mut().enumerate() {
+            *v = a[r]
+                .iter()
+                .zip(b[s])
+                .map(|(&x, &y)| i32::from(x) * i32::from(y))
+                .sum();
+        }
+    }
+    t
+}
+
+/// # Safety
+/// The CPU must have AVX-512F, BW and VNNI, every row must be [`PANEL`] bytes long, and every
+/// byte of `b` at most 127.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512vnni")]
+unsafe fn tile_vnni(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
+    use std::arch::x86_64::*;
+    let mut acc = [[_mm512_setzero_si512(); 4]; 4];
+    let mut kk = 0;
+    while kk < PANEL {
+        let mut av = [_mm512_setzero_si512(); 4];
+        let mut bv = [_mm512_setzero_si512(); 4];
+        for r in 0..4 {
+            // SAFETY: kk + 64 ≤ PANEL = the row's length.
+            av[r] = unsafe { _mm512_loadu_si512(a[r].as_ptr().add(kk).cast()) };
+            bv[r] = unsafe { _mm512_loadu_si512(b[r].as_ptr().add(kk).cast()) };
+        }
         for s in 0..4 {
             for r in 0..4 {
-                let acc = &mut acc[s][r];
-                for l in 0..LANES {
-                    let even = i32::from(av[r][2 * l] as i16) * i32::from(bv[s][2 * l] as i16);
-                    let odd =
-                        i32::from(av[r][2 * l + 1] as i16) * i32::from(bv[s][2 * l + 1] as i16);
-                    acc[l] += even + odd;
+                acc[s][r] = _mm512_dpbusd_epi32(acc[s][r], av[r], bv[s]);
+            }
+        }
+        kk += 64;
+    }
+    let mut t = [[0i32; 4]; 4];
+    for s in 0..4 {
+        for r in 0..4 {
+            t[s][r] = _mm512_reduce_add_epi32(acc[s][r]);
+        }
+    }
+    t
+}
+
+/// # Safety
+/// The CPU must have AVX2 and every row must be [`PANEL`] bytes long.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn tile_avx2(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
+    use std::arch::x86_64::*;
+    let mut t = [[0i32; 4]; 4];
+    // Two 4 × 2 halves: 8 accumulators and 6 operands fit the 16 registers.
+    for half in 0..2 {
+        let mut acc = [[_mm256_setzero_si256(); 2]; 4];
+        let mut kk = 0;
+        while kk < PANEL {
+            let mut av = [_mm256_setzero_si256(); 4];
+            for (r, v) in av.iter_mut().enumerate() {
+                // SAFETY: kk + 16 ≤ PANEL = the row's length.
+                *v = _mm256_cvtepu8_epi16(unsafe { _mm_loadu_si128(a[r].as_ptr().add(kk).cast()) });
+            }
+            for h in 0..2 {
+                // SAFETY: as above.
+                let bv = _mm256_cvtepu8_epi16(unsafe {
+                    _mm_loadu_si128(b[2 * half + h].as_ptr().add(kk).cast())
+                });
+                for r in 0..4 {
+                    acc[r][h] = _mm256_add_epi32(acc[r][h], _mm256_madd_epi16(av[r], bv));
                 }
+            }
+            kk += 16;
+        }
+        for r in 0..4 {
+            for h in 0..2 {
+                let mut lanes = [0i32; 8];
+                // SAFETY: `lanes` is 32 bytes.
+                unsafe { _mm256_storeu_si256(lanes.as_mut_ptr().cast(), acc[r][h]) };
+                t[2 * half + h][r] = lanes.iter().sum();
             }
         }
     }
-    std::array::from_fn(|s| std::array::from_fn(|r| acc[s][r].iter().sum()))
-}
-
-crate::simd::simd_variants! {
-    /// [`tile_generic`] for the widest instruction set this CPU has.
-    fn tile(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] = tile_generic;
-    portable tile_portable, avx2 tile_avx2, avx512 tile_avx512 ["avx512f", "avx512bw"]
+    t
 }
 
 /// C·Cᵀ for counts above 255, in i64 (bins of more than 255 steps; not a hot path).
@@ -170,7 +256,7 @@ fn wide_count_products(rows: &CountRows<'_>, gram: &mut Square) {
             columns.push(counts.clone());
         }
         for h in 0..m {
-            for g in 0..=h {
+            for g in h..m {
                 let s: i64 = columns
                     .iter()
                     .map(|col| i64::from(col[g]) * i64::from(col[h]))
@@ -207,8 +293,8 @@ mod tests {
         Binned::from_counts(trials, neurons, nb, bin_steps, counts).unwrap()
     }
 
-    /// M against b²·X·Xᵀ of the dense design's distinct rows, summed exactly in i128: shapes
-    /// that leave partial tiles and panels, counts up to 255 and above.
+    /// M's lower triangle against b²·X·Xᵀ of the dense design's distinct rows, summed exactly
+    /// in i128: shapes that leave partial tiles and panels, counts up to 255 and above.
     #[test]
     fn the_gram_is_exact() {
         for (trials, neurons, nb, bin_steps) in
@@ -224,8 +310,8 @@ mod tests {
             let first: Vec<usize> = (0..m)
                 .map(|g| (0..x.nrows()).find(|&i| rows.group_of(i) == g).unwrap())
                 .collect();
-            for g in 0..m {
-                for h in 0..m {
+            for h in 0..m {
+                for g in h..m {
                     let exact: i128 = (0..x.ncols())
                         .map(|j| {
                             let q = |i: usize| (x[(i, j)] * bin_steps as f64).round() as i128;
@@ -242,39 +328,44 @@ mod tests {
         }
     }
 
-    /// Every instruction set gives the same tile.
+    /// Every kernel this CPU has gives the exact tile, for counts up to 127 and up to 255.
     #[test]
     fn tile_kernels_agree_on_every_instruction_set_this_cpu_has() {
-        let rows: Vec<Vec<u8>> = (0..8)
-            .map(|r| {
-                (0..PANEL)
-                    .map(|c| ((r * 31 + c * 17) % 256) as u8)
-                    .collect()
-            })
-            .collect();
-        let a = [&rows[0][..], &rows[1], &rows[2], &rows[3]];
-        let b = [&rows[4][..], &rows[5], &rows[6], &rows[7]];
-        let want: [[i32; 4]; 4] = std::array::from_fn(|s| {
-            std::array::from_fn(|r| {
-                a[r].iter()
-                    .zip(b[s])
-                    .map(|(&x, &y)| i32::from(x) * i32::from(y))
-                    .sum()
-            })
-        });
-        assert_eq!(tile_portable(a, b), want);
-        assert_eq!(tile(a, b), want);
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU supports AVX2 (checked on the line above).
-                assert_eq!(unsafe { tile_avx2(a, b) }, want);
-            }
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512bw")
+        for modulus in [128usize, 256] {
+            let rows: Vec<Vec<u8>> = (0..8)
+                .map(|r| {
+                    (0..PANEL)
+                        .map(|c| ((r * 31 + c * 17) % modulus) as u8)
+                        .collect()
+                })
+                .collect();
+            let a = [&rows[0][..], &rows[1], &rows[2], &rows[3]];
+            let b = [&rows[4][..], &rows[5], &rows[6], &rows[7]];
+            let want: [[i32; 4]; 4] = std::array::from_fn(|s| {
+                std::array::from_fn(|r| {
+                    a[r].iter()
+                        .zip(b[s])
+                        .map(|(&x, &y)| i32::from(x) * i32::from(y))
+                        .sum()
+                })
+            });
+            let small = modulus == 128;
+            assert_eq!(tile_portable(a, b), want);
+            assert_eq!(tile(a, b, small), want);
+            #[cfg(target_arch = "x86_64")]
             {
-                // SAFETY: the CPU supports AVX-512F and BW (checked on the lines above).
-                assert_eq!(unsafe { tile_avx512(a, b) }, want);
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked on the line above).
+                    assert_eq!(unsafe { tile_avx2(a, b) }, want);
+                }
+                if small
+                    && std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                    && std::arch::is_x86_feature_detected!("avx512vnni")
+                {
+                    // SAFETY: the CPU has the features (checked above), the bytes are ≤ 127.
+                    assert_eq!(unsafe { tile_vnni(a, b) }, want);
+                }
             }
         }
     }

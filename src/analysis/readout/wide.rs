@@ -9,23 +9,25 @@
 //! singular values, cutoff and β; the s_i² are the eigenvalues of X̃·X̃ᵀ.
 //!
 //! **The Gram.** M = b²·X_d·X_dᵀ = b²·1·1ᵀ + C·Cᵀ (b = bin_steps) is formed exactly from the
-//! integer counts ([`super::gram`]). A pivoted Cholesky of M (faer, largest remaining diagonal
-//! first, stopping when it falls below m·eps·max M_gg) keeps r rows, the pivots; the others are
-//! candidate dependent rows.
+//! integer counts ([`super::gram`]).
 //!
 //! **Certificate** (all of it must hold, else the SVD fallback [`super::wide_svd`] runs):
-//! 1. Each candidate row is an exact rational combination of the pivots: its coefficients
-//!    L_rr⁻ᵀ·l_d, scaled by the smallest q ≤ [`MAX_DENOMINATOR`] that makes them integers to
-//!    1e-6, are rounded and the identity q·x_d = Σ w_j·x_j is checked in integer arithmetic on
-//!    every column, the intercept included. Then rank X = r exactly, and the m − r vectors
-//!    v = q·e_d − Σ w_j·e_j span the left null space of X_d (W^-½·v that of X̃).
-//! 2. The pivots are well conditioned: from the computed factor, λ_min(M_rr) ≥
-//!    1/‖L_rr⁻¹‖²_F − γ_{r+1}·‖L_rr‖²_F (Cholesky's backward error |ΔM| ≤ γ_{r+1}·|L||Lᵀ|,
-//!    Higham Thm. 10.3, with M exact), and every non-zero singular value of X̃ is at least
-//!    σ_min(X̃_r) ≥ (λ_min(M_rr)/b²)^½ (the other rows of X̃ are combinations of the pivots,
-//!    X̃ = [I; A]·X̃_r up to a permutation, and W ≥ I). This bound must exceed 2·rcond·‖X‖_F, and
-//!    ‖X‖_F ≥ s_max: numpy keeps every non-zero singular value, with a factor 2 to spare for its
-//!    own rounding.
+//! 1. A set of r "pivot" rows is well conditioned: λ_min(M_rr) > τ = 4·rcond²·b²·‖X‖²_F. The
+//!    bound comes from a Cholesky of M_rr − c·I with c = τ + 2·γ_{r+1}·tr M_rr (Rump's
+//!    verification of positive definiteness): if it succeeds, with computed factor L̃,
+//!    L̃·L̃ᵀ = M_rr − c·I + ΔM with |ΔM| ≤ γ_{r+1}·|L̃||L̃ᵀ| (Higham Thm. 10.3; M is exact, the
+//!    shifted diagonal is rounded once), so λ_min(M_rr) ≥ c − γ_{r+1}·‖L̃‖²_F − u·max|M_ii − c|,
+//!    which must exceed τ. Every non-zero singular value of X̃ is then at least
+//!    σ_min(X̃_r) ≥ (λ_min(M_rr)/b²)^½ > 2·rcond·‖X‖_F (the other rows of X̃ are combinations of
+//!    the pivots, X̃ = [I; A]·X̃_r up to a permutation, and W ≥ I), and ‖X‖_F ≥ s_max: numpy
+//!    keeps every non-zero singular value, with a factor 2 to spare for its own rounding.
+//! 2. First all m rows are tried as pivots (an unpivoted Cholesky: full row rank). If that fails,
+//!    a pivoted Cholesky of M (faer, largest remaining diagonal first, stopping below
+//!    m·eps·max M_gg) picks the pivots, and each other row must be an exact rational combination
+//!    of them: its coefficients L_rr⁻ᵀ·l_d, scaled by the smallest q ≤ [`MAX_DENOMINATOR`] that
+//!    makes them integers to 1e-6, are rounded and q·x_d = Σ w_j·x_j is checked in integer
+//!    arithmetic on every column, the intercept included. Then rank X = r exactly, and the
+//!    m − r vectors v = q·e_d − Σ w_j·e_j span the left null space of X_d (W^-½·v that of X̃).
 //! 3. If X has exactly zero singular values (rank < min(n, p): repeated or dependent rows),
 //!    numpy computes them as rounding, at most about min(n, p)·eps·s_max for a backward-stable
 //!    SVD; rcond ≥ 16·min(n, p)·eps puts that below its cutoff.
@@ -41,16 +43,21 @@
 //! rcond²·s_max² = 1e-20·λ_max at the default rcond, while an f64 eigensolver resolves the
 //! eigenvalues of M only to about m·eps·λ_max ≈ 1e-12·λ_max. Small eigenvalues (and the exact
 //! zeros of dependent rows) are noise to it, so it cannot reproduce numpy's decision; the exact
-//! null space and the Cholesky bound above can, whenever the singular values are not near the
-//! cutoff, and the fallback handles the rest.
+//! null space and the Cholesky bound above can, whenever the non-zero singular values are above
+//! about (m·eps)^½·‖X‖_F ≈ 1e-6·‖X‖_F, and the fallback handles the rest.
+//!
+//! Cost: the Gram's m²·p/2 integer multiply-adds, one m³/3 Cholesky (two and a copy of M when
+//! rows are dependent), O(m²) for the rest. Everything is sequential or exact, so the result
+//! does not depend on the thread count.
 
 use anyhow::{Context, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor as llt;
 use faer::linalg::cholesky::llt_pivoting::factor as piv_llt;
-use faer::{Mat, MatRef, Par};
+use faer::{Mat, MatMut, MatRef, Par};
 
 use super::counts::CountRows;
-use super::gram::row_gram;
+use super::gram::{row_gram, Square};
 use super::lstsq::LstsqPath;
 use super::wide_svd::svd_projection;
 
@@ -61,12 +68,12 @@ pub const MAX_DENOMINATOR: i64 = 12;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GramCertificate {
     pub rcond: f64,
-    /// Pivots of the Cholesky of M (the rank when the certificate holds).
+    /// Pivot rows (the rank when the certificate holds).
     pub pivots: usize,
-    /// Candidate dependent rows, and how many of them were verified exactly.
+    /// Other distinct rows, and how many of them were verified to be exact combinations.
     pub dependent: usize,
     pub verified: usize,
-    /// Lower bound of the smallest non-zero singular value of X.
+    /// Lower bound of the smallest non-zero singular value of X (0 if none was found).
     pub sigma_min_lower: f64,
     /// ‖X‖_F ≥ s_max.
     pub frobenius: f64,
@@ -116,49 +123,47 @@ pub fn fitted_values_wide(
         "internal: the wide path needs at least as many columns as distinct rows ({} < {m})",
         rows.kept.len() + 1
     );
+    anyhow::ensure!(
+        rcond.is_finite() && rcond >= 0.0,
+        "least squares: rcond must be finite and ≥ 0, got {rcond}"
+    );
     let b2 = (rows.binned.bin_steps as f64).powi(2);
-    let mut gram = row_gram(rows)?;
-    // ‖X‖²_F = Σ_g c_g·‖x_g‖² = Σ_g c_g·M_gg / b² (exact integers until the division).
-    let frobenius = ((0..m)
+    let gram = row_gram(rows)?;
+    // ‖X‖²_F = Σ_g c_g·‖x_g‖² = Σ_g c_g·M_gg / b².
+    let frobenius2 = (0..m)
         .map(|g| rows.group_size(g) as f64 * gram.data[g * m + g])
         .sum::<f64>()
-        / b2)
-        .sqrt();
-    let (pivots, perm) = pivoted_cholesky(gram.as_mut())?;
-    let factor = gram.as_ref();
-    let l_rr = factor.submatrix(0, 0, pivots, pivots);
-    let mut l_inv = Mat::<f64>::zeros(pivots, pivots);
-    faer::linalg::triangular_inverse::invert_lower_triangular(l_inv.as_mut(), l_rr, Par::Seq);
-    let lower_frobenius2 = lower_squares(l_rr);
-    let inverse_frobenius2 = lower_squares(l_inv.as_ref());
-    let u = f64::EPSILON / 2.0;
-    let gamma = (pivots + 1) as f64 * u / (1.0 - (pivots + 1) as f64 * u);
-    let lambda_min = 1.0 / inverse_frobenius2 - gamma * lower_frobenius2;
-    let rank_full = pivots == n.min(p);
+        / b2;
+    let frobenius = frobenius2.sqrt();
+    let tau = 4.0 * rcond * rcond * b2 * frobenius2;
     let mut cert = GramCertificate {
         rcond,
-        pivots,
-        dependent: m - pivots,
+        pivots: m,
+        dependent: 0,
         verified: 0,
-        sigma_min_lower: if lambda_min > 0.0 {
-            (lambda_min / b2).sqrt()
-        } else {
-            0.0
-        },
+        sigma_min_lower: 0.0,
         frobenius,
-        zeros_below_cutoff: rank_full || rcond >= 16.0 * n.min(p) as f64 * f64::EPSILON,
+        zeros_below_cutoff: m == n.min(p) || rcond >= 16.0 * n.min(p) as f64 * f64::EPSILON,
     };
-    let ytilde = rows.targets(ys);
-    let null = if cert.sigma_min_lower > 2.0 * rcond * frobenius {
-        let null = null_vectors(rows, factor, l_inv.as_ref(), &perm, pivots);
-        cert.verified = null.len();
-        null
+    let all: Vec<usize> = (0..m).collect();
+    let mut null = Vec::new();
+    if let Some(lambda) = lambda_min_lower(&gram, &all, tau) {
+        // Full row rank.
+        cert.sigma_min_lower = (lambda / b2).sqrt();
     } else {
-        Vec::new()
-    };
+        let mut factor = gram.clone();
+        let (pivots, perm) = pivoted_cholesky(factor.as_mut())?;
+        cert.pivots = pivots;
+        cert.dependent = m - pivots;
+        if let Some(lambda) = lambda_min_lower(&gram, &perm[..pivots], tau) {
+            cert.sigma_min_lower = (lambda / b2).sqrt();
+            null = null_vectors(rows, factor.as_ref(), &perm, pivots)?;
+            cert.verified = null.len();
+        }
+    }
+    drop(gram);
+    let ytilde = rows.targets(ys);
     if !cert.holds() {
-        drop(gram);
-        drop(l_inv);
         let (grouped, rank) = svd_projection(rows, ytilde.as_ref(), rcond)
             .context("SVD fallback of the wide least squares")?;
         return Ok(WideFitted {
@@ -178,15 +183,51 @@ pub fn fitted_values_wide(
     Ok(WideFitted {
         values: rows.expand(grouped.as_ref(), first, count),
         path,
-        rank: pivots,
+        rank: cert.pivots,
         distinct_rows: m,
         certificate: cert,
     })
 }
 
+/// A lower bound of λ_min of the principal submatrix of M (lower triangle of `gram`) on rows
+/// `rows`, if it exceeds `tau`: from a Cholesky of the submatrix − c·I (module docs, item 1).
+/// None if the Cholesky fails or the bound does not exceed `tau`.
+fn lambda_min_lower(gram: &Square, rows: &[usize], tau: f64) -> Option<f64> {
+    let (m, r) = (gram.m, rows.len());
+    let at = |i: usize, j: usize| {
+        let (a, b) = (rows[i].max(rows[j]), rows[i].min(rows[j]));
+        gram.data[b * m + a]
+    };
+    let u = f64::EPSILON / 2.0;
+    let gamma = (r + 1) as f64 * u / (1.0 - (r + 1) as f64 * u);
+    let trace: f64 = (0..r).map(|i| at(i, i)).sum();
+    let c = tau + 2.0 * gamma * trace;
+    let mut a = Mat::<f64>::from_fn(r, r, |i, j| if i >= j { at(i, j) } else { 0.0 });
+    let mut shifted_max = 0.0f64;
+    for i in 0..r {
+        a[(i, i)] -= c;
+        shifted_max = shifted_max.max(a[(i, i)].abs());
+    }
+    let mut mem = MemBuffer::new(llt::cholesky_in_place_scratch::<f64>(
+        r,
+        Par::Seq,
+        Default::default(),
+    ));
+    llt::cholesky_in_place(
+        a.as_mut(),
+        Default::default(),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .ok()?;
+    let lambda = c - gamma * lower_squares(a.as_ref()) - u * shifted_max;
+    (lambda > tau).then_some(lambda)
+}
+
 /// faer's pivoted Cholesky of M in place (sequential: the pivots must not depend on the thread
 /// count): the rank it found and the permutation (`perm[i]` = the row of pivot i).
-fn pivoted_cholesky(mut a: faer::MatMut<'_, f64>) -> Result<(usize, Vec<usize>)> {
+fn pivoted_cholesky(a: MatMut<'_, f64>) -> Result<(usize, Vec<usize>)> {
     let m = a.nrows();
     let mut perm = vec![0usize; m];
     let mut perm_inv = vec![0usize; m];
@@ -196,7 +237,7 @@ fn pivoted_cholesky(mut a: faer::MatMut<'_, f64>) -> Result<(usize, Vec<usize>)>
         Default::default(),
     ));
     let (info, _) = piv_llt::cholesky_in_place(
-        a.as_mut(),
+        a,
         &mut perm,
         &mut perm_inv,
         Par::Seq,
@@ -227,27 +268,35 @@ struct Dependency {
     terms: Vec<(usize, i64)>,
 }
 
-/// The exact dependencies of the candidate rows `perm[pivots..]` on the pivots, or fewer than
-/// there are candidates if one could not be verified (the certificate then fails).
+/// The exact dependencies of the candidate rows `perm[pivots..]` on the pivots, from the
+/// pivoted factor; fewer than there are candidates if one could not be verified (the
+/// certificate then fails).
 fn null_vectors(
     rows: &CountRows<'_>,
     factor: MatRef<'_, f64>,
-    l_inv: MatRef<'_, f64>,
     perm: &[usize],
     pivots: usize,
-) -> Vec<Dependency> {
+) -> Result<Vec<Dependency>> {
     let m = rows.distinct_rows();
+    // M_rr·B = M_r,d with M_rr = L·Lᵀ and M_r,d = L·L_dᵀ: B = L⁻ᵀ·L_dᵀ.
+    let l_rr = factor.submatrix(0, 0, pivots, pivots);
+    let mut coef = factor
+        .submatrix(pivots, 0, m - pivots, pivots)
+        .transpose()
+        .to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        l_rr.transpose(),
+        coef.as_mut(),
+        Par::Seq,
+    );
     let mut deps = Vec::new();
-    for i in pivots..m {
-        // M_rr·b = M_r,d with M_rr = L·Lᵀ and M_r,d = L·l_dᵀ: b = L⁻ᵀ·l_dᵀ.
-        let coef: Vec<f64> = (0..pivots)
-            .map(|j| (j..pivots).map(|k| l_inv[(k, j)] * factor[(i, k)]).sum())
-            .collect();
-        let Some((q, w)) = rationalise(&coef) else {
-            return deps;
+    for d in 0..m - pivots {
+        let column: Vec<f64> = (0..pivots).map(|j| coef[(j, d)]).collect();
+        let Some((q, w)) = rationalise(&column) else {
+            return Ok(deps);
         };
         deps.push(Dependency {
-            row: perm[i],
+            row: perm[pivots + d],
             q,
             terms: w
                 .iter()
@@ -257,11 +306,11 @@ fn null_vectors(
                 .collect(),
         });
     }
-    if verify(rows, &deps) {
+    Ok(if verify(rows, &deps) {
         deps
     } else {
         Vec::new()
-    }
+    })
 }
 
 /// The smallest q ≤ [`MAX_DENOMINATOR`] for which q·coef is integral to 1e-6, and the rounded

@@ -12,7 +12,7 @@ use super::kind;
 use super::spikes::spikes_from_table;
 use super::trajectories::targets_from_table;
 use crate::analysis::readout::features::{bin_means, Binned, Recording};
-use crate::analysis::readout::fit::{fit_all, outputs};
+use crate::analysis::readout::fit::{fit_all, layout, outputs, Layout, Readout, Task};
 use crate::analysis::readout::{network_numbers, settings, tables};
 use crate::config::{Loaded, Net};
 use crate::numbers;
@@ -70,7 +70,7 @@ impl Stage for ReadoutStage {
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
         let r = &c.readout;
-        Ok(json!({
+        let mut slice = json!({
             "readout": {
                 "bin_steps": r.bin_steps, "n_bins": r.n_bins, "test_trial": r.test_trial,
                 "generalisation_train_trials": r.generalisation_train_trials,
@@ -84,7 +84,21 @@ impl Stage for ReadoutStage {
             "protocol": { "trials": c.protocol.trials, "record_steps": c.protocol.record_steps },
             "exc_side": c.exc_side(self.net),
             "pooling_window_grid_units": c.pooling.window_grid_units,
-        }))
+        });
+        // Reservoir designs with more columns than rows are fitted from the counts
+        // (`analysis::readout::fit_wide`, new in version 3's code): their key says so, so that
+        // artifacts of the old dense fit at those sizes are recomputed, while the keys of the
+        // paper's shape (whose artifacts are unchanged, byte for byte) stay what they were.
+        let s = settings(c);
+        let features = (c.exc_side(self.net) as usize).pow(2) + 1;
+        let wide = Task::ALL.iter().any(|&task| {
+            let rows = s.train_trials(task).len() * r.n_bins as usize;
+            layout(rows, features, Readout::Reservoir) == Layout::Wide
+        });
+        if wide {
+            slice["wide_fit"] = json!(1);
+        }
+        Ok(slice)
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let c = ctx.config();

@@ -113,7 +113,12 @@ pub fn bin_means(
             rec.steps
         );
     }
-    let mut train = vec![false; rec.trials * rec.neurons * rec.steps];
+    // The spikes by trial (a stable counting sort of their indices), so that the binary trains
+    // of one trial at a time are in memory, not those of all of them.
+    if spikes.len() > u32::MAX as usize {
+        bail!("read-out binning: more than 2³² spikes");
+    }
+    let mut start = vec![0usize; rec.trials + 1];
     for &(trial, step, neuron) in spikes {
         let (trial, step, neuron) = (trial as usize, step as usize, neuron as usize);
         if trial >= rec.trials || step >= rec.steps || neuron >= rec.neurons {
@@ -124,21 +129,39 @@ pub fn bin_means(
                 rec.neurons
             );
         }
-        let slot = &mut train[(trial * rec.neurons + neuron) * rec.steps + step];
-        if *slot {
-            bail!("spike (trial {trial}, step {step}, neuron {neuron}) appears twice: spike trains must be binary");
-        }
-        *slot = true;
+        start[trial + 1] += 1;
+    }
+    for t in 0..rec.trials {
+        start[t + 1] += start[t];
+    }
+    let mut order = vec![0u32; spikes.len()];
+    let mut next = start.clone();
+    for (k, &(trial, _, _)) in spikes.iter().enumerate() {
+        order[next[trial as usize]] = k as u32;
+        next[trial as usize] += 1;
     }
     let mut counts = Vec::with_capacity(rec.trials * rec.neurons * n_bins);
-    for series in train.chunks_exact(rec.steps) {
-        // A sliding window count, updated by the step that enters and the one that leaves.
-        let mut count: usize = series[..bin_steps].iter().filter(|&&s| s).count();
-        for i in 0..n_bins {
-            if i > 0 {
-                count = count + usize::from(series[i + bin_steps - 1]) - usize::from(series[i - 1]);
+    let mut train = vec![false; rec.neurons * rec.steps];
+    for t in 0..rec.trials {
+        train.fill(false);
+        for &k in &order[start[t]..start[t + 1]] {
+            let (trial, step, neuron) = spikes[k as usize];
+            let slot = &mut train[neuron as usize * rec.steps + step as usize];
+            if *slot {
+                bail!("spike (trial {trial}, step {step}, neuron {neuron}) appears twice: spike trains must be binary");
             }
-            counts.push(count as u16);
+            *slot = true;
+        }
+        for series in train.chunks_exact(rec.steps) {
+            // A sliding window count, updated by the step that enters and the one that leaves.
+            let mut count: usize = series[..bin_steps].iter().filter(|&&s| s).count();
+            for i in 0..n_bins {
+                if i > 0 {
+                    count =
+                        count + usize::from(series[i + bin_steps - 1]) - usize::from(series[i - 1]);
+                }
+                counts.push(count as u16);
+            }
         }
     }
     Ok(Binned {

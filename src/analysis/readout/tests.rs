@@ -308,3 +308,4 @@ fn qr_path_does_not_depend_on_faers_global_parallelism() {
 
 mod paper_networks;
 mod vectors;
+mod wide;

@@ -421,3 +421,47 @@ fn cholesky_solve(a: &mut Mat<f64>, b: &mut Mat<f64>) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stats::linalg::eigh;
+
+    #[test]
+    fn rational_coefficients_are_recovered_and_others_refused() {
+        assert_eq!(
+            rationalise(&[0.5, -1.0, 2.0 + 1e-9]),
+            Some((2, vec![1, -2, 4]))
+        );
+        assert_eq!(rationalise(&[1.0 / 3.0, 2.0 / 3.0]), Some((3, vec![1, 2])));
+        assert_eq!(rationalise(&[0.123_456]), None);
+        assert_eq!(rationalise(&[3e9]), None);
+    }
+
+    /// The shifted-Cholesky bound lies between τ and the true λ_min, and there is none when
+    /// λ_min is below τ.
+    #[test]
+    fn the_lambda_bound_is_a_lower_bound_above_tau() {
+        let m = 40;
+        let mut data = vec![0.0; m * m];
+        for j in 0..m {
+            for i in 0..m {
+                let k = (i * 7 + j * 7 + i * j) % 11;
+                data[j * m + i] = if i == j { 60.0 } else { k as f64 - 5.0 };
+            }
+        }
+        let gram = Square { m, data };
+        let (values, _) = eigh(gram.as_ref()).unwrap();
+        let lambda = values[0];
+        assert!(lambda > 1.0, "{lambda}");
+        let rows: Vec<usize> = (0..m).collect();
+        let bound = lambda_min_lower(&gram, &rows, lambda / 2.0).unwrap();
+        assert!(
+            bound > lambda / 2.0 && bound <= lambda,
+            "{bound} vs λ_min {lambda}"
+        );
+        assert_eq!(lambda_min_lower(&gram, &rows, lambda * 1.01), None);
+        // A principal submatrix: interlacing puts its λ_min at or above the whole one's.
+        assert!(lambda_min_lower(&gram, &rows[3..30], lambda / 2.0).is_some());
+    }
+}

@@ -10,13 +10,16 @@
 //! networks), except a share F of silent neurons (default 0.2), from a ChaCha8 stream of seed N.
 //! Prints the design shapes, the wall time of `fit_all` (the four cells in parallel, as the
 //! stage runs them) and the peak RSS during it (VmHWM, reset before the fits), and with
-//! `--cells` each cell alone (sequential, on the same pool) with its solver.
+//! `--cells` each cell alone (sequential, on the same pool) with its solver. `--dense` runs the
+//! four cells on the dense path instead (what the read-out did before it had a wide path; it
+//! needs tens of GB from S = 240 on), `--gram` times the integer Gram alone (the floor of the
+//! wide least squares).
 
 use std::path::Path;
 use std::time::Instant;
 
 use aniso::analysis::readout::features::Binned;
-use aniso::analysis::readout::fit::{fit_all, fit_cell, Readout, Task};
+use aniso::analysis::readout::fit::{fit_all, fit_cell, fit_cell_on, Cell, Layout, Readout, Task};
 use aniso::analysis::readout::settings;
 use aniso::config;
 use rand::{RngExt, SeedableRng};
@@ -70,6 +73,35 @@ fn rss_gb() -> (f64, f64) {
     (field("VmRSS:"), field("VmHWM:"))
 }
 
+/// The integer Gram of the representation design's distinct rows, alone, on 1 and on all
+/// threads of `pool`: rows²·cols/2 multiply-adds at the rate it runs at, the floor of the wide
+/// least squares.
+fn gram_floor(reservoir: &Binned, pool: &rayon::ThreadPool) -> anyhow::Result<()> {
+    use aniso::analysis::readout::counts::CountRows;
+    use aniso::analysis::readout::gram::row_gram;
+    let trials: Vec<usize> = (0..reservoir.trials).collect();
+    let t = Instant::now();
+    let rows = CountRows::new(reservoir, &trials);
+    let reduce_s = t.elapsed().as_secs_f64();
+    let (m, k) = (rows.distinct_rows() as f64, rows.kept.len() as f64);
+    let macs = m * (m + 1.0) / 2.0 * k;
+    println!(
+        "  reductions on the counts: {reduce_s:.2} s; {m} distinct rows, {k} kept columns: {macs:.3e} multiply-adds"
+    );
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    for (name, p) in [("1 thread", &one), ("the pool", pool)] {
+        let t = Instant::now();
+        let gram = p.install(|| row_gram(&rows))?;
+        let s = t.elapsed().as_secs_f64();
+        println!(
+            "  integer Gram on {name}: {s:.2} s, {:.1} G multiply-adds/s (M_00 = {})",
+            macs / s / 1e9,
+            gram.data[0]
+        );
+    }
+    Ok(())
+}
+
 /// Resets the peak RSS to the current one (Linux ≥ 4.0).
 fn reset_peak() {
     let _ = std::fs::write("/proc/self/clear_refs", "5");
@@ -114,9 +146,34 @@ fn main() -> anyhow::Result<()> {
         t.elapsed().as_secs_f64()
     );
 
+    if args.iter().any(|a| a == "--gram") {
+        return gram_floor(&reservoir, &pool);
+    }
     reset_peak();
     let (t, c0) = (Instant::now(), cpu_seconds());
-    let cells = pool.install(|| fit_all(&reservoir, &pool_counts, &outputs, &s, &|| {}))?;
+    let dense = args.iter().any(|a| a == "--dense");
+    let cells: Vec<Cell> = if dense {
+        // fit_all's four cells in parallel, each on the dense path.
+        use rayon::prelude::*;
+        let all: Vec<(Task, Readout)> = Task::ALL
+            .iter()
+            .flat_map(|&t| Readout::ALL.map(|r| (t, r)))
+            .collect();
+        pool.install(|| {
+            all.into_par_iter()
+                .map(|(t, r)| {
+                    let b = if r == Readout::Reservoir {
+                        &reservoir
+                    } else {
+                        &pool_counts
+                    };
+                    fit_cell_on(b, &outputs, t, r, &s, Layout::Dense)
+                })
+                .collect::<anyhow::Result<_>>()
+        })?
+    } else {
+        pool.install(|| fit_all(&reservoir, &pool_counts, &outputs, &s, &|| {}))?
+    };
     let (wall, cpu) = (t.elapsed().as_secs_f64(), cpu_seconds() - c0);
     let (_, peak) = rss_gb();
     println!("  fit_all on {threads} threads: {wall:.2} s (CPU {cpu:.1} s), peak RSS {peak:.2} GB");

@@ -170,10 +170,10 @@ fn predict(
     task: Task,
     readout: Readout,
     s: &Settings,
+    chosen: Layout,
 ) -> Result<(Vec<Vec<f64>>, FitInfo)> {
     let train = s.train_trials(task);
-    let (rows, features) = (train.len() * binned.n_bins, binned.neurons + 1);
-    if layout(rows, features, readout) == Layout::Wide {
+    if chosen == Layout::Wide {
         return predict_wide(binned, outputs, task, readout, s, &train);
     }
     let x = design_matrix(binned, &train);
@@ -282,6 +282,22 @@ pub fn fit_cell(
     readout: Readout,
     s: &Settings,
 ) -> Result<Cell> {
+    let rows = s.train_trials(task).len() * binned.n_bins;
+    let chosen = layout(rows, binned.neurons + 1, readout);
+    fit_cell_on(binned, outputs, task, readout, s, chosen)
+}
+
+/// [`fit_cell`] on the given layout, whatever the design's shape: the dense path on a wide
+/// design is what the read-out did before it had a wide path (for benchmarks and tests; it
+/// holds the dense design, gigabytes for the largest networks).
+pub fn fit_cell_on(
+    binned: &Binned,
+    outputs: &[Vec<f64>],
+    task: Task,
+    readout: Readout,
+    s: &Settings,
+    chosen: Layout,
+) -> Result<Cell> {
     if outputs.is_empty() || outputs.iter().any(|o| o.len() != binned.n_bins) {
         bail!(
             "read-out: every target needs {} samples (one per bin)",
@@ -295,7 +311,7 @@ pub fn fit_cell(
             binned.trials
         );
     }
-    let (predictions, info) = predict(binned, outputs, task, readout, s)
+    let (predictions, info) = predict(binned, outputs, task, readout, s, chosen)
         .with_context(|| format!("{} task, {} read-out", task.as_str(), readout.as_str()))?;
     let summary = nrmse_summary(outputs, &predictions, 0)?;
     let smoothed = predictions

@@ -18,11 +18,12 @@ use rayon::prelude::*;
 
 use super::counts::CountRows;
 
-/// Kept columns per panel: a packed row is 512 bytes, a 4 + 4-row tile reads 4 KB (L1), and a
-/// panel's dot products (≤ 512 · 255² per lane) fit in i32.
-const PANEL: usize = 512;
-/// Rows of the panel one pass over the output tiles reads (128 KB at [`PANEL`] bytes: L2).
-const ROW_BLOCK: usize = 256;
+/// Kept columns per panel: a packed row is 2 KB, a 4 + 4-row tile reads 16 KB (L1), its 16
+/// horizontal sums are amortised over 512 vector products, and a panel's dot products
+/// (≤ 2048 · 255²) fit in i32.
+const PANEL: usize = 2048;
+/// Rows of the panel one pass over the output tiles reads (256 KB: L2).
+const ROW_BLOCK: usize = 128;
 
 /// A symmetric m × m matrix, column-major without padding (so that strips of columns are
 /// disjoint slices).
@@ -71,10 +72,14 @@ pub fn row_gram(rows: &CountRows<'_>) -> Result<Square> {
 /// Adds C·Cᵀ (lower triangle) to `gram` panel by panel.
 fn packed_products(rows: &CountRows<'_>, gram: &mut Square) {
     let m = rows.distinct_rows();
-    let small = rows.binned.max_count() <= 127;
+    let kernel = Kernel::detect(rows.binned.max_count() <= 127);
     let m4 = m.div_ceil(4) * 4;
     let k = rows.kept.len();
-    let mut panel = vec![0u8; m4 * PANEL];
+    // The panel starts on a cache line, so that no 64-byte load of a row straddles two (which
+    // costs twice the L1 traffic).
+    let mut storage = vec![0u8; m4 * PANEL + 64];
+    let offset = storage.as_ptr().align_offset(64);
+    let panel = &mut storage[offset..offset + m4 * PANEL];
     // Columns are gathered 16 at a time, so that each panel row gets 16 contiguous bytes.
     const GATHER: usize = 16;
     let mut columns = vec![0u16; GATHER * m];
@@ -95,14 +100,14 @@ fn packed_products(rows: &CountRows<'_>, gram: &mut Square) {
                 }
             }
         }
-        add_panel_products(&panel, m, small, gram);
+        add_panel_products(panel, m, kernel, gram);
     }
 }
 
 /// gram[g, h] += Σ_c panel[g, c]·panel[h, c] for every tile on or below the diagonal. Row
 /// blocks of the panel in turn (so that a block stays in L2); within one, the 4-column strips
 /// of the output in parallel (each task writes only its own strip).
-fn add_panel_products(panel: &[u8], m: usize, small: bool, gram: &mut Square) {
+fn add_panel_products(panel: &[u8], m: usize, kernel: Kernel, gram: &mut Square) {
     let m4 = m.div_ceil(4) * 4;
     let row = |r: usize| &panel[r * PANEL..(r + 1) * PANEL];
     let stride = m;
@@ -116,7 +121,7 @@ fn add_panel_products(panel: &[u8], m: usize, small: bool, gram: &mut Square) {
                 let b = 4 * bq;
                 let b_rows = [row(b), row(b + 1), row(b + 2), row(b + 3)];
                 for a in (a0.max(b)..a1).step_by(4) {
-                    let t = tile([row(a), row(a + 1), row(a + 2), row(a + 3)], b_rows, small);
+                    let t = kernel.tile([row(a), row(a + 1), row(a + 2), row(a + 3)], b_rows);
                     for (s, t_col) in t.iter().enumerate() {
                         let Some(col) = strip.get_mut(s * stride..(s + 1) * stride) else {
                             continue;
@@ -132,29 +137,50 @@ fn add_panel_products(panel: &[u8], m: usize, small: bool, gram: &mut Square) {
     }
 }
 
-/// The 4 × 4 dot products of byte rows `a` with byte rows `b` (t[s][r] = a_r·b_s, every row
-/// [`PANEL`] long), on the widest kernel this CPU has: AVX-512 VNNI (`vpdpbusd`, 64 products
-/// per instruction; the second operand is signed, so only when every count is ≤ 127), AVX2
-/// (bytes widened to i16, `vpmaddwd`), or plain loops. All sum exactly in i32, so all agree.
-fn tile(a: [&[u8]; 4], b: [&[u8]; 4], small: bool) -> [[i32; 4]; 4] {
-    assert!(a.iter().chain(&b).all(|r| r.len() == PANEL));
-    #[cfg(target_arch = "x86_64")]
-    {
-        if small
-            && std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512bw")
-            && std::arch::is_x86_feature_detected!("avx512vnni")
+/// The tile kernel this CPU runs: AVX-512 VNNI (`vpdpbusd`, 64 byte products per instruction;
+/// its second operand is signed, so only when every count is ≤ 127), AVX2 (bytes widened to i16,
+/// `vpmaddwd`) or plain loops. All sum exactly in i32, so all agree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kernel {
+    Vnni,
+    Avx2,
+    Portable,
+}
+
+impl Kernel {
+    fn detect(small: bool) -> Kernel {
+        #[cfg(target_arch = "x86_64")]
         {
-            // SAFETY: the CPU has these features (checked above) and every row is PANEL long.
-            return unsafe { tile_vnni(a, b) };
+            if small
+                && std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512bw")
+                && std::arch::is_x86_feature_detected!("avx512vnni")
+            {
+                return Kernel::Vnni;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Kernel::Avx2;
+            }
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked above) and every row is PANEL long.
-            return unsafe { tile_avx2(a, b) };
+        let _ = small;
+        Kernel::Portable
+    }
+
+    /// The 4 × 4 dot products of byte rows `a` with byte rows `b` (t[s][r] = a_r·b_s, every row
+    /// [`PANEL`] long).
+    #[inline]
+    fn tile(self, a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
+        assert!(a.iter().chain(&b).all(|r| r.len() == PANEL));
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `detect` saw the features (and counts ≤ 127); every row is PANEL long.
+            Kernel::Vnni => unsafe { tile_vnni(a, b) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `detect` saw AVX2; every row is PANEL long.
+            Kernel::Avx2 => unsafe { tile_avx2(a, b) },
+            _ => tile_portable(a, b),
         }
     }
-    let _ = small;
-    tile_portable(a, b)
 }
 
 fn tile_portable(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
@@ -178,30 +204,46 @@ fn tile_portable(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
 #[target_feature(enable = "avx512f,avx512bw,avx512vnni")]
 unsafe fn tile_vnni(a: [&[u8]; 4], b: [&[u8]; 4]) -> [[i32; 4]; 4] {
     use std::arch::x86_64::*;
-    let mut acc = [[_mm512_setzero_si512(); 4]; 4];
+    let z = _mm512_setzero_si512();
+    // One accumulator per output, as separate locals: with an array LLVM kept one in memory.
+    let (mut c00, mut c01, mut c02, mut c03) = (z, z, z, z);
+    let (mut c10, mut c11, mut c12, mut c13) = (z, z, z, z);
+    let (mut c20, mut c21, mut c22, mut c23) = (z, z, z, z);
+    let (mut c30, mut c31, mut c32, mut c33) = (z, z, z, z);
     let mut kk = 0;
     while kk < PANEL {
-        let mut av = [_mm512_setzero_si512(); 4];
-        let mut bv = [_mm512_setzero_si512(); 4];
-        for r in 0..4 {
-            // SAFETY: kk + 64 ≤ PANEL = the row's length.
-            av[r] = unsafe { _mm512_loadu_si512(a[r].as_ptr().add(kk).cast()) };
-            bv[r] = unsafe { _mm512_loadu_si512(b[r].as_ptr().add(kk).cast()) };
-        }
-        for s in 0..4 {
-            for r in 0..4 {
-                acc[s][r] = _mm512_dpbusd_epi32(acc[s][r], av[r], bv[s]);
-            }
-        }
+        // SAFETY: kk + 64 ≤ PANEL = every row's length.
+        let load = |row: &[u8]| unsafe { _mm512_loadu_si512(row.as_ptr().add(kk).cast()) };
+        let (a0, a1, a2, a3) = (load(a[0]), load(a[1]), load(a[2]), load(a[3]));
+        let bv = load(b[0]);
+        c00 = _mm512_dpbusd_epi32(c00, a0, bv);
+        c01 = _mm512_dpbusd_epi32(c01, a1, bv);
+        c02 = _mm512_dpbusd_epi32(c02, a2, bv);
+        c03 = _mm512_dpbusd_epi32(c03, a3, bv);
+        let bv = load(b[1]);
+        c10 = _mm512_dpbusd_epi32(c10, a0, bv);
+        c11 = _mm512_dpbusd_epi32(c11, a1, bv);
+        c12 = _mm512_dpbusd_epi32(c12, a2, bv);
+        c13 = _mm512_dpbusd_epi32(c13, a3, bv);
+        let bv = load(b[2]);
+        c20 = _mm512_dpbusd_epi32(c20, a0, bv);
+        c21 = _mm512_dpbusd_epi32(c21, a1, bv);
+        c22 = _mm512_dpbusd_epi32(c22, a2, bv);
+        c23 = _mm512_dpbusd_epi32(c23, a3, bv);
+        let bv = load(b[3]);
+        c30 = _mm512_dpbusd_epi32(c30, a0, bv);
+        c31 = _mm512_dpbusd_epi32(c31, a1, bv);
+        c32 = _mm512_dpbusd_epi32(c32, a2, bv);
+        c33 = _mm512_dpbusd_epi32(c33, a3, bv);
         kk += 64;
     }
-    let mut t = [[0i32; 4]; 4];
-    for s in 0..4 {
-        for r in 0..4 {
-            t[s][r] = _mm512_reduce_add_epi32(acc[s][r]);
-        }
-    }
-    t
+    let sum = |v| _mm512_reduce_add_epi32(v);
+    [
+        [sum(c00), sum(c01), sum(c02), sum(c03)],
+        [sum(c10), sum(c11), sum(c12), sum(c13)],
+        [sum(c20), sum(c21), sum(c22), sum(c23)],
+        [sum(c30), sum(c31), sum(c32), sum(c33)],
+    ]
 }
 
 /// # Safety
@@ -351,7 +393,7 @@ mod tests {
             });
             let small = modulus == 128;
             assert_eq!(tile_portable(a, b), want);
-            assert_eq!(tile(a, b, small), want);
+            assert_eq!(Kernel::detect(small).tile(a, b), want);
             #[cfg(target_arch = "x86_64")]
             {
                 if std::arch::is_x86_feature_detected!("avx2") {

@@ -30,6 +30,9 @@ pub struct CountRows<'a> {
     row_group: Vec<u32>,
     /// Trial (index into `trials`) and bin of every group's first row.
     group_first: Vec<(u32, u32)>,
+    /// Where the counts of neuron 0 in every group's first row are in `Binned`'s array (neuron
+    /// n's are n·n_bins further).
+    group_base: Vec<usize>,
     group_size: Vec<usize>,
 }
 
@@ -98,12 +101,17 @@ impl<'a> CountRows<'a> {
             row_group[i] = g;
             group_size[g as usize] += 1;
         }
+        let group_base = group_first
+            .iter()
+            .map(|&(t, i)| trials[t as usize] * binned.neurons * nb + i as usize)
+            .collect();
         CountRows {
             binned,
             trials: trials.to_vec(),
             kept,
             row_group,
             group_first,
+            group_base,
             group_size,
         }
     }
@@ -137,9 +145,15 @@ impl<'a> CountRows<'a> {
 
     /// The counts of kept neuron number `c` (an index into `kept`) in every group's first row.
     pub fn group_counts(&self, c: usize, out: &mut [u16]) {
-        let neuron = self.kept[c];
-        for (o, &(t, i)) in out.iter_mut().zip(&self.group_first) {
-            *o = self.binned.counts(self.trials[t as usize], neuron)[i as usize];
+        self.group_counts_in(c, 0, out);
+    }
+
+    /// [`Self::group_counts`] for groups `first..first + out.len()`.
+    pub fn group_counts_in(&self, c: usize, first: usize, out: &mut [u16]) {
+        let offset = self.kept[c] * self.binned.n_bins;
+        let all = self.binned.all_counts();
+        for (o, &base) in out.iter_mut().zip(&self.group_base[first..]) {
+            *o = all[base + offset];
         }
     }
 

@@ -63,6 +63,11 @@ impl Binned {
         &self.counts[start..start + self.n_bins]
     }
 
+    /// Every count, `(t · neurons + n) · n_bins + i` for bin i of neuron n in trial t.
+    pub fn all_counts(&self) -> &[u16] {
+        &self.counts
+    }
+
     /// The largest count of any bin.
     pub fn max_count(&self) -> u16 {
         self.counts.iter().copied().max().unwrap_or(0)

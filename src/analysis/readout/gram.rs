@@ -80,26 +80,30 @@ fn packed_products(rows: &CountRows<'_>, gram: &mut Square) {
     let mut storage = vec![0u8; m4 * PANEL + 64];
     let offset = storage.as_ptr().align_offset(64);
     let panel = &mut storage[offset..offset + m4 * PANEL];
-    // Columns are gathered 16 at a time, so that each panel row gets 16 contiguous bytes.
-    const GATHER: usize = 16;
-    let mut columns = vec![0u16; GATHER * m];
     for c0 in (0..k).step_by(PANEL) {
         let width = PANEL.min(k - c0);
         if width < PANEL {
             panel.fill(0);
         }
-        for s0 in (0..width).step_by(GATHER) {
-            let w = GATHER.min(width - s0);
-            for (c, column) in columns.chunks_exact_mut(m).take(w).enumerate() {
-                rows.group_counts(c0 + s0 + c, column);
-            }
-            for g in 0..m {
-                let dst = &mut panel[g * PANEL + s0..g * PANEL + s0 + w];
-                for (c, d) in dst.iter_mut().enumerate() {
-                    *d = columns[c * m + g] as u8;
+        // Blocks of 64 panel rows in parallel; within one, column by column (reading the
+        // counts of consecutive bins, writing 64 rows that stay in L2).
+        panel
+            .par_chunks_mut(64 * PANEL)
+            .enumerate()
+            .for_each(|(block, rows_out)| {
+                let g0 = 64 * block;
+                let g1 = (g0 + 64).min(m);
+                if g0 >= g1 {
+                    return;
                 }
-            }
-        }
+                let mut column = [0u16; 64];
+                for c in 0..width {
+                    rows.group_counts_in(c0 + c, g0, &mut column[..g1 - g0]);
+                    for (g, &v) in column[..g1 - g0].iter().enumerate() {
+                        rows_out[g * PANEL + c] = v as u8;
+                    }
+                }
+            });
         add_panel_products(panel, m, kernel, gram);
     }
 }

@@ -9,6 +9,7 @@
 
 use anyhow::{bail, Result};
 use faer::{Mat, MatRef};
+use rayon::prelude::*;
 
 use super::coord_descent::{column, dot};
 
@@ -67,6 +68,58 @@ fn push_column<T: Copy>(
     seg
 }
 
+/// Writes the non-zeros of one dense column into `rows`/`stored` in segment order; returns
+/// the segment bounds (relative to the slices) and how many were written.
+fn write_column<T: Copy>(
+    col: &[T],
+    is_zero: impl Fn(T) -> bool,
+    rows: &mut [u32],
+    stored: &mut [T],
+) -> ([usize; 6], usize) {
+    let n = col.len();
+    let body = n / 4 * 4;
+    let mut seg = [0usize; 6];
+    let mut at = 0;
+    for (l, s) in seg.iter_mut().enumerate().take(5) {
+        *s = at;
+        let range = if l < 4 {
+            (l..body).step_by(4)
+        } else {
+            (body..n).step_by(1)
+        };
+        for i in range {
+            if !is_zero(col[i]) {
+                rows[at] = i as u32;
+                stored[at] = col[i];
+                at += 1;
+            }
+        }
+    }
+    seg[5] = at;
+    (seg, at)
+}
+
+/// x_kᵀx_k as `dot` sums the dense column: four row classes, then the tail (which
+/// `Iterator::sum` starts at −0.0), combined as `(a0 + a1) + (a2 + a3) + tail`. The skipped
+/// terms are +0.0 (0·0), which leave every partial sum as it was except a −0.0 tail, and a
+/// −0.0 tail leaves the final sum as it was too. `seg` indexes `stored`.
+fn squared_norm<T: Copy>(seg: &[usize; 6], stored: &[T], value: impl Fn(T) -> f64) -> f64 {
+    let class = |l: usize| {
+        stored[seg[l]..seg[l + 1]].iter().fold(0.0f64, |a, &s| {
+            let v = value(s);
+            a + v * v
+        })
+    };
+    let tail: f64 = stored[seg[4]..seg[5]]
+        .iter()
+        .map(|&s| {
+            let v = value(s);
+            v * v
+        })
+        .sum();
+    (class(0) + class(1)) + (class(2) + class(3)) + tail
+}
+
 impl SparseDesign {
     /// The non-zeros of a dense X (its columns need not be contiguous). Errors when X has more
     /// than 2³² rows.
@@ -99,11 +152,15 @@ impl SparseDesign {
     /// The design whose column k is `table[code]` for the codes `fill(k, codes)` writes (all
     /// `nrows` of them, overwriting the buffer). A code whose value is 0.0 is a zero. Errors if
     /// the table has more than 256 entries or a non-finite one, or a code is outside it.
+    ///
+    /// Built in two passes over the columns, in parallel: count each column's non-zeros, then
+    /// write every column into its own part of the exactly sized arrays (the result does not
+    /// depend on the thread count).
     pub fn from_codes(
         nrows: usize,
         ncols: usize,
         table: &[f64],
-        mut fill: impl FnMut(usize, &mut [u8]),
+        fill: impl Fn(usize, &mut [u8]) + Sync,
     ) -> Result<SparseDesign> {
         check_rows(nrows)?;
         if table.len() > 256 || table.iter().any(|v| !v.is_finite()) {
@@ -116,33 +173,77 @@ impl SparseDesign {
         let mut full = Box::new([0.0f64; 256]);
         full[..table.len()].copy_from_slice(table);
         let zero: [bool; 256] = std::array::from_fn(|c| full[c] == 0.0);
-        let mut segments = Vec::with_capacity(ncols);
-        let (mut rows, mut codes) = (Vec::new(), Vec::new());
-        let mut buf = vec![0u8; nrows];
-        for k in 0..ncols {
-            fill(k, &mut buf);
-            if let Some(&c) = buf.iter().find(|&&c| usize::from(c) >= table.len()) {
-                bail!(
-                    "sparse design: column {k} has code {c}, the table has {} values",
-                    table.len()
-                );
-            }
-            segments.push(push_column(
-                &buf,
-                |c| zero[usize::from(c)],
-                &mut rows,
-                &mut codes,
-            ));
+        const CHUNK: usize = 256;
+        let chunks = ncols.div_ceil(CHUNK);
+        let columns = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(ncols);
+        // Pass 1: the non-zeros of every chunk of columns (or the first bad code).
+        let nnz: Vec<Result<usize>> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let mut buf = vec![0u8; nrows];
+                let mut count = 0;
+                for k in columns(c) {
+                    fill(k, &mut buf);
+                    if let Some(&bad) = buf.iter().find(|&&v| usize::from(v) >= table.len()) {
+                        bail!(
+                            "sparse design: column {k} has code {bad}, the table has {} values",
+                            table.len()
+                        );
+                    }
+                    count += buf.iter().filter(|&&v| !zero[usize::from(v)]).count();
+                }
+                Ok(count)
+            })
+            .collect();
+        let nnz: Vec<usize> = nnz.into_iter().collect::<Result<_>>()?;
+        let total: usize = nnz.iter().sum();
+        let (mut rows, mut codes) = (vec![0u32; total], vec![0u8; total]);
+        // Pass 2: each chunk writes its columns into its own slices.
+        let mut parts = Vec::with_capacity(chunks);
+        let (mut rest_rows, mut rest_codes) = (&mut rows[..], &mut codes[..]);
+        let mut start = 0;
+        for &n in &nnz {
+            let (r, rr) = rest_rows.split_at_mut(n);
+            let (c, cr) = rest_codes.split_at_mut(n);
+            parts.push((start, r, c));
+            (rest_rows, rest_codes) = (rr, cr);
+            start += n;
         }
-        let mut design = SparseDesign {
+        let built: Vec<(Vec<[usize; 6]>, Vec<f64>)> = parts
+            .into_par_iter()
+            .enumerate()
+            .map(|(c, (start, rows, codes))| {
+                let mut buf = vec![0u8; nrows];
+                let (mut segments, mut xtx) = (Vec::new(), Vec::new());
+                let mut at = 0;
+                for k in columns(c) {
+                    fill(k, &mut buf);
+                    let (local, n) = write_column(
+                        &buf,
+                        |v| zero[usize::from(v)],
+                        &mut rows[at..],
+                        &mut codes[at..],
+                    );
+                    let sq = squared_norm(&local, &codes[at..at + n], |v| full[usize::from(v)]);
+                    segments.push(local.map(|e| start + at + e));
+                    xtx.push(sq);
+                    at += n;
+                }
+                (segments, xtx)
+            })
+            .collect();
+        let (mut segments, mut xtx) = (Vec::with_capacity(ncols), Vec::with_capacity(ncols));
+        for (s, x) in built {
+            segments.extend(s);
+            xtx.extend(x);
+        }
+        Ok(SparseDesign {
             nrows,
             segments,
             rows,
             values: Values::Coded { codes, table: full },
-            xtx: Vec::new(),
-        };
-        design.xtx = (0..ncols).map(|k| design.squared_norm(k)).collect();
-        Ok(design)
+            xtx,
+        })
     }
 
     pub fn nrows(&self) -> usize {
@@ -173,27 +274,6 @@ impl SparseDesign {
             Values::Real(v) => v[e],
             Values::Coded { codes, table } => table[usize::from(codes[e])],
         }
-    }
-
-    /// x_kᵀx_k as `dot` sums the dense column: four row classes, then the tail (which
-    /// `Iterator::sum` starts at −0.0), combined as `(a0 + a1) + (a2 + a3) + tail`. The skipped
-    /// terms are +0.0 (0·0), which leave every partial sum as it was except a −0.0 tail, and
-    /// a −0.0 tail leaves the final sum as it was too.
-    fn squared_norm(&self, k: usize) -> f64 {
-        let seg = self.segments[k];
-        let class = |l: usize| {
-            (seg[l]..seg[l + 1]).fold(0.0f64, |a, e| {
-                let v = self.value(e);
-                a + v * v
-            })
-        };
-        let tail: f64 = (seg[4]..seg[5])
-            .map(|e| {
-                let v = self.value(e);
-                v * v
-            })
-            .sum();
-        (class(0) + class(1)) + (class(2) + class(3)) + tail
     }
 
     /// Writes column k into `out` (length nrows), zeros included.
@@ -235,12 +315,13 @@ mod tests {
     /// all-zero column and a column without a zero.
     #[test]
     fn a_coded_design_is_the_dense_design_without_its_zeros() {
-        let (n, p) = (203, 9);
+        // 600 columns: three chunks of the parallel build.
+        let (n, p) = (203, 600);
         let code = |i: usize, k: usize| -> u8 {
             match k {
-                0 => 0,
+                0 | 300 => 0,
                 1 => 1 + (i % 10) as u8,
-                _ => ((i * 7 + k * 13) % 23).saturating_sub(12) as u8,
+                _ => ((i * 7 + k * 13 + i * k) % 23).saturating_sub(12) as u8,
             }
         };
         let table: Vec<f64> = (0..=10).map(|c| c as f64 / 10.0).collect();
@@ -264,6 +345,18 @@ mod tests {
             "column 0 is all zero"
         );
         assert!(coded.bytes() < real.bytes() / 2);
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let sequential = one.install(|| {
+            SparseDesign::from_codes(n, p, &table, |k, buf| {
+                for (i, b) in buf.iter_mut().enumerate() {
+                    *b = code(i, k);
+                }
+            })
+        });
+        assert_eq!(sequential.unwrap(), coded);
         let e = SparseDesign::from_codes(n, 1, &table, |_, buf| buf.fill(11)).unwrap_err();
         assert!(e.to_string().contains("code 11"), "{e}");
         assert!(SparseDesign::from_codes(n, 1, &[f64::NAN], |_, _| {}).is_err());

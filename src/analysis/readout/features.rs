@@ -27,9 +27,50 @@ pub struct Binned {
 }
 
 impl Binned {
-    fn counts(&self, trial: usize, neuron: usize) -> &[u16] {
+    /// Bin counts given directly, `counts[(t · neurons + n) · n_bins + i]` (for synthetic data
+    /// and tests). Errors if the length does not match or a count exceeds `bin_steps`.
+    pub fn from_counts(
+        trials: usize,
+        neurons: usize,
+        n_bins: usize,
+        bin_steps: usize,
+        counts: Vec<u16>,
+    ) -> Result<Binned> {
+        if bin_steps == 0 || n_bins == 0 || bin_steps > usize::from(u16::MAX) {
+            bail!("read-out binning: bin_steps ({bin_steps}) must be in 1..=65535 and n_bins ({n_bins}) at least 1");
+        }
+        if counts.len() != trials * neurons * n_bins {
+            bail!(
+                "read-out binning: {} counts for {trials} trials × {neurons} neurons × {n_bins} bins",
+                counts.len()
+            );
+        }
+        if let Some(c) = counts.iter().find(|&&c| usize::from(c) > bin_steps) {
+            bail!("read-out binning: a count of {c} spikes in a bin of {bin_steps} steps");
+        }
+        Ok(Binned {
+            trials,
+            neurons,
+            n_bins,
+            bin_steps,
+            counts,
+        })
+    }
+
+    /// The bin counts of one neuron in one trial.
+    pub fn counts(&self, trial: usize, neuron: usize) -> &[u16] {
         let start = (trial * self.neurons + neuron) * self.n_bins;
         &self.counts[start..start + self.n_bins]
+    }
+
+    /// Every count, `(t · neurons + n) · n_bins + i` for bin i of neuron n in trial t.
+    pub fn all_counts(&self) -> &[u16] {
+        &self.counts
+    }
+
+    /// The largest count of any bin.
+    pub fn max_count(&self) -> u16 {
+        self.counts.iter().copied().max().unwrap_or(0)
     }
 
     /// The bin series of one neuron in one trial.
@@ -46,8 +87,8 @@ impl Binned {
     }
 
     /// count/bin_steps: the correctly rounded mean, exactly what numpy's mean of the 0/1 values
-    /// gives.
-    fn mean(&self, count: u16) -> f64 {
+    /// gives (and what every design entry of this neuron and bin is).
+    pub fn mean(&self, count: u16) -> f64 {
         f64::from(count) / self.bin_steps as f64
     }
 }
@@ -77,7 +118,12 @@ pub fn bin_means(
             rec.steps
         );
     }
-    let mut train = vec![false; rec.trials * rec.neurons * rec.steps];
+    // The spikes by trial (a stable counting sort of their indices), so that the binary trains
+    // of one trial at a time are in memory, not those of all of them.
+    if spikes.len() > u32::MAX as usize {
+        bail!("read-out binning: more than 2³² spikes");
+    }
+    let mut start = vec![0usize; rec.trials + 1];
     for &(trial, step, neuron) in spikes {
         let (trial, step, neuron) = (trial as usize, step as usize, neuron as usize);
         if trial >= rec.trials || step >= rec.steps || neuron >= rec.neurons {
@@ -88,21 +134,39 @@ pub fn bin_means(
                 rec.neurons
             );
         }
-        let slot = &mut train[(trial * rec.neurons + neuron) * rec.steps + step];
-        if *slot {
-            bail!("spike (trial {trial}, step {step}, neuron {neuron}) appears twice: spike trains must be binary");
-        }
-        *slot = true;
+        start[trial + 1] += 1;
+    }
+    for t in 0..rec.trials {
+        start[t + 1] += start[t];
+    }
+    let mut order = vec![0u32; spikes.len()];
+    let mut next = start.clone();
+    for (k, &(trial, _, _)) in spikes.iter().enumerate() {
+        order[next[trial as usize]] = k as u32;
+        next[trial as usize] += 1;
     }
     let mut counts = Vec::with_capacity(rec.trials * rec.neurons * n_bins);
-    for series in train.chunks_exact(rec.steps) {
-        // A sliding window count, updated by the step that enters and the one that leaves.
-        let mut count: usize = series[..bin_steps].iter().filter(|&&s| s).count();
-        for i in 0..n_bins {
-            if i > 0 {
-                count = count + usize::from(series[i + bin_steps - 1]) - usize::from(series[i - 1]);
+    let mut train = vec![false; rec.neurons * rec.steps];
+    for t in 0..rec.trials {
+        train.fill(false);
+        for &k in &order[start[t]..start[t + 1]] {
+            let (trial, step, neuron) = spikes[k as usize];
+            let slot = &mut train[neuron as usize * rec.steps + step as usize];
+            if *slot {
+                bail!("spike (trial {trial}, step {step}, neuron {neuron}) appears twice: spike trains must be binary");
             }
-            counts.push(count as u16);
+            *slot = true;
+        }
+        for series in train.chunks_exact(rec.steps) {
+            // A sliding window count, updated by the step that enters and the one that leaves.
+            let mut count: usize = series[..bin_steps].iter().filter(|&&s| s).count();
+            for i in 0..n_bins {
+                if i > 0 {
+                    count =
+                        count + usize::from(series[i + bin_steps - 1]) - usize::from(series[i - 1]);
+                }
+                counts.push(count as u16);
+            }
         }
     }
     Ok(Binned {

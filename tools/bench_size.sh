@@ -37,7 +37,7 @@ for rule in full_model fixed_in_degree; do
     perlin=cells_per_side
     [ "$rule" = fixed_in_degree ] && perlin=cell_size
     sed -e "s/^side = 0 /side = $side /" -e "s/^rule = \"full_model\"/rule = \"$rule\"/" \
-        -e "s/^perlin = \"cells_per_side\"/perlin = \"$perlin\"/" -e "s/^seeds = 5 /seeds = 0 /" \
+        -e "s/^perlin = \"cells_per_side\"/perlin = \"$perlin\"/" -e "/^\[ensemble\]/,/^\[/ s/^seeds = 5 /seeds = 0 /" \
         "$root/pipeline.toml" > "$work/pipeline.toml"
     for net in anisotropic random; do
       rm -rf "$work/data/cache"

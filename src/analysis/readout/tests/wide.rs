@@ -77,8 +77,11 @@ fn worst_relative(a: &Mat<f64>, b: &Mat<f64>, y: &Mat<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Every case of wide.json: (id, counts, all trials, Y, rcond, expected path, case).
-fn cases() -> Vec<(String, Binned, Vec<usize>, Mat<f64>, f64, Value)> {
+/// One case of wide.json: (id, counts, all trials, Y, rcond, the case's JSON).
+type Case = (String, Binned, Vec<usize>, Mat<f64>, f64, Value);
+
+/// Every case of wide.json.
+fn cases() -> Vec<Case> {
     let v = vectors();
     v["cases"]
         .as_array()

@@ -101,6 +101,28 @@ pub struct Sweep {
 }
 
 impl Sweep {
+    /// Point `p` by the axes that vary (`movement_s=4.0`): an axis of one value fixes a key for
+    /// the whole sweep and is said once, in the section's header. A sweep of one point keeps
+    /// every axis.
+    pub fn point_label(&self, p: usize) -> String {
+        let varying: Vec<bool> = self.axes.iter().map(|(_, v)| v.len() > 1).collect();
+        let point = &self.points[p];
+        if !varying.contains(&true) {
+            return point.label();
+        }
+        SweepPoint {
+            index: point.index,
+            values: point
+                .values
+                .iter()
+                .zip(&varying)
+                .filter(|(_, &v)| v)
+                .map(|(kv, _)| kv.clone())
+                .collect(),
+        }
+        .label()
+    }
+
     pub fn seeds(&self, cfg: &Config) -> Vec<u64> {
         (0..self.def.seeds as u64)
             .map(|i| cfg.seeds.ensemble_first + i)
@@ -444,6 +466,35 @@ mod tests {
         let zipped = points(&axes, true);
         assert_eq!(zipped.len(), 2);
         assert_eq!(zipped[1].label(), "x=2, y=20");
+    }
+
+    #[test]
+    fn points_are_named_by_the_axes_that_vary() {
+        let sweep = |axes: Vec<(String, Vec<toml::Value>)>| Sweep {
+            name: "s".into(),
+            def: SweepSection {
+                seeds: 1,
+                generator: Generator::Pelenet,
+                networks: vec![],
+                stages: vec![],
+                zip: false,
+                axes: Default::default(),
+            },
+            points: points(&axes, false),
+            axes,
+            default_point: None,
+        };
+        let two = sweep(vec![
+            ("size.side".into(), vec![v(30), v(60)]),
+            (
+                "size.rule".into(),
+                vec![toml::Value::String("full_model".into())],
+            ),
+        ]);
+        assert_eq!(two.point_label(1), "side=60");
+        assert_eq!(two.points[1].label(), "side=60, rule=full_model");
+        let one = sweep(vec![("size.side".into(), vec![v(30)])]);
+        assert_eq!(one.point_label(0), "side=30");
     }
 
     #[test]

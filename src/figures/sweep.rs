@@ -207,6 +207,30 @@ impl Figure for SweepFigure {
     }
 }
 
+/// A linear f64 axis whose ticks are the sweep's points (plotters' `with_key_points` has no
+/// value formatter for f64 ranges, so the mesh could not label it).
+struct PointAxis {
+    inner: plotters::coord::types::RangedCoordf64,
+    points: Vec<f64>,
+}
+
+impl Ranged for PointAxis {
+    type ValueType = f64;
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, _: Hint) -> Vec<f64> {
+        self.points.clone()
+    }
+}
+
 impl SweepFigure {
     fn draw_panel<DB: DrawingBackend>(&self, p: &Panel, area: &DrawingArea<DB, Shift>) -> Result<()>
     where
@@ -235,12 +259,19 @@ impl SweepFigure {
             .margin(8)
             .x_label_area_size(30)
             .y_label_area_size(70)
-            .build_cartesian_2d((x0 - pad)..(x1 + pad), (lo - ypad)..(hi + ypad))
+            // Ticks at the points themselves: on a log axis (sizes) the points are not the
+            // round numbers the mesh would pick, so it would label none of them.
+            .build_cartesian_2d(
+                PointAxis {
+                    inner: ((x0 - pad)..(x1 + pad)).into(),
+                    points: xs.clone(),
+                },
+                (lo - ypad)..(hi + ypad),
+            )
             .map_err(plot_err)?;
         let ticks = self.xs.clone();
         chart
             .configure_mesh()
-            .x_labels(self.xs.len().min(12))
             .x_label_formatter(&|v| {
                 ticks
                     .iter()

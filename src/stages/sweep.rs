@@ -37,8 +37,9 @@ impl Stage for SweepStage {
         StageId::new(kind::SWEEP).in_variant(VariantName::new(&self.sweep.name))
     }
     fn version(&self) -> u32 {
-        // 2: the common-basis PCA metrics (pca_nmse_common, pca_sigma_common).
-        2
+        // 2: the common-basis PCA metrics (pca_nmse_common, pca_sigma_common); 3: SWEEPS.md
+        // names points by the axes that vary; 4: the figure's x ticks are the points.
+        4
     }
     fn inputs(&self) -> Vec<StageId> {
         self.members.iter().map(|m| m.id).collect()

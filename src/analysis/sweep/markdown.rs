@@ -100,7 +100,7 @@ fn sentence(
 ) -> Option<String> {
     let m = metric(name)?;
     let (first, last) = (rows.first()?, rows.last()?);
-    let point = |p: usize| sweep.points[p].label();
+    let point = |p: usize| sweep.point_label(p);
     let conv = convention.as_str();
     let mut s = format!(
         "**{}** ({}): ",
@@ -245,7 +245,7 @@ pub fn section(
             .join(", "),
         sweep
             .default_point
-            .map(|d| format!("p{d} ({})", sweep.points[d].label()))
+            .map(|d| format!("p{d} ({})", sweep.point_label(d)))
             .unwrap_or_else(|| "none (no point has the base config's values)".into()),
         sweep.name,
         sweep.name,
@@ -259,7 +259,7 @@ pub fn section(
             } else {
                 ""
             };
-            format!("p{}: {}{d}", p.index, p.label())
+            format!("p{}: {}{d}", p.index, sweep.point_label(p.index))
         })
         .collect();
     let _ = writeln!(out, "| metric | network | {} |", header.join(" | "));

@@ -12,10 +12,10 @@ mod coord_descent;
 mod sparse;
 pub use batched::{elastic_net_residual_many, elastic_net_sparse_many, LANES as ELASTIC_NET_LANES};
 pub use coord_descent::{
-    elastic_net_gram, elastic_net_naive, elastic_net_residual, elastic_net_residual_sparse,
-    gram_and_xty, ElasticNetFit, ElasticNetOptions,
+    elastic_net_gram, elastic_net_naive, elastic_net_residual, gram_and_xty, ElasticNetFit,
+    ElasticNetOptions,
 };
-pub use sparse::SparseDesign;
+pub use sparse::{elastic_net_residual_sparse, SparseDesign};
 
 fn check_shapes(x: MatRef<'_, f64>, y: &[f64]) -> anyhow::Result<()> {
     if x.nrows() != y.len() {

@@ -26,10 +26,9 @@
 //! instruction set gives the same bits.
 
 use super::coord_descent::{
-    column, coordinate_update, elastic_net_residual, elastic_net_residual_sparse, ElasticNetFit,
-    ElasticNetOptions,
+    column, coordinate_update, elastic_net_residual, ElasticNetFit, ElasticNetOptions,
 };
-use super::sparse::{SparseDesign, Values};
+use super::sparse::{elastic_net_residual_sparse, SparseDesign, Values};
 use faer::MatRef;
 use rayon::prelude::*;
 

@@ -9,7 +9,6 @@
 //! * [`elastic_net_naive`]: statsmodels' literal form, O(n·p) per coordinate (reference).
 
 use super::check_shapes;
-use super::sparse::SparseDesign;
 use faer::linalg::matmul::{matmul, triangular};
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -99,7 +98,7 @@ pub(super) fn coordinate_update(
 }
 
 /// How a form of the algorithm obtains x_kᵀ(y − X₋ₖβ₋ₖ) and keeps its own state current.
-trait PartialResidual {
+pub(super) trait PartialResidual {
     /// Called before every sweep with the current coefficients.
     fn sweep_start(&mut self, _beta: &[f64]) {}
     /// x_kᵀ(y − X β with β_k = 0).
@@ -111,7 +110,7 @@ trait PartialResidual {
 /// The sweep loop: visits k = 0..p in order (Gauss–Seidel), freezes a coefficient at 0 for good
 /// once it falls below zero_tol in any sweep after the first, stops when the sup-norm change of
 /// a sweep is below cnvrg_tol, and finally zeroes |β_k| < zero_tol — statsmodels' rules.
-fn coordinate_descent(
+pub(super) fn coordinate_descent(
     p: usize,
     nobs: f64,
     xtx_diag: &[f64],
@@ -193,19 +192,25 @@ impl ColumnSource for MatRef<'_, f64> {
     }
 }
 
-impl ColumnSource for SparseDesign {
-    fn column_of<'a>(&'a self, k: usize, scratch: &'a mut [f64]) -> &'a [f64] {
-        self.densify_column(k, scratch);
-        scratch
-    }
-}
-
-struct Residual<'a, X: ColumnSource> {
+pub(super) struct Residual<'a, X: ColumnSource> {
     x: &'a X,
     y: &'a [f64],
     r: Vec<f64>,
     /// Column buffer of a sparse X (empty for a dense one).
     scratch: Vec<f64>,
+}
+
+impl<'a, X: ColumnSource> Residual<'a, X> {
+    /// The running residual of β = 0 (r = y); `scratch_rows` is the length of the column
+    /// buffer a sparse X needs (0 for a dense one).
+    pub(super) fn new(x: &'a X, y: &'a [f64], scratch_rows: usize) -> Self {
+        Residual {
+            x,
+            y,
+            r: y.to_vec(),
+            scratch: vec![0.0; scratch_rows],
+        }
+    }
 }
 
 impl<X: ColumnSource> PartialResidual for Residual<'_, X> {
@@ -291,41 +296,6 @@ pub fn elastic_net_residual(
         x.ncols(),
         x.nrows() as f64,
         &diag,
-        opts,
-        &mut form,
-    ))
-}
-
-/// [`elastic_net_residual`] on a sparse design: the same iterates, bit for bit (each column is
-/// written out with its zeros before it is used, and x_kᵀx_k is the dense dot's). O(n) per
-/// coordinate like the dense form; the batched path falls back to it for targets that meet a
-/// non-finite value.
-pub fn elastic_net_residual_sparse(
-    x: &SparseDesign,
-    y: &[f64],
-    opts: &ElasticNetOptions,
-) -> anyhow::Result<ElasticNetFit> {
-    if x.nrows() != y.len() {
-        anyhow::bail!(
-            "regression: X has {} rows but y has {} values",
-            x.nrows(),
-            y.len()
-        );
-    }
-    if x.nrows() == 0 || x.ncols() == 0 {
-        anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
-    }
-    opts.validate(x.ncols())?;
-    let mut form = Residual {
-        x,
-        y,
-        r: y.to_vec(),
-        scratch: vec![0.0; x.nrows()],
-    };
-    Ok(coordinate_descent(
-        x.ncols(),
-        x.nrows() as f64,
-        &x.xtx,
         opts,
         &mut form,
     ))

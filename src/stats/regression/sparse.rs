@@ -11,7 +11,9 @@ use anyhow::{bail, Result};
 use faer::{Mat, MatRef};
 use rayon::prelude::*;
 
-use super::coord_descent::{column, dot};
+use super::coord_descent::{
+    column, coordinate_descent, dot, ColumnSource, ElasticNetFit, ElasticNetOptions, Residual,
+};
 
 /// How the non-zero values are stored.
 #[derive(Debug, Clone, PartialEq)]
@@ -304,6 +306,45 @@ fn check_rows(n: usize) -> Result<()> {
         bail!("elastic net: more than 2³² rows");
     }
     Ok(())
+}
+
+/// A sparse design's column written out with its zeros, so the residual form does the dense
+/// arithmetic.
+impl ColumnSource for SparseDesign {
+    fn column_of<'a>(&'a self, k: usize, scratch: &'a mut [f64]) -> &'a [f64] {
+        self.densify_column(k, scratch);
+        scratch
+    }
+}
+
+/// [`elastic_net_residual`] on a sparse design: the same iterates, bit for bit (each column is
+/// written out with its zeros before it is used, and x_kᵀx_k is the dense dot's). O(n) per
+/// coordinate like the dense form; the batched path falls back to it for targets that meet a
+/// non-finite value.
+pub fn elastic_net_residual_sparse(
+    x: &SparseDesign,
+    y: &[f64],
+    opts: &ElasticNetOptions,
+) -> anyhow::Result<ElasticNetFit> {
+    if x.nrows() != y.len() {
+        anyhow::bail!(
+            "regression: X has {} rows but y has {} values",
+            x.nrows(),
+            y.len()
+        );
+    }
+    if x.nrows() == 0 || x.ncols() == 0 {
+        anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
+    }
+    opts.validate(x.ncols())?;
+    let mut form = Residual::new(x, y, x.nrows());
+    Ok(coordinate_descent(
+        x.ncols(),
+        x.nrows() as f64,
+        &x.xtx,
+        opts,
+        &mut form,
+    ))
 }
 
 #[cfg(test)]

@@ -117,17 +117,17 @@ fn check(x: MatRef<'_, f64>, ys: MatRef<'_, f64>, rcond: f64) -> Result<()> {
 /// whose remaining norm is at most 16·(m − i)·eps·‖x_j‖ (i = reflectors so far): no reflector
 /// is made for it, so the i-th reflector belongs to the i-th non-skipped ("pivot") column and
 /// R is a staircase. The Householder vectors of reflector i are stored in column i.
-struct Qr {
+pub(super) struct Qr {
     /// R in the upper part, the Householder vectors below the diagonal.
-    factors: Mat<f64>,
-    /// Block Householder coefficients.
-    h: Mat<f64>,
+    pub(super) factors: Mat<f64>,
+    /// Block Householder coefficients (block size × reflectors).
+    pub(super) h: Mat<f64>,
     /// Number of reflectors.
-    rank: usize,
+    pub(super) rank: usize,
 }
 
 impl Qr {
-    fn new(mut a: Mat<f64>) -> Qr {
+    pub(super) fn new(mut a: Mat<f64>) -> Qr {
         let (n, k) = a.shape();
         let bs = factor::recommended_block_size::<f64>(n, k);
         let mut h = Mat::<f64>::zeros(bs, n.min(k));

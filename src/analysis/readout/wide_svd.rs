@@ -16,10 +16,11 @@
 use anyhow::Result;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::householder;
-use faer::linalg::qr::no_pivoting::factor;
+
 use faer::{Conj, Mat, MatRef, Par};
 
 use super::counts::CountRows;
+use super::lstsq::Qr;
 use crate::stats::linalg::thin_svd;
 
 /// Design columns per step, in multiples of m.
@@ -78,29 +79,17 @@ pub fn svd_projection(
 fn reduce_stack(stack: Mat<f64>, m: usize) -> Mat<f64> {
     let original = stack.clone();
     let (rows, cols) = stack.shape();
-    let mut a = stack;
-    let bs = factor::recommended_block_size::<f64>(rows, cols);
-    let mut h = Mat::<f64>::zeros(bs, rows.min(cols));
-    let mut mem = MemBuffer::new(factor::qr_in_place_scratch::<f64>(
-        rows,
-        cols,
-        bs,
-        Par::Seq,
-        Default::default(),
-    ));
-    let info = factor::qr_in_place(
-        a.as_mut(),
-        h.as_mut(),
-        Par::Seq,
-        MemStack::new(&mut mem),
-        Default::default(),
-    );
-    if info.rank == cols {
+    let Qr {
+        factors: a,
+        h,
+        rank: k,
+    } = Qr::new(stack);
+    let bs = h.nrows();
+    if k == cols {
         // No column skipped: R is the upper triangle.
         return Mat::from_fn(m, m, |i, j| if i <= j { a[(i, j)] } else { 0.0 });
     }
     let mut z = original;
-    let k = info.rank;
     let req = householder::apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
         f64,
     >(rows, bs, z.ncols());

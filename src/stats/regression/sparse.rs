@@ -41,33 +41,22 @@ pub struct SparseDesign {
     pub(super) xtx: Vec<f64>,
 }
 
-/// Appends the non-zeros of one dense column (as `is_zero` and `value` see its entries) in
-/// segment order and returns the segment bounds.
-fn push_column<T: Copy>(
+/// Appends the non-zeros of one dense column (as `is_zero` sees its entries) in segment order
+/// and returns the segment bounds: [`write_column`] into room for the whole column, then the
+/// unused room dropped.
+fn push_column<T: Copy + Default>(
     col: &[T],
     is_zero: impl Fn(T) -> bool,
     rows: &mut Vec<u32>,
     stored: &mut Vec<T>,
 ) -> [usize; 6] {
-    let n = col.len();
-    let body = n / 4 * 4;
-    let mut seg = [0usize; 6];
-    for (l, s) in seg.iter_mut().enumerate().take(5) {
-        *s = rows.len();
-        let range = if l < 4 {
-            (l..body).step_by(4)
-        } else {
-            (body..n).step_by(1)
-        };
-        for i in range {
-            if !is_zero(col[i]) {
-                rows.push(i as u32);
-                stored.push(col[i]);
-            }
-        }
-    }
-    seg[5] = rows.len();
-    seg
+    let start = rows.len();
+    rows.resize(start + col.len(), 0);
+    stored.resize(start + col.len(), T::default());
+    let (seg, n) = write_column(col, is_zero, &mut rows[start..], &mut stored[start..]);
+    rows.truncate(start + n);
+    stored.truncate(start + n);
+    seg.map(|e| start + e)
 }
 
 /// Writes the non-zeros of one dense column into `rows`/`stored` in segment order; returns

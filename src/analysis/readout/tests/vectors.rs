@@ -11,12 +11,16 @@ use super::super::lstsq::{fitted_values, svd_min_norm_predictions, LstsqPath};
 use crate::config::ReservoirFit;
 use crate::stats::regression::lstsq_min_norm_many;
 
-fn load(name: &str) -> Value {
+pub(super) fn load(name: &str) -> Value {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/vectors/readout")
         .join(name);
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (see tools/readout_vectors.py)", path.display()));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (tools/readout_vectors.py and tools/readout_wide_vectors.py write them)",
+            path.display()
+        )
+    });
     serde_json::from_str(&text).unwrap()
 }
 
@@ -28,7 +32,7 @@ fn f64s(v: &Value) -> Vec<f64> {
         .collect()
 }
 
-fn matrix(v: &Value) -> Mat<f64> {
+pub(super) fn matrix(v: &Value) -> Mat<f64> {
     let rows: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(f64s).collect();
     Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
@@ -38,7 +42,7 @@ fn range(v: impl Iterator<Item = f64> + Clone) -> f64 {
 }
 
 /// max over columns of (max over rows |a − b|) / (range of column c of `y`).
-fn worst_relative(a: &Mat<f64>, b: &Mat<f64>, y: &Mat<f64>) -> f64 {
+pub(super) fn worst_relative(a: &Mat<f64>, b: &Mat<f64>, y: &Mat<f64>) -> f64 {
     (0..a.ncols())
         .map(|c| {
             let r = range((0..y.nrows()).map(|i| y[(i, c)]));
@@ -61,7 +65,7 @@ fn frobenius(x: &Mat<f64>) -> f64 {
 }
 
 /// The tolerance of every fitted value and prediction here: 1e-12 of the target's range.
-const OF_RANGE: f64 = 1e-12;
+pub(super) const OF_RANGE: f64 = 1e-12;
 
 #[test]
 fn fitted_values_match_numpy_on_every_path() {

@@ -15,24 +15,16 @@ use serde_json::Value;
 
 use super::super::counts::CountRows;
 use super::super::features::{design_matrix, Binned};
-use super::super::fit::{fit_cell, layout, Layout, Readout, Settings, Task};
+use super::super::fit::{fit_cell, layout, Layout, Readout, Task};
 use super::super::lstsq::{apply, fitted_values, LstsqPath};
 use super::super::wide::fitted_values_wide;
+use super::settings;
+use super::vectors::{load, matrix, worst_relative, OF_RANGE};
 use crate::config::ReservoirFit;
 use crate::stats::regression::{fit_regularized_many, ElasticNetOptions};
 
-const OF_RANGE: f64 = 1e-12;
-
 fn vectors() -> Value {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/readout/wide.json");
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (see tools/readout_wide_vectors.py)",
-            path.display()
-        )
-    });
-    serde_json::from_str(&text).unwrap()
+    load("wide.json")
 }
 
 fn binned(design: &Value) -> Binned {
@@ -44,37 +36,6 @@ fn binned(design: &Value) -> Binned {
         .map(|c| c.to_digit(11).unwrap() as u16)
         .collect();
     Binned::from_counts(u("trials"), u("neurons"), u("bins"), u("bin_steps"), counts).unwrap()
-}
-
-fn matrix(v: &Value) -> Mat<f64> {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        })
-        .collect();
-    Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
-}
-
-/// max over columns of (max over rows |a − b|) / (range of column c of `y`).
-fn worst_relative(a: &Mat<f64>, b: &Mat<f64>, y: &Mat<f64>) -> f64 {
-    (0..a.ncols())
-        .map(|c| {
-            let col = (0..y.nrows()).map(|i| y[(i, c)]);
-            let range =
-                col.clone().fold(f64::NEG_INFINITY, f64::max) - col.fold(f64::INFINITY, f64::min);
-            (0..a.nrows())
-                .map(|i| (a[(i, c)] - b[(i, c)]).abs())
-                .fold(0.0, f64::max)
-                / range
-        })
-        .fold(0.0, f64::max)
 }
 
 /// One case of wide.json: (id, counts, all trials, Y, rcond, the case's JSON).
@@ -210,23 +171,6 @@ fn the_dispatcher_keeps_the_dense_path_at_the_papers_shape() {
     assert_eq!(layout(4800, 4801, Readout::Reservoir), Layout::Wide);
     assert_eq!(layout(5000, 14_401, Readout::Reservoir), Layout::Wide);
     assert_eq!(layout(4800, 14_401, Readout::Pool), Layout::Dense);
-}
-
-fn settings(trials: usize) -> Settings {
-    Settings {
-        trials,
-        test_trial: trials - 1,
-        generalisation_train_trials: trials - 1,
-        reservoir_representation: ReservoirFit::Lstsq,
-        lstsq_rcond: 1e-10,
-        elastic_net_alpha: 0.001,
-        elastic_net_l1_wt: 0.05,
-        elastic_net_maxiter: 50,
-        elastic_net_cnvrg_tol: 1e-10,
-        elastic_net_zero_tol: 1e-8,
-        savgol_window: 21,
-        savgol_polyorder: 1,
-    }
 }
 
 fn outputs(nb: usize) -> Vec<Vec<f64>> {

@@ -18,15 +18,19 @@ pub use coord_descent::{
 pub use sparse::{elastic_net_residual_sparse, SparseDesign};
 
 fn check_shapes(x: MatRef<'_, f64>, y: &[f64]) -> anyhow::Result<()> {
-    if x.nrows() != y.len() {
+    check_design_shape(x.nrows(), x.ncols(), y)
+}
+
+/// [`check_shapes`] for a design of `nrows` × `ncols` in any storage (dense or sparse).
+fn check_design_shape(nrows: usize, ncols: usize, y: &[f64]) -> anyhow::Result<()> {
+    if nrows != y.len() {
         anyhow::bail!(
-            "regression: X has {} rows but y has {} values",
-            x.nrows(),
+            "regression: X has {nrows} rows but y has {} values",
             y.len()
         );
     }
-    if x.nrows() == 0 || x.ncols() == 0 {
-        anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
+    if nrows == 0 || ncols == 0 {
+        anyhow::bail!("regression: X is empty ({nrows} × {ncols})");
     }
     Ok(())
 }

@@ -315,16 +315,7 @@ pub fn elastic_net_residual_sparse(
     y: &[f64],
     opts: &ElasticNetOptions,
 ) -> anyhow::Result<ElasticNetFit> {
-    if x.nrows() != y.len() {
-        anyhow::bail!(
-            "regression: X has {} rows but y has {} values",
-            x.nrows(),
-            y.len()
-        );
-    }
-    if x.nrows() == 0 || x.ncols() == 0 {
-        anyhow::bail!("regression: X is empty ({} × {})", x.nrows(), x.ncols());
-    }
+    super::check_design_shape(x.nrows(), x.ncols(), y)?;
     opts.validate(x.ncols())?;
     let mut form = Residual::new(x, y, x.nrows());
     Ok(coordinate_descent(

@@ -105,6 +105,18 @@ fn pool_window_must_divide_grid() {
 }
 
 #[test]
+fn pool_weight_scale_that_rounds_to_nothing_is_named() {
+    rejected(
+        &[("weight_scale = 1.0 ", "weight_scale = 0.0001 ")],
+        &[
+            "`pooling.weight_scale`",
+            "random network's pool weight 1",
+            "has no Loihi mantissa",
+        ],
+    );
+}
+
+#[test]
 fn all_problems_are_reported_together() {
     rejected(
         &[

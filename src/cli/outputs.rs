@@ -27,13 +27,16 @@ use crate::table::{read_parquet, Table};
 /// they are defined: a default point has none against itself, the random network none against
 /// itself).
 const SWEEP_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
-const SWEEP_P_FIELDS: [&str; 6] = [
+const SWEEP_P_FIELDS: [&str; 9] = [
     "mwu_p_vs_default_paper",
     "mwu_p_vs_default_modern",
     "welch_p_vs_default",
     "mwu_p_vs_random_paper",
     "mwu_p_vs_random_modern",
     "welch_p_vs_random",
+    "mwu_p_vs_reservoir_paper",
+    "mwu_p_vs_reservoir_modern",
+    "welch_p_vs_reservoir",
 ];
 const ENSEMBLE_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
 

@@ -6,6 +6,7 @@
 //! passed both.
 
 mod locate;
+mod pooling;
 mod sections;
 pub mod size;
 pub mod sweeps;
@@ -226,8 +227,8 @@ pub(crate) fn derived_keys(doc: &toml::Table, loc: &KeyLocator) -> Vec<String> {
 
 impl Config {
     /// The checks and derivations after parsing, in order: the values derived from the movement
-    /// length, every range and cross-key check of the values as written, the size rule, and the
-    /// checks again on what the size rule derived. Empty when the config is valid.
+    /// length, every range and cross-key check of the values as written, the size rule, the pool
+    /// weight scale, and the checks again on what they derived. Empty when the config is valid.
     pub(crate) fn finish(&mut self, loc: &KeyLocator) -> Vec<String> {
         let problems = self.derive_movement(loc);
         if !problems.is_empty() {
@@ -238,6 +239,10 @@ impl Config {
             return problems;
         }
         let problems = self.apply_size(loc);
+        if !problems.is_empty() {
+            return problems;
+        }
+        let problems = self.apply_pool_weight_scale(loc);
         if !problems.is_empty() {
             return problems;
         }

@@ -275,14 +275,26 @@ pub struct PoolWeight {
     /// the network's `[loihi.*] weight_exp`. Set only by the size rule.
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
     pub weight_exp: Option<i32>,
+    /// The largest relative rounding error of the mantissa when `pooling.weight_scale` ≠ 1 set
+    /// it (`None` otherwise). Set on load, never read from the file.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub scale_rounding_error: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PoolingSection {
     pub window_grid_units: u32,
+    /// Factor on both networks' E→pool weights (after a size rule's), rounded to a Loihi
+    /// mantissa and exponent of the pool's own (`config::pooling`); 1: the weights as stated.
+    #[serde(default = "unit_scale")]
+    pub weight_scale: f64,
     pub anisotropic: PoolWeight,
     pub random: PoolWeight,
+}
+
+fn unit_scale() -> f64 {
+    1.0
 }
 
 impl PoolingSection {

@@ -42,16 +42,27 @@ impl SweepFigure {
         convention: Convention,
     ) -> SweepFigure {
         // The x axis is the one axis with more than one value (axes of one value, such as a
-        // size rule, are fixed for the whole sweep and go into the title); with several, the
-        // points are numbered.
+        // size rule, are fixed for the whole sweep and go into the title); with several paired
+        // ones (zip), the first, the others named in the axis label; with a grid of several,
+        // the points are numbered.
         let varying: Vec<usize> = (0..sweep.axes.len())
             .filter(|&a| sweep.axes[a].1.len() > 1)
             .collect();
         let axis = match varying[..] {
             [a] => Some(a),
             [] if sweep.axes.len() == 1 => Some(0),
+            [a, ..] if sweep.def.zip => Some(a),
             _ => None,
         };
+        let paired: Vec<String> = varying
+            .iter()
+            .filter(|&&a| Some(a) != axis && axis.is_some())
+            .map(|&a| {
+                let values: Vec<String> =
+                    sweep.axes[a].1.iter().map(crate::config::sweeps::show).collect();
+                format!("`{}` = {}", sweep.axes[a].0, values.join(", "))
+            })
+            .collect();
         let numeric = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
         let numeric_axis =
             axis.is_some_and(|a| sweep.axes[a].1.iter().all(|v| numeric(v).is_some()));
@@ -81,6 +92,9 @@ impl SweepFigure {
                 "neurons, E + I (log scale; in brackets the E grid side, `{}`)",
                 sweep.axes[a].0
             ),
+            Some(a) if !paired.is_empty() => {
+                format!("{} (paired with {})", sweep.axes[a].0, paired.join("; "))
+            }
             Some(a) => sweep.axes[a].0.clone(),
             None => sweep
                 .points

@@ -110,6 +110,22 @@ impl Stage for SpikesStage {
         let mean_p = out.rates.iter().flat_map(|r| r.pool.iter()).sum::<f64>() / n;
         ctx.note("E rate", format!("{mean_e:.4}"));
         ctx.note("pool rate", format!("{mean_p:.4}"));
+        // `pooling.weight_scale` ≠ 1: the weight it chose and its rounding error.
+        let c = ctx.config();
+        let pool = match self.net {
+            Net::Anisotropic => &c.pooling.anisotropic,
+            Net::Random => &c.pooling.random,
+        };
+        let scaled = pool.scale_rounding_error.map(|err| {
+            let p = pool_params(c, self.net);
+            let exp = p
+                .weight_exp
+                .map_or(c.loihi.get(self.net).weight_exp, i32::from);
+            format!("{} exp {exp}, err {:.2} %", p.weight_mant, err * 100.0)
+        });
+        if let Some(text) = scaled {
+            ctx.note("pool weight", text);
+        }
         Ok(())
     }
 }

@@ -38,8 +38,9 @@ impl Stage for SweepStage {
     }
     fn version(&self) -> u32 {
         // 2: the common-basis PCA metrics (pca_nmse_common, pca_sigma_common); 3: SWEEPS.md
-        // names points by the axes that vary; 4: the figure's x ticks are the points.
-        4
+        // names points by the axes that vary; 4: the figure's x ticks are the points; 5: pool
+        // read-outs against the reservoir read-out (`…_vs_reservoir`, rule 4).
+        5
     }
     fn inputs(&self) -> Vec<StageId> {
         self.members.iter().map(|m| m.id).collect()
@@ -199,6 +200,9 @@ impl SweepStage {
             .with("mwu_p_vs_random_paper", f(&|r| r.vs_random.mwu_paper))
             .with("mwu_p_vs_random_modern", f(&|r| r.vs_random.mwu_modern))
             .with("welch_p_vs_random", f(&|r| r.vs_random.welch))
+            .with("mwu_p_vs_reservoir_paper", f(&|r| r.vs_reservoir.mwu_paper))
+            .with("mwu_p_vs_reservoir_modern", f(&|r| r.vs_reservoir.mwu_modern))
+            .with("welch_p_vs_reservoir", f(&|r| r.vs_reservoir.welch))
     }
 }
 

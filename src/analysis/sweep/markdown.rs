@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::summary::{metric, SummaryRow, METRICS};
+use super::summary::{metric, reservoir_counterpart, SummaryRow, METRICS};
 use crate::config::{Convention, Net, Seeds, Sweep};
 
 /// How every sentence of SWEEPS.md is made (printed at the top of the file).
@@ -21,6 +21,9 @@ primary convention (`stats.convention`) are listed.
 3. **Against the random network** — at how many points the anisotropic network differs from the \
 random control of the same seeds (Mann–Whitney p < 0.05, primary convention), and in which \
 direction (difference of the means).
+4. **Pool against reservoir** — for a pool read-out's NRMSE, at how many points it differs from \
+the reservoir read-out's of the same task, network and seeds (Mann–Whitney p < 0.05, primary \
+convention), and in which direction: does pooling help?
 
 Tables show mean ± SD over seeds (n = seeds with a defined value); p-value rows show the median \
 and the range. A metric with two conventions (Levene) is shown in the primary one; \
@@ -180,6 +183,36 @@ fn sentence(
             let _ = write!(
                 s,
                 "; differs from the random network at {} of {} points ({} below, {} above)",
+                sig_rows.len(),
+                tested.len(),
+                below,
+                sig_rows.len() - below
+            );
+        }
+    }
+    if reservoir_counterpart(name).is_some() {
+        let tested: Vec<&&SummaryRow> = rows
+            .iter()
+            .filter(|r| r.vs_reservoir.mwu(conv).is_finite())
+            .collect();
+        if !tested.is_empty() {
+            let reservoir = series(summary, reservoir_counterpart(name)?, net, convention);
+            let sig_rows: Vec<&&&SummaryRow> = tested
+                .iter()
+                .filter(|r| r.vs_reservoir.mwu(conv) < 0.05)
+                .collect();
+            let below = sig_rows
+                .iter()
+                .filter(|r| {
+                    reservoir
+                        .iter()
+                        .find(|q| q.point == r.point)
+                        .is_some_and(|q| r.stats.mean < q.stats.mean)
+                })
+                .count();
+            let _ = write!(
+                s,
+                "; differs from the reservoir read-out at {} of {} points ({} below, {} above)",
                 sig_rows.len(),
                 tested.len(),
                 below,

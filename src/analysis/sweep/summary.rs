@@ -267,6 +267,18 @@ pub struct SummaryRow {
     pub values: Vec<f64>,
     pub vs_default: Tests,
     pub vs_random: Tests,
+    /// A pool read-out's NRMSE against the reservoir read-out's of the same task, point, network
+    /// and seeds (does pooling help?); NONE for every other metric.
+    pub vs_reservoir: Tests,
+}
+
+/// The reservoir metric a pool metric is compared with (`nrmse_…_pool` → `nrmse_…_reservoir`).
+pub fn reservoir_counterpart(metric: &str) -> Option<&'static str> {
+    let reservoir = metric.strip_suffix("_pool")?.to_string() + "_reservoir";
+    METRICS
+        .iter()
+        .find(|m| m.name == reservoir)
+        .map(|m| m.name)
 }
 
 type Group = (usize, Net, &'static str, String);
@@ -301,6 +313,9 @@ pub fn summarise_points(rows: &[MetricRow], default_point: Option<usize>) -> Vec
                     .map_or(Tests::NONE, |r| Tests::between(values, r)),
                 Net::Random => Tests::NONE,
             };
+            let vs_reservoir = reservoir_counterpart(metric)
+                .and_then(|r| lookup(&(*point, *network, r, convention.clone())))
+                .map_or(Tests::NONE, |r| Tests::between(values, r));
             SummaryRow {
                 point: *point,
                 network: *network,
@@ -310,6 +325,7 @@ pub fn summarise_points(rows: &[MetricRow], default_point: Option<usize>) -> Vec
                 values: values.clone(),
                 vs_default,
                 vs_random,
+                vs_reservoir,
             }
         })
         .collect()
@@ -365,5 +381,40 @@ mod tests {
         assert!(r1.vs_random.mwu_paper.is_nan());
         // The same values at both points: equal means, t = 0, p = 1.
         assert!((r1.vs_default.welch - 1.0).abs() < 1e-12);
+        assert!(s.iter().all(|r| r.vs_reservoir.mwu_modern.is_nan()));
+    }
+
+    #[test]
+    fn pool_read_outs_are_tested_against_the_reservoir_read_out() {
+        assert_eq!(
+            reservoir_counterpart("nrmse_generalisation_pool"),
+            Some("nrmse_generalisation_reservoir")
+        );
+        assert_eq!(reservoir_counterpart("nrmse_generalisation_reservoir"), None);
+        assert_eq!(reservoir_counterpart("pca_nmse"), None);
+        let mut rows = Vec::new();
+        for s in 0..5u64 {
+            for (metric, value) in [
+                ("nrmse_generalisation_pool", 0.1 + s as f64 * 0.01),
+                ("nrmse_generalisation_reservoir", 0.2 + s as f64 * 0.01),
+            ] {
+                rows.push(MetricRow {
+                    metric,
+                    ..row(0, s, Net::Anisotropic, value)
+                });
+            }
+        }
+        let s = summarise_points(&rows, None);
+        let pool = s
+            .iter()
+            .find(|r| r.metric == "nrmse_generalisation_pool")
+            .unwrap();
+        // Complete separation of 5 vs 5: scipy's exact two-sided p is 2/C(10, 5) = 2/252.
+        assert!((pool.vs_reservoir.mwu_modern - 2.0 / 252.0).abs() < 1e-12);
+        let reservoir = s
+            .iter()
+            .find(|r| r.metric == "nrmse_generalisation_reservoir")
+            .unwrap();
+        assert!(reservoir.vs_reservoir.mwu_modern.is_nan());
     }
 }

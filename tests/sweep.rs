@@ -319,3 +319,88 @@ fn the_small_sweeps_summary_numbers() {
         insta::assert_json_snapshot!("tiny_sweep_summary", rows);
     });
 }
+
+/// A locations study of four input locations on the small networks (2 seeds).
+const LOCATIONS_SWEEP: &str = r#"
+[sweeps.loc]
+seeds = 2
+networks = ["anisotropic", "random"]
+stages = ["spikes"]
+zip = true
+study = "locations"
+
+[sweeps.loc.axes]
+"protocol.anisotropic.patch_row" = [12, 12, 12, 2]
+"protocol.anisotropic.patch_col" = [20, 14, 4, 2]
+"protocol.random.patch_row" = [12, 12, 12, 2]
+"protocol.random.patch_col" = [20, 14, 4, 2]
+"#;
+
+#[test]
+fn a_locations_study_measures_every_pair_and_names_bad_layouts() {
+    let ws = Workspace::small(&[]);
+    let text = std::fs::read_to_string(ws.config()).unwrap();
+    ws.write_config(&format!("{text}{LOCATIONS_SWEEP}"));
+    let out = run_ok(&ws, &["sweep", "loc"]);
+    let pairs = ws.artifact("sweep-loc", "locations_pairs.parquet");
+    // 2 networks × 2 seeds × C(4, 2) pairs.
+    assert_eq!(pairs.n_rows(), 24);
+    // The distance of locations 0 and 3 (the dissimilarity itself is unit-tested beside its
+    // code, `analysis::locations`).
+    let (a, b, d) = (
+        pairs.u32s("location_a").unwrap(),
+        pairs.u32s("location_b").unwrap(),
+        pairs.f64s("distance_grid_units").unwrap(),
+    );
+    let nets = pairs.strs("network").unwrap();
+    let k = (0..pairs.n_rows())
+        .find(|&i| nets[i] == "anisotropic" && a[i] == 0 && b[i] == 3)
+        .unwrap();
+    // Corners (12, 20) and (2, 2) on the 30-torus: Δ = (10, 12).
+    assert!((d[k] - (100.0f64 + 144.0).sqrt()).abs() < 1e-12);
+    let summary = ws.artifact("sweep-loc", "locations_summary.parquet");
+    assert_eq!(summary.n_rows(), 6);
+    let sweeps_md = std::fs::read_to_string(ws.path().join("SWEEPS.md")).unwrap();
+    assert!(
+        sweeps_md.contains("### Input locations: similar near, distinct far?")
+            && sweeps_md.contains("Spearman ρ"),
+        "{sweeps_md}"
+    );
+    assert!(ws.path().join("figures/locations_loc.png").exists());
+    assert!(stdout(&out).contains("sweep[loc]"));
+    let rows: Vec<serde_json::Value> = (0..summary.n_rows())
+        .map(|i| {
+            serde_json::json!({
+                "network": summary.strs("network").unwrap()[i],
+                "statistic": summary.strs("statistic").unwrap()[i],
+                "n": summary.u32s("n").unwrap()[i],
+                "mean": format!("{:.4e}", summary.f64s("mean").unwrap()[i]),
+                "sd": format!("{:.4e}", summary.f64s("sd").unwrap()[i]),
+            })
+        })
+        .collect();
+    insta::with_settings!({ snapshot_path => "../snapshots" }, {
+        insta::assert_json_snapshot!("small_locations_summary", rows);
+    });
+
+    // Bad layouts, each named before anything runs.
+    let bad: [(&str, &str, &str); 3] = [
+        (
+            "\"protocol.random.patch_col\" = [20, 14, 4, 2]",
+            "\"protocol.random.patch_col\" = [20, 17, 4, 2]",
+            "random network's 5 × 5 input patches of points 0 (12, 20) and 1 (12, 17) overlap",
+        ),
+        ("\"protocol.anisotropic.patch_col\" = [20, 14, 4, 2]", "\"protocol.anisotropic.patch_col\" = [20, 20, 4, 2]", "points 0 and 1 put the anisotropic network's input patch at the same corner"),
+        ("\"protocol.anisotropic.patch_col\" = [20, 14, 4, 2]", "\"protocol.anisotropic.patch_col\" = [20, 14, 4, 28]", "does not fit"),
+    ];
+    for (from, to, want) in bad {
+        let ws = Workspace::small(&[]);
+        let text = std::fs::read_to_string(ws.config()).unwrap();
+        ws.write_config(&format!("{text}{}", LOCATIONS_SWEEP.replacen(from, to, 1)));
+        let out = ws.aniso(&["sweep", "loc"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(want), "{to}: expected `{want}` in:\n{err}");
+        assert!(!ws.cache().exists(), "{to}: something was written");
+    }
+}

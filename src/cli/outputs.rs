@@ -193,6 +193,25 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
             });
         }
     }
+    // A locations study's numbers over seeds (not per point).
+    if dir.join("locations_summary.parquet").exists() {
+        let t = read(dir, "locations_summary.parquet")?;
+        let (network, statistic) = (t.strs("network")?, t.strs("statistic")?);
+        for field in SWEEP_FIELDS {
+            for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
+                out.push(NumberLine {
+                    instance: id.to_string(),
+                    point: String::new(),
+                    statistic: format!("locations_{}:{field}", statistic[i]),
+                    network: network[i].clone(),
+                    convention: String::new(),
+                    value: v,
+                    paper: String::new(),
+                    verdict: String::new(),
+                });
+            }
+        }
+    }
     Ok(out)
 }
 

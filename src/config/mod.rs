@@ -14,7 +14,7 @@ mod validate;
 
 pub use locate::KeyLocator;
 pub use sections::*;
-pub use sweeps::{ChainStage, EnsembleSection, Sweep, SweepSection};
+pub use sweeps::{ChainStage, EnsembleSection, LocationLayout, Study, Sweep, SweepSection};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

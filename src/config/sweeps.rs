@@ -52,6 +52,31 @@ pub struct SweepSection {
     pub zip: bool,
     /// Dotted config key → the values it takes.
     pub axes: toml::Table,
+    /// An analysis across the points besides the per-point metrics: `"locations"` (every point
+    /// an input location; docs/sweeps.md, "Input locations").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study: Option<Study>,
+    /// `study = "locations"`: whether the input patches of two points may overlap.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_overlap: bool,
+}
+
+/// The cross-point analyses a sweep can carry.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Study {
+    /// How different the activity from two input locations is against their torus distance.
+    Locations,
+}
+
+/// Where every point of a locations study puts its input patch, per network: (row, column) of
+/// the corner, with the E grid side and the patch size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LocationLayout {
+    pub net: Net,
+    pub side: u32,
+    pub patch_size: u32,
+    pub corners: Vec<(u32, u32)>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -380,6 +405,9 @@ fn build_sweep(
     if !problems.is_empty() {
         return Err(problems);
     }
+    if def.study == Some(Study::Locations) {
+        location_layouts(name, def, &points, doc, loc)?;
+    }
     let default_point = points.iter().position(|pt| {
         pt.values
             .iter()
@@ -392,6 +420,85 @@ fn build_sweep(
         points,
         default_point,
     })
+}
+
+/// The input patches of a locations study, one layout per network; problems name the key.
+pub fn location_layouts(
+    name: &str,
+    def: &SweepSection,
+    points: &[SweepPoint],
+    doc: &toml::Table,
+    loc: &KeyLocator,
+) -> Result<Vec<LocationLayout>, Vec<String>> {
+    let base = format!("sweeps.{name}");
+    let at = |k: &str| loc.describe(&format!("{base}.{k}"));
+    let mut problems = Vec::new();
+    if points.len() < 3 {
+        problems.push(format!(
+            "  {}: a locations study needs at least 3 points (input locations), got {}",
+            at("axes"),
+            points.len()
+        ));
+    }
+    if !def.stages.iter().any(|s| *s != ChainStage::Connectivity) {
+        problems.push(format!(
+            "  {}: a locations study reads the spikes: list `spikes` (or a stage after it)",
+            at("stages")
+        ));
+    }
+    let configs: Vec<Config> = points
+        .iter()
+        .filter_map(|p| apply_overrides(doc, &p.values, loc).ok())
+        .collect();
+    let mut layouts = Vec::new();
+    for &net in &def.networks {
+        let sides: Vec<u32> = configs.iter().map(|c| c.exc_side(net)).collect();
+        if sides.windows(2).any(|w| w[0] != w[1]) {
+            problems.push(format!(
+                "  {}: the points of a locations study must share one E grid ({} network: sides {sides:?})",
+                at("axes"),
+                net.as_str()
+            ));
+            continue;
+        }
+        let ps = configs.first().map_or(0, |c| c.protocol.patch_size);
+        let corners: Vec<(u32, u32)> = configs
+            .iter()
+            .map(|c| {
+                let p = c.protocol.patch(net);
+                (p.patch_row, p.patch_col)
+            })
+            .collect();
+        for i in 0..corners.len() {
+            for j in 0..i {
+                let (a, b) = (corners[j], corners[i]);
+                if a == b {
+                    problems.push(format!(
+                        "  {}: points {j} and {i} put the {} network's input patch at the same corner {a:?}",
+                        at("axes"),
+                        net.as_str()
+                    ));
+                } else if !def.allow_overlap && a.0.abs_diff(b.0) < ps && a.1.abs_diff(b.1) < ps {
+                    problems.push(format!(
+                        "  {}: the {} network's {ps} × {ps} input patches of points {j} {a:?} and {i} {b:?} overlap; set `allow_overlap = true` if that is meant",
+                        at("allow_overlap"),
+                        net.as_str()
+                    ));
+                }
+            }
+        }
+        layouts.push(LocationLayout {
+            net,
+            side: sides.first().copied().unwrap_or(0),
+            patch_size: ps,
+            corners,
+        });
+    }
+    if problems.is_empty() {
+        Ok(layouts)
+    } else {
+        Err(problems)
+    }
 }
 
 fn has_duplicates<T: Ord + Clone>(v: &[T]) -> bool {
@@ -479,6 +586,8 @@ mod tests {
                 stages: vec![],
                 zip: false,
                 axes: Default::default(),
+                study: None,
+                allow_overlap: false,
             },
             points: points(&axes, false),
             axes,

@@ -15,6 +15,7 @@ pub mod fig5;
 pub mod fig6;
 pub mod fig_s1;
 pub mod geometry;
+pub mod locations;
 pub mod raster;
 pub mod stream;
 pub mod style;

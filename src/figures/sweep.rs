@@ -51,7 +51,8 @@ impl SweepFigure {
         let axis = match varying[..] {
             [a] => Some(a),
             [] if sweep.axes.len() == 1 => Some(0),
-            [a, ..] if sweep.def.zip => Some(a),
+            // (If its values repeat, as the corner rows of input locations do, number them.)
+            [a, ..] if sweep.def.zip && distinct(&sweep.axes[a].1) => Some(a),
             _ => None,
         };
         let paired: Vec<String> = varying
@@ -183,6 +184,14 @@ impl SweepFigure {
             panels,
         }
     }
+}
+
+/// Whether no value of an axis repeats.
+fn distinct(values: &[toml::Value]) -> bool {
+    values
+        .iter()
+        .enumerate()
+        .all(|(i, v)| values[..i].iter().all(|w| w != v))
 }
 
 fn colour(net: Net) -> RGBColor {

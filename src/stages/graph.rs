@@ -25,8 +25,8 @@ use super::stability_summary::StabilitySummaryStage;
 use super::sweep::{SweepMember, SweepStage};
 use super::timings::TimingsStage;
 use super::trajectories::TrajectoriesStage;
-use crate::config::sweeps::{ensemble_seeds, seed_overrides};
-use crate::config::{ChainStage, Loaded, Net, Sweep};
+use crate::config::sweeps::{ensemble_seeds, location_layouts, seed_overrides};
+use crate::config::{ChainStage, Loaded, Net, Study, Sweep};
 use crate::pipeline::graph::{Graph, SweepPlan, SweepUnit};
 use crate::pipeline::{Stage, StageId, StageKind, VariantName};
 
@@ -193,9 +193,40 @@ impl Builder {
                 });
             }
         }
+        let (spikes, layouts) = match sweep.def.study {
+            Some(Study::Locations) => {
+                let layouts = location_layouts(
+                    &sweep.name,
+                    &sweep.def,
+                    &sweep.points,
+                    &cfg.source.doc,
+                    &cfg.source.locator,
+                )
+                .map_err(|p| anyhow::anyhow!("{}", p.join("\n")))?;
+                let spikes = units
+                    .iter()
+                    .flat_map(|u: &SweepUnit| {
+                        sweep.def.networks.iter().map(move |&net| SweepMember {
+                            point: u.point,
+                            seed: u.seed,
+                            id: StageId::for_net(kind::SPIKES, net).in_variant(
+                                VariantName::new(&format!(
+                                    "{} p{} seed {}",
+                                    sweep.name, u.point, u.seed
+                                )),
+                            ),
+                        })
+                    })
+                    .collect();
+                (spikes, layouts)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
         let stage = SweepStage {
             sweep: sweep.clone(),
             members,
+            spikes,
+            layouts,
         };
         let id = stage.id();
         self.add(Box::new(stage));

@@ -11,9 +11,10 @@
 use anyhow::{Context, Result};
 use serde_json::json;
 
+use super::sweep_locations::run_locations;
 use super::{kind, save_figure};
 use crate::analysis::sweep::{metric_values, section, summarise_points, MetricRow, SummaryRow};
-use crate::config::{Loaded, Net, Sweep};
+use crate::config::{LocationLayout, Loaded, Net, Sweep};
 use crate::figures::sweep::SweepFigure;
 use crate::numbers::{Numbers, FILE as NUMBERS};
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
@@ -30,6 +31,10 @@ pub struct SweepMember {
 pub struct SweepStage {
     pub sweep: Sweep,
     pub members: Vec<SweepMember>,
+    /// `study = "locations"`: the spikes stage of every (point, seed, network) and where each
+    /// point puts the input patch ([`super::sweep_locations`]); empty otherwise.
+    pub spikes: Vec<SweepMember>,
+    pub layouts: Vec<LocationLayout>,
 }
 
 impl Stage for SweepStage {
@@ -43,12 +48,16 @@ impl Stage for SweepStage {
         5
     }
     fn inputs(&self) -> Vec<StageId> {
-        self.members.iter().map(|m| m.id).collect()
+        self.members
+            .iter()
+            .chain(&self.spikes)
+            .map(|m| m.id)
+            .collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let s = &self.sweep;
         let c = &cfg.config;
-        Ok(json!({
+        let mut slice = json!({
             "name": s.name,
             "axes": s.axes.iter().map(|(k, v)| json!({"key": k, "values": v})).collect::<Vec<_>>(),
             "points": s.points.len(),
@@ -60,7 +69,22 @@ impl Stage for SweepStage {
             "convention": c.stats.convention,
             "figures": { "width_px": c.figures.width_px, "height_px": c.figures.height_px },
             "figures_dir": c.paths.figures_dir,
-        }))
+        });
+        // Only a study adds keys, so the other sweeps' keys stay what they were.
+        if let Some(study) = s.def.study {
+            slice["study"] = json!({
+                "kind": study,
+                // The dissimilarity measure (analysis::locations): ‖A − B‖² / (‖A‖² + ‖B‖²).
+                "measure": "normalised_squared_distance",
+                "layouts": self.layouts.iter().map(|l| json!({
+                    "network": l.net, "side": l.side, "patch_size": l.patch_size, "corners": l.corners,
+                })).collect::<Vec<_>>(),
+                "bin_steps": c.stats.pca_bin_steps,
+                "trials": c.protocol.trials,
+                "record_steps": c.protocol.record_steps,
+            });
+        }
+        Ok(slice)
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let mut rows = Vec::new();
@@ -79,7 +103,11 @@ impl Stage for SweepStage {
         let f = &ctx.config().figures;
         let size = (f.width_px * 2, f.height_px * 2);
         save_figure(ctx, &format!("sweep_{}", self.sweep.name), size, &fig)?;
-        let section = section(&self.sweep, &ctx.config().seeds, &summary, convention);
+        let mut section = section(&self.sweep, &ctx.config().seeds, &summary, convention);
+        if self.sweep.def.study.is_some() {
+            let text = run_locations(ctx, &self.sweep, &self.spikes, &self.layouts)?;
+            section.push_str(&text);
+        }
         ctx.write_bytes("section.md", section.as_bytes())?;
         ctx.note("chains", self.chains());
         ctx.note("rows", rows.len());

@@ -17,6 +17,7 @@ pub mod metrics;
 pub mod pca;
 pub mod regression;
 pub mod savgol;
+pub mod spearman;
 pub mod summary;
 pub mod ttest;
 

@@ -33,6 +33,7 @@ fn binned(
 }
 
 #[path = "bench_support/readout.rs"]
+#[allow(dead_code)] // the peak-RSS helpers are for the wide benchmarks
 mod readout_support;
 use readout_support::{cpu_seconds, network_of, readout_targets};
 

@@ -19,6 +19,7 @@ use aniso::sim::setup::simulate_protocol;
 use faer::Mat;
 
 #[path = "bench_support/readout.rs"]
+#[allow(dead_code)] // the peak-RSS helpers are for the wide benchmarks
 mod readout_support;
 use readout_support::{cpu_seconds, network_of, readout_targets};
 

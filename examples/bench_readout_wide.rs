@@ -27,7 +27,7 @@ use rand::{RngExt, SeedableRng};
 #[path = "bench_support/readout.rs"]
 #[allow(dead_code)] // the network helpers are for the other read-out benchmarks
 mod readout_support;
-use readout_support::{cpu_seconds, readout_targets};
+use readout_support::{cpu_seconds, readout_targets, reset_peak, rss_gb};
 
 /// Counts of `neurons` neurons over 25 trials (sliding 10-step windows of Bernoulli(rate)
 /// trains), the first `silent` share of every 10 neurons silent.
@@ -58,21 +58,6 @@ fn synthetic(neurons: usize, rate: f64, silent: f64, seed: u64) -> anyhow::Resul
     Binned::from_counts(trials, neurons, nb, bs, counts)
 }
 
-/// (current, peak) resident set in GB, from /proc/self/status.
-fn rss_gb() -> (f64, f64) {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    let field = |name: &str| {
-        status
-            .lines()
-            .find(|l| l.starts_with(name))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse::<f64>().ok())
-            .unwrap_or(0.0)
-            / 1e6
-    };
-    (field("VmRSS:"), field("VmHWM:"))
-}
-
 /// The integer Gram of the representation design's distinct rows, alone, on 1 and on all
 /// threads of `pool`: rows²·cols/2 multiply-adds at the rate it runs at, the floor of the wide
 /// least squares.
@@ -100,11 +85,6 @@ fn gram_floor(reservoir: &Binned, pool: &rayon::ThreadPool) -> anyhow::Result<()
         );
     }
     Ok(())
-}
-
-/// Resets the peak RSS to the current one (Linux ≥ 4.0).
-fn reset_peak() {
-    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
 fn main() -> anyhow::Result<()> {

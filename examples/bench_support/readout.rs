@@ -17,6 +17,26 @@ pub fn cpu_seconds() -> f64 {
     (f.get(11).copied().unwrap_or(0.0) + f.get(12).copied().unwrap_or(0.0)) / 100.0
 }
 
+/// (current, peak) resident set in GB, from /proc/self/status.
+pub fn rss_gb() -> (f64, f64) {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let field = |name: &str| {
+        status
+            .lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+            / 1e6
+    };
+    (field("VmRSS:"), field("VmHWM:"))
+}
+
+/// Resets the peak RSS to the current one (Linux ≥ 4.0).
+pub fn reset_peak() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
 /// The read-out's 21 target series (x, y, z of each configured trajectory), as the stage loads them.
 pub fn readout_targets(cfg: &Loaded) -> anyhow::Result<Vec<Vec<f64>>> {
     Ok(aniso::analysis::trajectories::load_configured(cfg)?

@@ -9,7 +9,7 @@
 //! n_bins; pipeline.toml in the working directory), and fits the representation cell's least
 //! squares on the counts with `wide::fitted_values_wide` against the configured trajectories
 //! (`readout_targets`, the synthetic stand-ins by default). Prints the design, the solver path,
-//! the certificate's numbers, the wall and CPU time of the fit and its peak RSS (VmHWM, reset
+//! the certificates' numbers (the Gram's and, when it ran, the preconditioned one's), the wall and CPU time of the fit and its peak RSS (VmHWM, reset
 //! before the fit). `--cell` also times the whole cell (`fit_cell`: the fit plus NRMSE).
 
 use std::path::Path;
@@ -109,6 +109,22 @@ fn main() -> anyhow::Result<()> {
         g.frobenius,
         2.0 * g.rcond * g.frobenius
     );
+    match &fit.condition {
+        Some(k) => println!(
+            "  preconditioned certificate: holds {}, needed σ_min > {:.4e}, certified σ_min ≥ {:.4e}; \
+             shift {:.3e}, σ_min(L) ≥ {:.3e}, ‖I − N·L‖_F ≤ {:.3e}, ‖N‖₂ ≤ {:.3e}, δ_B ≤ {:.3e}, λ_min(Ĉ) ≥ {:.3e}",
+            k.holds(),
+            k.needed,
+            k.sigma_min_lower,
+            k.shift,
+            k.l_sigma_lower,
+            k.residual,
+            k.n_norm_upper,
+            k.product_error,
+            k.lambda_lower
+        ),
+        None => println!("  preconditioned certificate: not run"),
+    }
     if args.iter().any(|a| a == "--cell") {
         reset_peak();
         let (t, c0) = (Instant::now(), cpu_seconds());

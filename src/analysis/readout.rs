@@ -26,6 +26,7 @@ pub mod tables;
 #[cfg(test)]
 mod tests;
 pub mod wide;
+pub mod wide_cond;
 pub mod wide_svd;
 
 use anyhow::{Context, Result};

@@ -58,7 +58,11 @@ pub enum LstsqPath {
     /// Wide design, certified exact row dependencies and a well-conditioned rest: the
     /// projection off the exact null space.
     GramNull,
-    /// Wide design whose Gram certificate failed: a streamed QR and the SVD of its R
+    /// Wide design whose Gram certificate failed, certified full row rank with every singular
+    /// value above the cutoff by the preconditioned certificate ([`super::wide_cond`]): fitted
+    /// values are group means.
+    CondRows,
+    /// Wide design whose certificates both failed: a streamed QR and the SVD of its R
     /// ([`super::wide_svd`]).
     TsqrSvd,
 }
@@ -71,6 +75,7 @@ impl LstsqPath {
             LstsqPath::Svd => "svd",
             LstsqPath::GramRows => "gram_rows",
             LstsqPath::GramNull => "gram_null",
+            LstsqPath::CondRows => "cond_rows",
             LstsqPath::TsqrSvd => "tsqr_svd",
         }
     }

@@ -52,13 +52,13 @@
 
 use anyhow::{Context, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor as llt;
 use faer::linalg::cholesky::llt_pivoting::factor as piv_llt;
 use faer::{Mat, MatMut, MatRef, Par};
 
 use super::counts::CountRows;
 use super::gram::{row_gram, Square};
 use super::lstsq::LstsqPath;
+use super::wide_cond::{condition_certificate, lambda_min_lower_by, ConditionCertificate};
 use super::wide_svd::svd_projection;
 
 /// Largest denominator of a dependent row's coefficients the certificate tries.
@@ -98,6 +98,9 @@ pub struct WideFitted {
     pub rank: usize,
     pub distinct_rows: usize,
     pub certificate: GramCertificate,
+    /// The preconditioned certificate ([`super::wide_cond`]), when the Gram certificate failed
+    /// and numpy's exact zeros (item 3) are certified.
+    pub condition: Option<ConditionCertificate>,
 }
 
 /// The fitted values X·β of numpy's `lstsq(X, ys, rcond)` for rows `first..first + count` of
@@ -161,8 +164,25 @@ pub fn fitted_values_wide(
             cert.verified = null.len();
         }
     }
-    drop(gram);
+    let condition = if !cert.holds() && cert.zeros_below_cutoff {
+        Some(condition_certificate(rows, gram, 2.0 * rcond * frobenius)?)
+    } else {
+        drop(gram);
+        None
+    };
     let ytilde = rows.targets(ys);
+    if let Some(cond) = condition.filter(|c| c.holds()) {
+        // Full row rank with every singular value above the cutoff: the projection is the
+        // identity on the distinct rows, as on the `GramRows` path.
+        return Ok(WideFitted {
+            values: rows.expand(ytilde.as_ref(), first, count),
+            path: LstsqPath::CondRows,
+            rank: m,
+            distinct_rows: m,
+            certificate: cert,
+            condition: Some(cond),
+        });
+    }
     if !cert.holds() {
         let (grouped, rank) = svd_projection(rows, ytilde.as_ref(), rcond)
             .context("SVD fallback of the wide least squares")?;
@@ -172,6 +192,7 @@ pub fn fitted_values_wide(
             rank,
             distinct_rows: m,
             certificate: cert,
+            condition,
         });
     }
     let (grouped, path) = if null.is_empty() {
@@ -186,6 +207,7 @@ pub fn fitted_values_wide(
         rank: cert.pivots,
         distinct_rows: m,
         certificate: cert,
+        condition,
     })
 }
 
@@ -193,36 +215,12 @@ pub fn fitted_values_wide(
 /// `rows`, if it exceeds `tau`: from a Cholesky of the submatrix − c·I (module docs, item 1).
 /// None if the Cholesky fails or the bound does not exceed `tau`.
 fn lambda_min_lower(gram: &Square, rows: &[usize], tau: f64) -> Option<f64> {
-    let (m, r) = (gram.m, rows.len());
+    let m = gram.m;
     let at = |i: usize, j: usize| {
         let (a, b) = (rows[i].max(rows[j]), rows[i].min(rows[j]));
         gram.data[b * m + a]
     };
-    let u = f64::EPSILON / 2.0;
-    let gamma = (r + 1) as f64 * u / (1.0 - (r + 1) as f64 * u);
-    let trace: f64 = (0..r).map(|i| at(i, i)).sum();
-    let c = tau + 2.0 * gamma * trace;
-    let mut a = Mat::<f64>::from_fn(r, r, |i, j| if i >= j { at(i, j) } else { 0.0 });
-    let mut shifted_max = 0.0f64;
-    for i in 0..r {
-        a[(i, i)] -= c;
-        shifted_max = shifted_max.max(a[(i, i)].abs());
-    }
-    let mut mem = MemBuffer::new(llt::cholesky_in_place_scratch::<f64>(
-        r,
-        Par::Seq,
-        Default::default(),
-    ));
-    llt::cholesky_in_place(
-        a.as_mut(),
-        Default::default(),
-        Par::Seq,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .ok()?;
-    let lambda = c - gamma * lower_squares(a.as_ref()) - u * shifted_max;
-    (lambda > tau).then_some(lambda)
+    lambda_min_lower_by(rows.len(), at, tau)
 }
 
 /// faer's pivoted Cholesky of M in place (sequential: the pivots must not depend on the thread
@@ -246,17 +244,6 @@ fn pivoted_cholesky(a: MatMut<'_, f64>) -> Result<(usize, Vec<usize>)> {
     )
     .map_err(|e| anyhow::anyhow!("pivoted Cholesky of the row Gram: {e:?}"))?;
     Ok((info.rank, perm))
-}
-
-/// Σ of the squares of the lower triangle (diagonal included).
-fn lower_squares(l: MatRef<'_, f64>) -> f64 {
-    let mut ss = 0.0;
-    for j in 0..l.ncols() {
-        for i in j..l.nrows() {
-            ss += l[(i, j)] * l[(i, j)];
-        }
-    }
-    ss
 }
 
 /// An exact integer dependency q·x_d = Σ_j w_j·x_j between distinct rows of X_d.

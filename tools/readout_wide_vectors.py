@@ -54,6 +54,20 @@ def dependent(rng, trials, neurons, bins, rate):
     return c
 
 
+def ill_conditioned(rng, trials, neurons, bins, rate, n):
+    """Trial 3 is quiet but for bins 0..n, rows r_0..r_n nearly dependent with the quiet row r_*:
+    neuron g (g < n) counts 1 in bin g and 10 in bin g + 1, neuron n counts 1 in bin n. With
+    v_g = (−1/10)^g and v_* = −Σ v_g, Σ v·row is 0 on the intercept and every neuron but n, where
+    it is (−1/10)^n: σ_min ≈ 10^-(n+1)/‖v‖ while the rows stay linearly independent (full row
+    rank). The other trials are random counts."""
+    c = random_counts(rng, trials, neurons, bins, rate)
+    c[3] = 0
+    for g in range(n):
+        c[3, g, g], c[3, g, g + 1] = 1, 10
+    c[3, n, n] = 1
+    return c
+
+
 def design(c):
     trials, neurons, bins = c.shape
     x = np.ones((trials * bins, neurons + 1))
@@ -76,16 +90,34 @@ def encode(c):
             "counts": "".join(DIGITS[v] for v in c.reshape(-1))}
 
 
-def case(cid, name, c, rcond, path, note, seed):
+def group_means(x, y):
+    """Each row's mean target over the rows equal to it: X·β exactly when the distinct rows of X
+    are linearly independent (the projection on range(X) is then the identity on them)."""
+    _, group = np.unique(x, axis=0, return_inverse=True)
+    group = group.reshape(-1)
+    sums = np.zeros((group.max() + 1, y.shape[1]))
+    np.add.at(sums, group, y)
+    return sums[group] / np.bincount(group)[group][:, None]
+
+
+def case(cid, name, c, rcond, path, note, seed, exact=False):
     x = design(c)
     bins = c.shape[2]
     y = targets(np.random.default_rng(seed), x.shape[0], bins, 3)
     beta, _, rank, s = np.linalg.lstsq(x, y, rcond=rcond)
     rank = int(rank)
+    extra = {}
+    if exact:
+        # numpy's lstsq is accurate only to about eps·κ(X)·‖Y‖ here: the exact fitted values are
+        # the group means, and numpy's distance from them (relative to each target's range) is
+        # recorded.
+        want = group_means(x, y)
+        extra["exact"] = [[float(v) for v in r] for r in want]
+        extra["numpy_vs_exact"] = float(np.max(np.abs(x @ beta - want) / np.ptp(y, axis=0)))
     return {
         "id": cid, "note": note, "path": path, "rcond": rcond, "design": name,
         "inputs": {"Y": [[float(v) for v in r] for r in y]},
-        "expected": {"fitted": [[float(v) for v in r] for r in x @ beta], "rank": rank},
+        "expected": {"fitted": [[float(v) for v in r] for r in x @ beta], "rank": rank, **extra},
         "meta": {"s_max": float(s[0]), "s_min_kept": float(s[rank - 1]),
                  "s_next": float(s[rank]) if rank < len(s) else None,
                  "frobenius": float(np.linalg.norm(x))},
@@ -98,6 +130,9 @@ def main():
     plain = random_counts(rng, 4, 800, 50, 0.04)
     rep = structured(rng, 5, 700, 40, 0.04)
     dep = dependent(rng, 4, 600, 50, 0.04)
+    # Drawn after the three above, so that their counts do not change.
+    ill = ill_conditioned(rng, 4, 300, 50, 0.04, 6)
+    cut_one = ill_conditioned(rng, 4, 300, 50, 0.04, 9)
     s = np.linalg.svd(design(plain), compute_uv=False)
     # Half the ratio of the smallest to the largest singular value: numpy keeps them all, but
     # the certificate's margin (2·rcond·‖X‖_F) is not met, so the SVD fallback must run.
@@ -116,11 +151,18 @@ def main():
              "rcond = s_min / (2 s_max): every singular value kept, but below the certificate's margin", 4),
         case("fallback_cuts", "plain", plain, cut, "tsqr_svd",
              "rcond in the widest gap of the spectrum: numpy cuts the singular values below it", 5),
+        case("ill_conditioned", "ill_conditioned", ill, 1e-10, "cond_rows",
+             "full row rank with s_min/s_max ~ 5e-9: below what the Gram certificate resolves, "
+             "above numpy's cutoff with room for the preconditioned certificate", 6, exact=True),
+        case("ill_conditioned_cut", "cut_one", cut_one, 1e-10, "tsqr_svd",
+             "the same chain one factor 1000 longer: s_min/s_max ~ 5e-12 < rcond, numpy cuts it, "
+             "both certificates must refuse", 7),
     ]
     doc = {"meta": {"generator": "tools/readout_wide_vectors.py", "numpy": np.__version__,
                     "rcond_semantics": "singular values <= rcond * s_max are cut (numpy.linalg.lstsq)",
                     "counts": "one character per count, '0'..'9' and 'a' = 10, (trial, neuron, bin) order"},
-           "designs": {"plain": encode(plain), "structured": encode(rep), "dependent": encode(dep)},
+           "designs": {"plain": encode(plain), "structured": encode(rep), "dependent": encode(dep),
+                       "ill_conditioned": encode(ill), "cut_one": encode(cut_one)},
            "cases": cases}
     (out / "wide.json").write_text(json.dumps(doc, separators=(",", ":")) + "\n")
     for c in cases:

@@ -67,6 +67,9 @@ pub const LANES: usize = 2;
 const BLOCK: usize = 1024;
 /// Relative widening of every computed bound (module docs, item 5).
 pub const SLACK: f64 = 1e-6;
+/// The certificate asks for σ_min(X̃) > (1 + MARGIN)·needed, so that the bound it proves is
+/// above `needed` after its own widening by [`SLACK`].
+const MARGIN: f64 = 1e-3;
 
 const U: f64 = f64::EPSILON / 2.0;
 
@@ -213,8 +216,11 @@ pub fn condition_certificate(
     }
     let c_error = hi(gamma(columns) * hi(b_frob2));
 
-    // 5. The bound, if the shifted Cholesky of Ĉ certifies enough.
-    let tau = hi(hi(needed * b * zeta + product_error).powi(2) + c_error);
+    // 5. The bound, if the shifted Cholesky of Ĉ certifies enough: it is asked for λ_C just
+    // large enough that σ_min(X̃) > (1 + MARGIN)·needed (the rounding of the steps below is far
+    // smaller than MARGIN, so the bound then exceeds `needed`).
+    let target = needed * (1.0 + MARGIN);
+    let tau = hi(hi(target * b * zeta + product_error).powi(2) + c_error);
     let Some(lambda) = lambda_min_lower_by(m, |i, j| c[(i.max(j), i.min(j))], tau) else {
         return Ok(cert);
     };

@@ -3,7 +3,8 @@
 //! dense paths where both apply, the layout the dispatcher picks, and determinism.
 //!
 //! Tolerance: max over rows |ours − numpy| ≤ 1e-12 × the target's range, as for the other
-//! read-out vectors (NRMSE is RMSE / range, so it moves by at most that). Where numpy keeps all
+//! read-out vectors (for `ill_conditioned`, κ ≈ 2e8, |ours − exact| with numpy's exact group
+//! means, numpy's lstsq being off by its own 2.9e-9 there) (NRMSE is RMSE / range, so it moves by at most that). Where numpy keeps all
 //! singular values both compute the same projection from exact data; numpy's own rounding is
 //! about eps·κ(X)·‖Y‖ ≈ 1e-14 of the range here (κ = s_max/s_min ≤ 200). Where the cutoff drops
 //! singular values (`fallback_cuts`), the kept subspace itself is determined only to
@@ -17,7 +18,9 @@ use super::super::counts::CountRows;
 use super::super::features::{design_matrix, Binned};
 use super::super::fit::{fit_cell, layout, Layout, Readout, Task};
 use super::super::lstsq::{apply, fitted_values, LstsqPath};
+use super::super::gram::row_gram;
 use super::super::wide::fitted_values_wide;
+use super::super::wide_cond::condition_certificate;
 use super::settings;
 use super::vectors::{load, matrix, worst_relative, OF_RANGE};
 use crate::config::ReservoirFit;
@@ -88,7 +91,21 @@ fn wide_fitted_values_match_numpy_on_every_path() {
             }
             _ => OF_RANGE,
         };
-        let err = worst_relative(&fit.values, &matrix(&case["expected"]["fitted"]), &y);
+        let numpy = worst_relative(&fit.values, &matrix(&case["expected"]["fitted"]), &y);
+        let err = match case["expected"].get("exact") {
+            // κ(X) ≈ 2e8: numpy's own rounding (eps·κ·‖Y‖) is above the tolerance, so the
+            // reference is the exact fitted values (the group means, computed by numpy from the
+            // data), and our distance from numpy's lstsq must be numpy's own distance from them.
+            Some(exact) => {
+                let numpy_own = case["expected"]["numpy_vs_exact"].as_f64().unwrap();
+                assert!(
+                    (numpy - numpy_own).abs() <= OF_RANGE,
+                    "{id}: |ours − numpy| {numpy:e} vs |numpy − exact| {numpy_own:e}"
+                );
+                worst_relative(&fit.values, &matrix(exact), &y)
+            }
+            None => numpy,
+        };
         assert!(
             err <= tol,
             "{id}: max |ours − numpy| / range = {err:e} > {tol:e}"
@@ -126,12 +143,57 @@ fn the_wide_cases_have_the_structure_they_were_built_with() {
             "dependent_rows" => {
                 assert_eq!((fit.distinct_rows, c.dependent, c.verified), (159, 3, 3))
             }
-            _ => assert!(
-                c.sigma_min_lower <= 2.0 * rcond * c.frobenius,
-                "{id}: {c:?}"
-            ),
+            "ill_conditioned" => {
+                // 150 random rows, the chain r_0..r_6 and the quiet row: full row rank, but
+                // s_min/s_max ≈ 5e-9, below what the Gram's Cholesky resolves.
+                assert_eq!(fit.distinct_rows, 158);
+                assert!(!c.holds() && c.zeros_below_cutoff, "{id}: {c:?}");
+                let k = fit.condition.expect("the preconditioned certificate ran");
+                assert!(k.holds(), "{id}: {k:?}");
+            }
+            "ill_conditioned_cut" => {
+                // numpy cuts the chain's s_min ≈ 7e-11: neither certificate may hold.
+                assert_eq!(fit.distinct_rows, 161);
+                let k = fit.condition.expect("the preconditioned certificate ran");
+                assert!(!c.holds() && !k.holds(), "{id}: {c:?} {k:?}");
+            }
+            _ => {
+                assert!(
+                    c.sigma_min_lower <= 2.0 * rcond * c.frobenius,
+                    "{id}: {c:?}"
+                );
+                // A rigorous bound cannot certify a margin the true s_min does not have.
+                let k = fit.condition.expect("the preconditioned certificate ran");
+                assert!(!k.holds(), "{id}: {k:?}");
+            }
+        }
+        if c.holds() {
+            assert_eq!(fit.condition, None, "{id}");
         }
     }
+}
+
+/// The preconditioned certificate is a lower bound of σ_min(X̃) (numpy's s_min of X, which has
+/// X̃'s non-zero singular values): it certifies half of numpy's s_min of the ill-conditioned
+/// design, with a bound between the two, and refuses just above it.
+#[test]
+fn the_preconditioned_bound_lies_below_numpys_smallest_singular_value() {
+    let (_, b, trials, _, _, case) = cases()
+        .into_iter()
+        .find(|c| c.0 == "ill_conditioned")
+        .unwrap();
+    let s_min = case["meta"]["s_min_kept"].as_f64().unwrap();
+    let rows = CountRows::new(&b, &trials);
+    let bound = |needed: f64| condition_certificate(&rows, row_gram(&rows).unwrap(), needed).unwrap();
+    let half = bound(0.5 * s_min);
+    assert!(half.holds(), "{half:?}");
+    assert!(
+        half.sigma_min_lower > 0.5 * s_min && half.sigma_min_lower <= s_min,
+        "{} vs numpy's s_min {s_min}",
+        half.sigma_min_lower
+    );
+    let above = bound(1.001 * s_min);
+    assert!(!above.holds() && above.sigma_min_lower <= s_min, "{above:?}");
 }
 
 /// Where the dense QR path and the wide path both apply (a design with more columns than
@@ -148,6 +210,16 @@ fn the_dense_and_the_wide_paths_agree_where_both_apply() {
         if wide.path == LstsqPath::GramRows {
             assert_eq!(dense.path, LstsqPath::QrRows, "{id}");
             assert_eq!(dense.values, wide.values, "{id}");
+        } else if wide.path == LstsqPath::CondRows {
+            // Full row rank: the dense QR of the rows certifies it too (its bound is not
+            // rigorous at this conditioning, which is why the wide path has its own).
+            assert_eq!(dense.path, LstsqPath::QrRows, "{id}");
+            assert_eq!(dense.values, wide.values, "{id}");
+        } else if wide.path == LstsqPath::TsqrSvd {
+            // numpy's cut: both take an SVD.
+            assert_eq!(dense.path, LstsqPath::Svd, "{id}");
+            let err = worst_relative(&dense.values, &wide.values, &y);
+            assert!(err <= OF_RANGE, "{id}: {err:e}");
         } else {
             assert_eq!(
                 (dense.path, wide.path),
@@ -291,6 +363,32 @@ fn the_wide_paths_do_not_depend_on_the_thread_count() {
             .collect()
     };
     assert_eq!(run(1, &lstsq), run(2, &lstsq));
+    // The preconditioned certificate's parallel lanes: the same numbers and fitted values.
+    let ill = binned(&v["designs"]["ill_conditioned"]);
+    let trials: Vec<usize> = (0..ill.trials).collect();
+    let y = Mat::from_fn(trials.len() * ill.n_bins, 3, |i, t| {
+        ((i * (t + 2)) as f64 * 0.01).sin()
+    });
+    let cond = || {
+        let rows = CountRows::new(&ill, &trials);
+        let fit = fitted_values_wide(&rows, y.as_ref(), 1e-10, 0, y.nrows()).unwrap();
+        assert_eq!(fit.path, LstsqPath::CondRows);
+        let k = fit.condition.unwrap();
+        [
+            k.shift,
+            k.l_sigma_lower,
+            k.residual,
+            k.n_norm_upper,
+            k.product_error,
+            k.lambda_lower,
+            k.sigma_min_lower,
+        ]
+        .into_iter()
+        .chain((0..3).flat_map(|t| (0..y.nrows()).map(move |i| (i, t))).map(|(i, t)| fit.values[(i, t)]))
+        .map(f64::to_bits)
+        .collect()
+    };
+    assert_eq!(run(1, &cond), run(2, &cond));
     let plain = binned(&v["designs"]["plain"]);
     let outs = outputs(plain.n_bins);
     let s = settings(plain.trials);

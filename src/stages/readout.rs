@@ -89,6 +89,8 @@ impl Stage for ReadoutStage {
         // (`analysis::readout::fit_wide`, new in version 3's code): their key says so, so that
         // artifacts of the old dense fit at those sizes are recomputed, while the keys of the
         // paper's shape (whose artifacts are unchanged, byte for byte) stay what they were.
+        // 2: the preconditioned certificate (`wide_cond`, solver `cond_rows`) replaces the SVD
+        // fallback on ill-conditioned full-row-rank designs, which changes their last bits.
         let s = settings(c);
         let features = (c.exc_side(self.net) as usize).pow(2) + 1;
         let wide = Task::ALL.iter().any(|&task| {
@@ -96,7 +98,7 @@ impl Stage for ReadoutStage {
             layout(rows, features, Readout::Reservoir) == Layout::Wide
         });
         if wide {
-            slice["wide_fit"] = json!(1);
+            slice["wide_fit"] = json!(2);
         }
         Ok(slice)
     }

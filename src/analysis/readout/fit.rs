@@ -103,7 +103,7 @@ pub struct FitInfo {
     /// `lstsq` or `elastic_net`.
     pub method: &'static str,
     /// `svd` (stats::regression::lstsq_min_norm), `qr` or `qr_rows` (certified projection, see
-    /// [`super::lstsq`]), on wide designs `gram_rows`, `gram_null` or `tsqr_svd`
+    /// [`super::lstsq`]), on wide designs `gram_rows`, `gram_null`, `cond_rows` or `tsqr_svd`
     /// ([`super::wide`]), or `coordinate_descent`.
     pub solver: &'static str,
     pub train_rows: usize,

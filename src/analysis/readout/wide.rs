@@ -11,7 +11,8 @@
 //! **The Gram.** M = b²·X_d·X_dᵀ = b²·1·1ᵀ + C·Cᵀ (b = bin_steps) is formed exactly from the
 //! integer counts ([`super::gram`]).
 //!
-//! **Certificate** (all of it must hold, else the SVD fallback [`super::wide_svd`] runs):
+//! **Certificate** (all of it must hold, else the preconditioned certificate of item 4 is tried,
+//! and the SVD fallback [`super::wide_svd`] runs when that fails too):
 //! 1. A set of r "pivot" rows is well conditioned: λ_min(M_rr) > τ = 4·rcond²·b²·‖X‖²_F. The
 //!    bound comes from a Cholesky of M_rr − c·I with c = τ + 2·γ_{r+1}·tr M_rr (Rump's
 //!    verification of positive definiteness): if it succeeds, with computed factor L̃,
@@ -31,6 +32,13 @@
 //! 3. If X has exactly zero singular values (rank < min(n, p): repeated or dependent rows),
 //!    numpy computes them as rounding, at most about min(n, p)·eps·s_max for a backward-stable
 //!    SVD; rcond ≥ 16·min(n, p)·eps puts that below its cutoff.
+//! 4. When items 1–2 fail but item 3 holds, [`super::wide_cond`] tries to prove full row rank
+//!    with σ_min(X̃) > 2·rcond·‖X‖_F (item 1's margin) without squaring X: a Cholesky of
+//!    M + s·I preconditions A = b·X_dᵀ, and the bound comes from the product A·L⁻ᵀ, whose
+//!    singular values are well resolved in f64 (its module docs). If it holds the path is
+//!    `LstsqPath::CondRows`, whose fitted values are the group means as on `GramRows`; it
+//!    resolves σ_min/‖X‖_F down to about m^½·γ_m ≈ 4e-11 at m = 5000, where the Gram resolves
+//!    only about 1e-6.
 //!
 //! Then numpy's projection is the one on range(X̃) = (left null space)^⊥, computed here without
 //! any factorisation of X: Ỹ − N·(NᵀN)⁻¹·Nᵀ·Ỹ with the exact null vectors N, and just Ỹ when
@@ -44,11 +52,16 @@
 //! eigenvalues of M only to about m·eps·λ_max ≈ 1e-12·λ_max. Small eigenvalues (and the exact
 //! zeros of dependent rows) are noise to it, so it cannot reproduce numpy's decision; the exact
 //! null space and the Cholesky bound above can, whenever the non-zero singular values are above
-//! about (m·eps)^½·‖X‖_F ≈ 1e-6·‖X‖_F, and the fallback handles the rest.
+//! about (m·eps)^½·‖X‖_F ≈ 1e-6·‖X‖_F; item 4 covers full row rank below that, and the SVD
+//! fallback handles the rest.
 //!
 //! Cost: the Gram's m²·p/2 integer multiply-adds, one m³/3 Cholesky (two and a copy of M when
-//! rows are dependent), O(m²) for the rest. Everything is sequential or exact, so the result
-//! does not depend on the thread count.
+//! rows are dependent), O(m²) for the rest. When item 4 runs, four m³/3 steps and two streamed
+//! p·m² products in [`super::wide_cond::LANES`] fixed parallel ranges: 12–18 s for the whole
+//! fit at m = 5000, p ≈ 5,700–5,950 on two cores (the real side-120 designs in
+//! docs/benchmarks.md, against 103–131 s for the SVD fallback). Everything is sequential, exact
+//! or split into ranges fixed by the design's shape, so the result does not depend on the
+//! thread count.
 
 use anyhow::{Context, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};

@@ -1,5 +1,7 @@
-//! The fallback of the wide least squares ([`super::wide`]) when its certificate fails: numpy's
-//! own algorithm in substance, an SVD of the design, without ever holding the wide design.
+//! The fallback of the wide least squares ([`super::wide`]) when both its certificates fail
+//! (the Gram's and the preconditioned one of [`super::wide_cond`]: rank deficiency that is not
+//! exact, or a singular value near or below numpy's cutoff): numpy's own algorithm in
+//! substance, an SVD of the design, without ever holding the wide design.
 //!
 //! X̃ᵀ (columns × distinct rows, weighted as in [`super::counts`]) is reduced to an m × m R with
 //! X̃ᵀ = Q·R by a streamed ("tall-skinny") QR: R is stacked on the next [`BLOCK_ROWS`]·m rows of
@@ -10,8 +12,10 @@
 //! right ones V: the fitted values are V_r·V_rᵀ·Ỹ with numpy's cutoff s_i > rcond·s_max.
 //!
 //! Cost: about 2.7·m² flops per design column (≈ 1.5 min at m = 5000 and 57,601 columns on one
-//! core), m³-scale for the SVD of R; memory ≈ 2·(BLOCK_ROWS + 1)·m² f64. It runs only when the
-//! Gram certificate cannot decide numpy's cutoff.
+//! core), m³-scale for the SVD of R (together 103 s and 131 s on the two real side-120 designs,
+//! m = 5000 and p ≈ 5,700–5,950, that the preconditioned certificate now takes instead;
+//! docs/benchmarks.md); memory ≈ 2·(BLOCK_ROWS + 1)·m² f64. It runs only when neither
+//! certificate can decide numpy's cutoff.
 
 use anyhow::Result;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};

@@ -10,7 +10,8 @@
 //! squares on the counts with `wide::fitted_values_wide` against the configured trajectories
 //! (`readout_targets`, the synthetic stand-ins by default). Prints the design, the solver path,
 //! the certificates' numbers (the Gram's and, when it ran, the preconditioned one's), the wall and CPU time of the fit and its peak RSS (VmHWM, reset
-//! before the fit). `--cell` also times the whole cell (`fit_cell`: the fit plus NRMSE).
+//! before the fit). `--cell` also times the whole cell (`fit_cell`: the fit plus NRMSE),
+//! `--parts` the integer Gram and the preconditioned certificate alone.
 
 use std::path::Path;
 use std::time::Instant;
@@ -19,7 +20,9 @@ use aniso::analysis::readout::counts::CountRows;
 use aniso::analysis::readout::features::{bin_means, Recording};
 use aniso::analysis::readout::fit::{fit_cell, Readout, Task};
 use aniso::analysis::readout::settings;
+use aniso::analysis::readout::gram::row_gram;
 use aniso::analysis::readout::wide::fitted_values_wide;
+use aniso::analysis::readout::wide_cond::condition_certificate;
 use aniso::config;
 use aniso::stages::spikes::spikes_from_table;
 use faer::Mat;
@@ -124,6 +127,18 @@ fn main() -> anyhow::Result<()> {
             k.lambda_lower
         ),
         None => println!("  preconditioned certificate: not run"),
+    }
+    if args.iter().any(|a| a == "--parts") {
+        let t = Instant::now();
+        let gram = pool.install(|| row_gram(&rows))?;
+        let gram_s = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let k = pool.install(|| condition_certificate(&rows, gram, 2.0 * g.rcond * g.frobenius))?;
+        println!(
+            "  parts: integer Gram {gram_s:.2} s, preconditioned certificate {:.2} s (holds {})",
+            t.elapsed().as_secs_f64(),
+            k.holds()
+        );
     }
     if args.iter().any(|a| a == "--cell") {
         reset_peak();

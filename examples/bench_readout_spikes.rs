@@ -19,8 +19,8 @@ use std::time::Instant;
 use aniso::analysis::readout::counts::CountRows;
 use aniso::analysis::readout::features::{bin_means, Recording};
 use aniso::analysis::readout::fit::{fit_cell, Readout, Task};
-use aniso::analysis::readout::settings;
 use aniso::analysis::readout::gram::row_gram;
+use aniso::analysis::readout::settings;
 use aniso::analysis::readout::wide::fitted_values_wide;
 use aniso::analysis::readout::wide_cond::condition_certificate;
 use aniso::config;
@@ -144,7 +144,13 @@ fn main() -> anyhow::Result<()> {
         reset_peak();
         let (t, c0) = (Instant::now(), cpu_seconds());
         let cell = pool.install(|| {
-            fit_cell(&binned, &outputs, Task::Representation, Readout::Reservoir, &s)
+            fit_cell(
+                &binned,
+                &outputs,
+                Task::Representation,
+                Readout::Reservoir,
+                &s,
+            )
         })?;
         let (_, peak) = rss_gb();
         println!(

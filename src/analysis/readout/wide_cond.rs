@@ -201,7 +201,15 @@ pub fn condition_certificate(
     cert.product_error = product_error;
     let lanes: Vec<(Mat<f64>, f64)> = (0..LANES)
         .into_par_iter()
-        .map(|lane| lane_products(rows, n.as_ref(), lane * columns / LANES, (lane + 1) * columns / LANES, b))
+        .map(|lane| {
+            lane_products(
+                rows,
+                n.as_ref(),
+                lane * columns / LANES,
+                (lane + 1) * columns / LANES,
+                b,
+            )
+        })
         .collect();
     drop(n);
     let mut lanes = lanes.into_iter();

@@ -17,8 +17,8 @@ use serde_json::Value;
 use super::super::counts::CountRows;
 use super::super::features::{design_matrix, Binned};
 use super::super::fit::{fit_cell, layout, Layout, Readout, Task};
-use super::super::lstsq::{apply, fitted_values, LstsqPath};
 use super::super::gram::row_gram;
+use super::super::lstsq::{apply, fitted_values, LstsqPath};
 use super::super::wide::fitted_values_wide;
 use super::super::wide_cond::condition_certificate;
 use super::settings;
@@ -184,7 +184,8 @@ fn the_preconditioned_bound_lies_below_numpys_smallest_singular_value() {
         .unwrap();
     let s_min = case["meta"]["s_min_kept"].as_f64().unwrap();
     let rows = CountRows::new(&b, &trials);
-    let bound = |needed: f64| condition_certificate(&rows, row_gram(&rows).unwrap(), needed).unwrap();
+    let bound =
+        |needed: f64| condition_certificate(&rows, row_gram(&rows).unwrap(), needed).unwrap();
     let half = bound(0.5 * s_min);
     assert!(half.holds(), "{half:?}");
     assert!(
@@ -193,7 +194,10 @@ fn the_preconditioned_bound_lies_below_numpys_smallest_singular_value() {
         half.sigma_min_lower
     );
     let above = bound(1.001 * s_min);
-    assert!(!above.holds() && above.sigma_min_lower <= s_min, "{above:?}");
+    assert!(
+        !above.holds() && above.sigma_min_lower <= s_min,
+        "{above:?}"
+    );
 }
 
 /// Where the dense QR path and the wide path both apply (a design with more columns than
@@ -384,7 +388,11 @@ fn the_wide_paths_do_not_depend_on_the_thread_count() {
             k.sigma_min_lower,
         ]
         .into_iter()
-        .chain((0..3).flat_map(|t| (0..y.nrows()).map(move |i| (i, t))).map(|(i, t)| fit.values[(i, t)]))
+        .chain(
+            (0..3)
+                .flat_map(|t| (0..y.nrows()).map(move |i| (i, t)))
+                .map(|(i, t)| fit.values[(i, t)]),
+        )
         .map(f64::to_bits)
         .collect()
     };

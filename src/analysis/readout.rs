@@ -10,7 +10,9 @@
 //! * [`counts`] — the reductions of [`reduce`] on the counts, without a dense design
 //! * [`gram`] — X·Xᵀ of the distinct rows in exact integer arithmetic (SIMD kernels)
 //! * [`wide`] — minimum-norm least squares on the rows' side, certified against numpy's cutoff
-//! * [`wide_svd`] — its fallback: a streamed QR and an SVD
+//! * [`wide_cond`] — its second certificate, for ill-conditioned full row rank: a preconditioned
+//!   product bound that never squares the design
+//! * [`wide_svd`] — its fallback when both fail: a streamed QR and an SVD
 //! * [`sparse`] — the elastic net's coded sparse design and test predictions from the counts
 //! * [`tables`] — the tables of predictions, NRMSEs and fits
 

@@ -200,6 +200,20 @@ fn the_preconditioned_bound_lies_below_numpys_smallest_singular_value() {
     );
 }
 
+/// Exact row dependencies (σ_min(X̃) = 0): the preconditioned certificate refuses even the
+/// smallest positive margin.
+#[test]
+fn the_preconditioned_certificate_refuses_exact_rank_deficiency() {
+    let v = vectors();
+    let b = binned(&v["designs"]["dependent"]);
+    let trials: Vec<usize> = (0..b.trials).collect();
+    let rows = CountRows::new(&b, &trials);
+    let k = condition_certificate(&rows, row_gram(&rows).unwrap(), f64::MIN_POSITIVE).unwrap();
+    // It got as far as the product bound: the refusal is the bound's, not a failed factorisation.
+    assert!(k.l_sigma_lower > 0.0 && k.product_error > 0.0, "{k:?}");
+    assert!(!k.holds(), "{k:?}");
+}
+
 /// Where the dense QR path and the wide path both apply (a design with more columns than
 /// distinct rows), they give the same fitted values: bit for bit at full row rank (both return
 /// the group means), to rounding where rows are dependent (the dense path's SVD fallback).

@@ -13,8 +13,10 @@
 //! X̃ᵀ + ΔA = Q·R̂, but Householder QR's a-priori bound (Higham, *Accuracy and Stability of
 //! Numerical Algorithms*, 2nd ed., Thm. 19.4) is ‖Δa_j‖₂ ≤ γ̃_{pm}·‖a_j‖₂ with γ̃_k = c·k·u/(1 −
 //! c·k·u) and an unspecified small constant c: at p ≈ 5700 columns and m = 5000 rows,
-//! p·m·u ≈ 3e-9, so ‖ΔA‖₂ ≤ 3e-9·c·‖X‖_F, which exceeds the real designs' σ_min ≈ 9e-9·σ_max
-//! as soon as c ≥ 2 (and grows with every step of the streamed QR). The bound below is a
+//! p·m·u ≈ 3e-9, so ‖ΔA‖₂ ≤ 3e-9·c·‖X‖_F, which reaches the real designs' σ_min ≈ 9e-9·σ_max
+//! ≤ 9e-9·‖X‖_F for any c ≥ 3 (before the margin 2·rcond·‖X‖_F and one such term per step of
+//! the streamed QR), and Higham gives no value of c (a larger one for the blocked QR faer runs,
+//! §19.5): no explicit constant is both rigorous and small enough. The bound below is a
 //! posteriori instead: it holds for *any* preconditioner, however it was computed, and uses
 //! only the error bounds of matrix products and of one Cholesky.
 //!
@@ -41,9 +43,10 @@
 //!    not a concern at these magnitudes.
 //!
 //! Why it resolves what the Gram cannot: B = A·L⁻ᵀ has singular values ≈ σ_i/(σ_i² + s)^½, so
-//! its squares are ≥ σ_min²/s ≈ 1e-5 on the real designs, where rounding in Ĉ is γ_p·m ≈ 3e-9;
-//! δ_B/σ_min(B) ≈ γ_m·‖A‖_F·‖N‖_F·s^½/σ_min ≲ γ_m·m^½·‖A‖_F/σ_min, small for
-//! σ_min/‖X‖_F ≫ m^½·γ_m ≈ 4e-11 (at m = 5000).
+//! λ_min(BᵀB) ≈ σ_min(A)²/s is compared with rounding terms of order γ_p·m and (γ_m·‖A‖_F·‖N‖_F)²
+//! instead of γ_{m+1}·tr M: roughly, the bound resolves σ_min/‖X‖_F down to m^½·γ_m ≈ 4e-11 at
+//! m = 5000, where the Gram resolves about 1e-6. On the two real side-120 designs it asks for
+//! λ_min(Ĉ) ≥ 3.1e-8 against a rounding term γ_p·‖B̂‖²_F ≈ 3e-9 (numbers in docs/benchmarks.md).
 //!
 //! Cost: two m³/3 Cholesky factorisations, one m³/3 triangular inverse and one m³/3 triangular
 //! product (all sequential), and the streamed products A·Nᵀ and B̂ᵀB̂, p·m² multiply-adds each,

@@ -11,7 +11,9 @@
 //! (`readout_targets`, the synthetic stand-ins by default). Prints the design, the solver path,
 //! the certificates' numbers (the Gram's and, when it ran, the preconditioned one's), the wall and CPU time of the fit and its peak RSS (VmHWM, reset
 //! before the fit). `--cell` also times the whole cell (`fit_cell`: the fit plus NRMSE),
-//! `--parts` the integer Gram and the preconditioned certificate alone.
+//! `--parts` the integer Gram and the preconditioned certificate alone, `--svd` the SVD
+//! fallback alone (`wide_svd::svd_projection`, what the fit took before the preconditioned
+//! certificate).
 
 use std::path::Path;
 use std::time::Instant;
@@ -23,6 +25,7 @@ use aniso::analysis::readout::gram::row_gram;
 use aniso::analysis::readout::settings;
 use aniso::analysis::readout::wide::fitted_values_wide;
 use aniso::analysis::readout::wide_cond::condition_certificate;
+use aniso::analysis::readout::wide_svd::svd_projection;
 use aniso::config;
 use aniso::stages::spikes::spikes_from_table;
 use faer::Mat;
@@ -138,6 +141,18 @@ fn main() -> anyhow::Result<()> {
             "  parts: integer Gram {gram_s:.2} s, preconditioned certificate {:.2} s (holds {})",
             t.elapsed().as_secs_f64(),
             k.holds()
+        );
+    }
+    if args.iter().any(|a| a == "--svd") {
+        reset_peak();
+        let (t, c0) = (Instant::now(), cpu_seconds());
+        let ytilde = rows.targets(y.as_ref());
+        let (_, rank) = pool.install(|| svd_projection(&rows, ytilde.as_ref(), s.lstsq_rcond))?;
+        let (_, peak) = rss_gb();
+        println!(
+            "  SVD fallback alone: {:.2} s (CPU {:.1} s), peak RSS {peak:.2} GB; rank {rank}",
+            t.elapsed().as_secs_f64(),
+            cpu_seconds() - c0
         );
     }
     if args.iter().any(|a| a == "--cell") {

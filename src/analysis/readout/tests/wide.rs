@@ -411,6 +411,21 @@ fn the_wide_paths_do_not_depend_on_the_thread_count() {
         .collect()
     };
     assert_eq!(run(1, &cond), run(2, &cond));
+    // The SVD fallback's QR tree (801 columns, 200 distinct rows: two leaves and a merge).
+    let (_, plain, trials, y, rcond, _) = cases()
+        .into_iter()
+        .find(|c| c.0 == "fallback_keeps_all")
+        .unwrap();
+    let svd = || {
+        let rows = CountRows::new(&plain, &trials);
+        let fit = fitted_values_wide(&rows, y.as_ref(), rcond, 0, y.nrows()).unwrap();
+        assert_eq!(fit.path, LstsqPath::TsqrSvd);
+        (0..y.ncols())
+            .flat_map(|t| (0..y.nrows()).map(move |i| (i, t)))
+            .map(|(i, t)| fit.values[(i, t)].to_bits())
+            .collect()
+    };
+    assert_eq!(run(1, &svd), run(2, &svd));
     let plain = binned(&v["designs"]["plain"]);
     let outs = outputs(plain.n_bins);
     let s = settings(plain.trials);

@@ -11,7 +11,8 @@
 //! **The Gram.** M = b²·X_d·X_dᵀ = b²·1·1ᵀ + C·Cᵀ (b = bin_steps) is formed exactly from the
 //! integer counts ([`super::gram`]).
 //!
-//! **Certificate** (all of it must hold, else the SVD fallback [`super::wide_svd`] runs):
+//! **Certificate** (all of it must hold, else the preconditioned certificate of item 4 is tried,
+//! and the SVD fallback [`super::wide_svd`] runs when that fails too):
 //! 1. A set of r "pivot" rows is well conditioned: λ_min(M_rr) > τ = 4·rcond²·b²·‖X‖²_F. The
 //!    bound comes from a Cholesky of M_rr − c·I with c = τ + 2·γ_{r+1}·tr M_rr (Rump's
 //!    verification of positive definiteness): if it succeeds, with computed factor L̃,
@@ -31,6 +32,13 @@
 //! 3. If X has exactly zero singular values (rank < min(n, p): repeated or dependent rows),
 //!    numpy computes them as rounding, at most about min(n, p)·eps·s_max for a backward-stable
 //!    SVD; rcond ≥ 16·min(n, p)·eps puts that below its cutoff.
+//! 4. When items 1–2 fail but item 3 holds, [`super::wide_cond`] tries to prove full row rank
+//!    with σ_min(X̃) > 2·rcond·‖X‖_F (item 1's margin) without squaring X: a Cholesky of
+//!    M + s·I preconditions A = b·X_dᵀ, and the bound comes from the product A·L⁻ᵀ, whose
+//!    singular values are well resolved in f64 (its module docs). If it holds the path is
+//!    `LstsqPath::CondRows`, whose fitted values are the group means as on `GramRows`; it
+//!    resolves σ_min/‖X‖_F down to about m^½·γ_m ≈ 4e-11 at m = 5000, where the Gram resolves
+//!    only about 1e-6.
 //!
 //! Then numpy's projection is the one on range(X̃) = (left null space)^⊥, computed here without
 //! any factorisation of X: Ỹ − N·(NᵀN)⁻¹·Nᵀ·Ỹ with the exact null vectors N, and just Ỹ when
@@ -44,21 +52,26 @@
 //! eigenvalues of M only to about m·eps·λ_max ≈ 1e-12·λ_max. Small eigenvalues (and the exact
 //! zeros of dependent rows) are noise to it, so it cannot reproduce numpy's decision; the exact
 //! null space and the Cholesky bound above can, whenever the non-zero singular values are above
-//! about (m·eps)^½·‖X‖_F ≈ 1e-6·‖X‖_F, and the fallback handles the rest.
+//! about (m·eps)^½·‖X‖_F ≈ 1e-6·‖X‖_F; item 4 covers full row rank below that, and the SVD
+//! fallback handles the rest.
 //!
 //! Cost: the Gram's m²·p/2 integer multiply-adds, one m³/3 Cholesky (two and a copy of M when
-//! rows are dependent), O(m²) for the rest. Everything is sequential or exact, so the result
-//! does not depend on the thread count.
+//! rows are dependent), O(m²) for the rest. When item 4 runs, four m³/3 steps and two streamed
+//! p·m² products in [`super::wide_cond::LANES`] fixed parallel ranges: 12–18 s for the whole
+//! fit at m = 5000, p ≈ 5,700–5,950 on two cores (the real side-120 designs in
+//! docs/benchmarks.md, against 103–131 s for the SVD fallback). Everything is sequential, exact
+//! or split into ranges fixed by the design's shape, so the result does not depend on the
+//! thread count.
 
 use anyhow::{Context, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor as llt;
 use faer::linalg::cholesky::llt_pivoting::factor as piv_llt;
 use faer::{Mat, MatMut, MatRef, Par};
 
 use super::counts::CountRows;
 use super::gram::{row_gram, Square};
 use super::lstsq::LstsqPath;
+use super::wide_cond::{condition_certificate, lambda_min_lower_by, ConditionCertificate};
 use super::wide_svd::svd_projection;
 
 /// Largest denominator of a dependent row's coefficients the certificate tries.
@@ -98,6 +111,9 @@ pub struct WideFitted {
     pub rank: usize,
     pub distinct_rows: usize,
     pub certificate: GramCertificate,
+    /// The preconditioned certificate ([`super::wide_cond`]), when the Gram certificate failed
+    /// and numpy's exact zeros (item 3) are certified.
+    pub condition: Option<ConditionCertificate>,
 }
 
 /// The fitted values X·β of numpy's `lstsq(X, ys, rcond)` for rows `first..first + count` of
@@ -161,8 +177,25 @@ pub fn fitted_values_wide(
             cert.verified = null.len();
         }
     }
-    drop(gram);
+    let condition = if !cert.holds() && cert.zeros_below_cutoff {
+        Some(condition_certificate(rows, gram, 2.0 * rcond * frobenius)?)
+    } else {
+        drop(gram);
+        None
+    };
     let ytilde = rows.targets(ys);
+    if let Some(cond) = condition.filter(|c| c.holds()) {
+        // Full row rank with every singular value above the cutoff: the projection is the
+        // identity on the distinct rows, as on the `GramRows` path.
+        return Ok(WideFitted {
+            values: rows.expand(ytilde.as_ref(), first, count),
+            path: LstsqPath::CondRows,
+            rank: m,
+            distinct_rows: m,
+            certificate: cert,
+            condition: Some(cond),
+        });
+    }
     if !cert.holds() {
         let (grouped, rank) = svd_projection(rows, ytilde.as_ref(), rcond)
             .context("SVD fallback of the wide least squares")?;
@@ -172,6 +205,7 @@ pub fn fitted_values_wide(
             rank,
             distinct_rows: m,
             certificate: cert,
+            condition,
         });
     }
     let (grouped, path) = if null.is_empty() {
@@ -186,6 +220,7 @@ pub fn fitted_values_wide(
         rank: cert.pivots,
         distinct_rows: m,
         certificate: cert,
+        condition,
     })
 }
 
@@ -193,36 +228,12 @@ pub fn fitted_values_wide(
 /// `rows`, if it exceeds `tau`: from a Cholesky of the submatrix − c·I (module docs, item 1).
 /// None if the Cholesky fails or the bound does not exceed `tau`.
 fn lambda_min_lower(gram: &Square, rows: &[usize], tau: f64) -> Option<f64> {
-    let (m, r) = (gram.m, rows.len());
+    let m = gram.m;
     let at = |i: usize, j: usize| {
         let (a, b) = (rows[i].max(rows[j]), rows[i].min(rows[j]));
         gram.data[b * m + a]
     };
-    let u = f64::EPSILON / 2.0;
-    let gamma = (r + 1) as f64 * u / (1.0 - (r + 1) as f64 * u);
-    let trace: f64 = (0..r).map(|i| at(i, i)).sum();
-    let c = tau + 2.0 * gamma * trace;
-    let mut a = Mat::<f64>::from_fn(r, r, |i, j| if i >= j { at(i, j) } else { 0.0 });
-    let mut shifted_max = 0.0f64;
-    for i in 0..r {
-        a[(i, i)] -= c;
-        shifted_max = shifted_max.max(a[(i, i)].abs());
-    }
-    let mut mem = MemBuffer::new(llt::cholesky_in_place_scratch::<f64>(
-        r,
-        Par::Seq,
-        Default::default(),
-    ));
-    llt::cholesky_in_place(
-        a.as_mut(),
-        Default::default(),
-        Par::Seq,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .ok()?;
-    let lambda = c - gamma * lower_squares(a.as_ref()) - u * shifted_max;
-    (lambda > tau).then_some(lambda)
+    lambda_min_lower_by(rows.len(), at, tau)
 }
 
 /// faer's pivoted Cholesky of M in place (sequential: the pivots must not depend on the thread
@@ -246,17 +257,6 @@ fn pivoted_cholesky(a: MatMut<'_, f64>) -> Result<(usize, Vec<usize>)> {
     )
     .map_err(|e| anyhow::anyhow!("pivoted Cholesky of the row Gram: {e:?}"))?;
     Ok((info.rank, perm))
-}
-
-/// Σ of the squares of the lower triangle (diagonal included).
-fn lower_squares(l: MatRef<'_, f64>) -> f64 {
-    let mut ss = 0.0;
-    for j in 0..l.ncols() {
-        for i in j..l.nrows() {
-            ss += l[(i, j)] * l[(i, j)];
-        }
-    }
-    ss
 }
 
 /// An exact integer dependency q·x_d = Σ_j w_j·x_j between distinct rows of X_d.

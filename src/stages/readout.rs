@@ -89,8 +89,10 @@ impl Stage for ReadoutStage {
         // (`analysis::readout::fit_wide`, new in version 3's code): their key says so, so that
         // artifacts of the old dense fit at those sizes are recomputed, while the keys of the
         // paper's shape (whose artifacts are unchanged, byte for byte) stay what they were.
-        // 2: the preconditioned certificate (`wide_cond`, solver `cond_rows`) replaces the SVD
-        // fallback on ill-conditioned full-row-rank designs, which changes their last bits.
+        // The preconditioned certificate (`wide_cond`, solver `cond_rows`) changed only the fits
+        // that took the SVD fallback (`tsqr_svd`: 3 of the shipped sweeps' artifacts, recomputed
+        // when it landed); every other wide fit is byte for byte what it was, so the entry stays
+        // 1 and the side-120 and 240 sweeps keep their artifacts.
         let s = settings(c);
         let features = (c.exc_side(self.net) as usize).pow(2) + 1;
         let wide = Task::ALL.iter().any(|&task| {
@@ -98,7 +100,7 @@ impl Stage for ReadoutStage {
             layout(rows, features, Readout::Reservoir) == Layout::Wide
         });
         if wide {
-            slice["wide_fit"] = json!(2);
+            slice["wide_fit"] = json!(1);
         }
         Ok(slice)
     }

@@ -363,11 +363,12 @@ fn build_sweep(
         }
         axes.push((key.clone(), list.clone()));
     }
-    if def.zip && axes.windows(2).any(|w| w[0].1.len() != w[1].1.len()) {
+    let longest = axes.iter().map(|a| a.1.len()).max().unwrap_or(0);
+    if def.zip && axes.iter().any(|a| a.1.len() != longest && a.1.len() != 1) {
         fail(
             &format!("{base}.zip"),
             format!(
-                "zip = true pairs the axes' values, so they must be equally long (lengths {})",
+                "zip = true pairs the axes' values, so they must be equally long or of one value, which every point shares (lengths {})",
                 axes.iter()
                     .map(|a| a.1.len().to_string())
                     .collect::<Vec<_>>()
@@ -507,11 +508,12 @@ fn has_duplicates<T: Ord + Clone>(v: &[T]) -> bool {
     s.windows(2).any(|w| w[0] == w[1])
 }
 
-/// The full grid (first axis varying slowest) or, with `zip`, the i-th value of every axis.
+/// The full grid (first axis varying slowest) or, with `zip`, the i-th value of every axis (an
+/// axis of one value gives it to every point).
 fn points(axes: &[(String, Vec<toml::Value>)], zip: bool) -> Vec<SweepPoint> {
     let combos: Vec<Vec<usize>> = if zip {
-        (0..axes.first().map_or(0, |a| a.1.len()))
-            .map(|i| vec![i; axes.len()])
+        (0..axes.iter().map(|a| a.1.len()).max().unwrap_or(0))
+            .map(|i| axes.iter().map(|a| if a.1.len() == 1 { 0 } else { i }).collect())
             .collect()
     } else {
         axes.iter().fold(vec![vec![]], |acc, (_, vals)| {
@@ -573,6 +575,12 @@ mod tests {
         let zipped = points(&axes, true);
         assert_eq!(zipped.len(), 2);
         assert_eq!(zipped[1].label(), "x=2, y=20");
+        // An axis of one value is every point's.
+        let mut three = axes.clone();
+        three.push(("b.z".to_string(), vec![v(7)]));
+        let zipped = points(&three, true);
+        assert_eq!(zipped.len(), 2);
+        assert_eq!(zipped[1].label(), "x=2, y=20, z=7");
     }
 
     #[test]

@@ -60,13 +60,20 @@ impl Figure for LocationsFigure {
                 Net::Anisotropic => style::ANISO,
                 Net::Random => style::RANDOM,
             };
-            let caption = format!(
-                "{} network: Spearman ρ {} [{}, {}]",
-                p.net.as_str(),
-                sig(p.rho.0),
-                sig(p.rho.1),
-                sig(p.rho.2)
-            );
+            let caption = if p.pairs.iter().all(|q| !q.1.is_finite()) {
+                format!(
+                    "{} network: silent at every location (nothing to compare)",
+                    p.net.as_str()
+                )
+            } else {
+                format!(
+                    "{} network: Spearman ρ {} [{}, {}]",
+                    p.net.as_str(),
+                    sig(p.rho.0),
+                    sig(p.rho.1),
+                    sig(p.rho.2)
+                )
+            };
             let mut chart = ChartBuilder::on(area)
                 .caption(caption, font(TICK_PX + 2))
                 .margin(8)

@@ -177,6 +177,13 @@ pub fn run_locations(
                     )
                 },
             );
+        if rho.n == 0 {
+            let _ = writeln!(
+                text,
+                "- **{}** network: no seed has two locations with activity to compare (silent at every location): the hypothesis cannot be tested.",
+                net.as_str()
+            );
+        } else {
         let _ = writeln!(
             text,
             "- **{}** network: Spearman ρ {} [{}, {}] over {} seeds — similar near, distinct far {}; D from {} (nearest bin) to {} (farthest bin); trial-to-trial floor {}, another network at the same location {}; locations are as distinct as another network's response {distinct}.",
@@ -191,6 +198,7 @@ pub fn run_locations(
             sig(floor.mean),
             sig(other.mean),
         );
+        }
         panels.push(LocationsPanel {
             net,
             pairs: pair_means,

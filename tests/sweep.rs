@@ -390,8 +390,16 @@ fn a_locations_study_measures_every_pair_and_names_bad_layouts() {
             "\"protocol.random.patch_col\" = [20, 17, 4, 2]",
             "random network's 5 × 5 input patches of points 0 (12, 20) and 1 (12, 17) overlap",
         ),
-        ("\"protocol.anisotropic.patch_col\" = [20, 14, 4, 2]", "\"protocol.anisotropic.patch_col\" = [20, 20, 4, 2]", "points 0 and 1 put the anisotropic network's input patch at the same corner"),
-        ("\"protocol.anisotropic.patch_col\" = [20, 14, 4, 2]", "\"protocol.anisotropic.patch_col\" = [20, 14, 4, 28]", "does not fit"),
+        (
+            "\"protocol.anisotropic.patch_col\" = [20, 14, 4, 2]",
+            "\"protocol.anisotropic.patch_col\" = [20, 20, 4, 2]",
+            "points 0 and 1 put the anisotropic network's input patch at the same corner",
+        ),
+        (
+            "\"protocol.anisotropic.patch_col\" = [20, 14, 4, 2]",
+            "\"protocol.anisotropic.patch_col\" = [20, 14, 4, 28]",
+            "does not fit",
+        ),
     ];
     for (from, to, want) in bad {
         let ws = Workspace::small(&[]);

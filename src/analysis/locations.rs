@@ -58,7 +58,7 @@ impl LocationActivity {
                 half[n * bins + b] += 1.0;
             }
         }
-        let (n_even, n_odd) = ((trials + 1) / 2, trials / 2);
+        let (n_even, n_odd) = (trials.div_ceil(2), trials / 2);
         let all = even
             .iter()
             .zip(&odd)
@@ -177,8 +177,8 @@ mod tests {
     #[test]
     fn activity_averages_trials_and_halves() {
         // 3 trials, 2 neurons, 4 steps, bins of 2: neuron 1 fires at step 3 in trials 0 and 1.
-        let a = LocationActivity::from_spikes(&[(0, 3, 1), (1, 3, 1), (2, 0, 0)], 3, 2, 4, 2)
-            .unwrap();
+        let a =
+            LocationActivity::from_spikes(&[(0, 3, 1), (1, 3, 1), (2, 0, 0)], 3, 2, 4, 2).unwrap();
         assert_eq!(a.bins, 2);
         assert_eq!(a.all, vec![1.0 / 3.0, 0.0, 0.0, 2.0 / 3.0]);
         assert_eq!(a.even, vec![0.5, 0.0, 0.0, 0.5]);
@@ -191,9 +191,7 @@ mod tests {
         // Location i lights neuron block i..i+2 of 8: overlap shrinks with |i − j|.
         let act = |i: usize| {
             let mut v = vec![0.0; 8];
-            for n in i..i + 3 {
-                v[n] = 1.0;
-            }
+            v[i..i + 3].fill(1.0);
             LocationActivity {
                 neurons: 8,
                 bins: 1,

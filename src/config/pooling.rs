@@ -100,14 +100,18 @@ mod tests {
             (1, Some(res - 2))
         );
         assert_eq!(
-            (c.pooling.anisotropic.weight_mant, c.pooling.anisotropic.weight_exp),
+            (
+                c.pooling.anisotropic.weight_mant,
+                c.pooling.anisotropic.weight_exp
+            ),
             (1, None)
         );
         // (10 / 15)²: 4 · 4/9 = 1.777… → 57 · 2^−5 = 1.78125 (0.2 %).
         let c = with("0.4444444444444444").unwrap();
         let a = &c.pooling.anisotropic;
         let err = a.scale_rounding_error.unwrap();
-        let exp = a.weight_exp.unwrap_or(c.loihi.anisotropic.weight_exp) - c.loihi.anisotropic.weight_exp;
+        let exp =
+            a.weight_exp.unwrap_or(c.loihi.anisotropic.weight_exp) - c.loihi.anisotropic.weight_exp;
         let got = f64::from(a.weight_mant) * 2f64.powi(exp);
         assert!(((got - 16.0 / 9.0) / (16.0 / 9.0)).abs() <= err + 1e-15 && err < 0.02);
     }
@@ -120,6 +124,9 @@ mod tests {
         }
         // 1e-4 × 1 rounds to 0 at every exponent.
         let e = with("0.0001").unwrap_err();
-        assert!(e.contains("pooling.weight_scale") && e.contains("random"), "{e}");
+        assert!(
+            e.contains("pooling.weight_scale") && e.contains("random"),
+            "{e}"
+        );
     }
 }

@@ -513,7 +513,11 @@ fn has_duplicates<T: Ord + Clone>(v: &[T]) -> bool {
 fn points(axes: &[(String, Vec<toml::Value>)], zip: bool) -> Vec<SweepPoint> {
     let combos: Vec<Vec<usize>> = if zip {
         (0..axes.iter().map(|a| a.1.len()).max().unwrap_or(0))
-            .map(|i| axes.iter().map(|a| if a.1.len() == 1 { 0 } else { i }).collect())
+            .map(|i| {
+                axes.iter()
+                    .map(|a| if a.1.len() == 1 { 0 } else { i })
+                    .collect()
+            })
             .collect()
     } else {
         axes.iter().fold(vec![vec![]], |acc, (_, vals)| {

@@ -59,8 +59,11 @@ impl SweepFigure {
             .iter()
             .filter(|&&a| Some(a) != axis && axis.is_some())
             .map(|&a| {
-                let values: Vec<String> =
-                    sweep.axes[a].1.iter().map(crate::config::sweeps::show).collect();
+                let values: Vec<String> = sweep.axes[a]
+                    .1
+                    .iter()
+                    .map(crate::config::sweeps::show)
+                    .collect();
                 format!("`{}` = {}", sweep.axes[a].0, values.join(", "))
             })
             .collect();

@@ -209,12 +209,9 @@ impl Builder {
                         sweep.def.networks.iter().map(move |&net| SweepMember {
                             point: u.point,
                             seed: u.seed,
-                            id: StageId::for_net(kind::SPIKES, net).in_variant(
-                                VariantName::new(&format!(
-                                    "{} p{} seed {}",
-                                    sweep.name, u.point, u.seed
-                                )),
-                            ),
+                            id: StageId::for_net(kind::SPIKES, net).in_variant(VariantName::new(
+                                &format!("{} p{} seed {}", sweep.name, u.point, u.seed),
+                            )),
                         })
                     })
                     .collect();

@@ -14,7 +14,7 @@ use serde_json::json;
 use super::sweep_locations::run_locations;
 use super::{kind, save_figure};
 use crate::analysis::sweep::{metric_values, section, summarise_points, MetricRow, SummaryRow};
-use crate::config::{LocationLayout, Loaded, Net, Sweep};
+use crate::config::{Loaded, LocationLayout, Net, Sweep};
 use crate::figures::sweep::SweepFigure;
 use crate::numbers::{Numbers, FILE as NUMBERS};
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
@@ -229,7 +229,10 @@ impl SweepStage {
             .with("mwu_p_vs_random_modern", f(&|r| r.vs_random.mwu_modern))
             .with("welch_p_vs_random", f(&|r| r.vs_random.welch))
             .with("mwu_p_vs_reservoir_paper", f(&|r| r.vs_reservoir.mwu_paper))
-            .with("mwu_p_vs_reservoir_modern", f(&|r| r.vs_reservoir.mwu_modern))
+            .with(
+                "mwu_p_vs_reservoir_modern",
+                f(&|r| r.vs_reservoir.mwu_modern),
+            )
             .with("welch_p_vs_reservoir", f(&|r| r.vs_reservoir.welch))
     }
 }

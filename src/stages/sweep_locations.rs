@@ -184,7 +184,7 @@ pub fn run_locations(
                 net.as_str()
             );
         } else {
-        let _ = writeln!(
+            let _ = writeln!(
             text,
             "- **{}** network: Spearman ρ {} [{}, {}] over {} seeds — similar near, distinct far {}; D from {} (nearest bin) to {} (farthest bin); trial-to-trial floor {}, another network at the same location {}; locations are as distinct as another network's response {distinct}.",
             net.as_str(),

@@ -275,10 +275,7 @@ pub struct SummaryRow {
 /// The reservoir metric a pool metric is compared with (`nrmse_…_pool` → `nrmse_…_reservoir`).
 pub fn reservoir_counterpart(metric: &str) -> Option<&'static str> {
     let reservoir = metric.strip_suffix("_pool")?.to_string() + "_reservoir";
-    METRICS
-        .iter()
-        .find(|m| m.name == reservoir)
-        .map(|m| m.name)
+    METRICS.iter().find(|m| m.name == reservoir).map(|m| m.name)
 }
 
 type Group = (usize, Net, &'static str, String);
@@ -390,7 +387,10 @@ mod tests {
             reservoir_counterpart("nrmse_generalisation_pool"),
             Some("nrmse_generalisation_reservoir")
         );
-        assert_eq!(reservoir_counterpart("nrmse_generalisation_reservoir"), None);
+        assert_eq!(
+            reservoir_counterpart("nrmse_generalisation_reservoir"),
+            None
+        );
         assert_eq!(reservoir_counterpart("pca_nmse"), None);
         let mut rows = Vec::new();
         for s in 0..5u64 {

@@ -16,7 +16,7 @@ fn number(ws: &Workspace, stage_dir: &str, statistic: &str) -> Option<f64> {
 #[test]
 fn both_size_rules_run_a_quarter_sized_network_through_the_readout() {
     for (rule, draws_ee_max) in [("full_model", 45.0), ("fixed_in_degree", 180.0)] {
-        let ws = Workspace::new(&[
+        let ws = Workspace::without_shipped_sweeps(&[
             ("side = 0 ", "side = 30 "),
             ("rule = \"full_model\"", &format!("rule = \"{rule}\"")),
         ]);

@@ -38,6 +38,7 @@ for rule in full_model fixed_in_degree; do
     [ "$rule" = fixed_in_degree ] && perlin=cell_size
     sed -e "s/^side = 0 /side = $side /" -e "s/^rule = \"full_model\"/rule = \"$rule\"/" \
         -e "s/^perlin = \"cells_per_side\"/perlin = \"$perlin\"/" -e "/^\[ensemble\]/,/^\[/ s/^seeds = 5 /seeds = 0 /" \
+        -e '/^# Network size and movement length/,$d' \
         "$root/pipeline.toml" > "$work/pipeline.toml"
     for net in anisotropic random; do
       rm -rf "$work/data/cache"

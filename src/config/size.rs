@@ -343,6 +343,12 @@ mod rule_tests {
     fn config(edits: &[(&str, &str)]) -> Result<Config, String> {
         let mut text =
             std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/pipeline.toml")).unwrap();
+        // The shipped size, duration, pooling and locations sweeps are validated at every
+        // point, and several of them do not fit a base config at another side (a pool window of
+        // 5 at side 30): these tests are about the size rule, so they leave them out.
+        if let Some(i) = text.find("# Network size and movement length") {
+            text.truncate(i);
+        }
         for (from, to) in edits {
             assert!(text.contains(from), "{from}");
             text = text.replacen(from, to, 1);

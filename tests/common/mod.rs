@@ -28,6 +28,17 @@ impl Workspace {
         Workspace::with_ensemble(0, edit)
     }
 
+    /// [`Workspace::new`] without the shipped size, duration, pooling and locations sweeps: every
+    /// sweep point is validated on load, and some of theirs do not fit a base config at another
+    /// size (a pool window of 5 at side 30).
+    pub fn without_shipped_sweeps(edit: &[(&str, &str)]) -> Workspace {
+        let ws = Workspace::new(edit);
+        let text = std::fs::read_to_string(ws.config()).unwrap();
+        let i = text.find(SIZE_SWEEPS).expect("the shipped sweeps' marker");
+        ws.write_config(&text[..i]);
+        ws
+    }
+
     pub fn with_ensemble(seeds: u32, edit: &[(&str, &str)]) -> Workspace {
         Workspace::with_ensemble_in(tempfile::tempdir().expect("temp dir"), seeds, edit)
     }

@@ -5,6 +5,7 @@
 //! * [`readout`] — linear read-outs of the trajectories, NRMSE, reservoir-vs-pool tests
 //! * [`nest_comparison`] — the Loihi-vs-NEST comparison of Fig. 3
 //! * [`sweep`] — a parameter sweep's metrics, their summary per point and its SWEEPS.md section
+//! * [`locations`] — how different the activity from two input locations is, against their distance
 pub mod locations;
 pub mod nest_comparison;
 pub mod readout;

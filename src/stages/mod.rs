@@ -16,8 +16,7 @@
 //! * [`figures_static`] — Figs. 1, 2, 4 (geometry, landscape, stream run)
 //! * [`timings`] — wall time per trial (the one non-reproducible artifact)
 //! * [`ensemble`], [`report`] — the seed ensemble's numbers and REPORT.md
-//! * [`sweep`] — one sweep's tables, figure and SWEEPS.md section ([`sweep_locations`]: its
-//!   locations study)
+//! * [`sweep`] — one sweep's tables, figure and SWEEPS.md section (and its locations study)
 //! * [`graph`] — every stage instance of a config: the base run, the ensemble, the sweeps
 //! * [`kind`] — the stage kinds, their order and directory names
 
@@ -33,7 +32,6 @@ pub mod spikes;
 pub mod stability;
 pub mod stability_summary;
 pub mod sweep;
-pub mod sweep_locations;
 pub mod timings;
 pub mod trajectories;
 

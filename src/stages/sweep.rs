@@ -8,10 +8,12 @@
 //! | `sweep_NAME.png/.svg` | one panel per metric: mean ± 95 % CI against the axis, seeds as dots, the random control as a band |
 //! | `section.md` | the sweep's section of SWEEPS.md: a table and one sentence per metric by a stated rule |
 
+mod locations;
+
 use anyhow::{Context, Result};
+use locations::run_locations;
 use serde_json::json;
 
-use super::sweep_locations::run_locations;
 use super::{kind, save_figure};
 use crate::analysis::sweep::{metric_values, section, summarise_points, MetricRow, SummaryRow};
 use crate::config::{Loaded, LocationLayout, Net, Sweep};
@@ -32,7 +34,7 @@ pub struct SweepStage {
     pub sweep: Sweep,
     pub members: Vec<SweepMember>,
     /// `study = "locations"`: the spikes stage of every (point, seed, network) and where each
-    /// point puts the input patch ([`super::sweep_locations`]); empty otherwise.
+    /// point puts the input patch ([`locations`]); empty otherwise.
     pub spikes: Vec<SweepMember>,
     pub layouts: Vec<LocationLayout>,
 }

@@ -1,4 +1,4 @@
-//! The locations study of a sweep (`study = "locations"`): run by [`super::sweep::SweepStage`]
+//! The locations study of a sweep (`study = "locations"`): run by [`super::SweepStage`]
 //! after its metrics, on the E spikes of every (point, seed, network) — each point one input
 //! location. The science is [`crate::analysis::locations`]; this file reads, tabulates, draws
 //! and writes the SWEEPS.md paragraph by its stated rule.
@@ -14,14 +14,14 @@ use std::fmt::Write;
 
 use anyhow::{Context, Result};
 
-use super::save_figure;
-use super::spikes::spikes_from_table;
-use super::sweep::SweepMember;
+use super::SweepMember;
 use crate::analysis::locations::{analyse_seed, dissimilarity, LocationActivity};
 use crate::analysis::sweep::sig;
 use crate::config::{LocationLayout, Sweep};
 use crate::figures::locations::{LocationsFigure, LocationsPanel};
 use crate::pipeline::Ctx;
+use crate::stages::save_figure;
+use crate::stages::spikes::spikes_from_table;
 use crate::stats::summary::{summarise, Summary};
 use crate::table::{Column, Table};
 

@@ -138,7 +138,7 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
     let loaded = aniso::config::load(&root.join("pipeline.toml")).unwrap();
     let graph = aniso::stages::graph::build(&loaded).unwrap();
     let sections = parse_sweeps_markdown(&read(&root, "SWEEPS.md"));
-    for (name, (key, _)) in &sections {
+    for (name, (key, text)) in &sections {
         let Some(plan) = graph.sweep(name) else {
             problems.push(format!("SWEEPS.md has a section for `{name}`, which pipeline.toml no longer defines; rerun any `aniso sweep NAME`"));
             continue;
@@ -160,6 +160,14 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
                     "figures/sweep_{name}.{ext} is not committed, but SWEEPS.md has the section"
                 ));
             }
+            // A locations study draws its own figure too (its section says so).
+            let study = format!("locations_{name}.{ext}");
+            let has_study = text.contains(&format!("figure `figures/locations_{name}.png`"));
+            if has_study && !committed_figures.contains_key(&study) {
+                problems.push(format!(
+                    "figures/{study} is not committed, but SWEEPS.md's `{name}` section has its study"
+                ));
+            }
         }
     }
     let with_lines: BTreeSet<String> = committed_sweeps
@@ -175,6 +183,7 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
     for name in committed_figures.keys().filter(|n| !n.starts_with('.')) {
         let is_sweep = name
             .strip_prefix("sweep_")
+            .or_else(|| name.strip_prefix("locations_"))
             .and_then(|n| n.rsplit_once('.'))
             .is_some_and(|(n, _)| sections.contains_key(n));
         if !fresh_figures.contains_key(name) && !is_sweep {

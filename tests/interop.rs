@@ -11,6 +11,20 @@ use common::*;
 
 const IMPORTS: &str = "import pyarrow, polars, duckdb";
 
+/// Three input locations of the anisotropic network, one seed.
+const LOCATIONS: &str = r#"
+[sweeps.loc]
+seeds = 1
+networks = ["anisotropic"]
+stages = ["stability"]
+zip = true
+study = "locations"
+
+[sweeps.loc.axes]
+"protocol.anisotropic.patch_row" = [24, 24, 5]
+"protocol.anisotropic.patch_col" = [44, 30, 5]
+"#;
+
 fn python_with_readers() -> String {
     let mut candidates: Vec<String> = std::env::var("ANISO_PYTHON").into_iter().collect();
     if let Ok(dir) = std::env::var("ANISO_VENV_DIR") {
@@ -46,6 +60,11 @@ fn pyarrow_polars_and_duckdb_read_every_artifact_as_documented() {
     let out = ws.aniso(&["all"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let out = ws.aniso(&["sweep", "tiny"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // A locations study writes tables of its own.
+    let text = std::fs::read_to_string(ws.config()).unwrap();
+    ws.write_config(&format!("{text}{LOCATIONS}"));
+    let out = ws.aniso(&["sweep", "loc"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let check = std::process::Command::new(py)
         .arg(repo_root().join("tests/interop_check.py"))

@@ -163,65 +163,56 @@ fn sentence(
     if net == Net::Anisotropic {
         let random = series(summary, name, Net::Random, convention);
         if !random.is_empty() {
-            let tested: Vec<&&SummaryRow> = rows
-                .iter()
-                .filter(|r| r.vs_random.mwu(conv).is_finite())
-                .collect();
-            let sig_rows: Vec<&&&SummaryRow> = tested
-                .iter()
-                .filter(|r| r.vs_random.mwu(conv) < 0.05)
-                .collect();
-            let below = sig_rows
-                .iter()
-                .filter(|r| {
-                    random
-                        .iter()
-                        .find(|q| q.point == r.point)
-                        .is_some_and(|q| r.stats.mean < q.stats.mean)
-                })
-                .count();
-            let _ = write!(
-                s,
-                "; differs from the random network at {} of {} points ({} below, {} above)",
-                sig_rows.len(),
-                tested.len(),
-                below,
-                sig_rows.len() - below
-            );
+            s.push_str(&differs_at(
+                rows,
+                &random,
+                |r| r.vs_random.mwu(conv),
+                "the random network",
+            ));
         }
     }
-    if reservoir_counterpart(name).is_some() {
-        let tested: Vec<&&SummaryRow> = rows
-            .iter()
-            .filter(|r| r.vs_reservoir.mwu(conv).is_finite())
-            .collect();
-        if !tested.is_empty() {
-            let reservoir = series(summary, reservoir_counterpart(name)?, net, convention);
-            let sig_rows: Vec<&&&SummaryRow> = tested
-                .iter()
-                .filter(|r| r.vs_reservoir.mwu(conv) < 0.05)
-                .collect();
-            let below = sig_rows
-                .iter()
-                .filter(|r| {
-                    reservoir
-                        .iter()
-                        .find(|q| q.point == r.point)
-                        .is_some_and(|q| r.stats.mean < q.stats.mean)
-                })
-                .count();
-            let _ = write!(
-                s,
-                "; differs from the reservoir read-out at {} of {} points ({} below, {} above)",
-                sig_rows.len(),
-                tested.len(),
-                below,
-                sig_rows.len() - below
-            );
+    if let Some(counterpart) = reservoir_counterpart(name) {
+        if rows.iter().any(|r| r.vs_reservoir.mwu(conv).is_finite()) {
+            let reservoir = series(summary, counterpart, net, convention);
+            s.push_str(&differs_at(
+                rows,
+                &reservoir,
+                |r| r.vs_reservoir.mwu(conv),
+                "the reservoir read-out",
+            ));
         }
     }
     s.push('.');
     Some(s)
+}
+
+/// `; differs from OTHER at k of n points (b below, a above)`: of the points where `p` is
+/// defined, those with p < 0.05, and how many of them have a lower mean than `other`'s row of
+/// the same point (rules 3 and 4).
+fn differs_at(
+    rows: &[&SummaryRow],
+    other: &[&SummaryRow],
+    p: impl Fn(&SummaryRow) -> f64,
+    what: &str,
+) -> String {
+    let tested: Vec<&&SummaryRow> = rows.iter().filter(|r| p(r).is_finite()).collect();
+    let sig_rows: Vec<&&&SummaryRow> = tested.iter().filter(|r| p(r) < 0.05).collect();
+    let below = sig_rows
+        .iter()
+        .filter(|r| {
+            other
+                .iter()
+                .find(|q| q.point == r.point)
+                .is_some_and(|q| r.stats.mean < q.stats.mean)
+        })
+        .count();
+    format!(
+        "; differs from {what} at {} of {} points ({} below, {} above)",
+        sig_rows.len(),
+        tested.len(),
+        below,
+        sig_rows.len() - below
+    )
 }
 
 /// The section of one sweep.

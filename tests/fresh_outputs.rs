@@ -160,13 +160,15 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
                     "figures/sweep_{name}.{ext} is not committed, but SWEEPS.md has the section"
                 ));
             }
-            // A locations study draws its own figure too (its section says so).
-            let study = format!("locations_{name}.{ext}");
-            let has_study = text.contains(&format!("figure `figures/locations_{name}.png`"));
-            if has_study && !committed_figures.contains_key(&study) {
-                problems.push(format!(
-                    "figures/{study} is not committed, but SWEEPS.md's `{name}` section has its study"
-                ));
+            // A locations study draws its own figures too (its section says so).
+            for stem in ["locations", "locations_readout"] {
+                let study = format!("{stem}_{name}.{ext}");
+                let has_study = text.contains(&format!("figure `figures/{stem}_{name}.png`"));
+                if has_study && !committed_figures.contains_key(&study) {
+                    problems.push(format!(
+                        "figures/{study} is not committed, but SWEEPS.md's `{name}` section has its study"
+                    ));
+                }
             }
         }
     }
@@ -183,6 +185,7 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
     for name in committed_figures.keys().filter(|n| !n.starts_with('.')) {
         let is_sweep = name
             .strip_prefix("sweep_")
+            .or_else(|| name.strip_prefix("locations_readout_"))
             .or_else(|| name.strip_prefix("locations_"))
             .and_then(|n| n.rsplit_once('.'))
             .is_some_and(|(n, _)| sections.contains_key(n));

@@ -11,7 +11,7 @@ use common::*;
 
 const IMPORTS: &str = "import pyarrow, polars, duckdb";
 
-/// Three input locations of the anisotropic network, one seed.
+/// Three input locations of the anisotropic network, one seed, with a read-out over two.
 const LOCATIONS: &str = r#"
 [sweeps.loc]
 seeds = 1
@@ -19,6 +19,7 @@ networks = ["anisotropic"]
 stages = ["stability"]
 zip = true
 study = "locations"
+readout_locations = [1, 2]
 
 [sweeps.loc.axes]
 "protocol.anisotropic.patch_row" = [24, 24, 5]

@@ -412,3 +412,103 @@ fn a_locations_study_measures_every_pair_and_names_bad_layouts() {
         assert!(!ws.cache().exists(), "{to}: something was written");
     }
 }
+
+#[test]
+fn a_read_out_over_locations_fits_every_set_and_names_a_bad_k() {
+    // The small study of four locations with one read-out over K = 1, 2 and 3 of them.
+    let sweep = LOCATIONS_SWEEP.replace(
+        "study = \"locations\"\n",
+        "study = \"locations\"\nreadout_locations = [1, 2, 3]\n",
+    );
+    let ws = Workspace::small(&[]);
+    let text = std::fs::read_to_string(ws.config()).unwrap();
+    ws.write_config(&format!("{text}{sweep}"));
+    run_ok(&ws, &["sweep", "loc"]);
+    let rows = ws.artifact("sweep-loc", "locations_readout.parquet");
+    // 2 networks × 2 seeds × 2 sets × (1 + 2 + 3) locations × 2 read-outs.
+    assert_eq!(rows.n_rows(), 96);
+    let (set, k, point, position) = (
+        rows.strs("set").unwrap(),
+        rows.u32s("locations_k").unwrap(),
+        rows.u32s("point").unwrap(),
+        rows.u32s("position").unwrap(),
+    );
+    let (nrmse, alone) = (rows.f64s("nrmse").unwrap(), rows.f64s("nrmse_alone").unwrap());
+    for i in 0..rows.n_rows() {
+        // Both sets start at the base config's patch (point 0), with trajectory 0.
+        if position[i] == 0 {
+            assert_eq!(point[i], 0);
+        }
+        // K = 1 is the location alone.
+        if k[i] == 1 {
+            assert!(nrmse[i] == alone[i] || (nrmse[i].is_nan() && alone[i].is_nan()));
+        }
+    }
+    // Far from (12, 20) on the 30-torus: (2, 2) is √(100 + 144) away; then (12, 4), 14 from
+    // point 0 and √104 from point 3, beats (12, 14), 6 from point 0. Adjacent: 6, 14, √244.
+    let order = |s: &str| -> Vec<u32> {
+        (0..rows.n_rows())
+            .filter(|&i| set[i] == s && k[i] == 3 && rows.strs("readout").unwrap()[i] == "pool")
+            .take(3)
+            .map(|i| point[i])
+            .collect()
+    };
+    assert_eq!(order("far"), vec![0, 3, 2]);
+    assert_eq!(order("adjacent"), vec![0, 1, 2]);
+    let summary = ws.artifact("sweep-loc", "locations_readout_summary.parquet");
+    assert_eq!(summary.n_rows(), 24);
+    let sweeps_md = std::fs::read_to_string(ws.path().join("SWEEPS.md")).unwrap();
+    assert!(
+        sweeps_md.contains("### Several trajectories from several inputs"),
+        "{sweeps_md}"
+    );
+    assert!(ws.path().join("figures/locations_readout_loc.png").exists());
+    let numbers = std::fs::read_to_string(ws.path().join("NUMBERS.csv")).unwrap();
+    assert!(
+        numbers.contains("locations_readout_far_k2_reservoir:mean"),
+        "NUMBERS.csv has no read-out over locations"
+    );
+    let snapshot: Vec<serde_json::Value> = (0..summary.n_rows())
+        .map(|i| {
+            serde_json::json!({
+                "network": summary.strs("network").unwrap()[i],
+                "set": summary.strs("set").unwrap()[i],
+                "k": summary.u32s("locations_k").unwrap()[i],
+                "readout": summary.strs("readout").unwrap()[i],
+                "n": summary.u32s("n").unwrap()[i],
+                "mean": format!("{:.4e}", summary.f64s("mean").unwrap()[i]),
+                "alone_mean": format!("{:.4e}", summary.f64s("alone_mean").unwrap()[i]),
+            })
+        })
+        .collect();
+    insta::with_settings!({ snapshot_path => "../snapshots" }, {
+        insta::assert_json_snapshot!("small_locations_readout_summary", snapshot);
+    });
+
+    // Bad K, each named before anything runs.
+    let bad: [(&str, &str); 3] = [
+        ("readout_locations = [1, 5]", "K = 5 locations"),
+        ("readout_locations = [2, 1]", "the numbers of locations must increase"),
+        ("readout_locations = [0]", "K = 0 locations"),
+    ];
+    for (to, want) in bad {
+        let ws = Workspace::small(&[]);
+        let text = std::fs::read_to_string(ws.config()).unwrap();
+        ws.write_config(&format!("{text}{}", sweep.replace("readout_locations = [1, 2, 3]", to)));
+        let out = ws.aniso(&["sweep", "loc"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(want), "{to}: expected `{want}` in:\n{err}");
+        assert!(!ws.cache().exists(), "{to}: something was written");
+    }
+    // Without a locations study, and with a trajectory count below K.
+    let ws = Workspace::small(&[]);
+    let text = std::fs::read_to_string(ws.config()).unwrap();
+    ws.write_config(&format!(
+        "{text}{}",
+        sweep.replace("study = \"locations\"\n", "")
+    ));
+    let out = ws.aniso(&["sweep", "loc"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("needs `study = \"locations\"`"), "{}", stderr(&out));
+}

@@ -6,6 +6,7 @@
 //! * [`reduce`] — exact reductions of a design: zero and repeated columns, repeated rows
 //! * [`lstsq`] — minimum-norm least squares for many targets: certified QR projection, SVD fallback
 //! * [`fit`] — tasks (representation, generalisation) × read-outs (reservoir, pool), NRMSE
+//! * [`multi`] — one read-out for several input locations (location k → trajectory k)
 //! * [`fit_wide`] — a cell whose design has more columns than rows, from the counts
 //! * [`counts`] — the reductions of [`reduce`] on the counts, without a dense design
 //! * [`gram`] — X·Xᵀ of the distinct rows in exact integer arithmetic (SIMD kernels)
@@ -22,6 +23,7 @@ pub mod fit;
 pub mod fit_wide;
 pub mod gram;
 pub mod lstsq;
+pub mod multi;
 pub mod reduce;
 pub mod sparse;
 pub mod tables;

@@ -212,8 +212,47 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
             }
         }
     }
+    // Its read-out over several locations, per (set, K, read-out).
+    if dir.join("locations_readout_summary.parquet").exists() {
+        let t = read(dir, "locations_readout_summary.parquet")?;
+        let (network, set, readout) = (t.strs("network")?, t.strs("set")?, t.strs("readout")?);
+        let k = t.u32s("locations_k")?;
+        for (field, always) in LOCATIONS_READOUT_FIELDS {
+            for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
+                if !always && v.is_nan() {
+                    continue;
+                }
+                out.push(NumberLine {
+                    instance: id.to_string(),
+                    point: String::new(),
+                    statistic: format!(
+                        "locations_readout_{}_k{}_{}:{field}",
+                        set[i], k[i], readout[i]
+                    ),
+                    network: network[i].clone(),
+                    convention: String::new(),
+                    value: v,
+                    paper: String::new(),
+                    verdict: String::new(),
+                });
+            }
+        }
+    }
     Ok(out)
 }
+
+/// The fields of a read-out over locations in NUMBERS.csv, and whether a NaN is written (the
+/// p-values are NaN where no test applies, and left out there).
+const LOCATIONS_READOUT_FIELDS: [(&str, bool); 8] = [
+    ("n", true),
+    ("mean", true),
+    ("sd", true),
+    ("ci95_low", true),
+    ("ci95_high", true),
+    ("alone_mean", true),
+    ("mwu_p_vs_alone", false),
+    ("mwu_p_far_vs_adjacent", false),
+];
 
 /// The point index of a sweep line (`p12: …` → 12), so that points sort in their order.
 fn point_index(point: &str) -> usize {

@@ -395,6 +395,11 @@ impl Trajectories {
             Trajectories::Synthetic(_) => None,
         }
     }
+
+    /// How many targets there are: the files, or the seven stand-ins.
+    pub fn count(&self) -> usize {
+        self.files().map_or(7, <[String]>::len)
+    }
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]

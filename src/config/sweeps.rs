@@ -59,6 +59,10 @@ pub struct SweepSection {
     /// `study = "locations"`: whether the input patches of two points may overlap.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub allow_overlap: bool,
+    /// `study = "locations"`: the numbers K of locations one read-out is trained on (location k →
+    /// trajectory k; docs/sweeps.md, "Several trajectories from several inputs"); empty: none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub readout_locations: Vec<u32>,
 }
 
 /// The cross-point analyses a sweep can carry.
@@ -77,6 +81,9 @@ pub struct LocationLayout {
     pub side: u32,
     pub patch_size: u32,
     pub corners: Vec<(u32, u32)>,
+    /// The first point that keeps a network's base patch (the paper's patch of the anisotropic
+    /// network): where the read-out's location sets start, for every network. `None` if none.
+    pub reference: Option<usize>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -408,6 +415,11 @@ fn build_sweep(
     }
     if def.study == Some(Study::Locations) {
         location_layouts(name, def, &points, doc, loc)?;
+    } else if !def.readout_locations.is_empty() {
+        return Err(vec![format!(
+            "  {}: a read-out over several input locations needs `study = \"locations\"`",
+            loc.describe(&format!("{base}.readout_locations"))
+        )]);
     }
     let default_point = points.iter().position(|pt| {
         pt.values
@@ -451,6 +463,20 @@ pub fn location_layouts(
         .iter()
         .filter_map(|p| apply_overrides(doc, &p.values, loc).ok())
         .collect();
+    // The read-out's reference: the first point whose patch axes of a network (in the sweep's
+    // order of networks) keep the base config's values — the paper's patch of the anisotropic
+    // network; every network's sets start there.
+    let reference = def.networks.iter().find_map(|net| {
+        points.iter().position(|p| {
+            p.values.iter().all(|(k, v)| {
+                let prefix = format!("protocol.{}", net.as_str());
+                let patch_key = [".patch_row", ".patch_col"]
+                    .iter()
+                    .any(|s| k.strip_suffix(s) == Some(prefix.as_str()));
+                !patch_key || get_dotted(doc, k).is_some_and(|cur| same_value(cur, v))
+            })
+        })
+    });
     let mut layouts = Vec::new();
     for &net in &def.networks {
         let sides: Vec<u32> = configs.iter().map(|c| c.exc_side(net)).collect();
@@ -493,13 +519,52 @@ pub fn location_layouts(
             side: sides.first().copied().unwrap_or(0),
             patch_size: ps,
             corners,
+            reference,
         });
+    }
+    if !def.readout_locations.is_empty() {
+        problems.extend(readout_problems(def, &configs, points.len(), reference, &at));
     }
     if problems.is_empty() {
         Ok(layouts)
     } else {
         Err(problems)
     }
+}
+
+/// What is wrong with `readout_locations` for one network's layout.
+fn readout_problems(
+    def: &SweepSection,
+    configs: &[Config],
+    n_points: usize,
+    reference: Option<usize>,
+    at: &dyn Fn(&str) -> String,
+) -> Vec<String> {
+    let mut problems = Vec::new();
+    let ks = &def.readout_locations;
+    let trajectories = configs
+        .first()
+        .map_or(7, |c| c.readout.trajectories.count());
+    let most = trajectories.min(n_points);
+    if let Some(&k) = ks.iter().find(|&&k| k == 0 || k as usize > most) {
+        problems.push(format!(
+            "  {}: K = {k} locations, but a read-out over locations trains location k on trajectory k: K must be in 1..={most} ({trajectories} trajectories, {n_points} locations)",
+            at("readout_locations")
+        ));
+    }
+    if ks.windows(2).any(|w| w[0] >= w[1]) {
+        problems.push(format!(
+            "  {}: the numbers of locations must increase ({ks:?})",
+            at("readout_locations")
+        ));
+    }
+    if reference.is_none() {
+        problems.push(format!(
+            "  {}: the read-out's location sets start at the base config's input patch, but no point keeps a network's `protocol.<network>.patch_row` and `patch_col`",
+            at("readout_locations"),
+        ));
+    }
+    problems
 }
 
 fn has_duplicates<T: Ord + Clone>(v: &[T]) -> bool {
@@ -600,6 +665,7 @@ mod tests {
                 axes: Default::default(),
                 study: None,
                 allow_overlap: false,
+                readout_locations: Vec::new(),
             },
             points: points(&axes, false),
             axes,

@@ -16,6 +16,7 @@ pub mod fig6;
 pub mod fig_s1;
 pub mod geometry;
 pub mod locations;
+pub mod locations_readout;
 pub mod raster;
 pub mod stream;
 pub mod style;

@@ -22,13 +22,14 @@ use super::report::ReportStage;
 use super::spikes::SpikesStage;
 use super::stability::StabilityStage;
 use super::stability_summary::StabilitySummaryStage;
-use super::sweep::{SweepMember, SweepStage};
+use super::sweep::{LocationsReadout, SweepMember, SweepStage};
 use super::timings::TimingsStage;
 use super::trajectories::TrajectoriesStage;
 use crate::config::sweeps::{ensemble_seeds, location_layouts, seed_overrides};
 use crate::config::{ChainStage, Loaded, Net, Study, Sweep};
 use crate::pipeline::graph::{Graph, SweepPlan, SweepUnit};
 use crate::pipeline::{Stage, StageId, StageKind, VariantName};
+use crate::sim::setup::pool_params;
 
 /// Stage kinds that write `numbers.parquet`.
 pub const REPORTING: [StageKind; 8] = [
@@ -193,7 +194,7 @@ impl Builder {
                 });
             }
         }
-        let (spikes, layouts) = match sweep.def.study {
+        let (spikes, layouts, readout) = match sweep.def.study {
             Some(Study::Locations) => {
                 let layouts = location_layouts(
                     &sweep.name,
@@ -215,15 +216,36 @@ impl Builder {
                         })
                     })
                     .collect();
-                (spikes, layouts)
+                // A read-out over locations needs the targets (one trajectories stage: no axis
+                // of a locations study changes them) and each network's pool size.
+                let readout = match (sweep.def.readout_locations.is_empty(), units.first()) {
+                    (false, Some(u)) => {
+                        let v = VariantName::new(&format!(
+                            "{} p{} seed {}",
+                            sweep.name, u.point, u.seed
+                        ));
+                        self.add(Box::new(TrajectoriesStage { variant: v }));
+                        let point_config = &self.configs[&v].config;
+                        Some(LocationsReadout {
+                            trajectories: StageId::new(kind::TRAJECTORIES).in_variant(v),
+                            pool_neurons: layouts
+                                .iter()
+                                .map(|l| pool_params(point_config, l.net).n_pool())
+                                .collect(),
+                        })
+                    }
+                    _ => None,
+                };
+                (spikes, layouts, readout)
             }
-            None => (Vec::new(), Vec::new()),
+            None => (Vec::new(), Vec::new(), None),
         };
         let stage = SweepStage {
             sweep: sweep.clone(),
             members,
             spikes,
             layouts,
+            readout,
         };
         let id = stage.id();
         self.add(Box::new(stage));

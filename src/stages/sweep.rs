@@ -9,9 +9,11 @@
 //! | `section.md` | the sweep's section of SWEEPS.md: a table and one sentence per metric by a stated rule |
 
 mod locations;
+mod locations_readout;
 
 use anyhow::{Context, Result};
 use locations::run_locations;
+use locations_readout::run_locations_readout;
 use serde_json::json;
 
 use super::{kind, save_figure};
@@ -37,6 +39,17 @@ pub struct SweepStage {
     /// point puts the input patch ([`locations`]); empty otherwise.
     pub spikes: Vec<SweepMember>,
     pub layouts: Vec<LocationLayout>,
+    /// `readout_locations` of a locations study: what its read-out reads besides the spikes.
+    pub readout: Option<LocationsReadout>,
+}
+
+/// The inputs of a read-out over several input locations ([`locations_readout`]).
+#[derive(Clone, Debug)]
+pub struct LocationsReadout {
+    /// The stage of the target trajectories.
+    pub trajectories: StageId,
+    /// Pool neurons of each layout's network, in layout order.
+    pub pool_neurons: Vec<u32>,
 }
 
 impl Stage for SweepStage {
@@ -54,6 +67,7 @@ impl Stage for SweepStage {
             .iter()
             .chain(&self.spikes)
             .map(|m| m.id)
+            .chain(self.readout.as_ref().map(|r| r.trajectories))
             .collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
@@ -85,6 +99,24 @@ impl Stage for SweepStage {
                 "trials": c.protocol.trials,
                 "record_steps": c.protocol.record_steps,
             });
+            // Only a read-out over locations adds its keys, so studies without one keep theirs.
+            if let Some(r) = &self.readout {
+                let o = &c.readout;
+                slice["study"]["readout"] = json!({
+                    "locations": s.def.readout_locations,
+                    "references": self.layouts.iter().map(|l| l.reference).collect::<Vec<_>>(),
+                    "pool_neurons": r.pool_neurons,
+                    "sets": ["far", "adjacent"],
+                    "bin_steps": o.bin_steps, "n_bins": o.n_bins, "test_trial": o.test_trial,
+                    "generalisation_train_trials": o.generalisation_train_trials,
+                    "lstsq_rcond": o.lstsq_rcond,
+                    "elastic_net_alpha": o.elastic_net_alpha, "elastic_net_l1_wt": o.elastic_net_l1_wt,
+                    "elastic_net_maxiter": o.elastic_net_maxiter,
+                    "elastic_net_cnvrg_tol": o.elastic_net_cnvrg_tol,
+                    "elastic_net_zero_tol": o.elastic_net_zero_tol,
+                    "test": "mannwhitneyu_two_sided",
+                });
+            }
         }
         Ok(slice)
     }
@@ -109,6 +141,10 @@ impl Stage for SweepStage {
         if self.sweep.def.study.is_some() {
             let text = run_locations(ctx, &self.sweep, &self.spikes, &self.layouts)?;
             section.push_str(&text);
+            if let Some(r) = &self.readout {
+                let text = run_locations_readout(ctx, &self.sweep, &self.spikes, &self.layouts, r)?;
+                section.push_str(&text);
+            }
         }
         ctx.write_bytes("section.md", section.as_bytes())?;
         ctx.note("chains", self.chains());

@@ -86,7 +86,7 @@ impl Settings {
                 || self.reservoir_representation == ReservoirFit::ElasticNet)
     }
 
-    fn elastic_net_options(&self, n_coefficients: usize) -> ElasticNetOptions {
+    pub fn elastic_net_options(&self, n_coefficients: usize) -> ElasticNetOptions {
         ElasticNetOptions {
             alpha: vec![self.elastic_net_alpha; n_coefficients],
             l1_wt: self.elastic_net_l1_wt,

@@ -29,6 +29,7 @@ use crate::pipeline::Ctx;
 use crate::stages::save_figure;
 use crate::stages::spikes::spikes_from_table;
 use crate::stages::trajectories::targets_from_table;
+use crate::stats::distributions::binom;
 use crate::stats::mannwhitney::{mannwhitneyu, MwuMethod};
 use crate::stats::summary::{summarise, Summary};
 use crate::stats::Alternative;
@@ -83,7 +84,10 @@ pub fn run_locations_readout(
     };
     let (bin_steps, n_bins) = (c.readout.bin_steps as usize, c.readout.n_bins as usize);
     let mut rows = Vec::new();
+    // Networks with no E spike at any location of the sets, in any seed.
+    let mut silent: Vec<Net> = Vec::new();
     for (layout, &n_pool) in layouts.iter().zip(&plan.pool_neurons) {
+        let mut any_spike = false;
         let net = layout.net;
         let reference = layout
             .reference
@@ -132,6 +136,7 @@ pub fn run_locations_readout(
                     into.insert(point, b);
                 }
             }
+            any_spike |= exc.values().any(|b| b.max_count() > 0);
             let fit = |points: &[usize]| -> Result<MultiFit> {
                 let res: Vec<&Binned> = points.iter().map(|p| &exc[p]).collect();
                 let poo: Vec<&Binned> = points.iter().map(|p| &pool[p]).collect();
@@ -181,13 +186,17 @@ pub fn run_locations_readout(
             }
         }
         bar.finish_and_clear();
+        if !any_spike {
+            silent.push(net);
+        }
     }
     let summary = summarise_rows(&rows, layouts, &ks);
     write_tables(ctx, &rows, &summary)?;
     let fig = figure(sweep, layouts, &summary);
     let size = (c.figures.width_px * 2, c.figures.height_px * 2);
     save_figure(ctx, &format!("locations_readout_{}", sweep.name), size, &fig)?;
-    Ok(paragraph(sweep, layouts, &ks, &summary))
+    let seeds = sweep.def.seeds as usize;
+    Ok(paragraph(sweep, layouts, &ks, &summary, &silent, seeds))
 }
 
 /// The per-seed means of one (network, set, K, read-out): (K-location fit, alone).
@@ -333,7 +342,14 @@ fn figure(sweep: &Sweep, layouts: &[LocationLayout], summary: &[SummaryRow]) -> 
     }
 }
 
-fn paragraph(sweep: &Sweep, layouts: &[LocationLayout], ks: &[usize], summary: &[SummaryRow]) -> String {
+fn paragraph(
+    sweep: &Sweep,
+    layouts: &[LocationLayout],
+    ks: &[usize],
+    summary: &[SummaryRow],
+    silent: &[Net],
+    seeds: usize,
+) -> String {
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -374,16 +390,43 @@ fn paragraph(sweep: &Sweep, layouts: &[LocationLayout], ks: &[usize], summary: &
         }
     }
     let _ = writeln!(text, "\n\\* differs from *alone* (p < {ALPHA}).\n");
+    // With few seeds the exact two-sided test cannot reach the level at all: 2 / C(2n, n).
+    let smallest_p = 2.0 / binom(2 * seeds as u64, seeds as u64);
     for l in layouts {
+        if silent.contains(&l.net) {
+            let _ = writeln!(
+                text,
+                "- **{}** network: silent at every location of the sets (no E spike in any seed): every read-out predicts the mean of its targets, so its NRMSE is that of a constant, and nothing is learnt from the inputs.",
+                l.net.as_str()
+            );
+            continue;
+        }
         for readout in Readout::ALL {
-            let _ = writeln!(text, "- {}", sentence(summary, l.net, readout, ks));
+            let _ = writeln!(text, "- {}", sentence(summary, l.net, readout, ks, smallest_p));
         }
     }
     text
 }
 
 /// One network's and read-out's finding by the rule.
-fn sentence(summary: &[SummaryRow], net: Net, readout: Readout, ks: &[usize]) -> String {
+fn sentence(
+    summary: &[SummaryRow],
+    net: Net,
+    readout: Readout,
+    ks: &[usize],
+    smallest_p: f64,
+) -> String {
+    // What "no difference" means when the test cannot reach the level with these seeds.
+    let none = || {
+        if smallest_p >= ALPHA {
+            format!(
+                "no difference found, which the rule cannot decide with these seeds (the smallest exact two-sided p is {})",
+                sig(smallest_p)
+            )
+        } else {
+            "no difference at any K".to_string()
+        }
+    };
     let head = format!("**{}** network, {} read-out:", net.as_str(), readout.as_str());
     let multi: Vec<usize> = ks.iter().copied().filter(|&k| k > 1).collect();
     if multi.is_empty() {
@@ -402,7 +445,7 @@ fn sentence(summary: &[SummaryRow], net: Net, readout: Readout, ks: &[usize]) ->
             })
             .collect();
         if worse.is_empty() {
-            "as accurate as separate read-outs at every K".into()
+            none()
         } else {
             format!("differs from separate read-outs at {}", worse.join(", "))
         }
@@ -420,7 +463,7 @@ fn sentence(summary: &[SummaryRow], net: Net, readout: Readout, ks: &[usize]) ->
         costs(LocationSet::Far),
         costs(LocationSet::Adjacent),
         if far_adj.is_empty() {
-            "no difference at any K".to_string()
+            none()
         } else {
             format!("differs at {}", far_adj.join(", "))
         }

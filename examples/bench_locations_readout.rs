@@ -35,12 +35,13 @@ fn main() -> anyhow::Result<()> {
     let dirs: Vec<&String> = args
         .iter()
         .enumerate()
-        .filter(|(i, a)| {
-            !a.starts_with("--") && (*i == 0 || !args[i - 1].starts_with("--"))
-        })
+        .filter(|(i, a)| !a.starts_with("--") && (*i == 0 || !args[i - 1].starts_with("--")))
         .map(|(_, a)| a)
         .collect();
-    anyhow::ensure!(!dirs.is_empty(), "usage: bench_locations_readout DIR... [--neurons N] [--pool P]");
+    anyhow::ensure!(
+        !dirs.is_empty(),
+        "usage: bench_locations_readout DIR... [--neurons N] [--pool P]"
+    );
     let cfg = config::load(Path::new("pipeline.toml"))?;
     let c = &cfg.config;
     let s = settings(c);

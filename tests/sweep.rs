@@ -433,7 +433,10 @@ fn a_read_out_over_locations_fits_every_set_and_names_a_bad_k() {
         rows.u32s("point").unwrap(),
         rows.u32s("position").unwrap(),
     );
-    let (nrmse, alone) = (rows.f64s("nrmse").unwrap(), rows.f64s("nrmse_alone").unwrap());
+    let (nrmse, alone) = (
+        rows.f64s("nrmse").unwrap(),
+        rows.f64s("nrmse_alone").unwrap(),
+    );
     for i in 0..rows.n_rows() {
         // Both sets start at the base config's patch (point 0), with trajectory 0.
         if position[i] == 0 {
@@ -488,13 +491,19 @@ fn a_read_out_over_locations_fits_every_set_and_names_a_bad_k() {
     // Bad K, each named before anything runs.
     let bad: [(&str, &str); 3] = [
         ("readout_locations = [1, 5]", "K = 5 locations"),
-        ("readout_locations = [2, 1]", "the numbers of locations must increase"),
+        (
+            "readout_locations = [2, 1]",
+            "the numbers of locations must increase",
+        ),
         ("readout_locations = [0]", "K = 0 locations"),
     ];
     for (to, want) in bad {
         let ws = Workspace::small(&[]);
         let text = std::fs::read_to_string(ws.config()).unwrap();
-        ws.write_config(&format!("{text}{}", sweep.replace("readout_locations = [1, 2, 3]", to)));
+        ws.write_config(&format!(
+            "{text}{}",
+            sweep.replace("readout_locations = [1, 2, 3]", to)
+        ));
         let out = ws.aniso(&["sweep", "loc"]);
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{to}: {err}");
@@ -510,5 +519,9 @@ fn a_read_out_over_locations_fits_every_set_and_names_a_bad_k() {
     ));
     let out = ws.aniso(&["sweep", "loc"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("needs `study = \"locations\"`"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("needs `study = \"locations\"`"),
+        "{}",
+        stderr(&out)
+    );
 }

@@ -523,7 +523,13 @@ pub fn location_layouts(
         });
     }
     if !def.readout_locations.is_empty() {
-        problems.extend(readout_problems(def, &configs, points.len(), reference, &at));
+        problems.extend(readout_problems(
+            def,
+            &configs,
+            points.len(),
+            reference,
+            &at,
+        ));
     }
     if problems.is_empty() {
         Ok(layouts)

@@ -67,8 +67,16 @@ impl Figure for ReadoutFigure {
             });
             let (lo, hi) = finite_range(values).unwrap_or((0.0, 1.0));
             let pad = ((hi - lo) * 0.1).max(1e-3);
-            let caption = if p.curves.iter().all(|c| c.points.iter().all(|q| !q.1.is_finite())) {
-                format!("{} network, {} read-out: no finite NRMSE", p.net.as_str(), p.readout)
+            let caption = if p
+                .curves
+                .iter()
+                .all(|c| c.points.iter().all(|q| !q.1.is_finite()))
+            {
+                format!(
+                    "{} network, {} read-out: no finite NRMSE",
+                    p.net.as_str(),
+                    p.readout
+                )
             } else {
                 format!("{} network, {} read-out", p.net.as_str(), p.readout)
             };
@@ -93,8 +101,12 @@ impl Figure for ReadoutFigure {
             for (i, c) in p.curves.iter().enumerate() {
                 // A small offset in K keeps the two sets' error bars apart.
                 let dx = if i == 0 { -0.06 } else { 0.06 };
-                let finite: Vec<(f64, f64, f64, f64)> =
-                    c.points.iter().copied().filter(|q| q.1.is_finite()).collect();
+                let finite: Vec<(f64, f64, f64, f64)> = c
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|q| q.1.is_finite())
+                    .collect();
                 let line: Vec<(f64, f64)> = finite.iter().map(|q| (q.0 + dx, q.1)).collect();
                 let alone: Vec<(f64, f64)> = c
                     .alone
@@ -112,16 +124,34 @@ impl Figure for ReadoutFigure {
                         .map_err(plot_err)?;
                 } else {
                     chart
-                        .draw_series(DashedLineSeries::new(line.clone(), 8, 5, colour.stroke_width(3)))
+                        .draw_series(DashedLineSeries::new(
+                            line.clone(),
+                            8,
+                            5,
+                            colour.stroke_width(3),
+                        ))
                         .map_err(plot_err)?;
                     chart
-                        .draw_series(DashedLineSeries::new(alone, 8, 5, style::GREY.stroke_width(1)))
+                        .draw_series(DashedLineSeries::new(
+                            alone,
+                            8,
+                            5,
+                            style::GREY.stroke_width(1),
+                        ))
                         .map_err(plot_err)?;
                 }
                 chart
-                    .draw_series(finite.iter().filter(|q| q.2.is_finite() && q.3.is_finite()).map(
-                        |q| PathElement::new(vec![(q.0 + dx, q.2), (q.0 + dx, q.3)], colour.stroke_width(2)),
-                    ))
+                    .draw_series(
+                        finite
+                            .iter()
+                            .filter(|q| q.2.is_finite() && q.3.is_finite())
+                            .map(|q| {
+                                PathElement::new(
+                                    vec![(q.0 + dx, q.2), (q.0 + dx, q.3)],
+                                    colour.stroke_width(2),
+                                )
+                            }),
+                    )
                     .map_err(plot_err)?;
                 chart
                     .draw_series(

@@ -67,7 +67,10 @@ pub fn choose_set(
     let mut chosen = vec![reference];
     while chosen.len() < k {
         let score = |p: usize| match set {
-            LocationSet::Far => chosen.iter().map(|&c| d(p, c)).fold(f64::INFINITY, f64::min),
+            LocationSet::Far => chosen
+                .iter()
+                .map(|&c| d(p, c))
+                .fold(f64::INFINITY, f64::min),
             LocationSet::Adjacent => -d(p, reference),
         };
         let next = (0..corners.len())
@@ -148,11 +151,11 @@ pub fn fit_locations(
         bail!("location read-out: every target needs {nb} samples (one per bin)");
     }
     let train: Vec<usize> = (0..k)
-        .flat_map(|loc| {
-            (0..s.generalisation_train_trials).map(move |t| loc * per_location + t)
-        })
+        .flat_map(|loc| (0..s.generalisation_train_trials).map(move |t| loc * per_location + t))
         .collect();
-    let tests: Vec<usize> = (0..k).map(|loc| loc * per_location + s.test_trial).collect();
+    let tests: Vec<usize> = (0..k)
+        .map(|loc| loc * per_location + s.test_trial)
+        .collect();
     let y = Mat::<f64>::from_fn(train.len() * nb, DIMS.len(), |r, d| {
         let loc = train[r / nb] / per_location;
         targets[trajectories[loc]][d][r % nb]
@@ -169,8 +172,9 @@ pub fn fit_locations(
     // The reservoir: the elastic net on the coded sparse design (bit for bit the dense fit's).
     let stacked = stack(reservoir)?;
     let design = elastic_net_design(&stacked, &train)?;
-    let fits = fit_regularized_sparse_many(&design, y.as_ref(), &s.elastic_net_options(design.ncols()))
-        .context("reservoir elastic net over locations")?;
+    let fits =
+        fit_regularized_sparse_many(&design, y.as_ref(), &s.elastic_net_options(design.ncols()))
+            .context("reservoir elastic net over locations")?;
     drop(design);
     let betas: Vec<&[f64]> = fits.iter().map(|f| f.params.as_slice()).collect();
     let reservoir_nrmse = tests
@@ -190,7 +194,10 @@ pub fn fit_locations(
         .enumerate()
         .map(|(loc, &trial)| {
             let x_test = design_matrix(&stacked, &[trial]);
-            let preds: Vec<Vec<f64>> = fits.iter().map(|f| apply(x_test.as_ref(), &f.params)).collect();
+            let preds: Vec<Vec<f64>> = fits
+                .iter()
+                .map(|f| apply(x_test.as_ref(), &f.params))
+                .collect();
             score(loc, &preds)
         })
         .collect::<Result<Vec<_>>>()?;
@@ -225,10 +232,14 @@ mod tests {
 
     /// Deterministic pseudo-random counts in 0..=bin_steps.
     fn binned(trials: usize, neurons: usize, n_bins: usize, seed: u64) -> Binned {
-        let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let counts = (0..trials * neurons * n_bins)
             .map(|_| {
-                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((x >> 33) % 4) as u16
             })
             .collect();
@@ -288,7 +299,10 @@ mod tests {
         ] {
             let cell = fit_cell(b, &outs, Task::Generalisation, readout, &s).unwrap();
             let mean = cell.nrmse.iter().sum::<f64>() / 3.0;
-            assert!((mean - got).abs() <= 1e-15 * mean.abs(), "{readout:?}: {mean} vs {got}");
+            assert!(
+                (mean - got).abs() <= 1e-15 * mean.abs(),
+                "{readout:?}: {mean} vs {got}"
+            );
         }
     }
 
@@ -297,21 +311,41 @@ mod tests {
         // Two locations of 3 trials (train 0, 1; test 2), 3 bins, 2 pool neurons, trajectories
         // 1 and 0: X rows [1, c0/3, c1/3] of location 0's trials 0, 1, then location 1's; the
         // targets trajectory 1's rows, then trajectory 0's; predicted: trial 2 of each.
-        let la = Binned::from_counts(3, 2, 3, 3, vec![
-            0, 1, 2, 3, 1, 0, // trial 0: neuron 0 bins, neuron 1 bins
-            1, 1, 2, 2, 0, 1, // trial 1
-            0, 2, 3, 3, 1, 1, // trial 2 (test)
-        ])
+        let la = Binned::from_counts(
+            3,
+            2,
+            3,
+            3,
+            vec![
+                0, 1, 2, 3, 1, 0, // trial 0: neuron 0 bins, neuron 1 bins
+                1, 1, 2, 2, 0, 1, // trial 1
+                0, 2, 3, 3, 1, 1, // trial 2 (test)
+            ],
+        )
         .unwrap();
-        let lb = Binned::from_counts(3, 2, 3, 3, vec![
-            3, 2, 0, 0, 1, 2, //
-            2, 3, 1, 1, 0, 2, //
-            3, 1, 1, 0, 2, 2, //
-        ])
+        let lb = Binned::from_counts(
+            3,
+            2,
+            3,
+            3,
+            vec![
+                3, 2, 0, 0, 1, 2, //
+                2, 3, 1, 1, 0, 2, //
+                3, 1, 1, 0, 2, 2, //
+            ],
+        )
         .unwrap();
         let tg = vec![
-            [vec![0.0, 1.0, 2.0], vec![1.0, 0.5, 0.0], vec![0.2, 0.4, 0.9]],
-            [vec![2.0, 1.0, 0.5], vec![0.0, 0.3, 0.1], vec![1.0, 1.5, 2.5]],
+            [
+                vec![0.0, 1.0, 2.0],
+                vec![1.0, 0.5, 0.0],
+                vec![0.2, 0.4, 0.9],
+            ],
+            [
+                vec![2.0, 1.0, 0.5],
+                vec![0.0, 0.3, 0.1],
+                vec![1.0, 1.5, 2.5],
+            ],
         ];
         let s = Settings {
             test_trial: 2,

@@ -75,7 +75,12 @@ pub fn run_locations_readout(
     let c = ctx.config().clone();
     let s = settings(&c);
     let targets = targets_from_table(&ctx.read(&plan.trajectories, "targets.parquet")?)?;
-    let ks: Vec<usize> = sweep.def.readout_locations.iter().map(|&k| k as usize).collect();
+    let ks: Vec<usize> = sweep
+        .def
+        .readout_locations
+        .iter()
+        .map(|&k| k as usize)
+        .collect();
     let k_max = *ks.last().context("internal: no K")?;
     let rec = |neurons: usize| Recording {
         trials: c.protocol.trials as usize,
@@ -94,7 +99,12 @@ pub fn run_locations_readout(
             .context("internal: a read-out over locations without a reference point")?;
         let sets: Vec<(LocationSet, Vec<usize>)> = LocationSet::ALL
             .iter()
-            .map(|&set| Ok((set, choose_set(set, &layout.corners, layout.side, reference, k_max)?)))
+            .map(|&set| {
+                Ok((
+                    set,
+                    choose_set(set, &layout.corners, layout.side, reference, k_max)?,
+                ))
+            })
             .collect::<Result<_>>()?;
         // Every (point, trajectory) a set pairs, fitted alone; and every (set, K).
         let mut alone_jobs: Vec<(usize, usize)> = sets
@@ -125,9 +135,15 @@ pub fn run_locations_readout(
                 let m = spikes
                     .iter()
                     .find(|m| m.id.net == Some(net) && m.seed == seed && m.point == point)
-                    .with_context(|| format!("internal: no spikes of point {point}, seed {seed}"))?;
+                    .with_context(|| {
+                        format!("internal: no spikes of point {point}, seed {seed}")
+                    })?;
                 for (file, neurons, into) in [
-                    ("spikes_exc.parquet", (layout.side as usize).pow(2), &mut exc),
+                    (
+                        "spikes_exc.parquet",
+                        (layout.side as usize).pow(2),
+                        &mut exc,
+                    ),
                     ("spikes_pool.parquet", n_pool as usize, &mut pool),
                 ] {
                     let sp = spikes_from_table(&ctx.read(&m.id, file)?)?;
@@ -155,7 +171,9 @@ pub fn run_locations_readout(
                     Ok(((point, traj), (f.reservoir[0], f.pool[0])))
                 })
                 .collect::<Result<_>>()
-                .with_context(|| format!("{} network, seed {seed}: one location alone", net.as_str()))?;
+                .with_context(|| {
+                    format!("{} network, seed {seed}: one location alone", net.as_str())
+                })?;
             let jobs: Vec<(LocationSet, usize, &[usize])> = sets
                 .iter()
                 .flat_map(|(set, pts)| ks.iter().map(move |&k| (*set, k, &pts[..k])))
@@ -164,9 +182,16 @@ pub fn run_locations_readout(
                 .par_iter()
                 .map(|(_, _, pts)| fit(pts))
                 .collect::<Result<_>>()
-                .with_context(|| format!("{} network, seed {seed}: a read-out over locations", net.as_str()))?;
+                .with_context(|| {
+                    format!(
+                        "{} network, seed {seed}: a read-out over locations",
+                        net.as_str()
+                    )
+                })?;
             for ((set, k, pts), f) in jobs.iter().zip(&fits) {
-                for (readout, values) in [(Readout::Reservoir, &f.reservoir), (Readout::Pool, &f.pool)] {
+                for (readout, values) in
+                    [(Readout::Reservoir, &f.reservoir), (Readout::Pool, &f.pool)]
+                {
                     for (position, (&point, &nrmse)) in pts.iter().zip(values).enumerate() {
                         let a = alone[&(point, position)];
                         rows.push(Row {
@@ -179,7 +204,11 @@ pub fn run_locations_readout(
                             point,
                             trajectory: position,
                             nrmse,
-                            alone: if readout == Readout::Reservoir { a.0 } else { a.1 },
+                            alone: if readout == Readout::Reservoir {
+                                a.0
+                            } else {
+                                a.1
+                            },
                         });
                     }
                 }
@@ -194,15 +223,29 @@ pub fn run_locations_readout(
     write_tables(ctx, &rows, &summary)?;
     let fig = figure(sweep, layouts, &summary);
     let size = (c.figures.width_px * 2, c.figures.height_px * 2);
-    save_figure(ctx, &format!("locations_readout_{}", sweep.name), size, &fig)?;
+    save_figure(
+        ctx,
+        &format!("locations_readout_{}", sweep.name),
+        size,
+        &fig,
+    )?;
     let seeds = sweep.def.seeds as usize;
     Ok(paragraph(sweep, layouts, &ks, &summary, &silent, seeds))
 }
 
 /// The per-seed means of one (network, set, K, read-out): (K-location fit, alone).
-fn seed_means(rows: &[Row], net: Net, set: LocationSet, k: usize, r: Readout) -> (Vec<f64>, Vec<f64>) {
+fn seed_means(
+    rows: &[Row],
+    net: Net,
+    set: LocationSet,
+    k: usize,
+    r: Readout,
+) -> (Vec<f64>, Vec<f64>) {
     let mut by_seed: BTreeMap<u64, (f64, f64, usize)> = BTreeMap::new();
-    for row in rows.iter().filter(|x| x.net == net && x.set == set && x.k == k && x.readout == r) {
+    for row in rows
+        .iter()
+        .filter(|x| x.net == net && x.set == set && x.k == k && x.readout == r)
+    {
         let e = by_seed.entry(row.seed).or_insert((0.0, 0.0, 0));
         e.0 += row.nrmse;
         e.1 += row.alone;
@@ -219,7 +262,8 @@ fn mwu_p(x: &[f64], y: &[f64]) -> f64 {
         x.iter().copied().filter(|v| v.is_finite()).collect(),
         y.iter().copied().filter(|v| v.is_finite()).collect(),
     );
-    mannwhitneyu(&x, &y, true, Alternative::TwoSided, MwuMethod::Auto).map_or(f64::NAN, |t| t.pvalue)
+    mannwhitneyu(&x, &y, true, Alternative::TwoSided, MwuMethod::Auto)
+        .map_or(f64::NAN, |t| t.pvalue)
 }
 
 fn summarise_rows(rows: &[Row], layouts: &[LocationLayout], ks: &[usize]) -> Vec<SummaryRow> {
@@ -238,7 +282,11 @@ fn summarise_rows(rows: &[Row], layouts: &[LocationLayout], ks: &[usize]) -> Vec
                         readout,
                         stats: summarise(&fit),
                         alone_mean: summarise(&alone).mean,
-                        p_vs_alone: if k == 1 { f64::NAN } else { mwu_p(&fit, &alone) },
+                        p_vs_alone: if k == 1 {
+                            f64::NAN
+                        } else {
+                            mwu_p(&fit, &alone)
+                        },
                         p_far_vs_adjacent: if k == 1 || set != LocationSet::Far {
                             f64::NAN
                         } else {
@@ -253,7 +301,9 @@ fn summarise_rows(rows: &[Row], layouts: &[LocationLayout], ks: &[usize]) -> Vec
 }
 
 fn write_tables(ctx: &mut Ctx, rows: &[Row], summary: &[SummaryRow]) -> Result<()> {
-    let strs = |f: &dyn Fn(&Row) -> &'static str| Column::Str(rows.iter().map(|r| f(r).to_string()).collect());
+    let strs = |f: &dyn Fn(&Row) -> &'static str| {
+        Column::Str(rows.iter().map(|r| f(r).to_string()).collect())
+    };
     let u32s = |f: &dyn Fn(&Row) -> usize| Column::U32(rows.iter().map(|r| f(r) as u32).collect());
     let f64s = |f: &dyn Fn(&Row) -> f64| Column::F64(rows.iter().map(f).collect());
     ctx.write(
@@ -279,9 +329,15 @@ fn write_tables(ctx: &mut Ctx, rows: &[Row], summary: &[SummaryRow]) -> Result<(
         &Table::new()
             .with("network", strs(&|r| r.net.as_str()))
             .with("set", strs(&|r| r.set.as_str()))
-            .with("locations_k", Column::U32(summary.iter().map(|r| r.k as u32).collect()))
+            .with(
+                "locations_k",
+                Column::U32(summary.iter().map(|r| r.k as u32).collect()),
+            )
             .with("readout", strs(&|r| r.readout.as_str()))
-            .with("n", Column::U32(summary.iter().map(|r| r.stats.n as u32).collect()))
+            .with(
+                "n",
+                Column::U32(summary.iter().map(|r| r.stats.n as u32).collect()),
+            )
             .with("mean", f64s(&|r| r.stats.mean))
             .with("sd", f64s(&|r| r.stats.sd))
             .with("ci95_low", f64s(&|r| r.stats.ci95.0))
@@ -292,13 +348,13 @@ fn write_tables(ctx: &mut Ctx, rows: &[Row], summary: &[SummaryRow]) -> Result<(
     )
 }
 
-fn find<'a>(
-    summary: &'a [SummaryRow],
+fn find(
+    summary: &[SummaryRow],
     net: Net,
     set: LocationSet,
     k: usize,
     readout: Readout,
-) -> Option<&'a SummaryRow> {
+) -> Option<&SummaryRow> {
     summary
         .iter()
         .find(|r| r.net == net && r.set == set && r.k == k && r.readout == readout)
@@ -359,7 +415,10 @@ fn paragraph(
     let _ = writeln!(
         text,
         "| network | read-out | set | {} |\n|---|---|---|{}",
-        ks.iter().map(|k| format!("K = {k}")).collect::<Vec<_>>().join(" | "),
+        ks.iter()
+            .map(|k| format!("K = {k}"))
+            .collect::<Vec<_>>()
+            .join(" | "),
         "---|".repeat(ks.len())
     );
     for l in layouts {
@@ -402,7 +461,11 @@ fn paragraph(
             continue;
         }
         for readout in Readout::ALL {
-            let _ = writeln!(text, "- {}", sentence(summary, l.net, readout, ks, smallest_p));
+            let _ = writeln!(
+                text,
+                "- {}",
+                sentence(summary, l.net, readout, ks, smallest_p)
+            );
         }
     }
     text
@@ -427,21 +490,42 @@ fn sentence(
             "no difference at any K".to_string()
         }
     };
-    let head = format!("**{}** network, {} read-out:", net.as_str(), readout.as_str());
+    let head = format!(
+        "**{}** network, {} read-out:",
+        net.as_str(),
+        readout.as_str()
+    );
     let multi: Vec<usize> = ks.iter().copied().filter(|&k| k > 1).collect();
     if multi.is_empty() {
         return format!("{head} K = 1 only: nothing to compare.");
     }
-    let rows = |set| multi.iter().filter_map(move |&k| find(summary, net, set, k, readout));
-    if rows(LocationSet::Far).chain(rows(LocationSet::Adjacent)).all(|r| r.stats.n == 0) {
+    let rows = |set| {
+        multi
+            .iter()
+            .filter_map(move |&k| find(summary, net, set, k, readout))
+    };
+    if rows(LocationSet::Far)
+        .chain(rows(LocationSet::Adjacent))
+        .all(|r| r.stats.n == 0)
+    {
         return format!("{head} no finite NRMSE (silent at the locations).");
     }
     let costs = |set| -> String {
         let worse: Vec<String> = rows(set)
             .filter(|r| r.p_vs_alone < ALPHA)
             .map(|r| {
-                let dir = if r.stats.mean > r.alone_mean { "worse" } else { "better" };
-                format!("K = {} ({dir}: {} vs {}, p = {})", r.k, sig(r.stats.mean), sig(r.alone_mean), sig(r.p_vs_alone))
+                let dir = if r.stats.mean > r.alone_mean {
+                    "worse"
+                } else {
+                    "better"
+                };
+                format!(
+                    "K = {} ({dir}: {} vs {}, p = {})",
+                    r.k,
+                    sig(r.stats.mean),
+                    sig(r.alone_mean),
+                    sig(r.p_vs_alone)
+                )
             })
             .collect();
         if worse.is_empty() {
@@ -454,8 +538,17 @@ fn sentence(
         .filter(|r| r.p_far_vs_adjacent < ALPHA)
         .filter_map(|r| {
             let adj = find(summary, net, LocationSet::Adjacent, r.k, readout)?;
-            let dir = if r.stats.mean < adj.stats.mean { "better" } else { "worse" };
-            Some(format!("K = {} ({dir}: {} vs {})", r.k, sig(r.stats.mean), sig(adj.stats.mean)))
+            let dir = if r.stats.mean < adj.stats.mean {
+                "better"
+            } else {
+                "worse"
+            };
+            Some(format!(
+                "K = {} ({dir}: {} vs {})",
+                r.k,
+                sig(r.stats.mean),
+                sig(adj.stats.mean)
+            ))
         })
         .collect();
     format!(

@@ -25,6 +25,8 @@ pub struct ReadoutPanel {
     pub net: Net,
     pub readout: &'static str,
     pub curves: Vec<ReadoutCurve>,
+    /// No E spike at any location: the read-outs predict their targets' means.
+    pub silent: bool,
 }
 
 pub struct ReadoutFigure {
@@ -74,6 +76,12 @@ impl Figure for ReadoutFigure {
             {
                 format!(
                     "{} network, {} read-out: no finite NRMSE",
+                    p.net.as_str(),
+                    p.readout
+                )
+            } else if p.silent {
+                format!(
+                    "{} network, {} read-out: silent at every location (predicts the targets' mean)",
                     p.net.as_str(),
                     p.readout
                 )

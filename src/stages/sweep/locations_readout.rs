@@ -221,7 +221,7 @@ pub fn run_locations_readout(
     }
     let summary = summarise_rows(&rows, layouts, &ks);
     write_tables(ctx, &rows, &summary)?;
-    let fig = figure(sweep, layouts, &summary);
+    let fig = figure(sweep, layouts, &summary, &silent);
     let size = (c.figures.width_px * 2, c.figures.height_px * 2);
     save_figure(
         ctx,
@@ -360,7 +360,12 @@ fn find(
         .find(|r| r.net == net && r.set == set && r.k == k && r.readout == readout)
 }
 
-fn figure(sweep: &Sweep, layouts: &[LocationLayout], summary: &[SummaryRow]) -> ReadoutFigure {
+fn figure(
+    sweep: &Sweep,
+    layouts: &[LocationLayout],
+    summary: &[SummaryRow],
+    silent: &[Net],
+) -> ReadoutFigure {
     let mut panels = Vec::new();
     for readout in Readout::ALL {
         for l in layouts {
@@ -385,6 +390,7 @@ fn figure(sweep: &Sweep, layouts: &[LocationLayout], summary: &[SummaryRow]) -> 
                 net: l.net,
                 readout: readout.as_str(),
                 curves,
+                silent: silent.contains(&l.net),
             });
         }
     }

@@ -17,7 +17,7 @@ use anyhow::{Context, Result};
 use super::SweepMember;
 use crate::analysis::locations::{analyse_seed, dissimilarity, LocationActivity};
 use crate::analysis::sweep::sig;
-use crate::config::{LocationLayout, Sweep};
+use crate::config::{LocationLayout, Net, Sweep};
 use crate::figures::locations::{LocationsFigure, LocationsPanel};
 use crate::pipeline::Ctx;
 use crate::stages::save_figure;
@@ -42,9 +42,9 @@ pub fn run_locations(
     let c = ctx.config().clone();
     let bin_steps = c.stats.pca_bin_steps as usize;
     let (trials, steps) = (c.protocol.trials as usize, c.protocol.record_steps as usize);
-    let mut pairs_t = (vec![], vec![], vec![], vec![], vec![], vec![]);
-    let mut seeds_t = (vec![], vec![], vec![], vec![], vec![]);
-    let mut summary_t = (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut pair_rows: Vec<PairRow> = Vec::new();
+    let mut seed_rows: Vec<SeedRow> = Vec::new();
+    let mut summary_rows: Vec<(Net, &str, Summary)> = Vec::new();
     let mut panels = Vec::new();
     let mut text = String::new();
     let _ = writeln!(
@@ -93,12 +93,14 @@ pub fn run_locations(
             }
             for (k, p) in r.pairs.iter().enumerate() {
                 pair_d[k].push(p.dissimilarity);
-                pairs_t.0.push(net.as_str().to_string());
-                pairs_t.1.push(seed);
-                pairs_t.2.push(p.a as u32);
-                pairs_t.3.push(p.b as u32);
-                pairs_t.4.push(p.distance);
-                pairs_t.5.push(p.dissimilarity);
+                pair_rows.push(PairRow {
+                    net,
+                    seed,
+                    a: p.a,
+                    b: p.b,
+                    distance: p.distance,
+                    dissimilarity: p.dissimilarity,
+                });
             }
             rhos.push(r.rho);
             floors.push(mean_finite(&r.within));
@@ -118,24 +120,20 @@ pub fn run_locations(
             })
             .collect();
         for (i, &seed) in seeds.iter().enumerate() {
-            seeds_t.0.push(net.as_str().to_string());
-            seeds_t.1.push(seed);
-            seeds_t.2.push(rhos[i]);
-            seeds_t.3.push(floors[i]);
-            seeds_t.4.push(between[i]);
+            seed_rows.push(SeedRow {
+                net,
+                seed,
+                rho: rhos[i],
+                floor: floors[i],
+                between: between[i],
+            });
         }
         let stats: Vec<Summary> = [&rhos, &floors, &between]
             .iter()
             .map(|v| summarise(v))
             .collect();
         for (name, s) in STATISTICS.iter().zip(&stats) {
-            summary_t.0.push(net.as_str().to_string());
-            summary_t.1.push(name.to_string());
-            summary_t.2.push(s.n as u32);
-            summary_t.3.push(s.mean);
-            summary_t.4.push(s.sd);
-            summary_t.5.push(s.ci95.0);
-            summary_t.6.push(s.ci95.1);
+            summary_rows.push((net, name, s.clone()));
         }
         // Distance bins of one patch width.
         let width = layout.patch_size.max(1) as f64;
@@ -208,36 +206,7 @@ pub fn run_locations(
             rho: (rho.mean, rho.ci95.0, rho.ci95.1),
         });
     }
-    ctx.write(
-        "locations_pairs.parquet",
-        &Table::new()
-            .with("network", Column::Str(pairs_t.0))
-            .with("seed", Column::U64(pairs_t.1))
-            .with("location_a", Column::U32(pairs_t.2))
-            .with("location_b", Column::U32(pairs_t.3))
-            .with("distance_grid_units", Column::F64(pairs_t.4))
-            .with("dissimilarity", Column::F64(pairs_t.5)),
-    )?;
-    ctx.write(
-        "locations_seeds.parquet",
-        &Table::new()
-            .with("network", Column::Str(seeds_t.0))
-            .with("seed", Column::U64(seeds_t.1))
-            .with("spearman_rho", Column::F64(seeds_t.2))
-            .with("floor_dissimilarity", Column::F64(seeds_t.3))
-            .with("between_networks_dissimilarity", Column::F64(seeds_t.4)),
-    )?;
-    ctx.write(
-        "locations_summary.parquet",
-        &Table::new()
-            .with("network", Column::Str(summary_t.0))
-            .with("statistic", Column::Str(summary_t.1))
-            .with("n", Column::U32(summary_t.2))
-            .with("mean", Column::F64(summary_t.3))
-            .with("sd", Column::F64(summary_t.4))
-            .with("ci95_low", Column::F64(summary_t.5))
-            .with("ci95_high", Column::F64(summary_t.6)),
-    )?;
+    write_tables(ctx, &pair_rows, &seed_rows, &summary_rows)?;
     let fig = LocationsFigure {
         title: format!(
             "Sweep `{}`: dissimilarity of input locations against their distance ({} seeds)",
@@ -248,6 +217,101 @@ pub fn run_locations(
     let size = (c.figures.width_px * 2, c.figures.height_px);
     save_figure(ctx, &format!("locations_{}", sweep.name), size, &fig)?;
     Ok(text)
+}
+
+/// One pair of locations in one network and seed (`locations_pairs.parquet`).
+struct PairRow {
+    net: Net,
+    seed: u64,
+    a: usize,
+    b: usize,
+    distance: f64,
+    dissimilarity: f64,
+}
+
+/// One network and seed (`locations_seeds.parquet`).
+struct SeedRow {
+    net: Net,
+    seed: u64,
+    rho: f64,
+    floor: f64,
+    between: f64,
+}
+
+fn write_tables(
+    ctx: &mut Ctx,
+    pairs: &[PairRow],
+    seeds: &[SeedRow],
+    summary: &[(Net, &str, Summary)],
+) -> Result<()> {
+    let net = |n: Net| n.as_str().to_string();
+    ctx.write(
+        "locations_pairs.parquet",
+        &Table::new()
+            .with(
+                "network",
+                Column::Str(pairs.iter().map(|r| net(r.net)).collect()),
+            )
+            .with("seed", Column::U64(pairs.iter().map(|r| r.seed).collect()))
+            .with(
+                "location_a",
+                Column::U32(pairs.iter().map(|r| r.a as u32).collect()),
+            )
+            .with(
+                "location_b",
+                Column::U32(pairs.iter().map(|r| r.b as u32).collect()),
+            )
+            .with(
+                "distance_grid_units",
+                Column::F64(pairs.iter().map(|r| r.distance).collect()),
+            )
+            .with(
+                "dissimilarity",
+                Column::F64(pairs.iter().map(|r| r.dissimilarity).collect()),
+            ),
+    )?;
+    ctx.write(
+        "locations_seeds.parquet",
+        &Table::new()
+            .with(
+                "network",
+                Column::Str(seeds.iter().map(|r| net(r.net)).collect()),
+            )
+            .with("seed", Column::U64(seeds.iter().map(|r| r.seed).collect()))
+            .with(
+                "spearman_rho",
+                Column::F64(seeds.iter().map(|r| r.rho).collect()),
+            )
+            .with(
+                "floor_dissimilarity",
+                Column::F64(seeds.iter().map(|r| r.floor).collect()),
+            )
+            .with(
+                "between_networks_dissimilarity",
+                Column::F64(seeds.iter().map(|r| r.between).collect()),
+            ),
+    )?;
+    let f64s = |f: &dyn Fn(&Summary) -> f64| Column::F64(summary.iter().map(|r| f(&r.2)).collect());
+    ctx.write(
+        "locations_summary.parquet",
+        &Table::new()
+            .with(
+                "network",
+                Column::Str(summary.iter().map(|r| net(r.0)).collect()),
+            )
+            .with(
+                "statistic",
+                Column::Str(summary.iter().map(|r| r.1.to_string()).collect()),
+            )
+            .with(
+                "n",
+                Column::U32(summary.iter().map(|r| r.2.n as u32).collect()),
+            )
+            .with("mean", f64s(&|s| s.mean))
+            .with("sd", f64s(&|s| s.sd))
+            .with("ci95_low", f64s(&|s| s.ci95.0))
+            .with("ci95_high", f64s(&|s| s.ci95.1)),
+    )
 }
 
 fn mean_finite(v: &[f64]) -> f64 {

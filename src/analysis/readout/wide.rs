@@ -60,8 +60,8 @@
 //! p·m² products in [`super::wide_cond::LANES`] fixed parallel ranges: 12–18 s for the whole
 //! fit at m = 5000, p ≈ 5,700–5,950 on two cores (the real side-120 designs in
 //! docs/benchmarks.md, against 103–131 s for the SVD fallback). Everything is sequential, exact
-//! or split into ranges fixed by the design's shape, so the result does not depend on the
-//! thread count.
+//! or split into parts fixed by the design's shape (`wide_cond::factor_par`: faer splits a
+//! factorisation over its outputs only), so the result does not depend on the thread count.
 
 use anyhow::{Context, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -71,7 +71,9 @@ use faer::{Mat, MatMut, MatRef, Par};
 use super::counts::CountRows;
 use super::gram::{row_gram, Square};
 use super::lstsq::LstsqPath;
-use super::wide_cond::{condition_certificate, lambda_min_lower_by, ConditionCertificate};
+use super::wide_cond::{
+    condition_certificate, factor_par, lambda_min_lower_by, ConditionCertificate,
+};
 use super::wide_svd::svd_projection;
 
 /// Largest denominator of a dependent row's coefficients the certificate tries.
@@ -236,22 +238,22 @@ fn lambda_min_lower(gram: &Square, rows: &[usize], tau: f64) -> Option<f64> {
     lambda_min_lower_by(rows.len(), at, tau)
 }
 
-/// faer's pivoted Cholesky of M in place (sequential: the pivots must not depend on the thread
-/// count): the rank it found and the permutation (`perm[i]` = the row of pivot i).
+/// faer's pivoted Cholesky of M in place (in [`factor_par`]'s fixed parts: the pivots must not
+/// depend on the thread count, and do not): the rank it found and the permutation (`perm[i]` = the row of pivot i).
 fn pivoted_cholesky(a: MatMut<'_, f64>) -> Result<(usize, Vec<usize>)> {
     let m = a.nrows();
     let mut perm = vec![0usize; m];
     let mut perm_inv = vec![0usize; m];
     let mut mem = MemBuffer::new(piv_llt::cholesky_in_place_scratch::<usize, f64>(
         m,
-        Par::Seq,
+        factor_par(),
         Default::default(),
     ));
     let (info, _) = piv_llt::cholesky_in_place(
         a,
         &mut perm,
         &mut perm_inv,
-        Par::Seq,
+        factor_par(),
         MemStack::new(&mut mem),
         Default::default(),
     )

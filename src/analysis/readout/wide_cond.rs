@@ -49,7 +49,7 @@
 //! λ_min(Ĉ) ≥ 3.1e-8 against a rounding term γ_p·‖B̂‖²_F ≈ 3e-9 (numbers in docs/benchmarks.md).
 //!
 //! Cost: two m³/3 Cholesky factorisations, one m³/3 triangular inverse and one m³/3 triangular
-//! product (all sequential), and the streamed products A·Nᵀ and B̂ᵀB̂, p·m² multiply-adds each,
+//! product (in [`factor_par`]'s two fixed parts, bit for bit the sequential result), and the streamed products A·Nᵀ and B̂ᵀB̂, p·m² multiply-adds each,
 //! in [`LANES`] independent ranges run in parallel. The ranges and the order of their sum are
 //! fixed, so the result does not depend on the thread count.
 
@@ -66,6 +66,15 @@ use super::gram::Square;
 /// Fixed ranges of design columns whose products run in parallel (not the thread count: the
 /// sum over them has a fixed order).
 pub const LANES: usize = 2;
+
+/// The parallelism of the factorisations (Cholesky, triangular inverse and product) of both
+/// certificates: two fixed parts whatever the pool's thread count. faer splits these over their
+/// outputs only, so every entry is summed in the order of `Par::Seq`, bit for bit (tested below;
+/// with a pool of one thread the parts run one after the other) — the results are those of the
+/// sequential code, in about half the time on two cores.
+pub(super) fn factor_par() -> Par {
+    Par::rayon(LANES)
+}
 /// Design columns per streamed block within a lane.
 const BLOCK: usize = 1024;
 /// Relative widening of every computed bound (module docs, item 5).
@@ -144,13 +153,13 @@ pub fn condition_certificate(
     }
     let mut mem = MemBuffer::new(llt::cholesky_in_place_scratch::<f64>(
         m,
-        Par::Seq,
+        factor_par(),
         Default::default(),
     ));
     if llt::cholesky_in_place(
         l.as_mut(),
         Default::default(),
-        Par::Seq,
+        factor_par(),
         MemStack::new(&mut mem),
         Default::default(),
     )
@@ -169,7 +178,7 @@ pub fn condition_certificate(
 
     // 2. N ≈ L⁻¹ and the residual of N·L.
     let mut n = Mat::<f64>::zeros(m, m);
-    faer::linalg::triangular_inverse::invert_lower_triangular(n.as_mut(), l.as_ref(), Par::Seq);
+    faer::linalg::triangular_inverse::invert_lower_triangular(n.as_mut(), l.as_ref(), factor_par());
     let n_frob = hi(lower_squares(n.as_ref()).sqrt());
     let residual = {
         let mut p = Mat::<f64>::zeros(m, m);
@@ -182,7 +191,7 @@ pub fn condition_certificate(
             l.as_ref(),
             BlockStructure::TriangularLower,
             1.0,
-            Par::Seq,
+            factor_par(),
         );
         let mut ss = 0.0;
         for j in 0..m {
@@ -326,13 +335,13 @@ pub(super) fn lambda_min_lower_by(
     }
     let mut mem = MemBuffer::new(llt::cholesky_in_place_scratch::<f64>(
         r,
-        Par::Seq,
+        factor_par(),
         Default::default(),
     ));
     llt::cholesky_in_place(
         a.as_mut(),
         Default::default(),
-        Par::Seq,
+        factor_par(),
         MemStack::new(&mut mem),
         Default::default(),
     )
@@ -350,4 +359,83 @@ pub(super) fn lower_squares(l: MatRef<'_, f64>) -> f64 {
         }
     }
     ss
+}
+
+#[cfg(test)]
+mod factor_par_tests {
+    use super::*;
+
+    /// The claim of [`factor_par`]: faer's Cholesky, triangular inverse and triangular product in
+    /// two fixed parts give the sequential bits, in pools of 1, 2 and 3 threads.
+    #[test]
+    fn factorisations_in_two_parts_are_the_sequential_ones_bit_for_bit() {
+        let n = 700;
+        let mut s = 7u64;
+        let b = Mat::<f64>::from_fn(n, n + 20, |_, _| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 40) % 11) as f64
+        });
+        let full = &b * b.transpose();
+        let a = Mat::from_fn(n, n, |i, j| if i >= j { full[(i, j)] } else { 0.0 });
+        let run = |par: Par| -> Vec<u64> {
+            let mut l = a.clone();
+            let mut mem = MemBuffer::new(llt::cholesky_in_place_scratch::<f64>(
+                n,
+                par,
+                Default::default(),
+            ));
+            llt::cholesky_in_place(
+                l.as_mut(),
+                Default::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .unwrap();
+            let mut inv = Mat::<f64>::zeros(n, n);
+            faer::linalg::triangular_inverse::invert_lower_triangular(
+                inv.as_mut(),
+                l.as_ref(),
+                par,
+            );
+            let mut p = Mat::<f64>::zeros(n, n);
+            tri_matmul(
+                p.as_mut(),
+                BlockStructure::TriangularLower,
+                Accum::Replace,
+                inv.as_ref(),
+                BlockStructure::TriangularLower,
+                l.as_ref(),
+                BlockStructure::TriangularLower,
+                1.0,
+                par,
+            );
+            (0..n)
+                .flat_map(|j| (j..n).flat_map(move |i| [i, j]))
+                .collect::<Vec<_>>()
+                .chunks(2)
+                .flat_map(|ij| {
+                    let (i, j) = (ij[0], ij[1]);
+                    [
+                        l[(i, j)].to_bits(),
+                        inv[(i, j)].to_bits(),
+                        p[(i, j)].to_bits(),
+                    ]
+                })
+                .collect()
+        };
+        let sequential = run(Par::Seq);
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            assert!(
+                pool.install(|| run(factor_par())) == sequential,
+                "{threads} threads"
+            );
+        }
+    }
 }

@@ -57,7 +57,7 @@
 //!
 //! Cost: the Gram's m²·p/2 integer multiply-adds, one m³/3 Cholesky (two and a copy of M when
 //! rows are dependent), O(m²) for the rest. When item 4 runs, four m³/3 steps and two streamed
-//! p·m² products in [`super::wide_cond::LANES`] fixed parallel ranges: 9–12 s for the whole
+//! p·m² products in [`super::wide_cond::LANES`] fixed parallel ranges: 9–15 s for the whole
 //! fit at m = 5000, p ≈ 5,700–5,950 on two cores (the real side-120 designs in
 //! docs/benchmarks.md, against 103–131 s for the SVD fallback). Everything is sequential, exact
 //! or split into parts fixed by the design's shape (`wide_cond::factor_par`: faer splits a

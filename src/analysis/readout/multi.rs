@@ -211,22 +211,12 @@ pub fn fit_locations(
 mod tests {
     use super::*;
     use crate::analysis::readout::fit::{fit_cell, outputs, Readout, Task};
-    use crate::config::ReservoirFit;
 
+    /// The readout tests' settings, with a smoothing window that fits 12 bins.
     fn settings(trials: usize) -> Settings {
         Settings {
-            trials,
-            test_trial: trials - 1,
-            generalisation_train_trials: trials - 1,
-            reservoir_representation: ReservoirFit::Lstsq,
-            lstsq_rcond: 1e-10,
-            elastic_net_alpha: 0.001,
-            elastic_net_l1_wt: 0.05,
-            elastic_net_maxiter: 50,
-            elastic_net_cnvrg_tol: 1e-10,
-            elastic_net_zero_tol: 1e-8,
             savgol_window: 5,
-            savgol_polyorder: 1,
+            ..super::super::tests::settings(trials)
         }
     }
 

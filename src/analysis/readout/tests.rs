@@ -102,7 +102,8 @@ fn design_matrix_stacks_trials_behind_an_intercept() {
     assert_eq!(tile(&[1.0, 2.0], 3), vec![1.0, 2.0, 1.0, 2.0, 1.0, 2.0]);
 }
 
-fn settings(trials: usize) -> Settings {
+/// Settings of the paper for `trials` trials (the last one tested); also for `multi`'s tests.
+pub(super) fn settings(trials: usize) -> Settings {
     Settings {
         trials,
         test_trial: trials - 1,

@@ -56,13 +56,7 @@ pub fn run_locations(
     );
     for layout in layouts {
         let net = layout.net;
-        let mut seeds: Vec<u64> = spikes
-            .iter()
-            .filter(|m| m.id.net == Some(net))
-            .map(|m| m.seed)
-            .collect();
-        seeds.sort();
-        seeds.dedup();
+        let seeds = seeds_of(spikes, net);
         let neurons = (layout.side as usize).pow(2);
         let n_loc = layout.corners.len();
         let mut alls: Vec<Vec<Vec<f64>>> = Vec::new();
@@ -74,12 +68,7 @@ pub fn run_locations(
         for (si, &seed) in seeds.iter().enumerate() {
             let mut acts = Vec::with_capacity(n_loc);
             for point in 0..n_loc {
-                let m = spikes
-                    .iter()
-                    .find(|m| m.id.net == Some(net) && m.seed == seed && m.point == point)
-                    .with_context(|| {
-                        format!("internal: no spikes of point {point}, seed {seed}")
-                    })?;
+                let m = member(spikes, net, seed, point)?;
                 let s = spikes_from_table(&ctx.read(&m.id, "spikes_exc.parquet")?)?;
                 acts.push(
                     LocationActivity::from_spikes(&s, trials, neurons, steps, bin_steps)
@@ -312,6 +301,31 @@ fn write_tables(
             .with("ci95_low", f64s(&|s| s.ci95.0))
             .with("ci95_high", f64s(&|s| s.ci95.1)),
     )
+}
+
+/// The seeds of one network's spikes stages, in order.
+pub(super) fn seeds_of(spikes: &[SweepMember], net: Net) -> Vec<u64> {
+    let mut seeds: Vec<u64> = spikes
+        .iter()
+        .filter(|m| m.id.net == Some(net))
+        .map(|m| m.seed)
+        .collect();
+    seeds.sort();
+    seeds.dedup();
+    seeds
+}
+
+/// The spikes stage of one (network, seed, point).
+pub(super) fn member(
+    spikes: &[SweepMember],
+    net: Net,
+    seed: u64,
+    point: usize,
+) -> Result<&SweepMember> {
+    spikes
+        .iter()
+        .find(|m| m.id.net == Some(net) && m.seed == seed && m.point == point)
+        .with_context(|| format!("internal: no spikes of point {point}, seed {seed}"))
 }
 
 fn mean_finite(v: &[f64]) -> f64 {

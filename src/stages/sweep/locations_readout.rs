@@ -17,6 +17,7 @@ use std::fmt::Write;
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 
+use super::locations::{member, seeds_of};
 use super::{LocationsReadout, SweepMember};
 use crate::analysis::readout::features::{bin_means, Binned, Recording};
 use crate::analysis::readout::fit::Readout;
@@ -116,13 +117,7 @@ pub fn run_locations_readout(
         let mut needed: Vec<usize> = alone_jobs.iter().map(|j| j.0).collect();
         needed.sort();
         needed.dedup();
-        let mut seeds: Vec<u64> = spikes
-            .iter()
-            .filter(|m| m.id.net == Some(net))
-            .map(|m| m.seed)
-            .collect();
-        seeds.sort();
-        seeds.dedup();
+        let seeds = seeds_of(spikes, net);
         let fits_per_seed = alone_jobs.len() + sets.len() * ks.len();
         let bar = ctx.progress_bar(
             (seeds.len() * fits_per_seed) as u64,
@@ -132,12 +127,7 @@ pub fn run_locations_readout(
             let mut exc: BTreeMap<usize, Binned> = BTreeMap::new();
             let mut pool: BTreeMap<usize, Binned> = BTreeMap::new();
             for &point in &needed {
-                let m = spikes
-                    .iter()
-                    .find(|m| m.id.net == Some(net) && m.seed == seed && m.point == point)
-                    .with_context(|| {
-                        format!("internal: no spikes of point {point}, seed {seed}")
-                    })?;
+                let m = member(spikes, net, seed, point)?;
                 for (file, neurons, into) in [
                     (
                         "spikes_exc.parquet",
@@ -271,26 +261,25 @@ fn summarise_rows(rows: &[Row], layouts: &[LocationLayout], ks: &[usize]) -> Vec
     for l in layouts {
         for readout in Readout::ALL {
             for &k in ks {
-                let far = seed_means(rows, l.net, LocationSet::Far, k, readout).0;
+                let far = seed_means(rows, l.net, LocationSet::Far, k, readout);
+                let adjacent = seed_means(rows, l.net, LocationSet::Adjacent, k, readout);
                 for set in LocationSet::ALL {
-                    let (fit, alone) = seed_means(rows, l.net, set, k, readout);
-                    let adjacent = seed_means(rows, l.net, LocationSet::Adjacent, k, readout).0;
+                    let (fit, alone) = match set {
+                        LocationSet::Far => &far,
+                        LocationSet::Adjacent => &adjacent,
+                    };
                     out.push(SummaryRow {
                         net: l.net,
                         set,
                         k,
                         readout,
-                        stats: summarise(&fit),
-                        alone_mean: summarise(&alone).mean,
-                        p_vs_alone: if k == 1 {
-                            f64::NAN
-                        } else {
-                            mwu_p(&fit, &alone)
-                        },
+                        stats: summarise(fit),
+                        alone_mean: summarise(alone).mean,
+                        p_vs_alone: if k == 1 { f64::NAN } else { mwu_p(fit, alone) },
                         p_far_vs_adjacent: if k == 1 || set != LocationSet::Far {
                             f64::NAN
                         } else {
-                            mwu_p(&far, &adjacent)
+                            mwu_p(&far.0, &adjacent.0)
                         },
                     });
                 }

@@ -41,6 +41,32 @@ pub fn fit(text: &str, width: usize) -> String {
     format!("{head}…")
 }
 
+/// `text` broken at spaces into lines of at most `width` characters (a word wider than that
+/// stands alone on its line, whole); lines after the first start with `indent`.
+pub fn wrap(text: &str, width: usize, indent: &str) -> Vec<String> {
+    let len = |s: &str| s.chars().count();
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    // The first line keeps the text's own leading spaces.
+    let own = &text[..text.len() - text.trim_start_matches(' ').len()];
+    for word in text.split(' ').filter(|w| !w.is_empty()) {
+        let lead = if lines.is_empty() { own } else { indent };
+        if line.is_empty() {
+            line = format!("{lead}{word}");
+        } else if len(&line) + 1 + len(word) <= width {
+            line.push(' ');
+            line.push_str(word);
+        } else {
+            lines.push(std::mem::take(&mut line));
+            line = format!("{indent}{word}");
+        }
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
 /// `items` joined by `", "` after `head` (padding kept, so columns line up), within `width` characters: every item that fits whole, in
 /// order; the ones left out are counted at the end (`+2 more`) so nothing is cut mid-word.
 pub fn fit_items(head: &str, items: &[String], width: usize) -> String {
@@ -71,6 +97,27 @@ pub fn fit_items(head: &str, items: &[String], width: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrapped_text_keeps_every_word_whole() {
+        let text = "kept the committed lines of sweep[size_fixed_degree_240]'s (not current)";
+        let lines = wrap(text, 30, "  ");
+        assert!(lines
+            .iter()
+            .all(|l| l.chars().count() <= 30 || !l.trim().contains(' ')));
+        assert_eq!(
+            lines
+                .join(" ")
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" "),
+            text
+        );
+        assert!(lines[1..].iter().all(|l| l.starts_with("  ")));
+        assert_eq!(wrap("short", 30, "  "), vec!["short".to_string()]);
+        assert_eq!(wrap("  lead", 30, "    "), vec!["  lead".to_string()]);
+        assert_eq!(wrap("", 30, "  "), vec![String::new()]);
+    }
 
     #[test]
     fn digits_are_grouped_in_threes() {

@@ -1,8 +1,8 @@
 //! Cross-check of the statistics on inputs nobody picked: `tools/crosscheck/stats_cases.py` draws 200
 //! random cases per family from a seed (`ANISO_CROSSCHECK_SEED` picks another) and computes their
 //! expected values live with scipy / statsmodels; `aniso stats-cases` must meet every one within the
-//! tolerance the open vectors use (1e-10 for tests and Fano factors, 1e-9 for the elastic net), by
-//! the vectors' comparison rule.
+//! tolerance the open vectors use (1e-10 for tests, intervals, BH and Fano factors, 1e-9 for the
+//! elastic net), by the vectors' comparison rule.
 
 mod reference;
 
@@ -13,7 +13,7 @@ use serde_json::Value;
 
 const PER_FAMILY: usize = 200;
 /// The families the generator must deliver (a family that silently disappeared would test nothing).
-const FAMILIES: [&str; 12] = [
+const FAMILIES: [&str; 18] = [
     "ttest_student",
     "ttest_welch",
     "levene_mean",
@@ -26,6 +26,12 @@ const FAMILIES: [&str; 12] = [
     "ks_legacy",
     "fano",
     "elastic_net",
+    "wilcoxon_no_ties",
+    "wilcoxon_ties_zeros",
+    "ttest_rel",
+    "welch_ci",
+    "paired_ci",
+    "fdr_bh",
 ];
 
 fn read_json(path: &std::path::Path) -> Value {

@@ -3,7 +3,9 @@
 //! every paper figure must equal the committed files byte for byte. A sweep is too costly to rerun
 //! here, so each committed SWEEPS.md section is checked by the key of the artifact it was made from
 //! (recorded in the section): the code must still compute that key, i.e. no input, stage version
-//! or config value of the sweep has changed since. TIMINGS.md is wall-clock and not checked.
+//! or config value of the sweep has changed since. FINDINGS.md's blocks are checked by the same
+//! keys, and README.md's findings summary must be what FINDINGS.md gives. TIMINGS.md is wall-clock
+//! and not checked.
 //!
 //! A failure names the file and the first differing line (or row), and says how to regenerate.
 
@@ -13,7 +15,9 @@ use common::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+use aniso::analysis::findings::{parse_findings_markdown, readme_summary};
 use aniso::analysis::sweep::parse_sweeps_markdown;
+use aniso::cli::outputs::with_findings_summary;
 use aniso::pipeline::plan::Plan;
 use aniso::review::numbers_file::{parse, NumberLine};
 
@@ -171,6 +175,41 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
                 }
             }
         }
+    }
+    // FINDINGS.md: every block made from the artifact its sweep's SWEEPS.md section was, and the
+    // README's summary what FINDINGS.md gives.
+    let findings_text = read(&root, "FINDINGS.md");
+    let findings = parse_findings_markdown(&findings_text);
+    for (name, (key, _)) in &findings {
+        match sections.get(name) {
+            Some((section_key, _)) if section_key == key => {}
+            Some((section_key, _)) => problems.push(format!(
+                "FINDINGS.md's `{name}` blocks were made from key {}…, SWEEPS.md's section from {}…: \
+                 rerun `cargo run --release -- sweep {name}` and commit both",
+                &key[..12.min(key.len())],
+                &section_key[..12.min(section_key.len())]
+            )),
+            None => problems.push(format!(
+                "FINDINGS.md has blocks of `{name}`, which SWEEPS.md has no section of"
+            )),
+        }
+    }
+    for name in sections.keys().filter(|n| !findings.contains_key(*n)) {
+        problems.push(format!(
+            "SWEEPS.md has a section of `{name}` but FINDINGS.md no block: rerun `cargo run --release -- sweep {name}`"
+        ));
+    }
+    let readme = read(&root, "README.md");
+    match with_findings_summary(&readme, &readme_summary(&findings_text)) {
+        None => problems.push(
+            "README.md has no findings summary between <!-- findings:start --> and <!-- findings:end -->".into(),
+        ),
+        Some(fresh) if fresh != readme => problems.extend(first_difference(
+            "README.md (its findings summary, made from FINDINGS.md)",
+            &readme,
+            &fresh,
+        )),
+        _ => {}
     }
     let with_lines: BTreeSet<String> = committed_sweeps
         .iter()

@@ -2,6 +2,7 @@
 //! one cache, a writer killed mid-stage, config errors, and the summary numbers (snapshot).
 
 mod common;
+mod reference;
 use common::*;
 
 use std::collections::BTreeMap;
@@ -296,9 +297,11 @@ fn the_small_sweeps_summary_numbers() {
     let cols = [
         "mean",
         "sd",
-        "mwu_p_vs_default_paper",
-        "mwu_p_vs_random_paper",
-        "welch_p_vs_random",
+        "vs_default_p",
+        "vs_random_p",
+        "vs_random_q",
+        "vs_random_effect",
+        "trend_p",
     ];
     let rows: Vec<serde_json::Value> = (0..t.n_rows())
         .map(|i| {
@@ -308,6 +311,8 @@ fn the_small_sweeps_summary_numbers() {
                 "metric": t.strs("metric").unwrap()[i],
                 "convention": t.strs("convention").unwrap()[i],
                 "n": t.u32s("n").unwrap()[i],
+                "silent_seeds": t.u32s("silent_seeds").unwrap()[i],
+                "vs_random_test": t.strs("vs_random_test").unwrap()[i],
             });
             for c in cols {
                 r[c] = round(t.f64s(c).unwrap()[i]);
@@ -318,6 +323,86 @@ fn the_small_sweeps_summary_numbers() {
     insta::with_settings!({ snapshot_path => "../snapshots" }, {
         insta::assert_json_snapshot!("tiny_sweep_summary", rows);
     });
+}
+
+/// Recomputes every comparison of a sweep's current artifact with scipy
+/// (`tools/crosscheck/recheck_sweep.py`), which also checks that every claimed difference in its
+/// section quotes q < 0.05.
+fn recheck_with_scipy(ws: &Workspace, stage_dir: &str) -> String {
+    let Some(py) = reference::STATS.python() else {
+        return String::new();
+    };
+    let dir = ws.artifact_dir(stage_dir);
+    reference::run_python(&py, "recheck_sweep.py", &[dir.to_str().unwrap()])
+}
+
+/// Six seeds of the small networks at two points, the second without input (input weight 1
+/// cannot make a patch neuron fire): every chain there is silent.
+const SILENT_SWEEP: &str = r#"
+[sweeps.quiet]
+seeds = 6
+networks = ["anisotropic", "random"]
+stages = ["connectivity", "stability", "readout"]
+
+[sweeps.quiet.axes]
+"protocol.input_weight_mant" = [255, 1]
+"#;
+
+#[test]
+fn silence_is_a_state_and_every_claim_is_scipys_at_q_below_005() {
+    let ws = Workspace::small(&[]);
+    let text = std::fs::read_to_string(ws.config()).unwrap();
+    ws.write_config(&format!("{text}{SILENT_SWEEP}"));
+    run_ok(&ws, &["sweep", "quiet"]);
+    let t = ws.artifact("sweep-quiet", "sweep_summary.parquet");
+    let (point, net, metric) = (
+        t.u32s("point").unwrap(),
+        t.strs("network").unwrap(),
+        t.strs("metric").unwrap(),
+    );
+    let (n, silent, mean) = (
+        t.u32s("n").unwrap(),
+        t.u32s("silent_seeds").unwrap(),
+        t.f64s("mean").unwrap(),
+    );
+    let (default_test, default_q) = (
+        t.strs("vs_default_test").unwrap(),
+        t.f64s("vs_default_q").unwrap(),
+    );
+    let row = |p: u32, nw: &str, m: &str| {
+        (0..t.n_rows())
+            .find(|&i| point[i] == p && net[i] == nw && metric[i] == m)
+            .unwrap_or_else(|| panic!("no row {p} {nw} {m}"))
+    };
+    for nw in ["anisotropic", "random"] {
+        // Without input every seed is silent: a measure has no value there, and is not tested.
+        let fano = row(1, nw, "fano_mean");
+        assert_eq!((n[fano], silent[fano]), (0, 6), "{nw}");
+        assert!(default_q[fano].is_nan());
+        // Connectivity is the network's, silent or not.
+        assert_eq!(n[row(1, nw, "synapses")], 6);
+        // Silence itself is compared, paired by seed: 6 of 6 against 0 of 6, p = 2/2^6.
+        let s = row(1, nw, "silent");
+        assert_eq!(mean[s], 1.0);
+        assert_eq!(default_test[s], "wilcoxon");
+        assert_eq!(mean[row(0, nw, "silent")], 0.0);
+    }
+    let sweeps_md = std::fs::read_to_string(ws.path().join("SWEEPS.md")).unwrap();
+    assert!(
+        sweeps_md.contains("silent in 6 of 6 seeds at input_weight_mant=1"),
+        "{sweeps_md}"
+    );
+    assert!(sweeps_md.contains("0 (6; 6 silent)") || sweeps_md.contains("n/a (0; 6 silent)"));
+    let findings = std::fs::read_to_string(ws.path().join("FINDINGS.md")).unwrap();
+    assert!(
+        findings.contains("<!-- findings quiet ") && findings.contains("silent in 6 of 6 seeds"),
+        "{findings}"
+    );
+    let said = recheck_with_scipy(&ws, "sweep-quiet");
+    assert!(
+        said.contains("comparisons equal scipy's") || said.is_empty(),
+        "{said}"
+    );
 }
 
 /// A locations study of four input locations on the small networks (2 seeds).
@@ -359,7 +444,8 @@ fn a_locations_study_measures_every_pair_and_names_bad_layouts() {
     // Corners (12, 20) and (2, 2) on the 30-torus: Δ = (10, 12).
     assert!((d[k] - (100.0f64 + 144.0).sqrt()).abs() < 1e-12);
     let summary = ws.artifact("sweep-loc", "locations_summary.parquet");
-    assert_eq!(summary.n_rows(), 6);
+    // 2 networks × (ρ, ρ unnormalised, floor, between networks, silent locations).
+    assert_eq!(summary.n_rows(), 10);
     let sweeps_md = std::fs::read_to_string(ws.path().join("SWEEPS.md")).unwrap();
     assert!(
         sweeps_md.contains("### Input locations: similar near, distinct far?")
@@ -487,6 +573,13 @@ fn a_read_out_over_locations_fits_every_set_and_names_a_bad_k() {
     insta::with_settings!({ snapshot_path => "../snapshots" }, {
         insta::assert_json_snapshot!("small_locations_readout_summary", snapshot);
     });
+    // Every p and q of the study and its read-out, recomputed with scipy from the per-seed
+    // tables (2 seeds decide nothing, and the sentences must say so).
+    recheck_with_scipy(&ws, "sweep-loc");
+    assert!(
+        sweeps_md.contains("cannot decide") && !sweeps_md.contains("**holds**"),
+        "{sweeps_md}"
+    );
 
     // Bad K, each named before anything runs.
     let bad: [(&str, &str); 3] = [

@@ -7,14 +7,21 @@
 //!   bins matrix A. Even and odd trials are also averaged apart, for the floor.
 //! * **Dissimilarity** of two activities: D(A, B) = ‖A − B‖²_F / (‖A‖²_F + ‖B‖²_F)
 //!   = 1 − 2⟨A, B⟩ / (‖A‖²_F + ‖B‖²_F), in [0, 1] for non-negative activities (0: equal; 1: no
-//!   neuron active in the same bin under both, or one of them silent); NaN when both are silent.
-//! * **Floor**: D(A_even, A_odd) of one location — the trial-to-trial difference — averaged over
-//!   the locations.
-//! * **Between networks**: D of the same location in two different networks (consecutive seeds,
+//!   neuron active in the same bin under both). D is amplitude-sensitive (the same pattern at a
+//!   fifth of the rate gives D ≈ 0.62), so the study's rule uses the **rate-normalised**
+//!   D̂(A, B) = D(A/‖A‖, B/‖B‖) = 1 − cos(A, B), which compares patterns only.
+//! * Both leave out the neurons of the two locations' input patches (driven by the generators,
+//!   so they differ between locations whatever the network does), and both are undefined (NaN)
+//!   when a location is **silent** (`crate::analysis::activity`): silence is a state, not the
+//!   "maximally distinct" D = 1 it would otherwise score.
+//! * **Floor**: D̂(A_even, A_odd) of one location — the trial-to-trial difference — averaged
+//!   over the active locations.
+//! * **Between networks**: D̂ of the same location in two different networks (consecutive seeds,
 //!   cyclically), averaged over locations: what "as distinct as another network" means.
 //! * **Torus distance** of two patches: the Euclidean distance of their corners on the E torus
 //!   (the patches have the same size, so corners and centres give the same distance).
-//! * **Per seed**, Spearman's ρ between distance and D over all pairs of locations.
+//! * **Per seed**, Spearman's ρ between distance and D̂ over the pairs of active locations (and
+//!   the same for D, as reported).
 
 use crate::stats::spearman::spearman_rho;
 
@@ -89,6 +96,63 @@ pub fn dissimilarity(a: &[f64], b: &[f64]) -> f64 {
     }
 }
 
+/// The neurons × bins activities `a` and `b` restricted to the neurons `keep` marks.
+fn kept<'a>(
+    a: &'a [f64],
+    b: &'a [f64],
+    bins: usize,
+    keep: &'a [bool],
+) -> impl Iterator<Item = (f64, f64)> + 'a {
+    assert_eq!(a.len(), b.len(), "activities of different shapes");
+    assert_eq!(a.len(), keep.len() * bins, "a mask of another network");
+    a.chunks(bins)
+        .zip(b.chunks(bins))
+        .zip(keep)
+        .filter(|(_, &k)| k)
+        .flat_map(|((x, y), _)| x.iter().copied().zip(y.iter().copied()))
+}
+
+/// D over the neurons `keep` marks (see [`dissimilarity`]).
+pub fn dissimilarity_kept(a: &[f64], b: &[f64], bins: usize, keep: &[bool]) -> f64 {
+    let (mut diff, mut scale) = (0.0, 0.0);
+    for (x, y) in kept(a, b, bins, keep) {
+        diff += (x - y) * (x - y);
+        scale += x * x + y * y;
+    }
+    if scale == 0.0 {
+        f64::NAN
+    } else {
+        diff / scale
+    }
+}
+
+/// The rate-normalised D̂ = 1 − cos(A, B) over the neurons `keep` marks: D of the patterns scaled
+/// to unit norm, blind to a common change of rate; NaN when either is zero.
+pub fn normalised_dissimilarity(a: &[f64], b: &[f64], bins: usize, keep: &[bool]) -> f64 {
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for (x, y) in kept(a, b, bins, keep) {
+        ab += x * y;
+        aa += x * x;
+        bb += y * y;
+    }
+    if aa == 0.0 || bb == 0.0 {
+        f64::NAN
+    } else {
+        (1.0 - ab / (aa.sqrt() * bb.sqrt())).max(0.0)
+    }
+}
+
+/// The mask of `neurons` neurons without those of the `patches`.
+pub fn without_patches(neurons: usize, patches: &[&[u32]]) -> Vec<bool> {
+    let mut keep = vec![true; neurons];
+    for n in patches.iter().flat_map(|p| p.iter()) {
+        if let Some(k) = keep.get_mut(*n as usize) {
+            *k = false;
+        }
+    }
+    keep
+}
+
 /// Euclidean distance of two grid positions on a `side` × `side` torus.
 pub fn torus_distance(a: (u32, u32), b: (u32, u32), side: u32) -> f64 {
     let wrap = |x: u32, y: u32| {
@@ -104,52 +168,81 @@ pub struct Pair {
     pub a: usize,
     pub b: usize,
     pub distance: f64,
+    /// D and the rate-normalised D̂ outside both input patches; NaN if either location is silent.
     pub dissimilarity: f64,
+    pub normalised: f64,
 }
 
 /// What one network of one seed says.
 #[derive(Clone, Debug)]
 pub struct SeedLocations {
     pub pairs: Vec<Pair>,
-    /// Per location, D(even trials, odd trials).
+    /// Per location, D̂(even trials, odd trials) outside its patch (NaN if silent).
     pub within: Vec<f64>,
-    /// Spearman ρ of distance and dissimilarity over the pairs with a defined D.
+    /// Spearman ρ of distance and D̂ over the pairs with a defined D̂ (the rule's), and of
+    /// distance and D.
     pub rho: f64,
+    pub rho_unnormalised: f64,
 }
 
-/// Every pair of `activities` (one per location, at `positions` on the `side` torus).
+/// Every pair of `activities` (one per location, at `positions` on the `side` torus, with the
+/// input `patches` each drives and whether it is `silent`).
 pub fn analyse_seed(
     activities: &[LocationActivity],
     positions: &[(u32, u32)],
     side: u32,
+    patches: &[Vec<u32>],
+    silent: &[bool],
 ) -> SeedLocations {
-    assert_eq!(activities.len(), positions.len());
+    let n = activities.len();
+    assert!(positions.len() == n && patches.len() == n && silent.len() == n);
     let mut pairs = Vec::new();
-    for a in 0..activities.len() {
-        for b in a + 1..activities.len() {
+    for a in 0..n {
+        for b in a + 1..n {
+            let (x, y) = (&activities[a], &activities[b]);
+            let keep = without_patches(x.neurons, &[&patches[a], &patches[b]]);
+            let either_silent = silent[a] || silent[b];
+            let measure = |f: fn(&[f64], &[f64], usize, &[bool]) -> f64| {
+                if either_silent {
+                    f64::NAN
+                } else {
+                    f(&x.all, &y.all, x.bins, &keep)
+                }
+            };
             pairs.push(Pair {
                 a,
                 b,
                 distance: torus_distance(positions[a], positions[b], side),
-                dissimilarity: dissimilarity(&activities[a].all, &activities[b].all),
+                dissimilarity: measure(dissimilarity_kept),
+                normalised: measure(normalised_dissimilarity),
             });
         }
     }
-    let defined: Vec<&Pair> = pairs
+    let rho_of = |d: fn(&Pair) -> f64| {
+        let defined: Vec<&Pair> = pairs.iter().filter(|p| d(p).is_finite()).collect();
+        spearman_rho(
+            &defined.iter().map(|p| p.distance).collect::<Vec<_>>(),
+            &defined.iter().map(|p| d(p)).collect::<Vec<_>>(),
+        )
+    };
+    let within = activities
         .iter()
-        .filter(|p| p.dissimilarity.is_finite())
+        .zip(patches)
+        .zip(silent)
+        .map(|((x, patch), &s)| {
+            if s {
+                f64::NAN
+            } else {
+                let keep = without_patches(x.neurons, &[patch]);
+                normalised_dissimilarity(&x.even, &x.odd, x.bins, &keep)
+            }
+        })
         .collect();
-    let rho = spearman_rho(
-        &defined.iter().map(|p| p.distance).collect::<Vec<_>>(),
-        &defined.iter().map(|p| p.dissimilarity).collect::<Vec<_>>(),
-    );
     SeedLocations {
+        rho: rho_of(|p| p.normalised),
+        rho_unnormalised: rho_of(|p| p.dissimilarity),
         pairs,
-        within: activities
-            .iter()
-            .map(|a| dissimilarity(&a.even, &a.odd))
-            .collect(),
-        rho,
+        within,
     }
 }
 
@@ -202,10 +295,39 @@ mod tests {
         };
         let acts: Vec<_> = (0..4).map(act).collect();
         let pos: Vec<(u32, u32)> = (0..4).map(|i| (0, 2 * i as u32)).collect();
-        let r = analyse_seed(&acts, &pos, 60);
+        let patches = vec![vec![]; 4];
+        let r = analyse_seed(&acts, &pos, 60, &patches, &[false; 4]);
         assert_eq!(r.pairs.len(), 6);
         assert_eq!(r.within, vec![0.0; 4]);
         // Distances 2, 4, 6 and D growing with the block offset: perfect rank agreement.
         assert!((r.rho - 1.0).abs() < 1e-12, "{}", r.rho);
+        assert!((r.rho_unnormalised - 1.0).abs() < 1e-12);
+        // A silent location enters no pair: three of the six pairs are left.
+        let r = analyse_seed(&acts, &pos, 60, &patches, &[false, false, false, true]);
+        assert_eq!(
+            r.pairs.iter().filter(|p| p.normalised.is_finite()).count(),
+            3
+        );
+        assert!(r.within[3].is_nan());
+    }
+
+    #[test]
+    fn the_normalised_dissimilarity_sees_patterns_not_rates() {
+        let a = [1.0, 2.0, 0.0, 4.0];
+        let fifth: Vec<f64> = a.iter().map(|x| x / 5.0).collect();
+        let keep = [true, true];
+        // The same pattern at a fifth of the rate: D = 16/26 ≈ 0.62, D̂ = 0.
+        let d = dissimilarity_kept(&a, &fifth, 2, &keep);
+        assert!((d - (0.64 / 1.04)).abs() < 1e-12, "{d}");
+        assert!(normalised_dissimilarity(&a, &fifth, 2, &keep).abs() < 1e-12);
+        // Disjoint patterns: 1 either way; a silent one: undefined.
+        let b = [0.0, 0.0, 3.0, 0.0];
+        assert_eq!(normalised_dissimilarity(&a, &b, 2, &keep), 1.0);
+        assert!(normalised_dissimilarity(&a, &[0.0; 4], 2, &keep).is_nan());
+        // Leaving out neuron 1 (bins 2, 3) leaves a = (1, 2), b = (0, 0): b is silent there.
+        let keep1 = without_patches(2, &[&[1]]);
+        assert_eq!(keep1, vec![true, false]);
+        assert!(normalised_dissimilarity(&a, &b, 2, &keep1).is_nan());
+        assert!((dissimilarity_kept(&a, &b, 2, &keep1) - 1.0).abs() < 1e-12);
     }
 }

@@ -139,6 +139,7 @@ pub fn main_with(cli: Cli) -> Result<()> {
             let all = p.all_ids();
             p.progress.line(&closing_line(&p.run(&all)?));
             outputs::write_numbers_file(&p, &loaded)?;
+            outputs::write_findings_md(&p, &loaded)?;
         }
         Command::Run { stages } => {
             let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);

@@ -12,7 +12,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use crate::analysis::sweep::{parse_sweeps_markdown, sweeps_markdown};
+use crate::analysis::findings::{findings_markdown, parse_findings_markdown, readme_summary};
+use crate::analysis::sweep::{parse_sweeps_markdown, rules, sweeps_markdown, FAMILIES};
 use crate::config::sweeps::show;
 use crate::config::{Loaded, Sweep};
 use crate::numbers::{Numbers, FILE as NUMBERS};
@@ -21,22 +22,30 @@ use crate::pipeline::runner::Pipeline;
 use crate::pipeline::StageId;
 use crate::review::numbers_file::{parse, to_csv, NumberLine};
 use crate::stages::kind;
+use crate::stages::sweep::{findings_from_json, FINDINGS};
 use crate::table::{read_parquet, Table};
+use crate::text::wrap;
 
-/// The fields of a sweep's per-point summary that go into the numbers file (p-values only where
-/// they are defined: a default point has none against itself, the random network none against
-/// itself).
-const SWEEP_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
-const SWEEP_P_FIELDS: [&str; 9] = [
-    "mwu_p_vs_default_paper",
-    "mwu_p_vs_default_modern",
-    "welch_p_vs_default",
-    "mwu_p_vs_random_paper",
-    "mwu_p_vs_random_modern",
-    "welch_p_vs_random",
-    "mwu_p_vs_reservoir_paper",
-    "mwu_p_vs_reservoir_modern",
-    "welch_p_vs_reservoir",
+/// The fields of a sweep's per-point summary that go into the numbers file (the comparisons'
+/// only where they are defined: a default point has none against itself, the random network
+/// none against itself).
+const SWEEP_FIELDS: [&str; 7] = [
+    "n",
+    "mean",
+    "sd",
+    "ci95_low",
+    "ci95_high",
+    "silent_seeds",
+    "interpolating_seeds",
+];
+/// The numeric fields of each comparison family (`F_p`, `F_q`, …).
+const COMPARISON_FIELDS: [&str; 6] = [
+    "p",
+    "q",
+    "min_p",
+    "effect",
+    "effect_ci95_low",
+    "effect_ci95_high",
 ];
 const ENSEMBLE_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
 
@@ -172,10 +181,14 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
     let (network, metric, convention) =
         (t.strs("network")?, t.strs("metric")?, t.strs("convention")?);
     let mut out = Vec::new();
+    let comparison_fields: Vec<String> = FAMILIES
+        .iter()
+        .flat_map(|f| COMPARISON_FIELDS.iter().map(move |c| format!("{f}_{c}")))
+        .collect();
     for (field, always) in SWEEP_FIELDS
         .iter()
         .map(|f| (*f, true))
-        .chain(SWEEP_P_FIELDS.iter().map(|f| (*f, false)))
+        .chain(comparison_fields.iter().map(|f| (f.as_str(), false)))
     {
         for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
             if !always && v.is_nan() {
@@ -197,8 +210,20 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
     if dir.join("locations_summary.parquet").exists() {
         let t = read(dir, "locations_summary.parquet")?;
         let (network, statistic) = (t.strs("network")?, t.strs("statistic")?);
-        for field in SWEEP_FIELDS {
+        let fields: Vec<(String, bool)> = ["n", "mean", "sd", "ci95_low", "ci95_high"]
+            .iter()
+            .map(|f| (f.to_string(), true))
+            .chain(["vs_zero", "vs_random"].iter().flat_map(|f| {
+                COMPARISON_FIELDS
+                    .iter()
+                    .map(move |c| (format!("{f}_{c}"), false))
+            }))
+            .collect();
+        for (field, always) in &fields {
             for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
+                if !always && v.is_nan() {
+                    continue;
+                }
                 out.push(NumberLine {
                     instance: id.to_string(),
                     point: String::new(),
@@ -217,7 +242,24 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
         let t = read(dir, "locations_readout_summary.parquet")?;
         let (network, set, readout) = (t.strs("network")?, t.strs("set")?, t.strs("readout")?);
         let k = t.u32s("locations_k")?;
-        for (field, always) in LOCATIONS_READOUT_FIELDS {
+        let fields: Vec<(String, bool)> = [
+            "n",
+            "mean",
+            "sd",
+            "ci95_low",
+            "ci95_high",
+            "silent_seeds",
+            "alone_mean",
+        ]
+        .iter()
+        .map(|f| (f.to_string(), true))
+        .chain(["vs_alone", "far_vs_adjacent"].iter().flat_map(|f| {
+            COMPARISON_FIELDS
+                .iter()
+                .map(move |c| (format!("{f}_{c}"), false))
+        }))
+        .collect();
+        for (field, always) in &fields {
             for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
                 if !always && v.is_nan() {
                     continue;
@@ -240,19 +282,6 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
     }
     Ok(out)
 }
-
-/// The fields of a read-out over locations in NUMBERS.csv, and whether a NaN is written (the
-/// p-values are NaN where no test applies, and left out there).
-const LOCATIONS_READOUT_FIELDS: [(&str, bool); 8] = [
-    ("n", true),
-    ("mean", true),
-    ("sd", true),
-    ("ci95_low", true),
-    ("ci95_high", true),
-    ("alone_mean", true),
-    ("mwu_p_vs_alone", false),
-    ("mwu_p_far_vs_adjacent", false),
-];
 
 /// The point index of a sweep line (`p12: …` → 12), so that points sort in their order.
 fn point_index(point: &str) -> usize {
@@ -279,11 +308,12 @@ pub fn write_numbers_file(p: &Pipeline, loaded: &Loaded) -> Result<()> {
         },
         Err(_) => Vec::new(),
     };
-    let mut kept: Vec<String> = Vec::new();
+    let mut paper_kept = false;
+    let mut sweeps_kept: Vec<String> = Vec::new();
     let mut lines = match paper_lines(p)? {
         Some(l) => l,
         None => {
-            kept.push("the paper run's (not current: `aniso all` recomputes them)".into());
+            paper_kept = true;
             existing.iter().filter(|l| !l.is_sweep()).cloned().collect()
         }
     };
@@ -299,10 +329,7 @@ pub fn write_numbers_file(p: &Pipeline, loaded: &Loaded) -> Result<()> {
                     .cloned()
                     .collect();
                 if !old.is_empty() {
-                    kept.push(format!(
-                        "{name}'s (not current: `aniso sweep {}`)",
-                        plan.name
-                    ));
+                    sweeps_kept.push(plan.name.clone());
                 }
                 lines.extend(old);
             }
@@ -331,9 +358,21 @@ pub fn write_numbers_file(p: &Pipeline, loaded: &Loaded) -> Result<()> {
         path.display(),
         lines.len()
     ));
+    // What was kept, in lines of at most 100 columns, every name whole.
+    let mut kept = Vec::new();
+    if paper_kept {
+        kept.push("the paper run's (not current: `aniso all` recomputes them)".to_string());
+    }
+    if !sweeps_kept.is_empty() {
+        kept.push(format!(
+            "the sweeps' not current here (`aniso sweep NAME` recomputes one): {}",
+            sweeps_kept.join(", ")
+        ));
+    }
     for k in kept {
-        p.progress
-            .line(&format!("  kept the committed lines of {k}"));
+        for line in wrap(&format!("  kept the committed lines of {k}"), 100, "    ") {
+            p.progress.line(&line);
+        }
     }
     Ok(())
 }
@@ -357,8 +396,63 @@ pub fn write_sweeps_md(p: &Pipeline, loaded: &Loaded) -> Result<()> {
         };
         sections.push((s.name.clone(), section));
     }
-    write_atomic(&path, sweeps_markdown(&sections).as_bytes())
+    let rules = rules(loaded.config.stats.silent_below_spikes_per_neuron_trial);
+    write_atomic(&path, sweeps_markdown(&rules, &sections).as_bytes())
         .with_context(|| format!("cannot write {}", path.display()))?;
     p.progress.line(&format!("wrote {}", path.display()));
     Ok(())
+}
+
+/// FINDINGS.md: the blocks of every defined sweep whose artifact is current, the existing blocks
+/// of one that is not; then README.md's summary block (between its `findings:start` and
+/// `findings:end` markers), if the README beside the config has them.
+pub fn write_findings_md(p: &Pipeline, loaded: &Loaded) -> Result<()> {
+    let path = loaded.resolve(&loaded.config.paths.findings_path);
+    let existing = std::fs::read_to_string(&path)
+        .map(|t| parse_findings_markdown(&t))
+        .unwrap_or_default();
+    let mut parts = Vec::new();
+    for s in &p.graph.sweeps {
+        let part = match &p.current(&[s.stage])?[0] {
+            Some((dir, key)) => {
+                let bytes = std::fs::read(dir.join(FINDINGS))
+                    .with_context(|| format!("{}: {FINDINGS}", s.stage))?;
+                let blocks = findings_from_json(&bytes)
+                    .with_context(|| format!("{}: {FINDINGS}", s.stage))?;
+                Some((key.clone(), blocks))
+            }
+            None => existing.get(&s.name).cloned(),
+        };
+        parts.push((s.name.clone(), part));
+    }
+    let text = findings_markdown(&parts);
+    write_atomic(&path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    p.progress.line(&format!("wrote {}", path.display()));
+    let readme = loaded.resolve(&loaded.config.paths.readme_path);
+    if let Ok(old) = std::fs::read_to_string(&readme) {
+        if let Some(new) = with_findings_summary(&old, &readme_summary(&text)) {
+            if new != old {
+                write_atomic(&readme, new.as_bytes())
+                    .with_context(|| format!("cannot write {}", readme.display()))?;
+                p.progress.line(&format!(
+                    "wrote the findings summary of {}",
+                    readme.display()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The README's findings block markers.
+pub const SUMMARY_START: &str = "<!-- findings:start -->";
+pub const SUMMARY_END: &str = "<!-- findings:end -->";
+
+/// `readme` with the text between its findings markers replaced by `summary`; `None` when it has
+/// no such markers.
+pub fn with_findings_summary(readme: &str, summary: &str) -> Option<String> {
+    let start = readme.find(SUMMARY_START)? + SUMMARY_START.len();
+    let end = start + readme[start..].find(SUMMARY_END)?;
+    Some(format!("{}\n{summary}{}", &readme[..start], &readme[end..]))
 }

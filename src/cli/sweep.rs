@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 
-use super::outputs::{write_numbers_file, write_sweeps_md};
+use super::outputs::{write_findings_md, write_numbers_file, write_sweeps_md};
 use crate::config::Loaded;
 use crate::pipeline::runner::{closing_line, Outcome, Pipeline};
 use crate::pipeline::shard::Shard;
@@ -87,6 +87,7 @@ pub fn run(loaded: &Loaded, args: &SweepArgs, jobs: Option<usize>, quiet: bool) 
     let reports = p.run(&[stage])?;
     p.progress.line(&closing_line(&reports));
     write_sweeps_md(&p, loaded)?;
+    write_findings_md(&p, loaded)?;
     write_numbers_file(&p, loaded)?;
     Ok(())
 }

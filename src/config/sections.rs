@@ -61,6 +61,21 @@ pub struct Paths {
     pub sweeps_path: String,
     pub numbers_path: String,
     pub timings_path: String,
+    /// What the studies answer, question by question (written with SWEEPS.md).
+    #[serde(default = "findings_path")]
+    pub findings_path: String,
+    /// The README whose findings summary block (between `<!-- findings:start -->` and
+    /// `<!-- findings:end -->`) is rewritten with FINDINGS.md; left alone without the markers.
+    #[serde(default = "readme_path")]
+    pub readme_path: String,
+}
+
+fn findings_path() -> String {
+    "FINDINGS.md".into()
+}
+
+fn readme_path() -> String {
+    "README.md".into()
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -457,6 +472,15 @@ pub struct StatsSection {
     pub trial_diff_window_steps: u32,
     pub pca_bin_steps: u32,
     pub pca_components: u32,
+    /// The studies' silence rule: a chain or input location whose E neurons outside the input
+    /// patch fire fewer spikes per neuron and trial than this is silent
+    /// (`crate::analysis::activity`).
+    #[serde(default = "silent_below")]
+    pub silent_below_spikes_per_neuron_trial: f64,
+}
+
+fn silent_below() -> f64 {
+    0.1
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

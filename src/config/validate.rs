@@ -524,6 +524,15 @@ impl Config {
             bins.max(1),
             "principal components",
         );
+        c.require(
+            s.silent_below_spikes_per_neuron_trial.is_finite()
+                && s.silent_below_spikes_per_neuron_trial >= 0.0,
+            "stats.silent_below_spikes_per_neuron_trial",
+            format!(
+                "{} is not a spike count: expected a finite number ≥ 0 (spikes per neuron and trial)",
+                s.silent_below_spikes_per_neuron_trial
+            ),
+        );
         let f = &self.figures;
         c.range("figures.width_px", f.width_px, 200, 8000, "pixels");
         c.range("figures.height_px", f.height_px, 200, 8000, "pixels");

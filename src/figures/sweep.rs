@@ -1,12 +1,15 @@
 //! `figures/sweep_NAME.png/.svg`: one panel per metric — the anisotropic network's mean ± 95 % CI
 //! against the axis with its seeds as dots, the random control as a shaded band (mean ± CI).
+//! Silent points are drawn as silent: a cross of their own at the panel's foot, with no line or
+//! band through them (a silent chain has no value of a measure; the silence rule of
+//! `crate::analysis::activity`).
 
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::analysis::sweep::{median_range, metric, sig, MetricRow, SummaryRow, METRICS};
-use crate::config::{Convention, Net, Sweep};
+use crate::analysis::sweep::{median_range, metric, series, sig, MetricKind, SummaryRow, METRICS};
+use crate::config::{Net, Sweep};
 use crate::figures::canvas::figure_title;
 use crate::figures::style::{self, FONT, TICK_PX};
 use crate::figures::{finite_range, plot_err, Figure};
@@ -26,8 +29,8 @@ type Band = (f64, f64, f64);
 
 struct Panel {
     label: String,
-    /// Per network: per point its band and the seeds' values.
-    series: Vec<(Net, Vec<Band>, Vec<Vec<f64>>)>,
+    /// Per network: per point its band, the seeds' values, and whether every seed is silent.
+    series: Vec<(Net, Vec<Band>, Vec<Vec<f64>>, Vec<bool>)>,
 }
 
 fn font(px: u32) -> TextStyle<'static> {
@@ -35,12 +38,7 @@ fn font(px: u32) -> TextStyle<'static> {
 }
 
 impl SweepFigure {
-    pub fn new(
-        sweep: &Sweep,
-        rows: &[MetricRow],
-        summary: &[SummaryRow],
-        convention: Convention,
-    ) -> SweepFigure {
+    pub fn new(sweep: &Sweep, summary: &[SummaryRow]) -> SweepFigure {
         // The x axis is the one axis with more than one value (axes of one value, such as a
         // size rule, are fixed for the whole sweep and go into the title); with several paired
         // ones (zip), the first, the others named in the axis label; with a grid of several,
@@ -113,25 +111,19 @@ impl SweepFigure {
             .filter(|(_, values)| values.len() == 1 && sweep.axes.len() > 1)
             .map(|(k, values)| format!("{k} = {}", crate::config::sweeps::show(&values[0])))
             .collect();
-        let mut names: Vec<&'static str> = rows.iter().map(|r| r.metric).collect();
-        names.dedup();
-        names.sort_by_key(|n| METRICS.iter().position(|m| m.name == *n));
-        names.dedup();
+        let names = METRICS
+            .iter()
+            .filter(|m| m.kind != MetricKind::Flag)
+            .filter(|m| summary.iter().any(|r| r.metric == m.name))
+            .map(|m| m.name);
         let panels = names
-            .into_iter()
             .filter_map(|name| {
                 let m = metric(name)?;
-                let conv_of =
-                    |r: &SummaryRow| r.convention.is_empty() || r.convention == convention.as_str();
                 let tf = |v: f64| if m.log10 { v.log10() } else { v };
                 let series: Vec<_> = Net::ALL
                     .into_iter()
                     .filter_map(|net| {
-                        let mut per_point: Vec<&SummaryRow> = summary
-                            .iter()
-                            .filter(|r| r.metric == name && r.network == net && conv_of(r))
-                            .collect();
-                        per_point.sort_by_key(|r| r.point);
+                        let per_point = series(summary, name, net);
                         if per_point.is_empty() {
                             return None;
                         }
@@ -152,14 +144,23 @@ impl SweepFigure {
                             .iter()
                             .map(|r| r.values.iter().map(|&v| tf(v)).collect())
                             .collect();
-                        Some((net, stats, dots))
+                        // A measure at a point where every seed is silent has nothing to draw.
+                        let silent = per_point
+                            .iter()
+                            .map(|r| {
+                                m.kind == MetricKind::Measure
+                                    && r.silent_seeds > 0
+                                    && r.silent_seeds == r.seeds.len()
+                            })
+                            .collect();
+                        Some((net, stats, dots, silent))
                     })
                     .collect();
                 let conv = if summary
                     .iter()
                     .any(|r| r.metric == name && !r.convention.is_empty())
                 {
-                    format!(" ({} convention)", convention.as_str())
+                    " (mean-centred, as the paper)".to_string()
                 } else {
                     String::new()
                 };
@@ -220,7 +221,7 @@ impl Figure for SweepFigure {
             self.draw_panel(panel, area)?;
         }
         let legend = format!(
-            "x: {}   ·   ● seeds, line: mean ± 95 % CI (p-values: median and range of seeds)   ·   anisotropic (blue), random control (orange band)",
+            "x: {}   ·   ● seeds, line: mean ± 95 % CI (p-values: median and range of seeds)   ·   × every seed silent   ·   anisotropic (blue), random control (orange band)",
             self.x_label
         );
         root.draw_text(
@@ -272,7 +273,7 @@ impl SweepFigure {
         let all: Vec<f64> = p
             .series
             .iter()
-            .flat_map(|(_, s, d)| {
+            .flat_map(|(_, s, d, _)| {
                 s.iter()
                     .flat_map(|t| [t.0, t.1, t.2])
                     .chain(d.iter().flatten().copied())
@@ -312,49 +313,61 @@ impl SweepFigure {
             .draw()
             .map_err(plot_err)?;
         // Random first, as a band underneath.
-        for (net, stats, dots) in p.series.iter().rev() {
+        for (net, stats, dots, silent) in p.series.iter().rev() {
             let c = colour(*net);
-            let pts: Vec<(f64, (f64, f64, f64))> = xs
-                .iter()
-                .copied()
-                .zip(stats.iter().copied())
-                .filter(|(_, s)| s.0.is_finite())
-                .collect();
-            if *net == Net::Random {
-                let mut poly: Vec<(f64, f64)> = pts
-                    .iter()
-                    .filter(|(_, s)| s.1.is_finite())
-                    .map(|(x, s)| (*x, s.1))
-                    .collect();
-                poly.extend(
-                    pts.iter()
-                        .rev()
-                        .filter(|(_, s)| s.2.is_finite())
-                        .map(|(x, s)| (*x, s.2)),
-                );
-                if poly.len() >= 2 {
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.25).filled())))
-                        .map_err(plot_err)?;
-                }
-            } else {
-                for (x, s) in &pts {
-                    if s.1.is_finite() && s.2.is_finite() {
-                        chart
-                            .draw_series(std::iter::once(PathElement::new(
-                                vec![(*x, s.1), (*x, s.2)],
-                                c.stroke_width(2),
-                            )))
-                            .map_err(plot_err)?;
-                    }
+            // Silent points: a cross at the foot of the panel, the band and line stop there.
+            let foot = lo - ypad * 0.5;
+            for (&x, _) in xs.iter().zip(silent).filter(|(_, &s)| s) {
+                chart
+                    .draw_series(std::iter::once(Cross::new((x, foot), 6, c.stroke_width(3))))
+                    .map_err(plot_err)?;
+            }
+            // Runs of consecutive points with a value: no line or band crosses a point without.
+            let mut runs: Vec<Vec<(f64, (f64, f64, f64))>> = vec![vec![]];
+            for (&x, &st) in xs.iter().zip(stats) {
+                if st.0.is_finite() {
+                    runs.last_mut().expect("a run").push((x, st));
+                } else if !runs.last().expect("a run").is_empty() {
+                    runs.push(vec![]);
                 }
             }
-            chart
-                .draw_series(LineSeries::new(
-                    pts.iter().map(|(x, s)| (*x, s.0)),
-                    c.stroke_width(2),
-                ))
-                .map_err(plot_err)?;
+            for pts in runs.iter().filter(|r| !r.is_empty()) {
+                if *net == Net::Random {
+                    let mut poly: Vec<(f64, f64)> = pts
+                        .iter()
+                        .filter(|(_, s)| s.1.is_finite())
+                        .map(|(x, s)| (*x, s.1))
+                        .collect();
+                    poly.extend(
+                        pts.iter()
+                            .rev()
+                            .filter(|(_, s)| s.2.is_finite())
+                            .map(|(x, s)| (*x, s.2)),
+                    );
+                    if poly.len() >= 2 {
+                        chart
+                            .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.25).filled())))
+                            .map_err(plot_err)?;
+                    }
+                } else {
+                    for (x, s) in pts {
+                        if s.1.is_finite() && s.2.is_finite() {
+                            chart
+                                .draw_series(std::iter::once(PathElement::new(
+                                    vec![(*x, s.1), (*x, s.2)],
+                                    c.stroke_width(2),
+                                )))
+                                .map_err(plot_err)?;
+                        }
+                    }
+                }
+                chart
+                    .draw_series(LineSeries::new(
+                        pts.iter().map(|(x, s)| (*x, s.0)),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(plot_err)?;
+            }
             let jitter = if self.log_x {
                 (x1 - x0).max(0.1) * 0.015
             } else {

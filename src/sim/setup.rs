@@ -41,6 +41,12 @@ pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
     }
 }
 
+/// The E neurons of one network's input patch (driven by the generators): what the studies
+/// leave out of every activity, stability and similarity measure.
+pub fn input_neurons(cfg: &Config, net: Net) -> Result<Vec<u32>> {
+    super::protocol::patch_neurons(&protocol_params(cfg, net), cfg.exc_side(net))
+}
+
 pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
     let reservoir_exp = cfg.loihi.get(net).weight_exp;
     let pool_exp = cfg.pooling.weight_exp(net, reservoir_exp);

@@ -22,14 +22,14 @@ use super::report::ReportStage;
 use super::spikes::SpikesStage;
 use super::stability::StabilityStage;
 use super::stability_summary::StabilitySummaryStage;
-use super::sweep::{LocationsReadout, SweepMember, SweepStage};
+use super::sweep::{ChainShape, LocationsReadout, SweepMember, SweepStage};
 use super::timings::TimingsStage;
 use super::trajectories::TrajectoriesStage;
 use crate::config::sweeps::{ensemble_seeds, location_layouts, seed_overrides};
 use crate::config::{ChainStage, Loaded, Net, Study, Sweep};
 use crate::pipeline::graph::{Graph, SweepPlan, SweepUnit};
 use crate::pipeline::{Stage, StageId, StageKind, VariantName};
-use crate::sim::setup::pool_params;
+use crate::sim::setup::{input_neurons, pool_params};
 
 /// Stage kinds that write `numbers.parquet`.
 pub const REPORTING: [StageKind; 8] = [
@@ -194,7 +194,47 @@ impl Builder {
                 });
             }
         }
-        let (spikes, layouts, readout) = match sweep.def.study {
+        // Every chain's spikes, when the chains run that far: the silence rule reads them, and so
+        // does a locations study.
+        let has_spikes = sweep
+            .def
+            .stages
+            .iter()
+            .any(|s| *s != ChainStage::Connectivity);
+        let spikes: Vec<SweepMember> = if has_spikes {
+            units
+                .iter()
+                .flat_map(|u: &SweepUnit| {
+                    sweep.def.networks.iter().map(move |&net| SweepMember {
+                        point: u.point,
+                        seed: u.seed,
+                        id: StageId::for_net(kind::SPIKES, net).in_variant(VariantName::new(
+                            &format!("{} p{} seed {}", sweep.name, u.point, u.seed),
+                        )),
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        // The E neurons and input patch of every (point, network), from the point's config (the
+        // same for every seed).
+        let mut shapes = Vec::new();
+        if has_spikes {
+            for u in units.iter().filter(|u| u.seed == units[0].seed) {
+                let v = VariantName::new(&format!("{} p{} seed {}", sweep.name, u.point, u.seed));
+                let point_config = &self.configs[&v].config;
+                for &net in &sweep.def.networks {
+                    shapes.push(ChainShape {
+                        point: u.point,
+                        net,
+                        neurons: point_config.exc_side(net).pow(2),
+                        input: input_neurons(point_config, net)?,
+                    });
+                }
+            }
+        }
+        let (layouts, readout) = match sweep.def.study {
             Some(Study::Locations) => {
                 let layouts = location_layouts(
                     &sweep.name,
@@ -204,18 +244,6 @@ impl Builder {
                     &cfg.source.locator,
                 )
                 .map_err(|p| anyhow::anyhow!("{}", p.join("\n")))?;
-                let spikes = units
-                    .iter()
-                    .flat_map(|u: &SweepUnit| {
-                        sweep.def.networks.iter().map(move |&net| SweepMember {
-                            point: u.point,
-                            seed: u.seed,
-                            id: StageId::for_net(kind::SPIKES, net).in_variant(VariantName::new(
-                                &format!("{} p{} seed {}", sweep.name, u.point, u.seed),
-                            )),
-                        })
-                    })
-                    .collect();
                 // A read-out over locations needs the targets (one trajectories stage: no axis
                 // of a locations study changes them) and each network's pool size.
                 let readout = match (sweep.def.readout_locations.is_empty(), units.first()) {
@@ -236,14 +264,15 @@ impl Builder {
                     }
                     _ => None,
                 };
-                (spikes, layouts, readout)
+                (layouts, readout)
             }
-            None => (Vec::new(), Vec::new(), None),
+            None => (Vec::new(), None),
         };
         let stage = SweepStage {
             sweep: sweep.clone(),
             members,
             spikes,
+            shapes,
             layouts,
             readout,
         };

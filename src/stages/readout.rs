@@ -154,3 +154,44 @@ fn trajectory_names(t: &crate::table::Table, n: usize) -> Result<Vec<String>> {
     }
     Ok(names)
 }
+
+/// The least-squares fits of a `fits.parquet` (the elastic-net cells have no rank): what the
+/// sweeps' interpolation flags read.
+pub struct LstsqFits {
+    cells: Vec<(String, String, usize, usize)>,
+}
+
+impl LstsqFits {
+    pub fn as_fits(&self) -> Vec<crate::analysis::sweep::LstsqFit<'_>> {
+        self.cells
+            .iter()
+            .map(
+                |(task, readout, rows, rank)| crate::analysis::sweep::LstsqFit {
+                    task,
+                    readout,
+                    rows: *rows,
+                    rank: *rank,
+                },
+            )
+            .collect()
+    }
+}
+
+/// Reads the least-squares cells of a `fits.parquet` (see [`tables::fits_table`]).
+pub fn lstsq_fits(t: &crate::table::Table) -> Result<LstsqFits> {
+    let (task, readout, method) = (t.strs("task")?, t.strs("readout")?, t.strs("method")?);
+    let (rows, rank) = (t.u32s("train_rows")?, t.u32s("rank")?);
+    Ok(LstsqFits {
+        cells: (0..task.len())
+            .filter(|&i| method[i] == "lstsq")
+            .map(|i| {
+                (
+                    task[i].clone(),
+                    readout[i].clone(),
+                    rows[i] as usize,
+                    rank[i] as usize,
+                )
+            })
+            .collect(),
+    })
+}

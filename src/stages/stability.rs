@@ -12,6 +12,7 @@
 //! | `pca_pairs.parquet` | `variant`, `trial_i`, `trial_j`, `norm_mse: f64` |
 //! | `pca_pc1_sd.parquet` | `variant`, `bin: u32`, `pc1_sd: f64` (population SD over trials) |
 //! | `numbers.parquet` | see [`crate::numbers`] |
+//! | `numbers_without_input.parquet` | the same statistics over the E neurons outside the input patch (the studies' measures; the paper's numbers above include the patch) |
 
 use anyhow::{Context, Result};
 use serde_json::json;
@@ -23,7 +24,11 @@ use crate::analysis::stability::{analyse, StabilityParams, StabilityResult};
 use crate::config::{Loaded, Net};
 use crate::numbers;
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
+use crate::sim::setup::input_neurons;
 use crate::table::{Column, Table};
+
+/// The file of the studies' stability measures (the E neurons outside the input patch).
+pub const NUMBERS_WITHOUT_INPUT: &str = "numbers_without_input.parquet";
 
 pub struct StabilityStage {
     pub net: Net,
@@ -46,7 +51,8 @@ impl Stage for StabilityStage {
     fn version(&self) -> u32 {
         // 4: per-trial PCA of rank < components takes null-space components (no p × p eigh).
         // 5: means and variances sum pairwise, as numpy does.
-        5
+        // 6: `numbers_without_input.parquet`, the studies' measures without the input patch.
+        6
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.spikes()]
@@ -62,6 +68,8 @@ impl Stage for StabilityStage {
                 "pca_bin_steps": p.pca_bin_steps,
                 "pca_components": p.pca_components,
             },
+            // The studies' measures leave these neurons out (`numbers_without_input.parquet`).
+            "input_neurons": input_neurons(&cfg.config, self.net)?,
         }))
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
@@ -73,6 +81,12 @@ impl Stage for StabilityStage {
         write_tables(ctx, &r)?;
         let numbers = r.numbers(self.net);
         ctx.write(numbers::FILE, &numbers.table())?;
+        // The studies' measures: the same analysis without the input patch, whose neurons fire
+        // because the generators drive them, not because the network does.
+        let input = input_neurons(ctx.config(), self.net)?;
+        let without = analyse(&cube.without_neurons(&input), &p)
+            .context("the stability measures without the input neurons")?;
+        ctx.write(NUMBERS_WITHOUT_INPUT, &without.numbers(self.net).table())?;
         let get = |s: &str, c: &str| numbers.get(s, Some(self.net), c).unwrap_or(f64::NAN);
         ctx.note(
             "FF",

@@ -3,10 +3,11 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | `sweep.parquet` | one row per (point, seed, network, metric, convention): `point: u32`, one column per axis (named by its dotted key), `seed: u64`, `network`, `metric`, `convention: str`, `value: f64` |
-//! | `sweep_summary.parquet` | one row per (point, network, metric, convention): `n`, `mean`, `sd`, 95 % CI, and Mann–Whitney (both conventions) and Welch p-values against the default point and against the random network |
-//! | `sweep_NAME.png/.svg` | one panel per metric: mean ± 95 % CI against the axis, seeds as dots, the random control as a band |
+//! | `sweep.parquet` | one row per (point, seed, network, metric, convention): `point: u32`, one column per axis (named by its dotted key), `seed: u64`, `network`, `metric`, `convention: str`, `value: f64` (as measured: silent chains keep their values here), `silent: bool` (the chain's state by the silence rule) |
+//! | `sweep_summary.parquet` | one row per (point, network, metric, convention): `n`, `mean`, `sd`, 95 % CI over the seeds that enter, `silent_seeds`, `interpolating_seeds`, and per comparison family F (`vs_default`, `vs_random`, `vs_reservoir`, `trend`): `F_test`, `F_p`, `F_q`, `F_min_p`, `F_effect`, `F_effect_ci95_low`, `F_effect_ci95_high` |
+//! | `sweep_NAME.png/.svg` | one panel per metric: mean ± 95 % CI against the axis, seeds as dots, the random control as a band, silent points marked |
 //! | `section.md` | the sweep's section of SWEEPS.md: a table and one sentence per metric by a stated rule |
+//! | `findings.md` | the sweep's part of FINDINGS.md ([`crate::analysis::findings`]) |
 
 mod locations;
 mod locations_readout;
@@ -16,9 +17,17 @@ use locations::run_locations;
 use locations_readout::run_locations_readout;
 use serde_json::json;
 
+use super::readout::lstsq_fits;
+use super::spikes::spikes_from_table;
+use super::stability::NUMBERS_WITHOUT_INPUT;
 use super::{kind, save_figure};
-use crate::analysis::sweep::{metric_values, section, summarise_points, MetricRow, SummaryRow};
-use crate::config::{Loaded, LocationLayout, Net, Sweep};
+use crate::analysis::activity::activity;
+use crate::analysis::findings::{sweep_findings, Block, Studies};
+use crate::analysis::sweep::{
+    activity_values, interpolation_values, metric_values, section, summarise_points, MetricRow,
+    SummaryRow, FAMILIES, SILENT,
+};
+use crate::config::{ChainStage, Loaded, LocationLayout, Net, Sweep};
 use crate::figures::sweep::SweepFigure;
 use crate::numbers::{Numbers, FILE as NUMBERS};
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
@@ -32,12 +41,32 @@ pub struct SweepMember {
     pub id: StageId,
 }
 
+/// The sweep's part of FINDINGS.md: its blocks, one per question it answers.
+pub const FINDINGS: &str = "findings.json";
+
+/// Reads a sweep's `findings.json`.
+pub fn findings_from_json(bytes: &[u8]) -> Result<Vec<Block>> {
+    serde_json::from_slice(bytes).context("findings.json: not the blocks a sweep stage writes")
+}
+
+/// The E neurons of one network at one point, and which of them are the input patch's.
+#[derive(Clone, Debug)]
+pub struct ChainShape {
+    pub point: usize,
+    pub net: Net,
+    pub neurons: u32,
+    pub input: Vec<u32>,
+}
+
 pub struct SweepStage {
     pub sweep: Sweep,
     pub members: Vec<SweepMember>,
-    /// `study = "locations"`: the spikes stage of every (point, seed, network) and where each
-    /// point puts the input patch ([`locations`]); empty otherwise.
+    /// The spikes stage of every (point, seed, network) when the chains run that far (for the
+    /// silence rule, and the locations study); empty otherwise.
     pub spikes: Vec<SweepMember>,
+    /// The E neurons and input patch of every (point, network) of `spikes`.
+    pub shapes: Vec<ChainShape>,
+    /// `study = "locations"`: where each point puts the input patch ([`locations`]).
     pub layouts: Vec<LocationLayout>,
     /// `readout_locations` of a locations study: what its read-out reads besides the spikes.
     pub readout: Option<LocationsReadout>,
@@ -59,8 +88,10 @@ impl Stage for SweepStage {
     fn version(&self) -> u32 {
         // 2: the common-basis PCA metrics (pca_nmse_common, pca_sigma_common); 3: SWEEPS.md
         // names points by the axes that vary; 4: the figure's x ticks are the points; 5: pool
-        // read-outs against the reservoir read-out (`…_vs_reservoir`, rule 4).
-        5
+        // read-outs against the reservoir read-out (`…_vs_reservoir`, rule 4); 6: two-sided
+        // paired and unpaired tests with q-values, the silence rule, interpolating read-outs,
+        // the stability measures without the input patch, FINDINGS.md's part.
+        6
     }
     fn inputs(&self) -> Vec<StageId> {
         self.members
@@ -82,7 +113,17 @@ impl Stage for SweepStage {
             "generator": s.def.generator,
             "networks": s.def.networks,
             "stages": s.def.stages,
-            "convention": c.stats.convention,
+            // The statistics of every study (analysis::sweep::compare) and the silence rule.
+            "statistics": {
+                "paired": "wilcoxon_two_sided_auto", "unpaired": "mannwhitneyu_two_sided_auto",
+                "effect_ci": "paired_t_or_welch_95", "q": "benjamini_hochberg_per_sweep",
+                "level": crate::analysis::sweep::compare::LEVEL,
+            },
+            "silent_below_spikes_per_neuron_trial": c.stats.silent_below_spikes_per_neuron_trial,
+            "shapes": self.shapes.iter().map(|x| json!({
+                "point": x.point, "network": x.net, "neurons": x.neurons, "input": x.input,
+            })).collect::<Vec<_>>(),
+            "trials": c.protocol.trials,
             "figures": { "width_px": c.figures.width_px, "height_px": c.figures.height_px },
             "figures_dir": c.paths.figures_dir,
         });
@@ -114,7 +155,6 @@ impl Stage for SweepStage {
                     "elastic_net_maxiter": o.elastic_net_maxiter,
                     "elastic_net_cnvrg_tol": o.elastic_net_cnvrg_tol,
                     "elastic_net_zero_tol": o.elastic_net_zero_tol,
-                    "test": "mannwhitneyu_two_sided",
                 });
             }
         }
@@ -123,30 +163,70 @@ impl Stage for SweepStage {
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let mut rows = Vec::new();
         for m in &self.members {
-            let numbers = Numbers::from_table(&ctx.read(&m.id, NUMBERS)?)?;
             let stage = kind::chain_stage(m.id.kind)
                 .with_context(|| format!("internal: sweep member {} is not a chain stage", m.id))?;
+            let net =
+                m.id.net
+                    .context("internal: a sweep member without a network")?;
+            // The studies' stability measures leave the input patch out.
+            let file = if stage == ChainStage::Stability {
+                NUMBERS_WITHOUT_INPUT
+            } else {
+                NUMBERS
+            };
+            let numbers = Numbers::from_table(&ctx.read(&m.id, file)?)?;
             rows.extend(metric_values(&numbers, stage, m.point, m.seed));
+            if stage == ChainStage::Readout {
+                let fits = ctx.read(&m.id, "fits.parquet")?;
+                let fits = lstsq_fits(&fits).with_context(|| format!("{}: fits.parquet", m.id))?;
+                rows.extend(interpolation_values(&fits.as_fits(), m.point, m.seed, net));
+            }
+        }
+        let floor = ctx.config().stats.silent_below_spikes_per_neuron_trial;
+        let trials = ctx.config().protocol.trials as usize;
+        for m in &self.spikes {
+            let net = m.id.net.context("internal: spikes without a network")?;
+            let shape = self
+                .shapes
+                .iter()
+                .find(|x| x.point == m.point && x.net == net)
+                .with_context(|| format!("internal: no shape of {}", m.id))?;
+            let spikes = spikes_from_table(&ctx.read(&m.id, "spikes_exc.parquet")?)?;
+            let a = activity(&spikes, trials, shape.neurons as usize, &shape.input)
+                .with_context(|| format!("{}: spikes_exc.parquet", m.id))?;
+            rows.extend(activity_values(&a, floor, m.point, m.seed, net));
         }
         rows.sort_by_key(|r| r.sort_key());
         ctx.write("sweep.parquet", &self.long_table(&rows))?;
         let summary = summarise_points(&rows, self.sweep.default_point);
         ctx.write("sweep_summary.parquet", &self.summary_table(&summary))?;
-        let convention = ctx.config().stats.convention;
-        let fig = SweepFigure::new(&self.sweep, &rows, &summary, convention);
+        let fig = SweepFigure::new(&self.sweep, &summary);
         let f = &ctx.config().figures;
         let size = (f.width_px * 2, f.height_px * 2);
         save_figure(ctx, &format!("sweep_{}", self.sweep.name), size, &fig)?;
-        let mut section = section(&self.sweep, &ctx.config().seeds, &summary, convention);
+        let mut section = section(&self.sweep, &ctx.config().seeds, &summary);
+        let mut studies = Studies::default();
         if self.sweep.def.study.is_some() {
-            let text = run_locations(ctx, &self.sweep, &self.spikes, &self.layouts)?;
+            let (text, locations) =
+                run_locations(ctx, &self.sweep, &self.spikes, &self.shapes, &self.layouts)?;
             section.push_str(&text);
+            studies.locations = locations;
             if let Some(r) = &self.readout {
-                let text = run_locations_readout(ctx, &self.sweep, &self.spikes, &self.layouts, r)?;
+                let (text, readout) = run_locations_readout(
+                    ctx,
+                    &self.sweep,
+                    &self.spikes,
+                    &self.shapes,
+                    &self.layouts,
+                    r,
+                )?;
                 section.push_str(&text);
+                studies.readout = readout;
             }
         }
         ctx.write_bytes("section.md", section.as_bytes())?;
+        let blocks = sweep_findings(&self.sweep, &summary, &studies);
+        ctx.write_bytes(FINDINGS, &serde_json::to_vec_pretty(&blocks)?)?;
         ctx.note("chains", self.chains());
         ctx.note("rows", rows.len());
         Ok(())
@@ -235,8 +315,21 @@ impl SweepStage {
                 convention: &r.convention,
             })
             .collect();
+        let silent: std::collections::BTreeSet<(usize, u64, Net)> = rows
+            .iter()
+            .filter(|r| r.metric == SILENT && r.value == 1.0)
+            .map(|r| (r.point, r.seed, r.network))
+            .collect();
         self.key_columns(&keys)
             .with("value", Column::F64(rows.iter().map(|r| r.value).collect()))
+            .with(
+                "silent",
+                Column::Bool(
+                    rows.iter()
+                        .map(|r| silent.contains(&(r.point, r.seed, r.network)))
+                        .collect(),
+                ),
+            )
     }
 
     fn summary_table(&self, rows: &[SummaryRow]) -> Table {
@@ -251,27 +344,43 @@ impl SweepStage {
             })
             .collect();
         let f = |g: &dyn Fn(&SummaryRow) -> f64| Column::F64(rows.iter().map(g).collect());
-        self.key_columns(&keys)
-            .with(
-                "n",
-                Column::U32(rows.iter().map(|r| r.stats.n as u32).collect()),
-            )
+        let u = |g: &dyn Fn(&SummaryRow) -> usize| {
+            Column::U32(rows.iter().map(|r| g(r) as u32).collect())
+        };
+        let mut t = self
+            .key_columns(&keys)
+            .with("n", u(&|r| r.stats.n))
             .with("mean", f(&|r| r.stats.mean))
             .with("sd", f(&|r| r.stats.sd))
             .with("ci95_low", f(&|r| r.stats.ci95.0))
             .with("ci95_high", f(&|r| r.stats.ci95.1))
-            .with("mwu_p_vs_default_paper", f(&|r| r.vs_default.mwu_paper))
-            .with("mwu_p_vs_default_modern", f(&|r| r.vs_default.mwu_modern))
-            .with("welch_p_vs_default", f(&|r| r.vs_default.welch))
-            .with("mwu_p_vs_random_paper", f(&|r| r.vs_random.mwu_paper))
-            .with("mwu_p_vs_random_modern", f(&|r| r.vs_random.mwu_modern))
-            .with("welch_p_vs_random", f(&|r| r.vs_random.welch))
-            .with("mwu_p_vs_reservoir_paper", f(&|r| r.vs_reservoir.mwu_paper))
-            .with(
-                "mwu_p_vs_reservoir_modern",
-                f(&|r| r.vs_reservoir.mwu_modern),
-            )
-            .with("welch_p_vs_reservoir", f(&|r| r.vs_reservoir.welch))
+            .with("silent_seeds", u(&|r| r.silent_seeds))
+            .with("interpolating_seeds", u(&|r| r.interpolating_seeds));
+        for family in FAMILIES {
+            let c = |g: &dyn Fn(&crate::analysis::sweep::compare::Comparison) -> f64| {
+                Column::F64(
+                    rows.iter()
+                        .map(|r| r.family(family).map_or(f64::NAN, g))
+                        .collect(),
+                )
+            };
+            t = t
+                .with(
+                    &format!("{family}_test"),
+                    Column::Str(
+                        rows.iter()
+                            .map(|r| r.family(family).map_or("", |c| c.test.as_str()).to_string())
+                            .collect(),
+                    ),
+                )
+                .with(&format!("{family}_p"), c(&|c| c.p))
+                .with(&format!("{family}_q"), c(&|c| c.q))
+                .with(&format!("{family}_min_p"), c(&|c| c.min_p))
+                .with(&format!("{family}_effect"), c(&|c| c.effect))
+                .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
+                .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1));
+        }
+        t
     }
 }
 

@@ -2,7 +2,10 @@
 //! compares outputs with the expected values by the README's rule. `aniso stats-cases` is a thin
 //! wrapper over [`run_cases`].
 
-use super::{fano, ks, levene, mannwhitney, metrics, pca, regression, savgol, ttest, Alternative};
+use super::{
+    fano, fdr, floor, ks, levene, mannwhitney, metrics, pca, regression, savgol, ttest, wilcoxon,
+    Alternative,
+};
 use anyhow::{anyhow, bail, Context};
 use faer::Mat;
 use serde::Serialize;
@@ -48,6 +51,13 @@ pub const KNOWN_KINDS: &[&str] = &[
     "fano_trials",
     "error_metrics",
     "nrmse_summary",
+    "wilcoxon",
+    "ttest_rel",
+    "welch_ci",
+    "paired_ci",
+    "fdr_bh",
+    "min_p_wilcoxon",
+    "min_p_mannwhitney",
 ];
 
 /// Computes every case of a cases document. Unknown kinds are listed in `skipped`; a malformed
@@ -139,6 +149,53 @@ impl<'a> Case<'a> {
 
     fn vector(&self, key: &str) -> anyhow::Result<Vec<f64>> {
         self.numbers(&format!("inputs.{key}"), self.input(key)?)
+    }
+
+    /// An array of numbers in which `null` stands for NaN (JSON has no NaN): missing p-values.
+    fn vector_with_nan(&self, key: &str) -> anyhow::Result<Vec<f64>> {
+        let field = format!("inputs.{key}");
+        let arr = self.input(key)?.as_array().ok_or_else(|| {
+            anyhow!(
+                "case {}: {field} must be an array of numbers or null",
+                self.id
+            )
+        })?;
+        arr.iter()
+            .enumerate()
+            .map(|(i, e)| match e {
+                Value::Null => Ok(f64::NAN),
+                _ => e.as_f64().ok_or_else(|| {
+                    anyhow!(
+                        "case {}: {field}[{i}] must be a number or null, got {e}",
+                        self.id
+                    )
+                }),
+            })
+            .collect()
+    }
+
+    /// Two inputs that must be pairs (the same length).
+    fn pairs(&self, a: &str, b: &str) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
+        let (x, y) = (self.vector(a)?, self.vector(b)?);
+        if x.len() != y.len() {
+            bail!(
+                "case {}: inputs.{b} has {} values, inputs.{a} {}: paired samples need equal lengths",
+                self.id,
+                y.len(),
+                x.len()
+            );
+        }
+        Ok((x, y))
+    }
+
+    fn usize_input(&self, key: &str) -> anyhow::Result<usize> {
+        let v = self.input(key)?;
+        v.as_u64().map(|u| u as usize).ok_or_else(|| {
+            anyhow!(
+                "case {}: inputs.{key} must be a non-negative integer, got {v}",
+                self.id
+            )
+        })
     }
 
     /// A list of arrays (ragged allowed).
@@ -433,6 +490,74 @@ fn compute(c: &Case<'_>, kind: &str) -> anyhow::Result<Map<String, Value>> {
                 ("sd", num(r.sd)),
             ])
         }
+        "wilcoxon" => {
+            c.require("zero_method", json!("wilcox"))?;
+            c.require("correction", json!(false))?;
+            c.require("method", json!("auto"))?;
+            let r = wilcoxon::wilcoxon(&c.vector("x")?, &c.vector("y")?, c.alternative()?)?;
+            outputs(vec![
+                ("statistic", num(r.statistic)),
+                ("pvalue", num(r.pvalue)),
+                ("method", json!(r.method)),
+            ])
+        }
+        "ttest_rel" => {
+            let (x, y) = c.pairs("x", "y")?;
+            let r = ttest::ttest_rel(&x, &y, c.alternative()?);
+            outputs(vec![
+                ("statistic", num(r.statistic)),
+                ("pvalue", num(r.pvalue)),
+                ("df", num(r.df)),
+            ])
+        }
+        "welch_ci" | "paired_ci" => {
+            let confidence = c.f64_param("confidence", Some(0.95))?;
+            if !(0.0..=1.0).contains(&confidence) {
+                bail!(
+                    "case {}: params.confidence = {confidence} must lie in [0, 1]",
+                    c.id
+                );
+            }
+            let r = if kind == "welch_ci" {
+                ttest::welch_difference(&c.vector("x")?, &c.vector("y")?, confidence)
+            } else {
+                let (x, y) = c.pairs("x", "y")?;
+                ttest::paired_difference(&x, &y, confidence)
+            };
+            outputs(vec![
+                ("estimate", num(r.estimate)),
+                ("low", num(r.low)),
+                ("high", num(r.high)),
+                ("df", num(r.df)),
+            ])
+        }
+        "fdr_bh" => {
+            c.require("method", json!("bh"))?;
+            let p = c.vector_with_nan("p")?;
+            if let Some(i) = p
+                .iter()
+                .position(|v| !v.is_nan() && !(0.0..=1.0).contains(v))
+            {
+                bail!(
+                    "case {}: inputs.p[{i}] = {} is not a p-value (must lie in [0, 1] or be null)",
+                    c.id,
+                    p[i]
+                );
+            }
+            // NaN (null) entries come back as null.
+            outputs(vec![("p_adjusted", json!(fdr::benjamini_hochberg(&p)))])
+        }
+        "min_p_wilcoxon" => outputs(vec![(
+            "pvalue",
+            num(floor::min_p_wilcoxon(c.usize_input("n_pairs")?)),
+        )]),
+        "min_p_mannwhitney" => outputs(vec![(
+            "pvalue",
+            num(floor::min_p_mannwhitney(
+                c.usize_input("n1")?,
+                c.usize_input("n2")?,
+            )),
+        )]),
         other => bail!("kind {other:?} is listed as known but has no implementation"),
     })
 }

@@ -8,6 +8,8 @@
 pub mod cases;
 pub mod distributions;
 pub mod fano;
+pub mod fdr;
+pub mod floor;
 pub mod ks;
 pub mod kstwo;
 pub mod levene;
@@ -18,8 +20,10 @@ pub mod pca;
 pub mod regression;
 pub mod savgol;
 pub mod spearman;
+pub(crate) mod student_t;
 pub mod summary;
 pub mod ttest;
+pub mod wilcoxon;
 
 use serde::Serialize;
 

@@ -4,6 +4,10 @@ tests/vectors/stats/cases.json, for `aniso stats-cases` to recompute (tests/cros
 
     $(tools/venv.sh stats) tools/crosscheck/stats_cases.py --seed 1 --per-family 200 --out cases.json
 
+The paired-test, interval and FDR families (`wilcoxon_*`, `ttest_rel`, `welch_ci`, `paired_ci`,
+`fdr_bh`) take their reference values from stats_reference_paired.py, the others from
+stats_reference.py.
+
 Every family draws its sizes, locations, scales, tie structure and parameters from one numpy
 `default_rng(seed)` stream of its own, so a family's cases do not depend on the others. A draw whose
 reference output is not finite (e.g. every value of a Levene group equal) is replaced by the next
@@ -20,6 +24,7 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import stats_reference  # noqa: E402
+import stats_reference_paired  # noqa: E402
 
 ALTERNATIVES = ["two-sided", "less", "greater"]
 # Tolerances of the open vectors (tests/vectors/stats/README.md).
@@ -108,6 +113,71 @@ def elastic_net(rng):
     return "elastic_net", params, {"X": X, "y": y}, TOL_FIT
 
 
+def paired_sizes(rng, lo):
+    """n for the signed-rank families: 30 % up to 13 (exact or permutation), 45 % 14..50 (exact
+    or asymptotic), 25 % 51..120 (always asymptotic)."""
+    ranges = [(lo, 13), (14, 50), (51, 120)]
+    a, b = ranges[int(rng.choice(3, p=[0.3, 0.45, 0.25]))]
+    return int(rng.integers(a, b + 1))
+
+
+def wilcoxon_no_ties(rng):
+    n = paired_sizes(rng, 1)
+    x = rng.normal(rng.normal(0, 2), rng.uniform(0.2, 5), size=n)
+    y = x - rng.normal(rng.normal(0, 0.7), rng.uniform(0.2, 3), size=n)
+    params = {"alternative": str(rng.choice(ALTERNATIVES)), "zero_method": "wilcox", "correction": False, "method": "auto"}
+    return "wilcoxon", params, {"x": x, "y": y}, TOL_TEST
+
+
+def wilcoxon_ties_zeros(rng):
+    # From 2 pairs: scipy's permutation test refuses a single pair with a zero difference.
+    n = paired_sizes(rng, 2)
+    k = int(rng.integers(2, 9))
+    x = rng.integers(0, k, size=n) * rng.choice([1.0, 0.5])
+    y = rng.integers(0, k, size=n) + float(rng.choice([0, 0, 1]))
+    params = {"alternative": str(rng.choice(ALTERNATIVES)), "zero_method": "wilcox", "correction": False, "method": "auto"}
+    return "wilcoxon", params, {"x": x, "y": y}, TOL_TEST
+
+
+def paired_normal(rng):
+    n = int(rng.integers(2, 81))
+    x = rng.normal(rng.normal(0, 2), rng.uniform(0.2, 5), size=n)
+    y = rng.uniform(-1, 1) * x + rng.normal(rng.normal(0, 1), rng.uniform(0.1, 3), size=n)
+    return x, y
+
+
+def ttest_rel(rng):
+    x, y = paired_normal(rng)
+    return "ttest_rel", {"alternative": str(rng.choice(ALTERNATIVES))}, {"x": x, "y": y}, TOL_TEST
+
+
+def confidence(rng):
+    return float(rng.choice([0.8, 0.9, 0.95, 0.99, round(float(rng.uniform(0.5, 0.999)), 4)]))
+
+
+def welch_ci(rng):
+    x, y = two_samples(rng, 2, 80, ties=False)
+    return "welch_ci", {"confidence": confidence(rng)}, {"x": x, "y": y}, TOL_TEST
+
+
+def paired_ci(rng):
+    x, y = paired_normal(rng)
+    return "paired_ci", {"confidence": confidence(rng)}, {"x": x, "y": y}, TOL_TEST
+
+
+def fdr_bh(rng):
+    m = int(rng.integers(1, 61))
+    p = np.where(rng.random(m) < 0.5, rng.uniform(0, 1, m), 10 ** -rng.uniform(0, 15, m))
+    repeat = rng.random(m) < 0.2  # ties: copies of an earlier value
+    for i in np.flatnonzero(repeat[1:]) + 1:
+        p[i] = p[rng.integers(0, i)]
+    p[rng.random(m) < 0.05] = 0.0
+    p[rng.random(m) < 0.05] = 1.0
+    # A missing test is null (NaN); scipy sees only the others (stats_reference_paired.fdr_bh).
+    values = [None if rng.random() < 0.1 else float(v) for v in p]
+    return "fdr_bh", {"method": "bh"}, {"p": values}, TOL_TEST
+
+
 FAMILIES = {
     "ttest_student": lambda r: ttest(r, True),
     "ttest_welch": lambda r: ttest(r, False),
@@ -121,6 +191,12 @@ FAMILIES = {
     "ks_legacy": ks_legacy,
     "fano": fano,
     "elastic_net": elastic_net,
+    "wilcoxon_no_ties": wilcoxon_no_ties,
+    "wilcoxon_ties_zeros": wilcoxon_ties_zeros,
+    "ttest_rel": ttest_rel,
+    "welch_ci": welch_ci,
+    "paired_ci": paired_ci,
+    "fdr_bh": fdr_bh,
 }
 
 
@@ -162,13 +238,19 @@ def generate(seed, per_family):
             inputs = plain(inputs)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                expected = plain(stats_reference.evaluate(kind, params, inputs))
-            if not finite(expected):
+                reference = stats_reference_paired if kind in stats_reference_paired.KINDS else stats_reference
+                expected = plain(reference.evaluate(kind, params, inputs))
+            # The paired module writes a non-finite output as null; a draw needs finite values.
+            if not finite(expected) or (reference is stats_reference_paired and None in _flat(expected)
+                                        and kind != "fdr_bh"):
                 redraws += 1
                 continue
+            meta = {"family": family}
+            if reference is stats_reference_paired:
+                meta.update(stats_reference_paired.meta(kind, params, inputs))
             cases.append({
                 "id": f"{family}_{k:03d}", "kind": kind, "params": params, "inputs": inputs,
-                "expected": expected, "tol": tol, "meta": {"family": family},
+                "expected": expected, "tol": tol, "meta": meta,
             })
             k += 1
     meta = {

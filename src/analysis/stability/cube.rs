@@ -42,6 +42,31 @@ impl SpikeCube {
         })
     }
 
+    /// The same trials without the neurons in `excluded` (the input patch, which the studies
+    /// leave out: its neurons are driven by the generators, not by the network); the others keep
+    /// their order, renumbered from 0. Ids outside the cube are ignored.
+    pub fn without_neurons(&self, excluded: &[u32]) -> SpikeCube {
+        let mut drop = vec![false; self.neurons];
+        for &n in excluded {
+            if let Some(d) = drop.get_mut(n as usize) {
+                *d = true;
+            }
+        }
+        let kept: Vec<usize> = (0..self.neurons).filter(|&n| !drop[n]).collect();
+        let mut data = Vec::with_capacity(self.trials * kept.len() * self.steps);
+        for t in 0..self.trials {
+            for &n in &kept {
+                data.extend_from_slice(self.train(t, n));
+            }
+        }
+        SpikeCube {
+            trials: self.trials,
+            neurons: kept.len(),
+            steps: self.steps,
+            data,
+        }
+    }
+
     /// The binary train of one neuron in one trial (length `steps`).
     pub fn train(&self, trial: usize, neuron: usize) -> &[u8] {
         let start = (trial * self.neurons + neuron) * self.steps;

@@ -32,6 +32,21 @@ fn random_cube(trials: usize, neurons: usize, steps: usize, rate: f64, seed: u64
 }
 
 #[test]
+fn a_cube_without_the_input_neurons_keeps_the_others_in_order() {
+    // 2 trials, 4 neurons, 3 steps; neurons 1 and 3 are the "patch".
+    let spikes = [(0, 0, 0), (0, 1, 1), (0, 2, 2), (1, 0, 3), (1, 2, 2)];
+    let c = SpikeCube::from_spikes(&spikes, 2, 4, 3).unwrap();
+    let w = c.without_neurons(&[3, 1, 99]);
+    assert_eq!((w.trials, w.neurons, w.steps), (2, 2, 3));
+    assert_eq!(w.train(0, 0), &[1, 0, 0]);
+    assert_eq!(w.train(0, 1), &[0, 0, 1]);
+    assert_eq!(w.train(1, 0), &[0, 0, 0]);
+    assert_eq!(w.train(1, 1), &[0, 0, 1]);
+    assert_eq!(w.total_spikes(), 3);
+    assert_eq!(c.without_neurons(&[]), c);
+}
+
+#[test]
 fn cube_rejects_spikes_outside_and_keeps_trains_binary() {
     assert!(SpikeCube::from_spikes(&[(0, 5, 0)], 1, 1, 5).is_err());
     assert!(SpikeCube::from_spikes(&[(1, 0, 0)], 1, 1, 5).is_err());

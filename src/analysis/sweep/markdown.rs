@@ -1,33 +1,12 @@
 //! The sweep's section of SWEEPS.md: what was swept, a table of every metric per point, and one
-//! sentence per metric produced by the rules in [`RULES`].
+//! sentence per metric produced by the rules of [`super::sentences::rules`].
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::summary::{metric, reservoir_counterpart, SummaryRow, METRICS};
-use crate::config::{Convention, Net, Seeds, Sweep};
-
-/// How every sentence of SWEEPS.md is made (printed at the top of the file).
-pub const RULES: &str = "\
-Every sentence below is made by the same rule from the sweep's `sweep_summary.parquet`:
-
-1. **Trend** — the first and the last point of the sweep (in its order) are compared. The metric \
-*rises* or *falls* when the two 95 % confidence intervals of the mean over seeds do not overlap; \
-otherwise it shows *no clear change*. For p-values, which span decades, the medians are given and \
-the ranges over seeds are compared instead of confidence intervals.
-2. **Against the default point** — the points whose seeds differ from those of the default point \
-(the one at the base config's values) by a two-sided Mann–Whitney test with p < 0.05 in the \
-primary convention (`stats.convention`) are listed.
-3. **Against the random network** — at how many points the anisotropic network differs from the \
-random control of the same seeds (Mann–Whitney p < 0.05, primary convention), and in which \
-direction (difference of the means).
-4. **Pool against reservoir** — for a pool read-out's NRMSE, at how many points it differs from \
-the reservoir read-out's of the same task, network and seeds (Mann–Whitney p < 0.05, primary \
-convention), and in which direction: does pooling help?
-
-Tables show mean ± SD over seeds (n = seeds with a defined value); p-value rows show the median \
-and the range. A metric with two conventions (Levene) is shown in the primary one; \
-`sweep_summary.parquet` holds both, and Welch's t-test besides.";
+use super::sentences::{sentence, SHOWN_CONVENTION};
+use super::summary::{metric, MetricKind, SummaryRow, METRICS, SILENT};
+use crate::config::{Net, Seeds, Sweep};
 
 /// Three significant digits (scientific outside 1e-3 ..= 1e5).
 pub fn sig(v: f64) -> String {
@@ -63,165 +42,45 @@ pub fn median_range(values: &[f64]) -> (f64, f64, f64) {
 }
 
 fn cell(r: &SummaryRow, pvalue_like: bool) -> String {
-    if pvalue_like {
-        let (m, lo, hi) = median_range(&r.values);
-        format!("{} [{}, {}] ({})", sig(m), sig(lo), sig(hi), r.stats.n)
-    } else {
-        format!(
-            "{} ± {} ({})",
-            sig(r.stats.mean),
-            sig(r.stats.sd),
-            r.stats.n
-        )
+    let total = r.seeds.len();
+    if r.metric == SILENT {
+        let silent = r.values.iter().filter(|&&v| v == 1.0).count();
+        return format!("{silent} of {total} silent");
     }
+    let mut out = if r.stats.n == 0 {
+        "n/a".to_string()
+    } else if pvalue_like {
+        let (m, lo, hi) = median_range(&r.values);
+        format!("{} [{}, {}]", sig(m), sig(lo), sig(hi))
+    } else if r.stats.n == 1 {
+        sig(r.stats.mean)
+    } else {
+        format!("{} ± {}", sig(r.stats.mean), sig(r.stats.sd))
+    };
+    let mut notes = vec![r.stats.n.to_string()];
+    if r.silent_seeds > 0 && metric(r.metric).is_some_and(|m| m.kind == MetricKind::Measure) {
+        notes.push(format!("{} silent", r.silent_seeds));
+    }
+    if r.interpolating_seeds > 0 {
+        notes.push(format!("{} interpolate", r.interpolating_seeds));
+    }
+    let _ = write!(out, " ({})", notes.join("; "));
+    out
 }
 
-/// The rows of one metric and network in the primary convention, by point.
-fn series<'a>(
-    summary: &'a [SummaryRow],
-    name: &str,
-    net: Net,
-    convention: Convention,
-) -> Vec<&'a SummaryRow> {
+/// The rows of one metric and network in the shown convention, by point.
+pub fn series<'a>(summary: &'a [SummaryRow], name: &str, net: Net) -> Vec<&'a SummaryRow> {
     let mut v: Vec<&SummaryRow> = summary
         .iter()
         .filter(|r| r.metric == name && r.network == net)
-        .filter(|r| r.convention.is_empty() || r.convention == convention.as_str())
+        .filter(|r| r.convention.is_empty() || r.convention == SHOWN_CONVENTION)
         .collect();
     v.sort_by_key(|r| r.point);
     v
 }
 
-/// One sentence per metric and network by the rules in [`RULES`].
-fn sentence(
-    sweep: &Sweep,
-    name: &str,
-    net: Net,
-    rows: &[&SummaryRow],
-    summary: &[SummaryRow],
-    convention: Convention,
-) -> Option<String> {
-    let m = metric(name)?;
-    let (first, last) = (rows.first()?, rows.last()?);
-    let point = |p: usize| sweep.point_label(p);
-    let conv = convention.as_str();
-    let mut s = format!(
-        "**{}** ({}): ",
-        m.label.trim_start_matches("log10 "),
-        net.as_str()
-    );
-    if rows.len() < 2 {
-        s.push_str("one point only");
-    } else {
-        let (a, b) = if m.log10 {
-            let (ma, la, ha) = median_range(&first.values);
-            let (mb, lb, hb) = median_range(&last.values);
-            ((ma, la, ha), (mb, lb, hb))
-        } else {
-            (
-                (first.stats.mean, first.stats.ci95.0, first.stats.ci95.1),
-                (last.stats.mean, last.stats.ci95.0, last.stats.ci95.1),
-            )
-        };
-        let disjoint = a.2 < b.1 || b.2 < a.1;
-        let what = if !(a.0.is_finite() && b.0.is_finite() && a.1.is_finite() && b.1.is_finite()) {
-            "no clear change (too few defined values to compare)"
-        } else if disjoint && b.0 > a.0 {
-            "rises"
-        } else if disjoint {
-            "falls"
-        } else {
-            "no clear change"
-        };
-        let _ = write!(
-            s,
-            "{what} from {} at {} to {} at {}",
-            sig(a.0),
-            point(first.point),
-            sig(b.0),
-            point(last.point)
-        );
-    }
-    if let Some(d) = sweep.default_point {
-        let differ: Vec<String> = rows
-            .iter()
-            .filter(|r| r.point != d && r.vs_default.mwu(conv) < 0.05)
-            .map(|r| point(r.point))
-            .collect();
-        if differ.is_empty() {
-            let _ = write!(s, "; no point differs from the default ({})", point(d));
-        } else {
-            let _ = write!(
-                s,
-                "; differs from the default ({}) at {}",
-                point(d),
-                // A point of several axes contains commas itself.
-                differ.join(" and ")
-            );
-        }
-    }
-    if net == Net::Anisotropic {
-        let random = series(summary, name, Net::Random, convention);
-        if !random.is_empty() {
-            s.push_str(&differs_at(
-                rows,
-                &random,
-                |r| r.vs_random.mwu(conv),
-                "the random network",
-            ));
-        }
-    }
-    if let Some(counterpart) = reservoir_counterpart(name) {
-        if rows.iter().any(|r| r.vs_reservoir.mwu(conv).is_finite()) {
-            let reservoir = series(summary, counterpart, net, convention);
-            s.push_str(&differs_at(
-                rows,
-                &reservoir,
-                |r| r.vs_reservoir.mwu(conv),
-                "the reservoir read-out",
-            ));
-        }
-    }
-    s.push('.');
-    Some(s)
-}
-
-/// `; differs from OTHER at k of n points (b below, a above)`: of the points where `p` is
-/// defined, those with p < 0.05, and how many of them have a lower mean than `other`'s row of
-/// the same point (rules 3 and 4).
-fn differs_at(
-    rows: &[&SummaryRow],
-    other: &[&SummaryRow],
-    p: impl Fn(&SummaryRow) -> f64,
-    what: &str,
-) -> String {
-    let tested: Vec<&&SummaryRow> = rows.iter().filter(|r| p(r).is_finite()).collect();
-    let sig_rows: Vec<&&&SummaryRow> = tested.iter().filter(|r| p(r) < 0.05).collect();
-    let below = sig_rows
-        .iter()
-        .filter(|r| {
-            other
-                .iter()
-                .find(|q| q.point == r.point)
-                .is_some_and(|q| r.stats.mean < q.stats.mean)
-        })
-        .count();
-    format!(
-        "; differs from {what} at {} of {} points ({} below, {} above)",
-        sig_rows.len(),
-        tested.len(),
-        below,
-        sig_rows.len() - below
-    )
-}
-
 /// The section of one sweep.
-pub fn section(
-    sweep: &Sweep,
-    seeds: &Seeds,
-    summary: &[SummaryRow],
-    convention: Convention,
-) -> String {
+pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow]) -> String {
     let mut out = String::new();
     let axes: Vec<String> = sweep
         .axes
@@ -289,9 +148,9 @@ pub fn section(
     let _ = writeln!(out, "| metric | network | {} |", header.join(" | "));
     let _ = writeln!(out, "|---|---|{}", "---|".repeat(header.len()));
     let mut sentences = Vec::new();
-    for m in &METRICS {
+    for m in METRICS.iter().filter(|m| m.kind != MetricKind::Flag) {
         for net in Net::ALL {
-            let rows = series(summary, m.name, net, convention);
+            let rows = series(summary, m.name, net);
             if rows.is_empty() {
                 continue;
             }
@@ -312,7 +171,7 @@ pub fn section(
                 net.as_str(),
                 cells.join(" | ")
             );
-            if let Some(s) = sentence(sweep, m.name, net, &rows, summary, convention) {
+            if let Some(s) = sentence(sweep, m.name, net, &rows, summary) {
                 sentences.push(s);
             }
         }
@@ -334,12 +193,13 @@ fn marker(name: &str, key: &str) -> String {
 
 /// The whole SWEEPS.md from each defined sweep's section with its artifact's key (`None`: not
 /// computed yet).
-pub fn sweeps_markdown(sections: &[(String, Option<(String, String)>)]) -> String {
+pub fn sweeps_markdown(rules: &str, sections: &[(String, Option<(String, String)>)]) -> String {
     let mut out = String::from(
         "# SWEEPS — families of networks\n\nGenerated by `aniso sweep NAME` from `pipeline.toml`; \
-         do not edit by hand. Each section is one `[sweeps.NAME]` of the config.\n\n",
+         do not edit by hand. Each section is one `[sweeps.NAME]` of the config; what the studies \
+         answer, question by question, is in FINDINGS.md.\n\n",
     );
-    out.push_str(RULES);
+    out.push_str(rules);
     out.push_str("\n\n");
     for (name, section) in sections {
         match section {
@@ -415,7 +275,7 @@ mod sweeps_file_tests {
                 )),
             ),
         ];
-        let text = sweeps_markdown(&sections);
+        let text = sweeps_markdown("rules", &sections);
         let back = parse_sweeps_markdown(&text);
         assert_eq!(back.len(), 2);
         assert_eq!(
@@ -434,6 +294,6 @@ mod sweeps_file_tests {
             .iter()
             .map(|n| (n.to_string(), back.get(*n).cloned()))
             .collect();
-        assert_eq!(sweeps_markdown(&again), text);
+        assert_eq!(sweeps_markdown("rules", &again), text);
     }
 }

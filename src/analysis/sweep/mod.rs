@@ -1,10 +1,18 @@
 //! A parameter sweep's numbers: which metrics it reports ([`METRICS`], each from a chain stage's
-//! `numbers.parquet`), their summary per point (mean, SD, 95 % CI, tests against the default point
-//! and the random control) and its section of SWEEPS.md, written by stated rules ([`RULES`]).
-//! The `sweep[NAME]` stage (`crate::stages::sweep`) collects the chains and writes them.
+//! numbers, the chain's spikes or its read-out fits), their summary per point (mean, SD, 95 % CI,
+//! and the comparisons of [`compare`] with q-values over the sweep) and its section of SWEEPS.md,
+//! written by stated rules ([`rules`]). The `sweep[NAME]` stage (`crate::stages::sweep`)
+//! collects the chains and writes them.
 
+pub mod compare;
 mod markdown;
+mod sentences;
 mod summary;
 
-pub use markdown::{median_range, parse_sweeps_markdown, section, sig, sweeps_markdown, RULES};
-pub use summary::{metric, metric_values, summarise_points, MetricRow, SummaryRow, METRICS};
+pub use markdown::{median_range, parse_sweeps_markdown, section, series, sig, sweeps_markdown};
+pub use sentences::{cannot_decide, rules, sentence, sig_distinct, test_note, SHOWN_CONVENTION};
+pub use summary::summarise_points;
+pub use summary::{
+    activity_values, interpolation_flag, interpolation_values, metric, metric_values, LstsqFit,
+    Metric, MetricKind, MetricRow, SummaryRow, FAMILIES, METRICS, SILENT,
+};

@@ -1,25 +1,41 @@
-//! The sweep's metrics and their summary per point: mean, SD, 95 % CI over seeds, and tests
-//! against the default point and against the random network.
+//! The sweep's metrics and their summary per point: mean, SD, 95 % CI over seeds, and the
+//! comparisons of [`super::compare`] (against the default point, the random network, the
+//! reservoir read-out, and the last point against the first), with q-values over the sweep.
+//! Silent chains and interpolating read-outs are states, not values: they enter no mean or test
+//! of a measure, and each row counts them.
 
 use std::collections::BTreeMap;
 
+use super::compare::{assign_q, Comparison};
 use crate::config::{ChainStage, Net};
 use crate::numbers::Numbers;
-use crate::stats::mannwhitney::{mannwhitneyu, mannwhitneyu_legacy, MwuMethod};
 use crate::stats::summary::{summarise, Summary};
-use crate::stats::ttest::ttest_ind;
-use crate::stats::Alternative;
+
+/// What a metric describes, which decides what silence does to it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MetricKind {
+    /// A property of the network itself (its connectivity): defined whether it fires or not.
+    Network,
+    /// The activity of the silence rule (`crate::analysis::activity`): silence is what it shows.
+    Activity,
+    /// A measure of the activity (stability, read-out): left out where the chain is silent.
+    Measure,
+    /// A diagnostic per seed (a read-out that interpolates), summarised but never tested.
+    Flag,
+}
 
 /// A metric of the sweep: its name, the stage that reports it and the statistic there.
 pub struct Metric {
     pub name: &'static str,
-    /// The chain stage whose `numbers.parquet` reports it.
+    /// The chain stage whose numbers report it (for `Activity`, the spikes the sweep stage
+    /// reads; for `Flag`, the read-out's `fits.parquet`).
     pub stage: ChainStage,
     pub statistic: &'static str,
     /// What the figure's axis says.
     pub label: &'static str,
     /// Plotted as log10 (p-values spanning many decades).
     pub log10: bool,
+    pub kind: MetricKind,
 }
 
 const fn m(
@@ -28,6 +44,7 @@ const fn m(
     statistic: &'static str,
     label: &'static str,
     log10: bool,
+    kind: MetricKind,
 ) -> Metric {
     Metric {
         name,
@@ -35,17 +52,49 @@ const fn m(
         statistic,
         label,
         log10,
+        kind,
     }
 }
 
-/// Every metric a sweep reports, in display order.
-pub const METRICS: [Metric; 16] = [
+use MetricKind::{Activity, Flag, Measure, Network};
+
+/// The metric that marks a (point, seed, network) silent (1) or active (0).
+pub const SILENT: &str = "silent";
+
+/// Every metric a sweep reports, in display order. The stability metrics are those of the E
+/// neurons outside the input patch (`numbers_without_input.parquet`).
+pub const METRICS: [Metric; 21] = [
+    m(
+        SILENT,
+        ChainStage::Spikes,
+        "silent",
+        "silent (1) or active (0)",
+        false,
+        Activity,
+    ),
+    m(
+        "spikes_per_neuron_trial",
+        ChainStage::Spikes,
+        "spikes_per_neuron_trial",
+        "E spikes per neuron and trial, input patch left out",
+        false,
+        Activity,
+    ),
+    m(
+        "active_fraction",
+        ChainStage::Spikes,
+        "active_fraction",
+        "fraction of E neurons that spike, input patch left out",
+        false,
+        Activity,
+    ),
     m(
         "mean_E_rate",
         ChainStage::Stability,
         "mean_rate",
         "mean E rate (spikes/neuron/step)",
         false,
+        Measure,
     ),
     m(
         "silent_trials",
@@ -53,6 +102,7 @@ pub const METRICS: [Metric; 16] = [
         "silent_trials",
         "silent trials (of 25)",
         false,
+        Measure,
     ),
     m(
         "fano_mean",
@@ -60,6 +110,7 @@ pub const METRICS: [Metric; 16] = [
         "fano_mean",
         "Fano factor, mean over trials",
         false,
+        Measure,
     ),
     m(
         "levene_W",
@@ -67,6 +118,7 @@ pub const METRICS: [Metric; 16] = [
         "levene_W",
         "Levene W (trial differences)",
         false,
+        Measure,
     ),
     m(
         "levene_p",
@@ -74,6 +126,7 @@ pub const METRICS: [Metric; 16] = [
         "levene_p",
         "log10 Levene p",
         true,
+        Measure,
     ),
     m(
         "trialdiff_sd_t150",
@@ -81,6 +134,7 @@ pub const METRICS: [Metric; 16] = [
         "trialdiff_sd_t150",
         "SD of trial differences, t = 150",
         false,
+        Measure,
     ),
     m(
         "pca_nmse",
@@ -88,6 +142,7 @@ pub const METRICS: [Metric; 16] = [
         "pca_norm_mse_mean_per_trial",
         "PCA nMSE of PC1 (per trial)",
         false,
+        Measure,
     ),
     m(
         "pca_sigma",
@@ -95,6 +150,7 @@ pub const METRICS: [Metric; 16] = [
         "pca_pc1_sd_mean_per_trial",
         "PCA σ-bar: SD of PC1 over trials (per trial)",
         false,
+        Measure,
     ),
     // The same on one basis for all trials: free of the per-trial eigenvector signs, which
     // dominate the per-trial numbers' spread over seeds.
@@ -104,6 +160,7 @@ pub const METRICS: [Metric; 16] = [
         "pca_norm_mse_mean_common_basis",
         "PCA nMSE of PC1 (common basis)",
         false,
+        Measure,
     ),
     m(
         "pca_sigma_common",
@@ -111,6 +168,7 @@ pub const METRICS: [Metric; 16] = [
         "pca_pc1_sd_mean_common_basis",
         "PCA σ-bar: SD of PC1 over trials (common basis)",
         false,
+        Measure,
     ),
     m(
         "nrmse_representation_reservoir",
@@ -118,6 +176,7 @@ pub const METRICS: [Metric; 16] = [
         "nrmse_mean_representation_reservoir",
         "NRMSE representation, reservoir",
         false,
+        Measure,
     ),
     m(
         "nrmse_representation_pool",
@@ -125,6 +184,7 @@ pub const METRICS: [Metric; 16] = [
         "nrmse_mean_representation_pool",
         "NRMSE representation, pool",
         false,
+        Measure,
     ),
     m(
         "nrmse_generalisation_reservoir",
@@ -132,6 +192,7 @@ pub const METRICS: [Metric; 16] = [
         "nrmse_mean_generalisation_reservoir",
         "NRMSE generalisation, reservoir",
         false,
+        Measure,
     ),
     m(
         "nrmse_generalisation_pool",
@@ -139,6 +200,26 @@ pub const METRICS: [Metric; 16] = [
         "nrmse_mean_generalisation_pool",
         "NRMSE generalisation, pool",
         false,
+        Measure,
+    ),
+    // Representation read-outs (tested on a trial they were trained on) whose least-squares
+    // design has full row rank (rank ≥ rows): they reproduce the training rows exactly, so their
+    // NRMSE is 0 by construction, not a property of the network.
+    m(
+        "interpolating_representation_reservoir",
+        ChainStage::Readout,
+        "",
+        "representation fit interpolates, reservoir",
+        false,
+        Flag,
+    ),
+    m(
+        "interpolating_representation_pool",
+        ChainStage::Readout,
+        "",
+        "representation fit interpolates, pool",
+        false,
+        Flag,
     ),
     m(
         "synapses",
@@ -146,6 +227,7 @@ pub const METRICS: [Metric; 16] = [
         "synapses",
         "synapses",
         false,
+        Network,
     ),
     m(
         "out_degree_EE",
@@ -153,6 +235,7 @@ pub const METRICS: [Metric; 16] = [
         "out_degree_mean_EE",
         "distinct E→E targets per E neuron",
         false,
+        Network,
     ),
 ];
 
@@ -195,7 +278,8 @@ pub fn metric_values(
     seed: u64,
 ) -> Vec<MetricRow> {
     let mut out = Vec::new();
-    for m in METRICS.iter().filter(|m| m.stage == stage) {
+    let from_numbers = |m: &&Metric| matches!(m.kind, Measure | Network) && m.stage == stage;
+    for m in METRICS.iter().filter(from_numbers) {
         for r in numbers.rows.iter().filter(|r| r.statistic == m.statistic) {
             let Some(network) = Net::parse(&r.network) else {
                 continue;
@@ -213,63 +297,132 @@ pub fn metric_values(
     out
 }
 
-/// p-values of one comparison; NaN where it does not apply or is undefined.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tests {
-    /// Mann–Whitney, the paper's convention (scipy < 1.7: one-sided asymptotic p of min(U1, U2)).
-    pub mwu_paper: f64,
-    /// Mann–Whitney, modern scipy (two-sided, exact or asymptotic as scipy chooses).
-    pub mwu_modern: f64,
-    /// Welch's t-test, two-sided.
-    pub welch: f64,
-}
-
-impl Tests {
-    const NONE: Tests = Tests {
-        mwu_paper: f64::NAN,
-        mwu_modern: f64::NAN,
-        welch: f64::NAN,
+/// The activity metrics of one chain ([`MetricKind::Activity`]), by the silence rule's floor.
+pub fn activity_values(
+    activity: &crate::analysis::activity::Activity,
+    floor: f64,
+    point: usize,
+    seed: u64,
+    network: Net,
+) -> Vec<MetricRow> {
+    let row = |metric, value| MetricRow {
+        point,
+        seed,
+        network,
+        metric,
+        convention: String::new(),
+        value,
     };
-
-    fn between(x: &[f64], y: &[f64]) -> Tests {
-        let x: Vec<f64> = x.iter().copied().filter(|v| v.is_finite()).collect();
-        let y: Vec<f64> = y.iter().copied().filter(|v| v.is_finite()).collect();
-        if x.is_empty() || y.is_empty() {
-            return Tests::NONE;
-        }
-        Tests {
-            mwu_paper: mannwhitneyu_legacy(&x, &y).map_or(f64::NAN, |r| r.pvalue),
-            mwu_modern: mannwhitneyu(&x, &y, true, Alternative::TwoSided, MwuMethod::Auto)
-                .map_or(f64::NAN, |r| r.pvalue),
-            welch: ttest_ind(&x, &y, false, Alternative::TwoSided).pvalue,
-        }
-    }
-
-    /// The p-value of `convention` (`paper` or `modern`) for the sentence rules.
-    pub fn mwu(&self, convention: &str) -> f64 {
-        if convention == "paper" {
-            self.mwu_paper
-        } else {
-            self.mwu_modern
-        }
-    }
+    vec![
+        row(SILENT, f64::from(u8::from(activity.is_silent(floor)))),
+        row("spikes_per_neuron_trial", activity.spikes_per_neuron_trial),
+        row("active_fraction", activity.active_fraction),
+    ]
 }
 
-/// One row of `sweep_summary.parquet`.
+/// One least-squares fit of a read-out stage (`fits.parquet`): task, read-out, rows, rank.
+pub struct LstsqFit<'a> {
+    pub task: &'a str,
+    pub readout: &'a str,
+    pub rows: usize,
+    pub rank: usize,
+}
+
+/// The interpolation flags ([`MetricKind::Flag`]) of one chain's read-out fits: 1 where the
+/// design has full row rank.
+pub fn interpolation_values(
+    fits: &[LstsqFit<'_>],
+    point: usize,
+    seed: u64,
+    network: Net,
+) -> Vec<MetricRow> {
+    METRICS
+        .iter()
+        .filter(|m| m.kind == Flag)
+        .filter_map(|m| {
+            let f = fits
+                .iter()
+                .find(|f| m.name == format!("interpolating_{}_{}", f.task, f.readout).as_str())?;
+            Some(MetricRow {
+                point,
+                seed,
+                network,
+                metric: m.name,
+                convention: String::new(),
+                value: f64::from(u8::from(f.rows > 0 && f.rank >= f.rows)),
+            })
+        })
+        .collect()
+}
+
+/// The flag that says whether a read-out metric's fit interpolates (`nrmse_T_R` →
+/// `interpolating_T_R`).
+pub fn interpolation_flag(metric: &str) -> Option<&'static str> {
+    let flag = format!("interpolating_{}", metric.strip_prefix("nrmse_")?);
+    METRICS.iter().find(|m| m.name == flag).map(|m| m.name)
+}
+
+/// One row of `sweep_summary.parquet`: a metric of one network at one point over seeds, and its
+/// comparisons (`None` where a comparison does not apply).
 #[derive(Clone, Debug)]
 pub struct SummaryRow {
     pub point: usize,
     pub network: Net,
     pub metric: &'static str,
     pub convention: String,
+    /// Over the seeds whose value enters the study (silent chains and interpolating fits left
+    /// out of a measure).
     pub stats: Summary,
-    /// The per-seed values, in seed order (for the figure's dots).
+    /// The seeds of this point and network, in order, and their values (NaN where left out).
+    pub seeds: Vec<u64>,
     pub values: Vec<f64>,
-    pub vs_default: Tests,
-    pub vs_random: Tests,
-    /// A pool read-out's NRMSE against the reservoir read-out's of the same task, point, network
-    /// and seeds (does pooling help?); NONE for every other metric.
-    pub vs_reservoir: Tests,
+    /// Seeds whose chain is silent, and (read-out metrics) whose fit interpolates.
+    pub silent_seeds: usize,
+    pub interpolating_seeds: usize,
+    /// Against the default point (paired by seed).
+    pub vs_default: Option<Comparison>,
+    /// The anisotropic network against the random one at the same point (unpaired).
+    pub vs_random: Option<Comparison>,
+    /// A pool read-out's NRMSE against the reservoir read-out's of the same task, point,
+    /// network and seed (paired): does pooling help?
+    pub vs_reservoir: Option<Comparison>,
+    /// On the last point's row: the last point against the first (paired by seed).
+    pub trend: Option<Comparison>,
+}
+
+/// The comparison families of a summary row, in column order.
+pub const FAMILIES: [&str; 4] = ["vs_default", "vs_random", "vs_reservoir", "trend"];
+
+impl SummaryRow {
+    /// The comparison of a family of [`FAMILIES`].
+    pub fn family(&self, name: &str) -> Option<&Comparison> {
+        match name {
+            "vs_default" => self.vs_default.as_ref(),
+            "vs_random" => self.vs_random.as_ref(),
+            "vs_reservoir" => self.vs_reservoir.as_ref(),
+            "trend" => self.trend.as_ref(),
+            _ => None,
+        }
+    }
+
+    fn families_mut(&mut self) -> impl Iterator<Item = &mut Comparison> {
+        [
+            self.vs_default.as_mut(),
+            self.vs_random.as_mut(),
+            self.vs_reservoir.as_mut(),
+            self.trend.as_mut(),
+        ]
+        .into_iter()
+        .flatten()
+    }
+
+    /// The value of `seed`, if this row has it.
+    fn value_of(&self, seed: u64) -> f64 {
+        self.seeds
+            .iter()
+            .position(|&s| s == seed)
+            .map_or(f64::NAN, |i| self.values[i])
+    }
 }
 
 /// The reservoir metric a pool metric is compared with (`nrmse_…_pool` → `nrmse_…_reservoir`).
@@ -278,111 +431,305 @@ pub fn reservoir_counterpart(metric: &str) -> Option<&'static str> {
     METRICS.iter().find(|m| m.name == reservoir).map(|m| m.name)
 }
 
-type Group = (usize, Net, &'static str, String);
+/// The values a comparison sees: p-value metrics (spanning decades) on log10.
+fn compared(metric_name: &str, v: f64) -> f64 {
+    if metric(metric_name).is_some_and(|m| m.log10) {
+        v.log10()
+    } else {
+        v
+    }
+}
 
-/// Summary rows in (point, network, metric order, convention) order.
+/// Pairs of two rows' values by seed (the seeds of `a`), as compared.
+fn pairs(a: &SummaryRow, b: &SummaryRow) -> Vec<(f64, f64)> {
+    a.seeds
+        .iter()
+        .zip(&a.values)
+        .map(|(&s, &v)| (compared(a.metric, v), compared(b.metric, b.value_of(s))))
+        .collect()
+}
+
+/// A row's values, as compared.
+fn compared_values(r: &SummaryRow) -> Vec<f64> {
+    r.values.iter().map(|&v| compared(r.metric, v)).collect()
+}
+
+/// Summary rows in (point, network, metric order, convention) order, with every comparison and
+/// the q-values over all of them (one family per sweep).
 pub fn summarise_points(rows: &[MetricRow], default_point: Option<usize>) -> Vec<SummaryRow> {
-    let mut groups: BTreeMap<(usize, Net, usize, String), Vec<f64>> = BTreeMap::new();
     let order = |name: &str| {
         METRICS
             .iter()
             .position(|m| m.name == name)
             .unwrap_or(usize::MAX)
     };
+    // Which chains are silent, and which fits interpolate.
+    let flagged = |metric: &str| -> BTreeMap<(usize, u64, Net), bool> {
+        rows.iter()
+            .filter(|r| r.metric == metric)
+            .map(|r| ((r.point, r.seed, r.network), r.value == 1.0))
+            .collect()
+    };
+    let silent = flagged(SILENT);
+    let interpolating: BTreeMap<&str, BTreeMap<(usize, u64, Net), bool>> = METRICS
+        .iter()
+        .filter(|m| m.kind == Flag)
+        .map(|m| (m.name, flagged(m.name)))
+        .collect();
+    type Key = (usize, Net, usize, String);
+    let mut groups: BTreeMap<Key, Vec<(u64, f64, bool, bool)>> = BTreeMap::new();
     for r in rows {
+        let Some(m) = metric(r.metric) else { continue };
+        let chain = (r.point, r.seed, r.network);
+        let is_silent = silent.get(&chain).copied().unwrap_or(false);
+        let interpolates = interpolation_flag(r.metric)
+            .and_then(|f| interpolating[f].get(&chain).copied())
+            .unwrap_or(false);
+        let left_out = m.kind == Measure && (is_silent || interpolates);
         groups
             .entry((r.point, r.network, order(r.metric), r.convention.clone()))
             .or_default()
-            .push(r.value);
+            .push((
+                r.seed,
+                if left_out { f64::NAN } else { r.value },
+                is_silent,
+                interpolates,
+            ));
     }
-    let lookup = |g: &Group| groups.get(&(g.0, g.1, order(g.2), g.3.clone()));
-    groups
+    let mut out: Vec<SummaryRow> = groups
         .iter()
-        .map(|((point, network, mi, convention), values)| {
-            let metric = METRICS[*mi].name;
-            let vs_default = match default_point {
-                Some(d) if d != *point => lookup(&(d, *network, metric, convention.clone()))
-                    .map_or(Tests::NONE, |base| Tests::between(values, base)),
-                _ => Tests::NONE,
-            };
-            let vs_random = match network {
-                Net::Anisotropic => lookup(&(*point, Net::Random, metric, convention.clone()))
-                    .map_or(Tests::NONE, |r| Tests::between(values, r)),
-                Net::Random => Tests::NONE,
-            };
-            let vs_reservoir = reservoir_counterpart(metric)
-                .and_then(|r| lookup(&(*point, *network, r, convention.clone())))
-                .map_or(Tests::NONE, |r| Tests::between(values, r));
+        .map(|((point, network, mi, convention), v)| {
+            let mut v = v.clone();
+            v.sort_by_key(|x| x.0);
+            let values: Vec<f64> = v.iter().map(|x| x.1).collect();
             SummaryRow {
                 point: *point,
                 network: *network,
-                metric,
+                metric: METRICS[*mi].name,
                 convention: convention.clone(),
-                stats: summarise(values),
-                values: values.clone(),
-                vs_default,
-                vs_random,
-                vs_reservoir,
+                stats: summarise(&values),
+                seeds: v.iter().map(|x| x.0).collect(),
+                values,
+                silent_seeds: v.iter().filter(|x| x.2).count(),
+                interpolating_seeds: v.iter().filter(|x| x.3).count(),
+                vs_default: None,
+                vs_random: None,
+                vs_reservoir: None,
+                trend: None,
             }
         })
-        .collect()
+        .collect();
+    let index: BTreeMap<Key, usize> = out
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            (
+                (r.point, r.network, order(r.metric), r.convention.clone()),
+                i,
+            )
+        })
+        .collect();
+    let find = |point: usize, net: Net, metric: &str, conv: &str| {
+        index
+            .get(&(point, net, order(metric), conv.to_string()))
+            .copied()
+    };
+    let (first, last) = (
+        out.iter().map(|r| r.point).min(),
+        out.iter().map(|r| r.point).max(),
+    );
+    for i in 0..out.len() {
+        let r = &out[i];
+        if metric(r.metric).is_some_and(|m| m.kind == Flag) {
+            continue;
+        }
+        let (point, net, name, conv) = (r.point, r.network, r.metric, r.convention.as_str());
+        let vs_default = match default_point {
+            Some(d) if d != point => {
+                find(d, net, name, conv).map(|j| Comparison::paired(&pairs(r, &out[j])))
+            }
+            _ => None,
+        };
+        let vs_random = match net {
+            Net::Anisotropic => find(point, Net::Random, name, conv)
+                .map(|j| Comparison::unpaired(&compared_values(r), &compared_values(&out[j]))),
+            Net::Random => None,
+        };
+        let vs_reservoir = reservoir_counterpart(name)
+            .and_then(|c| find(point, net, c, conv))
+            .map(|j| Comparison::paired(&pairs(r, &out[j])));
+        let trend = match (first, last) {
+            (Some(f), Some(l)) if l == point && f != l => {
+                find(f, net, name, conv).map(|j| Comparison::paired(&pairs(r, &out[j])))
+            }
+            _ => None,
+        };
+        let r = &mut out[i];
+        r.vs_default = vs_default;
+        r.vs_random = vs_random;
+        r.vs_reservoir = vs_reservoir;
+        r.trend = trend;
+    }
+    let mut all: Vec<&mut Comparison> = out.iter_mut().flat_map(|r| r.families_mut()).collect();
+    assign_q(&mut all);
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::sweep::compare::{Test, Verdict};
 
-    fn row(point: usize, seed: u64, network: Net, value: f64) -> MetricRow {
+    fn row(point: usize, seed: u64, network: Net, metric: &'static str, value: f64) -> MetricRow {
         MetricRow {
             point,
             seed,
             network,
-            metric: "pca_nmse",
+            metric,
             convention: String::new(),
             value,
         }
     }
 
-    #[test]
-    fn summary_tests_points_against_the_default_and_networks_against_each_other() {
-        let mut rows = Vec::new();
-        for s in 0..6u64 {
-            rows.push(row(0, s, Net::Anisotropic, 1.0 + s as f64 * 0.01));
-            rows.push(row(1, s, Net::Anisotropic, 2.0 + s as f64 * 0.01));
-            rows.push(row(0, s, Net::Random, 5.0 + s as f64 * 0.01));
-            rows.push(row(1, s, Net::Random, 5.0 + s as f64 * 0.01));
-        }
-        let s = summarise_points(&rows, Some(0));
-        assert_eq!(s.len(), 4);
-        let a1 = s
-            .iter()
-            .find(|r| r.point == 1 && r.network == Net::Anisotropic)
-            .unwrap();
-        assert_eq!(a1.stats.n, 6);
-        assert!((a1.stats.mean - 2.025).abs() < 1e-12);
-        // Complete separation of 6 vs 6: the exact two-sided p is 2/C(12, 6) = 2/924.
-        assert!((a1.vs_default.mwu_modern - 2.0 / 924.0).abs() < 1e-12);
-        assert!(a1.vs_random.welch < 1e-6);
-        let a0 = s
-            .iter()
-            .find(|r| r.point == 0 && r.network == Net::Anisotropic)
-            .unwrap();
-        assert!(
-            a0.vs_default.welch.is_nan(),
-            "the default point is not tested against itself"
-        );
-        let r1 = s
-            .iter()
-            .find(|r| r.point == 1 && r.network == Net::Random)
-            .unwrap();
-        assert!(r1.vs_random.mwu_paper.is_nan());
-        // The same values at both points: equal means, t = 0, p = 1.
-        assert!((r1.vs_default.welch - 1.0).abs() < 1e-12);
-        assert!(s.iter().all(|r| r.vs_reservoir.mwu_modern.is_nan()));
+    fn find<'a>(s: &'a [SummaryRow], point: usize, net: Net, metric: &str) -> &'a SummaryRow {
+        s.iter()
+            .find(|r| r.point == point && r.network == net && r.metric == metric)
+            .unwrap()
     }
 
     #[test]
-    fn pool_read_outs_are_tested_against_the_reservoir_read_out() {
+    fn points_are_paired_by_seed_and_networks_are_not() {
+        let mut rows = Vec::new();
+        for s in 0..6u64 {
+            let noise = [0.3, -0.2, 0.1, 0.0, -0.1, 0.25][s as usize];
+            rows.push(row(0, s, Net::Anisotropic, "pca_nmse", 1.0 + noise));
+            // Every seed 0.01 above its own value at point 0: a paired test finds it at once,
+            // though the spread over seeds hides it from an unpaired one.
+            rows.push(row(
+                1,
+                s,
+                Net::Anisotropic,
+                "pca_nmse",
+                1.01 + noise + s as f64 * 1e-3,
+            ));
+            rows.push(row(0, s, Net::Random, "pca_nmse", 5.0 + s as f64 * 0.01));
+            rows.push(row(1, s, Net::Random, "pca_nmse", 5.0 + s as f64 * 0.01));
+        }
+        let s = summarise_points(&rows, Some(0));
+        assert_eq!(s.len(), 4);
+        let a1 = find(&s, 1, Net::Anisotropic, "pca_nmse");
+        assert_eq!(a1.stats.n, 6);
+        let d = a1.vs_default.unwrap();
+        assert_eq!((d.test, d.n), (Test::Wilcoxon, 6));
+        // Six positive differences, all distinct: the exact two-sided p is 2/2^6.
+        assert!((d.p - 2.0 / 64.0).abs() < 1e-15);
+        assert!(d.effect > 0.01 && d.effect < 0.02);
+        // The same pair is the trend (point 1 is the last, point 0 the first).
+        assert_eq!(a1.trend.unwrap().p, d.p);
+        let r = a1.vs_random.unwrap();
+        assert_eq!((r.test, r.n, r.n_other), (Test::MannWhitney, 6, 6));
+        // Complete separation of 6 vs 6: 2/C(12, 6).
+        assert!((r.p - 2.0 / 924.0).abs() < 1e-15);
+        assert!(r.effect < -3.0);
+        let a0 = find(&s, 0, Net::Anisotropic, "pca_nmse");
+        assert!(
+            a0.vs_default.is_none(),
+            "the default point is not tested against itself"
+        );
+        assert!(a0.trend.is_none(), "only the last point carries the trend");
+        let r1 = find(&s, 1, Net::Random, "pca_nmse");
+        assert!(r1.vs_random.is_none());
+        // The same values at both points: no difference.
+        assert_eq!(r1.vs_default.unwrap().p, 1.0);
+        assert!(s.iter().all(|r| r.vs_reservoir.is_none()));
+        // q over the family of 6 tested comparisons (2 vs_default, 2 vs_random, 2 trends).
+        let ps: Vec<f64> = s
+            .iter()
+            .flat_map(|r| FAMILIES.iter().filter_map(|f| r.family(f)).map(|c| c.p))
+            .collect();
+        assert_eq!(ps.len(), 6);
+        // The random network's two identical points are no test: outside the family, q = 1.
+        let ps: Vec<f64> = s
+            .iter()
+            .flat_map(|r| FAMILIES.iter().filter_map(|f| r.family(f)))
+            .map(|c| if c.identical { f64::NAN } else { c.p })
+            .collect();
+        let q: Vec<f64> = crate::stats::fdr::benjamini_hochberg(&ps)
+            .into_iter()
+            .map(|q| if q.is_nan() { 1.0 } else { q })
+            .collect();
+        let qs: Vec<f64> = s
+            .iter()
+            .flat_map(|r| FAMILIES.iter().filter_map(|f| r.family(f)).map(|c| c.q))
+            .collect();
+        assert_eq!(q, qs);
+    }
+
+    #[test]
+    fn silent_chains_and_interpolating_fits_enter_no_measure() {
+        let mut rows = Vec::new();
+        for s in 0..4u64 {
+            // The random network is silent at point 1 in every seed, at point 0 in seed 0.
+            for (point, silent) in [(0, s == 0), (1, true)] {
+                rows.push(row(
+                    point,
+                    s,
+                    Net::Random,
+                    SILENT,
+                    f64::from(u8::from(silent)),
+                ));
+                rows.push(row(
+                    point,
+                    s,
+                    Net::Random,
+                    "fano_mean",
+                    0.5 + s as f64 * 0.01,
+                ));
+                rows.push(row(point, s, Net::Random, "synapses", 100.0));
+            }
+            rows.push(row(0, s, Net::Anisotropic, SILENT, 0.0));
+            rows.push(row(0, s, Net::Anisotropic, "fano_mean", 0.9));
+            // The anisotropic representation fit interpolates in seeds 2 and 3.
+            rows.push(row(
+                0,
+                s,
+                Net::Anisotropic,
+                "nrmse_representation_reservoir",
+                1e-14,
+            ));
+            rows.push(row(
+                0,
+                s,
+                Net::Anisotropic,
+                "interpolating_representation_reservoir",
+                f64::from(u8::from(s >= 2)),
+            ));
+        }
+        let s = summarise_points(&rows, Some(0));
+        let r0 = find(&s, 0, Net::Random, "fano_mean");
+        assert_eq!((r0.stats.n, r0.silent_seeds), (3, 1));
+        assert!(r0.values[0].is_nan());
+        let r1 = find(&s, 1, Net::Random, "fano_mean");
+        assert_eq!((r1.stats.n, r1.silent_seeds), (0, 4));
+        assert_eq!(r1.vs_default.unwrap().verdict(), Verdict::NoData);
+        // Connectivity is the network's, silent or not; silence itself is compared.
+        assert_eq!(find(&s, 1, Net::Random, "synapses").stats.n, 4);
+        let silence = find(&s, 1, Net::Random, SILENT);
+        assert_eq!((silence.stats.n, silence.stats.mean), (4, 1.0));
+        assert!(silence.vs_default.unwrap().tested());
+        let res = find(&s, 0, Net::Anisotropic, "nrmse_representation_reservoir");
+        assert_eq!((res.stats.n, res.interpolating_seeds), (2, 2));
+        let flag = find(
+            &s,
+            0,
+            Net::Anisotropic,
+            "interpolating_representation_reservoir",
+        );
+        assert!(flag.vs_random.is_none() && flag.trend.is_none());
+    }
+
+    #[test]
+    fn pool_read_outs_are_tested_against_the_reservoir_read_out_of_the_same_seed() {
         assert_eq!(
             reservoir_counterpart("nrmse_generalisation_pool"),
             Some("nrmse_generalisation_reservoir")
@@ -392,29 +739,65 @@ mod tests {
             None
         );
         assert_eq!(reservoir_counterpart("pca_nmse"), None);
+        assert_eq!(
+            interpolation_flag("nrmse_representation_pool"),
+            Some("interpolating_representation_pool")
+        );
+        assert_eq!(interpolation_flag("nrmse_generalisation_reservoir"), None);
         let mut rows = Vec::new();
         for s in 0..5u64 {
-            for (metric, value) in [
-                ("nrmse_generalisation_pool", 0.1 + s as f64 * 0.01),
-                ("nrmse_generalisation_reservoir", 0.2 + s as f64 * 0.01),
-            ] {
-                rows.push(MetricRow {
-                    metric,
-                    ..row(0, s, Net::Anisotropic, value)
-                });
-            }
+            rows.push(row(
+                0,
+                s,
+                Net::Anisotropic,
+                "nrmse_generalisation_pool",
+                0.1 + s as f64 * 0.01,
+            ));
+            rows.push(row(
+                0,
+                s,
+                Net::Anisotropic,
+                "nrmse_generalisation_reservoir",
+                0.2 + s as f64 * 0.011,
+            ));
         }
         let s = summarise_points(&rows, None);
-        let pool = s
-            .iter()
-            .find(|r| r.metric == "nrmse_generalisation_pool")
-            .unwrap();
-        // Complete separation of 5 vs 5: scipy's exact two-sided p is 2/C(10, 5) = 2/252.
-        assert!((pool.vs_reservoir.mwu_modern - 2.0 / 252.0).abs() < 1e-12);
-        let reservoir = s
-            .iter()
-            .find(|r| r.metric == "nrmse_generalisation_reservoir")
-            .unwrap();
-        assert!(reservoir.vs_reservoir.mwu_modern.is_nan());
+        let pool = find(&s, 0, Net::Anisotropic, "nrmse_generalisation_pool");
+        let c = pool.vs_reservoir.unwrap();
+        // Five negative paired differences: 2/2^5 = 0.0625, the smallest p five pairs can give,
+        // so five seeds cannot decide at 0.05.
+        assert_eq!(c.test, Test::Wilcoxon);
+        assert!((c.p - 2.0 / 32.0).abs() < 1e-15);
+        assert_eq!(c.verdict(), Verdict::CannotDecide);
+        let reservoir = find(&s, 0, Net::Anisotropic, "nrmse_generalisation_reservoir");
+        assert!(reservoir.vs_reservoir.is_none());
+    }
+
+    #[test]
+    fn interpolation_flags_say_where_the_design_has_full_row_rank() {
+        let fits = [
+            LstsqFit {
+                task: "representation",
+                readout: "reservoir",
+                rows: 5000,
+                rank: 5000,
+            },
+            LstsqFit {
+                task: "representation",
+                readout: "pool",
+                rows: 5000,
+                rank: 73,
+            },
+        ];
+        let v = interpolation_values(&fits, 2, 7, Net::Random);
+        assert_eq!(v.len(), 2);
+        assert_eq!(
+            (v[0].metric, v[0].value),
+            ("interpolating_representation_reservoir", 1.0)
+        );
+        assert_eq!(
+            (v[1].metric, v[1].value),
+            ("interpolating_representation_pool", 0.0)
+        );
     }
 }

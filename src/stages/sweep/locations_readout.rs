@@ -2,13 +2,15 @@
 //! [`super::SweepStage`] after the dissimilarity study. For each network and seed, one read-out is
 //! trained on the first K locations of each set (location k → trajectory k) and, as the
 //! baseline, each of those locations alone; the science is
-//! [`crate::analysis::readout::multi`]. This file reads, tabulates, tests, draws and writes the
-//! SWEEPS.md paragraph by its stated rule.
+//! [`crate::analysis::readout::multi`], the tests [`crate::analysis::sweep::compare`]. This file
+//! reads, tabulates, tests, draws and writes the SWEEPS.md paragraph and the study's FINDINGS.md
+//! sentences by their stated rule. A fit with a silent location (the silence rule of
+//! `crate::analysis::activity`, outside that location's input patch) enters no mean or test.
 //!
 //! | file | what |
 //! |---|---|
-//! | `locations_readout.parquet` | one row per (network, seed, set, K, read-out, location of the set): `network`, `seed: u64`, `set` (`far`, `adjacent`), `locations_k: u32`, `readout` (`reservoir`, `pool`), `position: u32` (k: trajectory k), `point: u32`, `trajectory: u32`, `nrmse: f64` (mean over x, y, z on the test trial), `nrmse_alone: f64` (the same location and trajectory fitted alone) |
-//! | `locations_readout_summary.parquet` | one row per (network, set, K, read-out): `n`, `mean`, `sd`, `ci95_low`, `ci95_high` of the per-seed mean NRMSE, `alone_mean`, `mwu_p_vs_alone` (two-sided Mann–Whitney over seeds, NaN at K = 1), `mwu_p_far_vs_adjacent` (far rows, K ≥ 2; NaN otherwise) |
+//! | `locations_readout.parquet` | one row per (network, seed, set, K, read-out, location of the set): `network`, `seed: u64`, `set` (`far`, `adjacent`), `locations_k: u32`, `readout` (`reservoir`, `pool`), `position: u32` (k: trajectory k), `point: u32`, `trajectory: u32`, `nrmse: f64` (mean over x, y, z on the test trial), `nrmse_alone: f64` (the same location and trajectory fitted alone), `silent: bool` (this location is silent) |
+//! | `locations_readout_summary.parquet` | one row per (network, set, K, read-out): `n`, `mean`, `sd`, `ci95_low`, `ci95_high` of the per-seed mean NRMSE over the seeds whose K locations are all active, `silent_seeds`, `alone_mean`; the families `vs_alone` (K ≥ 2) and `far_vs_adjacent` (far rows, K ≥ 2), both paired by seed: `F_test`, `F_p`, `F_q`, `F_min_p`, `F_effect`, `F_effect_ci95_low`, `F_effect_ci95_high` (empty test and NaN where a family does not apply) |
 //! | `locations_readout_NAME.png/.svg` | NRMSE against K ([`crate::figures::locations_readout`]) |
 
 use std::collections::BTreeMap;
@@ -18,26 +20,26 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 
 use super::locations::{member, seeds_of};
-use super::{LocationsReadout, SweepMember};
+use super::{ChainShape, LocationsReadout, SweepMember};
+use crate::analysis::activity::activity;
 use crate::analysis::readout::features::{bin_means, Binned, Recording};
 use crate::analysis::readout::fit::Readout;
 use crate::analysis::readout::multi::{choose_set, fit_locations, LocationSet, MultiFit};
 use crate::analysis::readout::settings;
+use crate::analysis::sweep::compare::{assign_q, Comparison, Verdict};
 use crate::analysis::sweep::sig;
+use crate::analysis::sweep::{cannot_decide, test_note};
 use crate::config::{LocationLayout, Net, Sweep};
 use crate::figures::locations_readout::{ReadoutCurve, ReadoutFigure, ReadoutPanel};
 use crate::pipeline::Ctx;
 use crate::stages::save_figure;
 use crate::stages::spikes::spikes_from_table;
 use crate::stages::trajectories::targets_from_table;
-use crate::stats::distributions::binom;
-use crate::stats::mannwhitney::{mannwhitneyu, MwuMethod};
 use crate::stats::summary::{summarise, Summary};
-use crate::stats::Alternative;
 use crate::table::{Column, Table};
 
-/// Significance level of the paragraph's rule.
-const ALPHA: f64 = 0.05;
+/// The comparison families of `locations_readout_summary.parquet`.
+const FAMILIES: [&str; 2] = ["vs_alone", "far_vs_adjacent"];
 
 /// One location of one fit.
 struct Row {
@@ -51,6 +53,7 @@ struct Row {
     trajectory: usize,
     nrmse: f64,
     alone: f64,
+    silent: bool,
 }
 
 /// One (network, set, K, read-out) over seeds.
@@ -60,9 +63,16 @@ struct SummaryRow {
     k: usize,
     readout: Readout,
     stats: Summary,
+    silent_seeds: usize,
     alone_mean: f64,
-    p_vs_alone: f64,
-    p_far_vs_adjacent: f64,
+    vs_alone: Option<Comparison>,
+    far_vs_adjacent: Option<Comparison>,
+}
+
+impl SummaryRow {
+    fn family(&self, i: usize) -> Option<&Comparison> {
+        [&self.vs_alone, &self.far_vs_adjacent][i].as_ref()
+    }
 }
 
 /// Runs the read-out; returns the paragraph for the sweep's SWEEPS.md section.
@@ -70,10 +80,12 @@ pub fn run_locations_readout(
     ctx: &mut Ctx,
     sweep: &Sweep,
     spikes: &[SweepMember],
+    shapes: &[ChainShape],
     layouts: &[LocationLayout],
     plan: &LocationsReadout,
-) -> Result<String> {
+) -> Result<(String, Vec<String>)> {
     let c = ctx.config().clone();
+    let floor = c.stats.silent_below_spikes_per_neuron_trial;
     let s = settings(&c);
     let targets = targets_from_table(&ctx.read(&plan.trajectories, "targets.parquet")?)?;
     let ks: Vec<usize> = sweep
@@ -126,8 +138,23 @@ pub fn run_locations_readout(
         for &seed in &seeds {
             let mut exc: BTreeMap<usize, Binned> = BTreeMap::new();
             let mut pool: BTreeMap<usize, Binned> = BTreeMap::new();
+            let mut silent: BTreeMap<usize, bool> = BTreeMap::new();
             for &point in &needed {
                 let m = member(spikes, net, seed, point)?;
+                let input = &shapes
+                    .iter()
+                    .find(|x| x.point == point && x.net == net)
+                    .with_context(|| format!("internal: no input patch of point {point}"))?
+                    .input;
+                let sp = spikes_from_table(&ctx.read(&m.id, "spikes_exc.parquet")?)?;
+                let a = activity(
+                    &sp,
+                    c.protocol.trials as usize,
+                    (layout.side as usize).pow(2),
+                    input,
+                )
+                .with_context(|| format!("{}: spikes_exc.parquet", m.id))?;
+                silent.insert(point, a.is_silent(floor));
                 for (file, neurons, into) in [
                     (
                         "spikes_exc.parquet",
@@ -199,6 +226,7 @@ pub fn run_locations_readout(
                             } else {
                                 a.1
                             },
+                            silent: silent[&point],
                         });
                     }
                 }
@@ -219,41 +247,41 @@ pub fn run_locations_readout(
         size,
         &fig,
     )?;
-    let seeds = sweep.def.seeds as usize;
-    Ok(paragraph(sweep, layouts, &ks, &summary, &silent, seeds))
+    let (text, sentences) = paragraph(sweep, layouts, &ks, &summary, &silent);
+    Ok((text, sentences))
 }
 
-/// The per-seed means of one (network, set, K, read-out): (K-location fit, alone).
+/// The per-seed means of one (network, set, K, read-out), in seed order: (seed, K-location fit,
+/// the same locations alone, whether a location of the set is silent). A seed with a silent
+/// location has NaN means: silence is not a score.
 fn seed_means(
     rows: &[Row],
     net: Net,
     set: LocationSet,
     k: usize,
     r: Readout,
-) -> (Vec<f64>, Vec<f64>) {
-    let mut by_seed: BTreeMap<u64, (f64, f64, usize)> = BTreeMap::new();
+) -> Vec<(u64, f64, f64, bool)> {
+    let mut by_seed: BTreeMap<u64, (f64, f64, usize, bool)> = BTreeMap::new();
     for row in rows
         .iter()
         .filter(|x| x.net == net && x.set == set && x.k == k && x.readout == r)
     {
-        let e = by_seed.entry(row.seed).or_insert((0.0, 0.0, 0));
+        let e = by_seed.entry(row.seed).or_insert((0.0, 0.0, 0, false));
         e.0 += row.nrmse;
         e.1 += row.alone;
         e.2 += 1;
+        e.3 |= row.silent;
     }
     by_seed
-        .values()
-        .map(|&(a, b, n)| (a / n as f64, b / n as f64))
-        .unzip()
-}
-
-fn mwu_p(x: &[f64], y: &[f64]) -> f64 {
-    let (x, y): (Vec<f64>, Vec<f64>) = (
-        x.iter().copied().filter(|v| v.is_finite()).collect(),
-        y.iter().copied().filter(|v| v.is_finite()).collect(),
-    );
-    mannwhitneyu(&x, &y, true, Alternative::TwoSided, MwuMethod::Auto)
-        .map_or(f64::NAN, |t| t.pvalue)
+        .into_iter()
+        .map(|(seed, (a, b, n, silent))| {
+            if silent {
+                (seed, f64::NAN, f64::NAN, true)
+            } else {
+                (seed, a / n as f64, b / n as f64, false)
+            }
+        })
+        .collect()
 }
 
 fn summarise_rows(rows: &[Row], layouts: &[LocationLayout], ks: &[usize]) -> Vec<SummaryRow> {
@@ -264,28 +292,54 @@ fn summarise_rows(rows: &[Row], layouts: &[LocationLayout], ks: &[usize]) -> Vec
                 let far = seed_means(rows, l.net, LocationSet::Far, k, readout);
                 let adjacent = seed_means(rows, l.net, LocationSet::Adjacent, k, readout);
                 for set in LocationSet::ALL {
-                    let (fit, alone) = match set {
+                    let means = match set {
                         LocationSet::Far => &far,
                         LocationSet::Adjacent => &adjacent,
                     };
+                    let fit: Vec<f64> = means.iter().map(|m| m.1).collect();
+                    let alone: Vec<f64> = means.iter().map(|m| m.2).collect();
+                    let far_vs_adjacent = (k > 1 && set == LocationSet::Far).then(|| {
+                        let pairs: Vec<(f64, f64)> = far
+                            .iter()
+                            .map(|f| {
+                                let a = adjacent
+                                    .iter()
+                                    .find(|a| a.0 == f.0)
+                                    .map_or(f64::NAN, |a| a.1);
+                                (f.1, a)
+                            })
+                            .collect();
+                        Comparison::paired(&pairs)
+                    });
                     out.push(SummaryRow {
                         net: l.net,
                         set,
                         k,
                         readout,
-                        stats: summarise(fit),
-                        alone_mean: summarise(alone).mean,
-                        p_vs_alone: if k == 1 { f64::NAN } else { mwu_p(fit, alone) },
-                        p_far_vs_adjacent: if k == 1 || set != LocationSet::Far {
-                            f64::NAN
-                        } else {
-                            mwu_p(&far.0, &adjacent.0)
-                        },
+                        stats: summarise(&fit),
+                        silent_seeds: means.iter().filter(|m| m.3).count(),
+                        alone_mean: summarise(&alone).mean,
+                        vs_alone: (k > 1).then(|| {
+                            Comparison::paired(
+                                &fit.iter()
+                                    .copied()
+                                    .zip(alone.iter().copied())
+                                    .collect::<Vec<_>>(),
+                            )
+                        }),
+                        far_vs_adjacent,
                     });
                 }
             }
         }
     }
+    // q over the read-out study's comparisons: every network, read-out, set, K and family.
+    let mut all: Vec<&mut Comparison> = out
+        .iter_mut()
+        .flat_map(|r| [r.vs_alone.as_mut(), r.far_vs_adjacent.as_mut()])
+        .flatten()
+        .collect();
+    assign_q(&mut all);
     out
 }
 
@@ -307,34 +361,64 @@ fn write_tables(ctx: &mut Ctx, rows: &[Row], summary: &[SummaryRow]) -> Result<(
             .with("point", u32s(&|r| r.point))
             .with("trajectory", u32s(&|r| r.trajectory))
             .with("nrmse", f64s(&|r| r.nrmse))
-            .with("nrmse_alone", f64s(&|r| r.alone)),
+            .with("nrmse_alone", f64s(&|r| r.alone))
+            .with(
+                "silent",
+                Column::Bool(rows.iter().map(|r| r.silent).collect()),
+            ),
     )?;
     let strs = |f: &dyn Fn(&SummaryRow) -> &'static str| {
         Column::Str(summary.iter().map(|r| f(r).to_string()).collect())
     };
     let f64s = |f: &dyn Fn(&SummaryRow) -> f64| Column::F64(summary.iter().map(f).collect());
-    ctx.write(
-        "locations_readout_summary.parquet",
-        &Table::new()
-            .with("network", strs(&|r| r.net.as_str()))
-            .with("set", strs(&|r| r.set.as_str()))
-            .with(
-                "locations_k",
-                Column::U32(summary.iter().map(|r| r.k as u32).collect()),
+    let mut t = Table::new()
+        .with("network", strs(&|r| r.net.as_str()))
+        .with("set", strs(&|r| r.set.as_str()))
+        .with(
+            "locations_k",
+            Column::U32(summary.iter().map(|r| r.k as u32).collect()),
+        )
+        .with("readout", strs(&|r| r.readout.as_str()))
+        .with(
+            "n",
+            Column::U32(summary.iter().map(|r| r.stats.n as u32).collect()),
+        )
+        .with("mean", f64s(&|r| r.stats.mean))
+        .with("sd", f64s(&|r| r.stats.sd))
+        .with("ci95_low", f64s(&|r| r.stats.ci95.0))
+        .with("ci95_high", f64s(&|r| r.stats.ci95.1))
+        .with(
+            "silent_seeds",
+            Column::U32(summary.iter().map(|r| r.silent_seeds as u32).collect()),
+        )
+        .with("alone_mean", f64s(&|r| r.alone_mean));
+    for (fi, family) in FAMILIES.iter().enumerate() {
+        let c = |g: &dyn Fn(&Comparison) -> f64| {
+            Column::F64(
+                summary
+                    .iter()
+                    .map(|r| r.family(fi).map_or(f64::NAN, g))
+                    .collect(),
             )
-            .with("readout", strs(&|r| r.readout.as_str()))
+        };
+        t = t
             .with(
-                "n",
-                Column::U32(summary.iter().map(|r| r.stats.n as u32).collect()),
+                &format!("{family}_test"),
+                Column::Str(
+                    summary
+                        .iter()
+                        .map(|r| r.family(fi).map_or("", |c| c.test.as_str()).to_string())
+                        .collect(),
+                ),
             )
-            .with("mean", f64s(&|r| r.stats.mean))
-            .with("sd", f64s(&|r| r.stats.sd))
-            .with("ci95_low", f64s(&|r| r.stats.ci95.0))
-            .with("ci95_high", f64s(&|r| r.stats.ci95.1))
-            .with("alone_mean", f64s(&|r| r.alone_mean))
-            .with("mwu_p_vs_alone", f64s(&|r| r.p_vs_alone))
-            .with("mwu_p_far_vs_adjacent", f64s(&|r| r.p_far_vs_adjacent)),
-    )
+            .with(&format!("{family}_p"), c(&|c| c.p))
+            .with(&format!("{family}_q"), c(&|c| c.q))
+            .with(&format!("{family}_min_p"), c(&|c| c.min_p))
+            .with(&format!("{family}_effect"), c(&|c| c.effect))
+            .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
+            .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1));
+    }
+    ctx.write("locations_readout_summary.parquet", &t)
 }
 
 fn find(
@@ -399,12 +483,11 @@ fn paragraph(
     ks: &[usize],
     summary: &[SummaryRow],
     silent: &[Net],
-    seeds: usize,
-) -> String {
+) -> (String, Vec<String>) {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "\n### Several trajectories from several inputs\n\nOne read-out trained on trials 0–23 of K locations, location k paired with trajectory k of the stand-ins, tested on trial 24 of each (the paper's generalisation read-outs: the reservoir's elastic net, the pool's least squares); NRMSE the mean over x, y, z and the K locations, then over seeds. Sets from the paper's patch: **far** (each next location the farthest from those chosen) and, as the control, **adjacent** (the nearest to the paper's patch). *Alone*: the same locations and trajectories, each with a read-out of its own. Rule: K locations cost accuracy when the K-location NRMSE differs from *alone* over seeds (Mann–Whitney, two-sided, p < {ALPHA}); far and adjacent differ by the same test. Data: `locations_readout.parquet`, `locations_readout_summary.parquet`; figure `figures/locations_readout_{}.png`.\n",
+        "\n### Several trajectories from several inputs\n\nOne read-out trained on trials 0–23 of K locations, location k paired with trajectory k of the stand-ins, tested on trial 24 of each (the paper's generalisation read-outs: the reservoir's elastic net, the pool's least squares); NRMSE the mean over x, y, z and the K locations, then over seeds. Sets from the paper's patch: **far** (each next location the farthest from those chosen) and, as the control, **adjacent** (the nearest to the paper's patch). *Alone*: the same locations and trajectories, each with a read-out of its own. A seed whose set has a silent location (rule 1) enters no mean or test of that set. Rule: K locations cost accuracy when the K-location NRMSE differs from *alone* over the seeds; far and adjacent differ by the same rule at each K (both paired by seed: Wilcoxon signed-rank, two-sided; q < 0.05 by Benjamini–Hochberg over the read-out's comparisons; \"cannot decide\" where the seeds cannot reach p < 0.05). Data: `locations_readout.parquet`, `locations_readout_summary.parquet`; figure `figures/locations_readout_{}.png`.\n",
         sweep.name
     );
     let _ = writeln!(
@@ -423,11 +506,19 @@ fn paragraph(
                     .iter()
                     .map(|&k| {
                         find(summary, l.net, set, k, readout).map_or("n/a".into(), |r| {
-                            let star = if r.p_vs_alone < ALPHA { " *" } else { "" };
-                            if k == 1 {
-                                sig(r.stats.mean)
+                            let star = match r.vs_alone.map(|c| c.verdict()) {
+                                Some(Verdict::Differs) => " *",
+                                _ => "",
+                            };
+                            let mean = if r.stats.n == 0 {
+                                "silent".to_string()
                             } else {
-                                format!("{} (alone {}){star}", sig(r.stats.mean), sig(r.alone_mean))
+                                sig(r.stats.mean)
+                            };
+                            if k == 1 {
+                                mean
+                            } else {
+                                format!("{mean} (alone {}){star}", sig(r.alone_mean))
                             }
                         })
                     })
@@ -443,48 +534,83 @@ fn paragraph(
             }
         }
     }
-    let _ = writeln!(text, "\n\\* differs from *alone* (p < {ALPHA}).\n");
-    // With few seeds the exact two-sided test cannot reach the level at all: 2 / C(2n, n).
-    let smallest_p = 2.0 / binom(2 * seeds as u64, seeds as u64);
+    let _ = writeln!(text, "\n\\* differs from *alone* (q < 0.05).\n");
+    let mut sentences = Vec::new();
     for l in layouts {
         if silent.contains(&l.net) {
-            let _ = writeln!(
-                text,
-                "- **{}** network: silent at every location of the sets (no E spike in any seed): every read-out predicts the mean of its targets, so its NRMSE is that of a constant, and nothing is learnt from the inputs.",
+            let s = format!(
+                "**{}** network: silent at every location of the sets (no E spike in any seed): every read-out predicts the mean of its targets, nothing is learnt from the inputs, and nothing is tested.",
                 l.net.as_str()
             );
+            let _ = writeln!(text, "- {s}");
+            sentences.push(s);
             continue;
         }
         for readout in Readout::ALL {
-            let _ = writeln!(
-                text,
-                "- {}",
-                sentence(summary, l.net, readout, ks, smallest_p)
-            );
+            let s = sentence(summary, l.net, readout, ks);
+            let _ = writeln!(text, "- {s}");
+            sentences.push(s);
         }
     }
-    text
+    (text, sentences)
+}
+
+/// `K = 2 (worse: 0.14 vs 0.045; +0.09 [0.07, 0.11]; Wilcoxon …; q = …)`.
+fn difference(r: &SummaryRow, c: &Comparison, other: f64, better_if_lower: bool) -> String {
+    let dir = if (c.effect < 0.0) == better_if_lower {
+        "better"
+    } else {
+        "worse"
+    };
+    format!(
+        "K = {} ({dir}: {} vs {}; {}{} [{}, {}]; {})",
+        r.k,
+        sig(r.stats.mean),
+        sig(other),
+        if c.effect > 0.0 { "+" } else { "" },
+        sig(c.effect),
+        sig(c.ci95.0),
+        sig(c.ci95.1),
+        test_note(c)
+    )
+}
+
+/// What the K ≥ 2 comparisons of one kind say: the differing K, or why none is claimed.
+fn verdicts(rows: &[(&SummaryRow, Comparison, f64)]) -> String {
+    let differs: Vec<String> = rows
+        .iter()
+        .filter(|(_, c, _)| c.verdict() == Verdict::Differs)
+        .map(|(r, c, other)| difference(r, c, *other, true))
+        .collect();
+    if !differs.is_empty() {
+        let mut s = format!("differs at {}", differs.join(", "));
+        let undecided: Vec<String> = rows
+            .iter()
+            .filter(|(_, c, _)| c.verdict() == Verdict::CannotDecide)
+            .map(|(r, _, _)| format!("K = {}", r.k))
+            .collect();
+        if !undecided.is_empty() {
+            let _ = write!(s, " (the seeds cannot decide at {})", undecided.join(", "));
+        }
+        return s;
+    }
+    let tested: Vec<&Comparison> = rows
+        .iter()
+        .map(|x| &x.1)
+        .filter(|c| c.verdict() != Verdict::NoData)
+        .collect();
+    if tested.is_empty() {
+        "nothing to compare (silent)".into()
+    } else if tested.iter().all(|c| c.verdict() == Verdict::CannotDecide) {
+        format!("no difference claimed: {}", cannot_decide(tested[0]))
+    } else {
+        let q_min = tested.iter().map(|c| c.q).fold(f64::NAN, f64::min);
+        format!("no difference at any K (smallest q {})", sig(q_min))
+    }
 }
 
 /// One network's and read-out's finding by the rule.
-fn sentence(
-    summary: &[SummaryRow],
-    net: Net,
-    readout: Readout,
-    ks: &[usize],
-    smallest_p: f64,
-) -> String {
-    // What "no difference" means when the test cannot reach the level with these seeds.
-    let none = || {
-        if smallest_p >= ALPHA {
-            format!(
-                "no difference found, which the rule cannot decide with these seeds (the smallest exact two-sided p is {})",
-                sig(smallest_p)
-            )
-        } else {
-            "no difference at any K".to_string()
-        }
-    };
+fn sentence(summary: &[SummaryRow], net: Net, readout: Readout, ks: &[usize]) -> String {
     let head = format!(
         "**{}** network, {} read-out:",
         net.as_str(),
@@ -506,54 +632,32 @@ fn sentence(
         return format!("{head} no finite NRMSE (silent at the locations).");
     }
     let costs = |set| -> String {
-        let worse: Vec<String> = rows(set)
-            .filter(|r| r.p_vs_alone < ALPHA)
-            .map(|r| {
-                let dir = if r.stats.mean > r.alone_mean {
-                    "worse"
-                } else {
-                    "better"
-                };
-                format!(
-                    "K = {} ({dir}: {} vs {}, p = {})",
-                    r.k,
-                    sig(r.stats.mean),
-                    sig(r.alone_mean),
-                    sig(r.p_vs_alone)
-                )
-            })
+        let v: Vec<(&SummaryRow, Comparison, f64)> = rows(set)
+            .filter_map(|r| r.vs_alone.map(|c| (r, c, r.alone_mean)))
             .collect();
-        if worse.is_empty() {
-            none()
-        } else {
-            format!("differs from separate read-outs at {}", worse.join(", "))
-        }
+        verdicts(&v)
     };
-    let far_adj: Vec<String> = rows(LocationSet::Far)
-        .filter(|r| r.p_far_vs_adjacent < ALPHA)
+    let far_adj: Vec<(&SummaryRow, Comparison, f64)> = rows(LocationSet::Far)
         .filter_map(|r| {
             let adj = find(summary, net, LocationSet::Adjacent, r.k, readout)?;
-            let dir = if r.stats.mean < adj.stats.mean {
-                "better"
-            } else {
-                "worse"
-            };
-            Some(format!(
-                "K = {} ({dir}: {} vs {})",
-                r.k,
-                sig(r.stats.mean),
-                sig(adj.stats.mean)
-            ))
+            r.far_vs_adjacent.map(|c| (r, c, adj.stats.mean))
         })
         .collect();
+    let silent_note = {
+        let s: usize = rows(LocationSet::Far)
+            .chain(rows(LocationSet::Adjacent))
+            .map(|r| r.silent_seeds)
+            .sum();
+        if s == 0 {
+            String::new()
+        } else {
+            format!(" ({s} seed-sets with a silent location left out)")
+        }
+    };
     format!(
-        "{head} far locations — {}; adjacent — {}; far against adjacent: {}.",
+        "{head}{silent_note} far locations against alone — {}; adjacent against alone — {}; far against adjacent — {}.",
         costs(LocationSet::Far),
         costs(LocationSet::Adjacent),
-        if far_adj.is_empty() {
-            none()
-        } else {
-            format!("differs at {}", far_adj.join(", "))
-        }
+        verdicts(&far_adj)
     )
 }

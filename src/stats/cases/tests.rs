@@ -1,11 +1,69 @@
 use super::*;
 
 fn load_cases() -> Value {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/vectors/stats/cases.json");
+    load_vectors("cases.json")
+}
+
+fn load_vectors(name: &str) -> Value {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/vectors/stats")
+        .join(name);
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
-    serde_json::from_str(&text).expect("cases.json is valid JSON")
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{name} is not valid JSON: {e}"))
+}
+
+/// Every case of `paired_fdr.json` (Wilcoxon, paired t, the two intervals, BH, the p floors)
+/// within its `tol` by the README's rule, and every Wilcoxon case computed by the method scipy's
+/// `auto` chose (`meta.method_used`, which the generator confirmed against scipy).
+#[test]
+fn paired_fdr_vectors_pass_within_their_tolerance() {
+    let doc = load_vectors("paired_fdr.json");
+    let report = run_cases(&doc).expect("all cases are well formed");
+    assert!(report.skipped.is_empty(), "skipped: {:?}", report.skipped);
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(report.results.len(), cases.len());
+    let mut failures = Vec::new();
+    let mut kinds = std::collections::BTreeMap::<&str, usize>::new();
+    let mut methods = std::collections::BTreeMap::<String, usize>::new();
+    for (case, result) in cases.iter().zip(&report.results) {
+        assert_eq!(case["id"], result.id.as_str());
+        *kinds.entry(case["kind"].as_str().unwrap()).or_default() += 1;
+        let outputs = Value::Object(result.outputs.clone());
+        let (err, pass) = compare(case, &outputs);
+        if !pass {
+            failures.push(format!("{}: max relative error {err:e}", result.id));
+        }
+        if let Some(want) = case["meta"].get("method_used") {
+            *methods
+                .entry(want.as_str().unwrap().to_string())
+                .or_default() += 1;
+            if outputs["method"] != *want {
+                failures.push(format!(
+                    "{}: method {} where scipy used {want}",
+                    result.id, outputs["method"]
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    for kind in [
+        "wilcoxon",
+        "ttest_rel",
+        "welch_ci",
+        "paired_ci",
+        "fdr_bh",
+        "min_p_wilcoxon",
+        "min_p_mannwhitney",
+    ] {
+        assert!(
+            kinds.get(kind).is_some_and(|&n| n >= 9),
+            "{kind}: {kinds:?}"
+        );
+    }
+    for method in ["exact", "permutation", "asymptotic"] {
+        assert!(methods.get(method).is_some_and(|&n| n >= 10), "{methods:?}");
+    }
 }
 
 /// Every case of the open vector set, through the same entry point as `aniso stats-cases`,
@@ -94,6 +152,22 @@ fn malformed_cases_are_errors_naming_id_and_field() {
         (
             json!({"id": "m7", "kind": "levene", "params": {"center": "mode"}, "inputs": {"samples": [[1.0], [2.0]]}}),
             "params.center",
+        ),
+        (
+            json!({"id": "m8", "kind": "ttest_rel", "inputs": {"x": [1.0, 2.0], "y": [1.0]}}),
+            "inputs.y",
+        ),
+        (
+            json!({"id": "m9", "kind": "fdr_bh", "inputs": {"p": [0.1, 1.5]}}),
+            "inputs.p[1]",
+        ),
+        (
+            json!({"id": "m10", "kind": "wilcoxon", "params": {"correction": true}, "inputs": {"x": [1.0], "y": [0.0]}}),
+            "params.correction",
+        ),
+        (
+            json!({"id": "m11", "kind": "welch_ci", "params": {"confidence": 1.2}, "inputs": {"x": [1.0, 2.0], "y": [0.0, 3.0]}}),
+            "params.confidence",
         ),
     ];
     for (case, field) in bad {

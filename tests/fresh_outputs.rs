@@ -200,6 +200,14 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
         ));
     }
     let readme = read(&root, "README.md");
+    // The README is a front page: what it is, the two commands, the verdicts, the generated
+    // findings, the gallery and pointers.
+    let readme_lines = readme.lines().count();
+    if readme_lines > 150 {
+        problems.push(format!(
+            "README.md has {readme_lines} lines; a front page has at most 150 (move detail to docs/)"
+        ));
+    }
     match with_findings_summary(&readme, &readme_summary(&findings_text)) {
         None => problems.push(
             "README.md has no findings summary between <!-- findings:start --> and <!-- findings:end -->".into(),

@@ -62,20 +62,10 @@ pub struct Paths {
     pub numbers_path: String,
     pub timings_path: String,
     /// What the studies answer, question by question (written with SWEEPS.md).
-    #[serde(default = "findings_path")]
     pub findings_path: String,
     /// The README whose findings summary block (between `<!-- findings:start -->` and
     /// `<!-- findings:end -->`) is rewritten with FINDINGS.md; left alone without the markers.
-    #[serde(default = "readme_path")]
     pub readme_path: String,
-}
-
-fn findings_path() -> String {
-    "FINDINGS.md".into()
-}
-
-fn readme_path() -> String {
-    "README.md".into()
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -475,12 +465,7 @@ pub struct StatsSection {
     /// The studies' silence rule: a chain or input location whose E neurons outside the input
     /// patch fire fewer spikes per neuron and trial than this is silent
     /// (`crate::analysis::activity`).
-    #[serde(default = "silent_below")]
     pub silent_below_spikes_per_neuron_trial: f64,
-}
-
-fn silent_below() -> f64 {
-    0.1
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

@@ -388,6 +388,7 @@ fn build_sweep(
     }
     let points = points(&axes, def.zip);
     let mut problems = Vec::new();
+    let mut configs: Vec<Option<Config>> = Vec::with_capacity(points.len());
     for (i, a) in points.iter().enumerate() {
         if let Some(b) = points[..i].iter().find(|b| {
             a.values
@@ -403,10 +404,14 @@ fn build_sweep(
                 a.label()
             ));
         }
-        if let Err(errs) = apply_overrides(doc, &a.values, loc) {
-            let line = loc.describe(&axis_key(&a.values[0].0));
-            for e in errs {
-                problems.push(format!("  {line}: point {} ({}): {e}", a.index, a.label()));
+        match apply_overrides(doc, &a.values, loc) {
+            Ok(c) => configs.push(Some(c)),
+            Err(errs) => {
+                configs.push(None);
+                let line = loc.describe(&axis_key(&a.values[0].0));
+                for e in errs {
+                    problems.push(format!("  {line}: point {} ({}): {e}", a.index, a.label()));
+                }
             }
         }
     }
@@ -421,11 +426,30 @@ fn build_sweep(
             loc.describe(&format!("{base}.readout_locations"))
         )]);
     }
-    let default_point = points.iter().position(|pt| {
-        pt.values
-            .iter()
-            .all(|(k, v)| get_dotted(doc, k).is_some_and(|cur| same_value(cur, v)))
-    });
+    // The default point: the one at the base config's values, or else the one that builds the
+    // base config's networks and protocol — `size.side` at the stated side (the paper's 60),
+    // where every size rule is the identity, is the paper's network however the `[size]`
+    // section reads.
+    let base_config = apply_overrides(doc, &[], loc).ok();
+    let same_networks = |c: &Config| {
+        base_config.as_ref().is_some_and(|b| {
+            let mut c = c.clone();
+            c.size = b.size.clone();
+            &c == b
+        })
+    };
+    let default_point = points
+        .iter()
+        .position(|pt| {
+            pt.values
+                .iter()
+                .all(|(k, v)| get_dotted(doc, k).is_some_and(|cur| same_value(cur, v)))
+        })
+        .or_else(|| {
+            configs
+                .iter()
+                .position(|c| c.as_ref().is_some_and(|c| same_networks(c)))
+        });
     Ok(Sweep {
         name: name.to_string(),
         def: def.clone(),
@@ -688,6 +712,22 @@ mod tests {
         assert_eq!(two.points[1].label(), "side=60, rule=full_model");
         let one = sweep(vec![("size.side".into(), vec![v(30)])]);
         assert_eq!(one.point_label(0), "side=30");
+    }
+
+    #[test]
+    fn the_paper_side_of_a_size_sweep_is_its_default_point() {
+        // The shipped config: its size sweeps' side-60 points build the paper's networks under
+        // every rule (no key of theirs equals the base's `size.side = 0`); a duration sweep's
+        // 2-s point reads synthetic targets, not the base config's files, so it has none.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml");
+        let loaded = crate::config::load(&path).unwrap();
+        for name in ["size_full", "size_fixed_degree", "size_full_240"] {
+            let s = loaded.sweep(name).unwrap();
+            assert_eq!(s.default_point, Some(1), "{name}");
+            assert_eq!(s.point_label(1), "side=60");
+        }
+        assert_eq!(loaded.sweep("duration").unwrap().default_point, None);
+        assert_eq!(loaded.sweep("anisotropy").unwrap().default_point, Some(1));
     }
 
     #[test]

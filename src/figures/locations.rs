@@ -1,5 +1,6 @@
 //! `figures/locations_NAME.png/.svg`: a locations study (docs/sweeps.md, "Input locations") —
-//! per network, the dissimilarity of every pair of input locations (mean over seeds) against
+//! per network, the rate-normalised dissimilarity D̂ of every pair of active input locations
+//! (mean over seeds; silent locations enter no pair) against
 //! their torus distance, the mean per distance bin, and two reference levels: the trial-to-trial
 //! floor and the dissimilarity of one location in two different networks.
 
@@ -84,7 +85,7 @@ impl Figure for LocationsFigure {
             chart
                 .configure_mesh()
                 .x_desc("torus distance of the input patches (grid units)")
-                .y_desc("dissimilarity D")
+                .y_desc("rate-normalised dissimilarity, 1 − cos(A, B)")
                 .y_label_formatter(&|v| sig(*v))
                 .label_style(font(TICK_PX))
                 .light_line_style(WHITE)
@@ -118,7 +119,7 @@ impl Figure for LocationsFigure {
             }
         }
         root.draw_text(
-            "● pairs of locations (mean over seeds), line: mean per distance bin   ·   dashed: trial-to-trial floor (black), same location in another network (orange)",
+            "● pairs of active locations (mean over seeds), line: mean per distance bin   ·   dashed: trial-to-trial floor (black), same location in another network (orange)",
             &font(TICK_PX),
             (10, h as i32 - 30),
         )

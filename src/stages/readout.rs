@@ -158,7 +158,8 @@ fn trajectory_names(t: &crate::table::Table, n: usize) -> Result<Vec<String>> {
 /// The least-squares fits of a `fits.parquet` (the elastic-net cells have no rank): what the
 /// sweeps' interpolation flags read.
 pub struct LstsqFits {
-    cells: Vec<(String, String, usize, usize)>,
+    /// (task, read-out, train rows, rank, firing columns).
+    cells: Vec<(String, String, usize, usize, usize)>,
 }
 
 impl LstsqFits {
@@ -166,11 +167,12 @@ impl LstsqFits {
         self.cells
             .iter()
             .map(
-                |(task, readout, rows, rank)| crate::analysis::sweep::LstsqFit {
+                |(task, readout, rows, rank, firing)| crate::analysis::sweep::LstsqFit {
                     task,
                     readout,
                     rows: *rows,
                     rank: *rank,
+                    firing_columns: *firing,
                 },
             )
             .collect()
@@ -181,6 +183,7 @@ impl LstsqFits {
 pub fn lstsq_fits(t: &crate::table::Table) -> Result<LstsqFits> {
     let (task, readout, method) = (t.strs("task")?, t.strs("readout")?, t.strs("method")?);
     let (rows, rank) = (t.u32s("train_rows")?, t.u32s("rank")?);
+    let (features, zero) = (t.u32s("features")?, t.u32s("zero_features")?);
     Ok(LstsqFits {
         cells: (0..task.len())
             .filter(|&i| method[i] == "lstsq")
@@ -190,6 +193,7 @@ pub fn lstsq_fits(t: &crate::table::Table) -> Result<LstsqFits> {
                     readout[i].clone(),
                     rows[i] as usize,
                     rank[i] as usize,
+                    features[i].saturating_sub(zero[i]) as usize,
                 )
             })
             .collect(),

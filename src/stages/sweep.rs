@@ -90,8 +90,9 @@ impl Stage for SweepStage {
         // names points by the axes that vary; 4: the figure's x ticks are the points; 5: pool
         // read-outs against the reservoir read-out (`…_vs_reservoir`, rule 4); 6: two-sided
         // paired and unpaired tests with q-values, the silence rule, interpolating read-outs,
-        // the stability measures without the input patch, FINDINGS.md's part.
-        6
+        // the stability measures without the input patch, FINDINGS.md's part; 7: the default point
+        // of a size sweep (side 60), the seeds of every claim, identical samples outside the family.
+        7
     }
     fn inputs(&self) -> Vec<StageId> {
         self.members

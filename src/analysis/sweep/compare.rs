@@ -178,10 +178,17 @@ impl Comparison {
 
     /// The seeds behind it, as a sentence says them: "10 seeds", "3 vs 10 seeds".
     pub fn seeds(&self) -> String {
+        let seeds = |n: usize| {
+            if n == 1 {
+                "1 seed".to_string()
+            } else {
+                format!("{n} seeds")
+            }
+        };
         match self.test {
-            Test::Wilcoxon => format!("{} seeds", self.n),
-            Test::MannWhitney if self.n == self.n_other => format!("{} seeds each", self.n),
-            Test::MannWhitney => format!("{} vs {} seeds", self.n, self.n_other),
+            Test::Wilcoxon => seeds(self.n),
+            Test::MannWhitney if self.n == self.n_other => format!("{} each", seeds(self.n)),
+            Test::MannWhitney => format!("{} vs {}", self.n, seeds(self.n_other)),
         }
     }
 }

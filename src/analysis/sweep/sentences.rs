@@ -21,8 +21,9 @@ only the input fired. Silence is a metric of its own (`silent`, with `spikes_per
 `active_fraction`); a silent chain enters no mean, test or trend of the other metrics (connectivity \
 excepted), and the tables count it. The neurons of the input patch are left out of every activity and \
 stability measure here (the paper's own numbers, in REPORT.md, include them). A representation \
-read-out whose least-squares design has full row rank *interpolates* its training trials: its NRMSE \
-is 0 by construction, so it is left out in the same way and named.
+read-out whose least-squares design has full row rank, or at least as many firing columns as rows, \
+*interpolates* its training trials: its NRMSE is 0 by construction, so it is left out in the same way \
+and named.
 2. **Tests** — always two-sided. Values that share network and seed are paired: Wilcoxon's \
 signed-rank test over the seeds (a point against the default point, the last point against the \
 first, a pool read-out against the reservoir's). The anisotropic against the random network is \
@@ -36,7 +37,8 @@ and are no test: they do not count in the family.
 3. **Trend** — the last point against the first: the metric *rises* or *falls* when they differ; \
 otherwise *no clear change*, with the numbers.
 4. **Against the default point** — the points that differ from the default point (the one at the \
-base config's values).
+base config's values, or else the one that builds the base config's networks: side 60 of a size \
+sweep, where every size rule is the identity).
 5. **Against the random network** — at how many points the anisotropic network differs from the \
 random control, and in which direction.
 6. **Pool against reservoir** — for a pool read-out's NRMSE, at how many points it differs from the \
@@ -102,7 +104,7 @@ fn why_empty(r: &SummaryRow) -> String {
         format!("silent in all {total} seeds")
     } else if r.interpolating_seeds > 0 {
         format!(
-            "the fit interpolates in {} of {total} seeds{}",
+            "the fit interpolates in {} of {total} seeds (its NRMSE is 0 by construction){}",
             r.interpolating_seeds,
             if r.silent_seeds > 0 {
                 format!(", {} silent", r.silent_seeds)
@@ -140,6 +142,16 @@ fn trend(sweep: &Sweep, rows: &[&SummaryRow], log10: bool) -> String {
         return "no trend".into();
     };
     let what = if log10 { "median " } else { "" };
+    // An end where any fit interpolates has no NRMSE to compare: the regime, not the network.
+    if let Some(r) = [first, last]
+        .into_iter()
+        .find(|r| r.interpolating_seeds > 0)
+    {
+        return format!("no trend: at {} {}", at(r), why_empty(r));
+    }
+    if c.identical {
+        return format!("the same at {} and {} ({what}{a})", at(first), at(last));
+    }
     match c.verdict() {
         Verdict::NoData => {
             let empty = if first.stats.n == 0 { first } else { last };
@@ -369,10 +381,19 @@ fn against(
         format!("; no difference from {what} at any of {decided} points")
     } else if t.tested > 0 {
         let q_max = t.differs.iter().map(|(_, c)| c.q).fold(f64::NAN, f64::max);
+        let mut seeds: Vec<String> = t.differs.iter().map(|(_, c)| c.seeds()).collect();
+        seeds.dedup();
         let test = t
             .differs
             .first()
-            .map(|(_, c)| format!("; {}, q ≤ {}", c.test.label(), sig(q_max)))
+            .map(|(_, c)| {
+                format!(
+                    "; {}, {}; q ≤ {}",
+                    c.test.label(),
+                    seeds.join(" or "),
+                    sig(q_max)
+                )
+            })
             .unwrap_or_default();
         format!(
             "; differs from {what} at {} of {} points ({below} below, {} above{test})",

@@ -203,8 +203,8 @@ pub const METRICS: [Metric; 21] = [
         Measure,
     ),
     // Representation read-outs (tested on a trial they were trained on) whose least-squares
-    // design has full row rank (rank ≥ rows): they reproduce the training rows exactly, so their
-    // NRMSE is 0 by construction, not a property of the network.
+    // design has full row rank or at least as many firing columns as rows: they reproduce the
+    // training rows exactly, so their NRMSE is 0 by construction, not a property of the network.
     m(
         "interpolating_representation_reservoir",
         ChainStage::Readout,
@@ -320,16 +320,28 @@ pub fn activity_values(
     ]
 }
 
-/// One least-squares fit of a read-out stage (`fits.parquet`): task, read-out, rows, rank.
+/// One least-squares fit of a read-out stage (`fits.parquet`): task, read-out, train rows, rank
+/// and the design's columns that are not all zero (silent neurons dropped; the intercept counts).
 pub struct LstsqFit<'a> {
     pub task: &'a str,
     pub readout: &'a str,
     pub rows: usize,
     pub rank: usize,
+    pub firing_columns: usize,
+}
+
+impl LstsqFit<'_> {
+    /// Whether least squares reproduces the training rows: full row rank, or a wide design (at
+    /// least as many firing columns as rows), where it fits every distinct row exactly — rows
+    /// repeated across trials (a bin where nothing fires) lower the rank below the row count
+    /// without changing that.
+    pub fn interpolates(&self) -> bool {
+        self.rows > 0 && (self.rank >= self.rows || self.firing_columns >= self.rows)
+    }
 }
 
 /// The interpolation flags ([`MetricKind::Flag`]) of one chain's read-out fits: 1 where the
-/// design has full row rank.
+/// fit interpolates ([`LstsqFit::interpolates`]).
 pub fn interpolation_values(
     fits: &[LstsqFit<'_>],
     point: usize,
@@ -349,7 +361,7 @@ pub fn interpolation_values(
                 network,
                 metric: m.name,
                 convention: String::new(),
-                value: f64::from(u8::from(f.rows > 0 && f.rank >= f.rows)),
+                value: f64::from(u8::from(f.interpolates())),
             })
         })
         .collect()
@@ -774,21 +786,15 @@ mod tests {
     }
 
     #[test]
-    fn interpolation_flags_say_where_the_design_has_full_row_rank() {
-        let fits = [
-            LstsqFit {
-                task: "representation",
-                readout: "reservoir",
-                rows: 5000,
-                rank: 5000,
-            },
-            LstsqFit {
-                task: "representation",
-                readout: "pool",
-                rows: 5000,
-                rank: 73,
-            },
-        ];
+    fn interpolation_flags_say_where_least_squares_reproduces_the_rows() {
+        let fit = |readout, rank, firing_columns| LstsqFit {
+            task: "representation",
+            readout,
+            rows: 5000,
+            rank,
+            firing_columns,
+        };
+        let fits = [fit("reservoir", 5000, 9000), fit("pool", 73, 73)];
         let v = interpolation_values(&fits, 2, 7, Net::Random);
         assert_eq!(v.len(), 2);
         assert_eq!(
@@ -799,5 +805,9 @@ mod tests {
             (v[1].metric, v[1].value),
             ("interpolating_representation_pool", 0.0)
         );
+        // Wide, but repeated rows keep the rank below the rows: it still interpolates.
+        assert!(fit("reservoir", 4709, 9055).interpolates());
+        // The paper's shape: fewer firing columns than rows.
+        assert!(!fit("reservoir", 2762, 2763).interpolates());
     }
 }

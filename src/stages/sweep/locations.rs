@@ -263,6 +263,15 @@ pub fn run_locations(
     Ok((text, findings))
 }
 
+/// `Wilcoxon signed-rank of the per-seed ρ against 0, 10 seeds; q = 0.002`.
+fn against_zero(c: &Comparison) -> String {
+    format!(
+        "Wilcoxon signed-rank of the per-seed ρ against 0, {}; q = {}",
+        c.seeds(),
+        sig(c.q)
+    )
+}
+
 /// One network's sentence by the study's rule.
 fn network_sentence(s: &NetStudy, zero: &Comparison, random: Option<&Comparison>) -> String {
     let n = s.seeds.len();
@@ -290,15 +299,15 @@ fn network_sentence(s: &NetStudy, zero: &Comparison, random: Option<&Comparison>
         Verdict::CannotDecide => format!("cannot be decided: {}", cannot_decide(zero)),
         Verdict::NoDifference => format!(
             "does **not** hold: ρ is not distinguishable from 0 ({}; p = {})",
-            test_note(zero),
+            against_zero(zero),
             sig(zero.p)
         ),
         Verdict::Differs if zero.effect > 0.0 => {
-            format!("**holds** ({})", test_note(zero))
+            format!("**holds** ({})", against_zero(zero))
         }
         Verdict::Differs => format!(
             "does **not** hold: far locations are *more* similar ({})",
-            test_note(zero)
+            against_zero(zero)
         ),
     };
     let distinct = s

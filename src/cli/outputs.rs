@@ -26,9 +26,7 @@ use crate::stages::sweep::{findings_from_json, FINDINGS};
 use crate::table::{read_parquet, Table};
 use crate::text::wrap;
 
-/// The fields of a sweep's per-point summary that go into the numbers file (the comparisons'
-/// only where they are defined: a default point has none against itself, the random network
-/// none against itself).
+/// The fields of a sweep's per-point summary on every row of the numbers file.
 const SWEEP_FIELDS: [&str; 7] = [
     "n",
     "mean",
@@ -174,111 +172,107 @@ fn point_label(sweep: &Sweep, point: usize) -> String {
     format!("p{point}: {}", values.join("; "))
 }
 
-/// One sweep's lines from its `sweep_summary.parquet`.
-fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine>> {
-    let t = read(dir, "sweep_summary.parquet")?;
-    let points = t.u32s("point")?;
-    let (network, metric, convention) =
-        (t.strs("network")?, t.strs("metric")?, t.strs("convention")?);
+/// The fields of a summary table that go into the numbers file: `always` ones on every row, and
+/// every comparison family's `F_p`, `F_q`, … only where defined (a default point has none against
+/// itself, the random network none against itself).
+fn summary_fields(always: &[&str], families: &[&str]) -> Vec<(String, bool)> {
+    always
+        .iter()
+        .map(|f| (f.to_string(), true))
+        .chain(families.iter().flat_map(|f| {
+            COMPARISON_FIELDS
+                .iter()
+                .map(move |c| (format!("{f}_{c}"), false))
+        }))
+        .collect()
+}
+
+/// One line per row and field of a summary table; `key(i)` gives row i's (point, statistic,
+/// network, convention), the statistic without its `:field`.
+fn table_lines(
+    t: &Table,
+    instance: &StageId,
+    fields: &[(String, bool)],
+    key: impl Fn(usize) -> (String, String, String, String),
+) -> Result<Vec<NumberLine>> {
     let mut out = Vec::new();
-    let comparison_fields: Vec<String> = FAMILIES
-        .iter()
-        .flat_map(|f| COMPARISON_FIELDS.iter().map(move |c| format!("{f}_{c}")))
-        .collect();
-    for (field, always) in SWEEP_FIELDS
-        .iter()
-        .map(|f| (*f, true))
-        .chain(comparison_fields.iter().map(|f| (f.as_str(), false)))
-    {
-        for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
+    for (field, always) in fields {
+        for (i, v) in f64s(t, field)?.into_iter().enumerate() {
             if !always && v.is_nan() {
                 continue;
             }
+            let (point, statistic, network, convention) = key(i);
             out.push(NumberLine {
-                instance: id.to_string(),
-                point: point_label(sweep, points[i] as usize),
-                statistic: format!("{}:{field}", metric[i]),
-                network: network[i].clone(),
-                convention: convention[i].clone(),
+                instance: instance.to_string(),
+                point,
+                statistic: format!("{statistic}:{field}"),
+                network,
+                convention,
                 value: v,
                 paper: String::new(),
                 verdict: String::new(),
             });
         }
     }
+    Ok(out)
+}
+
+/// One sweep's lines from its `sweep_summary.parquet`, and a locations study's tables.
+fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine>> {
+    let t = read(dir, "sweep_summary.parquet")?;
+    let points = t.u32s("point")?;
+    let (network, metric, convention) =
+        (t.strs("network")?, t.strs("metric")?, t.strs("convention")?);
+    let mut out = table_lines(&t, id, &summary_fields(&SWEEP_FIELDS, &FAMILIES), |i| {
+        (
+            point_label(sweep, points[i] as usize),
+            metric[i].clone(),
+            network[i].clone(),
+            convention[i].clone(),
+        )
+    })?;
     // A locations study's numbers over seeds (not per point).
     if dir.join("locations_summary.parquet").exists() {
         let t = read(dir, "locations_summary.parquet")?;
         let (network, statistic) = (t.strs("network")?, t.strs("statistic")?);
-        let fields: Vec<(String, bool)> = ["n", "mean", "sd", "ci95_low", "ci95_high"]
-            .iter()
-            .map(|f| (f.to_string(), true))
-            .chain(["vs_zero", "vs_random"].iter().flat_map(|f| {
-                COMPARISON_FIELDS
-                    .iter()
-                    .map(move |c| (format!("{f}_{c}"), false))
-            }))
-            .collect();
-        for (field, always) in &fields {
-            for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
-                if !always && v.is_nan() {
-                    continue;
-                }
-                out.push(NumberLine {
-                    instance: id.to_string(),
-                    point: String::new(),
-                    statistic: format!("locations_{}:{field}", statistic[i]),
-                    network: network[i].clone(),
-                    convention: String::new(),
-                    value: v,
-                    paper: String::new(),
-                    verdict: String::new(),
-                });
-            }
-        }
+        let fields = summary_fields(
+            &["n", "mean", "sd", "ci95_low", "ci95_high"],
+            &["vs_zero", "vs_random"],
+        );
+        out.extend(table_lines(&t, id, &fields, |i| {
+            (
+                String::new(),
+                format!("locations_{}", statistic[i]),
+                network[i].clone(),
+                String::new(),
+            )
+        })?);
     }
     // Its read-out over several locations, per (set, K, read-out).
     if dir.join("locations_readout_summary.parquet").exists() {
         let t = read(dir, "locations_readout_summary.parquet")?;
         let (network, set, readout) = (t.strs("network")?, t.strs("set")?, t.strs("readout")?);
         let k = t.u32s("locations_k")?;
-        let fields: Vec<(String, bool)> = [
-            "n",
-            "mean",
-            "sd",
-            "ci95_low",
-            "ci95_high",
-            "silent_seeds",
-            "alone_mean",
-        ]
-        .iter()
-        .map(|f| (f.to_string(), true))
-        .chain(["vs_alone", "far_vs_adjacent"].iter().flat_map(|f| {
-            COMPARISON_FIELDS
-                .iter()
-                .map(move |c| (format!("{f}_{c}"), false))
-        }))
-        .collect();
-        for (field, always) in &fields {
-            for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
-                if !always && v.is_nan() {
-                    continue;
-                }
-                out.push(NumberLine {
-                    instance: id.to_string(),
-                    point: String::new(),
-                    statistic: format!(
-                        "locations_readout_{}_k{}_{}:{field}",
-                        set[i], k[i], readout[i]
-                    ),
-                    network: network[i].clone(),
-                    convention: String::new(),
-                    value: v,
-                    paper: String::new(),
-                    verdict: String::new(),
-                });
-            }
-        }
+        let fields = summary_fields(
+            &[
+                "n",
+                "mean",
+                "sd",
+                "ci95_low",
+                "ci95_high",
+                "silent_seeds",
+                "alone_mean",
+            ],
+            &["vs_alone", "far_vs_adjacent"],
+        );
+        out.extend(table_lines(&t, id, &fields, |i| {
+            (
+                String::new(),
+                format!("locations_readout_{}_k{}_{}", set[i], k[i], readout[i]),
+                network[i].clone(),
+                String::new(),
+            )
+        })?);
     }
     Ok(out)
 }

@@ -7,7 +7,7 @@
 //! | `sweep_summary.parquet` | one row per (point, network, metric, convention): `n`, `mean`, `sd`, 95 % CI over the seeds that enter, `silent_seeds`, `interpolating_seeds`, and per comparison family F (`vs_default`, `vs_random`, `vs_reservoir`, `trend`): `F_test`, `F_p`, `F_q`, `F_min_p`, `F_effect`, `F_effect_ci95_low`, `F_effect_ci95_high` |
 //! | `sweep_NAME.png/.svg` | one panel per metric: mean ± 95 % CI against the axis, seeds as dots, the random control as a band, silent points marked |
 //! | `section.md` | the sweep's section of SWEEPS.md: a table and one sentence per metric by a stated rule |
-//! | `findings.md` | the sweep's part of FINDINGS.md ([`crate::analysis::findings`]) |
+//! | `findings.json` | the sweep's blocks of FINDINGS.md, one per question it answers ([`crate::analysis::findings`]) |
 
 mod locations;
 mod locations_readout;
@@ -23,6 +23,7 @@ use super::stability::NUMBERS_WITHOUT_INPUT;
 use super::{kind, save_figure};
 use crate::analysis::activity::activity;
 use crate::analysis::findings::{sweep_findings, Block, Studies};
+use crate::analysis::sweep::compare::Comparison;
 use crate::analysis::sweep::{
     activity_values, interpolation_values, metric_values, section, summarise_points, MetricRow,
     SummaryRow, FAMILIES, SILENT,
@@ -91,8 +92,9 @@ impl Stage for SweepStage {
         // read-outs against the reservoir read-out (`…_vs_reservoir`, rule 4); 6: two-sided
         // paired and unpaired tests with q-values, the silence rule, interpolating read-outs,
         // the stability measures without the input patch, FINDINGS.md's part; 7: the default point
-        // of a size sweep (side 60), the seeds of every claim, identical samples outside the family.
-        7
+        // of a size sweep (side 60), the seeds of every claim, identical samples outside the family;
+        // 8: "1 point" in a sentence.
+        8
     }
     fn inputs(&self) -> Vec<StageId> {
         self.members
@@ -358,31 +360,34 @@ impl SweepStage {
             .with("silent_seeds", u(&|r| r.silent_seeds))
             .with("interpolating_seeds", u(&|r| r.interpolating_seeds));
         for family in FAMILIES {
-            let c = |g: &dyn Fn(&crate::analysis::sweep::compare::Comparison) -> f64| {
-                Column::F64(
-                    rows.iter()
-                        .map(|r| r.family(family).map_or(f64::NAN, g))
-                        .collect(),
-                )
-            };
-            t = t
-                .with(
-                    &format!("{family}_test"),
-                    Column::Str(
-                        rows.iter()
-                            .map(|r| r.family(family).map_or("", |c| c.test.as_str()).to_string())
-                            .collect(),
-                    ),
-                )
-                .with(&format!("{family}_p"), c(&|c| c.p))
-                .with(&format!("{family}_q"), c(&|c| c.q))
-                .with(&format!("{family}_min_p"), c(&|c| c.min_p))
-                .with(&format!("{family}_effect"), c(&|c| c.effect))
-                .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
-                .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1));
+            let cs: Vec<Option<&Comparison>> = rows.iter().map(|r| r.family(family)).collect();
+            t = with_comparisons(t, family, &cs);
         }
         t
     }
+}
+
+/// `t` with the seven columns of one comparison family (`F_test`, `F_p`, `F_q`, `F_min_p`,
+/// `F_effect`, `F_effect_ci95_low`, `F_effect_ci95_high`), `cs` per row (`None`: the family does
+/// not apply there: an empty test and NaN).
+fn with_comparisons(mut t: Table, family: &str, cs: &[Option<&Comparison>]) -> Table {
+    let c = |g: &dyn Fn(&Comparison) -> f64| {
+        Column::F64(cs.iter().map(|c| c.map_or(f64::NAN, g)).collect())
+    };
+    t = t.with(
+        &format!("{family}_test"),
+        Column::Str(
+            cs.iter()
+                .map(|c| c.map_or("", |c| c.test.as_str()).to_string())
+                .collect(),
+        ),
+    );
+    t.with(&format!("{family}_p"), c(&|c| c.p))
+        .with(&format!("{family}_q"), c(&|c| c.q))
+        .with(&format!("{family}_min_p"), c(&|c| c.min_p))
+        .with(&format!("{family}_effect"), c(&|c| c.effect))
+        .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
+        .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1))
 }
 
 /// What identifies a row of the long and the summary table (`seed` is `None` in the summary).

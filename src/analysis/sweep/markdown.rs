@@ -4,42 +4,9 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::sentences::{sentence, SHOWN_CONVENTION};
+use super::sentences::{median_range, sentence, sig, SHOWN_CONVENTION};
 use super::summary::{metric, MetricKind, SummaryRow, METRICS, SILENT};
 use crate::config::{Net, Seeds, Sweep};
-
-/// Three significant digits (scientific outside 1e-3 ..= 1e5).
-pub fn sig(v: f64) -> String {
-    if !v.is_finite() {
-        return "n/a".into();
-    }
-    if v == 0.0 {
-        return "0".into();
-    }
-    let a = v.abs();
-    if !(1e-3..1e5).contains(&a) {
-        format!("{v:.2e}")
-    } else {
-        let digits = (3 - 1 - a.log10().floor() as i32).max(0) as usize;
-        format!("{v:.digits$}")
-    }
-}
-
-/// Median, minimum and maximum of the finite values (NaN when there are none).
-pub fn median_range(values: &[f64]) -> (f64, f64, f64) {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN, f64::NAN);
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    let med = if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    };
-    (med, v[0], v[n - 1])
-}
 
 fn cell(r: &SummaryRow, pvalue_like: bool) -> String {
     let total = r.seeds.len();

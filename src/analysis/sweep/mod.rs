@@ -9,8 +9,10 @@ mod markdown;
 mod sentences;
 mod summary;
 
-pub use markdown::{median_range, parse_sweeps_markdown, section, series, sig, sweeps_markdown};
-pub use sentences::{cannot_decide, rules, sentence, sig_distinct, test_note, SHOWN_CONVENTION};
+pub use markdown::{parse_sweeps_markdown, section, series, sweeps_markdown};
+pub use sentences::{
+    cannot_decide, median_range, rules, sentence, sig, sig_distinct, test_note, SHOWN_CONVENTION,
+};
 pub use summary::summarise_points;
 pub use summary::{
     activity_values, interpolation_flag, interpolation_values, metric, metric_values, LstsqFit,

@@ -5,9 +5,41 @@
 use std::fmt::Write;
 
 use super::compare::{Comparison, Verdict, LEVEL};
-use super::markdown::{median_range, sig};
 use super::summary::{metric, reservoir_counterpart, SummaryRow, SILENT};
 use crate::config::{Net, Sweep};
+
+/// Three significant digits (scientific outside 1e-3 ..= 1e5).
+pub fn sig(v: f64) -> String {
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) {
+        format!("{v:.2e}")
+    } else {
+        let digits = (3 - 1 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.digits$}")
+    }
+}
+
+/// Median, minimum and maximum of the finite values (NaN when there are none).
+pub fn median_range(values: &[f64]) -> (f64, f64, f64) {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let med = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    };
+    (med, v[0], v[n - 1])
+}
 
 /// The rules by which every sentence of a sweep section is made (printed at the top of
 /// SWEEPS.md; `floor` is `stats.silent_below_spikes_per_neuron_trial`).
@@ -378,7 +410,11 @@ fn against(
         format!("; against {what} {}", cannot_decide(&t.undecidable[0].1))
     } else if t.tested > 0 && t.differs.is_empty() {
         let decided = t.tested - t.undecidable.len();
-        format!("; no difference from {what} at any of {decided} points")
+        if decided == 1 {
+            format!("; no difference from {what} at the one point compared")
+        } else {
+            format!("; no difference from {what} at any of {decided} points")
+        }
     } else if t.tested > 0 {
         let q_max = t.differs.iter().map(|(_, c)| c.q).fold(f64::NAN, f64::max);
         let mut seeds: Vec<String> = t.differs.iter().map(|(_, c)| c.seeds()).collect();
@@ -396,9 +432,13 @@ fn against(
             })
             .unwrap_or_default();
         format!(
-            "; differs from {what} at {} of {} points ({below} below, {} above{test})",
+            "; differs from {what} at {} of {} ({below} below, {} above{test})",
             t.differs.len(),
-            t.tested,
+            if t.tested == 1 {
+                "1 point".to_string()
+            } else {
+                format!("{} points", t.tested)
+            },
             t.differs.len() - below
         )
     } else {

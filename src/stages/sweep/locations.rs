@@ -15,7 +15,7 @@ use std::fmt::Write;
 
 use anyhow::{Context, Result};
 
-use super::{ChainShape, SweepMember};
+use super::{with_comparisons, ChainShape, SweepMember};
 use crate::analysis::activity::activity;
 use crate::analysis::locations::{
     analyse_seed, normalised_dissimilarity, without_patches, LocationActivity,
@@ -456,28 +456,8 @@ fn write_tables(
         .with("ci95_low", f64s(&|s| s.ci95.0))
         .with("ci95_high", f64s(&|s| s.ci95.1));
     for (fi, family) in FAMILIES.iter().enumerate() {
-        let c = |g: &dyn Fn(&Comparison) -> f64| {
-            Column::F64(
-                rows.iter()
-                    .map(|r| r.3[fi].as_ref().map_or(f64::NAN, g))
-                    .collect(),
-            )
-        };
-        t = t
-            .with(
-                &format!("{family}_test"),
-                Column::Str(
-                    rows.iter()
-                        .map(|r| r.3[fi].map_or("", |c| c.test.as_str()).to_string())
-                        .collect(),
-                ),
-            )
-            .with(&format!("{family}_p"), c(&|c| c.p))
-            .with(&format!("{family}_q"), c(&|c| c.q))
-            .with(&format!("{family}_min_p"), c(&|c| c.min_p))
-            .with(&format!("{family}_effect"), c(&|c| c.effect))
-            .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
-            .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1));
+        let cs: Vec<Option<&Comparison>> = rows.iter().map(|r| r.3[fi].as_ref()).collect();
+        t = with_comparisons(t, family, &cs);
     }
     ctx.write("locations_summary.parquet", &t)
 }

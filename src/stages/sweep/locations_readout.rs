@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use rayon::prelude::*;
 
 use super::locations::{member, seeds_of};
-use super::{ChainShape, LocationsReadout, SweepMember};
+use super::{with_comparisons, ChainShape, LocationsReadout, SweepMember};
 use crate::analysis::activity::activity;
 use crate::analysis::readout::features::{bin_means, Binned, Recording};
 use crate::analysis::readout::fit::Readout;
@@ -393,30 +393,8 @@ fn write_tables(ctx: &mut Ctx, rows: &[Row], summary: &[SummaryRow]) -> Result<(
         )
         .with("alone_mean", f64s(&|r| r.alone_mean));
     for (fi, family) in FAMILIES.iter().enumerate() {
-        let c = |g: &dyn Fn(&Comparison) -> f64| {
-            Column::F64(
-                summary
-                    .iter()
-                    .map(|r| r.family(fi).map_or(f64::NAN, g))
-                    .collect(),
-            )
-        };
-        t = t
-            .with(
-                &format!("{family}_test"),
-                Column::Str(
-                    summary
-                        .iter()
-                        .map(|r| r.family(fi).map_or("", |c| c.test.as_str()).to_string())
-                        .collect(),
-                ),
-            )
-            .with(&format!("{family}_p"), c(&|c| c.p))
-            .with(&format!("{family}_q"), c(&|c| c.q))
-            .with(&format!("{family}_min_p"), c(&|c| c.min_p))
-            .with(&format!("{family}_effect"), c(&|c| c.effect))
-            .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
-            .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1));
+        let cs: Vec<Option<&Comparison>> = summary.iter().map(|r| r.family(fi)).collect();
+        t = with_comparisons(t, family, &cs);
     }
     ctx.write("locations_readout_summary.parquet", &t)
 }

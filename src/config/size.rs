@@ -337,7 +337,7 @@ mod tests {
 
 #[cfg(test)]
 mod rule_tests {
-    use crate::config::{parse_str, Config, SizeRule};
+    use crate::config::{parse_str, Config, Net, SizeRule};
     use std::path::Path;
 
     fn config(edits: &[(&str, &str)]) -> Result<Config, String> {
@@ -373,6 +373,65 @@ mod rule_tests {
                 base,
                 "{rule}"
             );
+        }
+    }
+
+    /// The test above goes through `applies()`, which skips the stated side; this one calls the
+    /// resize itself at s = 1, so a rule that rewrote something at the paper's side would show:
+    /// in the config (beyond the records a resize keeps, which must then be exact) and in the
+    /// networks both generators draw from it.
+    #[test]
+    fn resizing_to_the_stated_side_is_the_identity_whatever_the_rule() {
+        use crate::config::Generator;
+        for rule in ["full_model", "fixed_in_degree"] {
+            let base = config(&[("rule = \"full_model\"", &format!("rule = \"{rule}\""))]).unwrap();
+            for net in Net::ALL {
+                let mut c = base.clone();
+                let s0 = c.exc_side(net);
+                let window0 = c.pooling.window_grid_units;
+                let what = format!("{rule}, {} network", net.as_str());
+                c.resize(net, s0, window0)
+                    .unwrap_or_else(|e| panic!("{what}: {e}"));
+                for generator in [Generator::Pelenet, Generator::Native] {
+                    let drawn = |cfg: &Config| {
+                        crate::network::generate(net, generator, &cfg.network, 3).unwrap()
+                    };
+                    assert!(
+                        drawn(&c) == drawn(&base),
+                        "{what}, {generator:?}: another network"
+                    );
+                }
+                // The records: the weights a resize scaled (the stated mantissas, exactly) and
+                // the draws it fixed (the authors' int(p · N) at the stated side).
+                let a = &mut c.network.anisotropic;
+                let n_exc = (a.exc_side * a.exc_side) as u64;
+                let n_inh = (a.inh_side * a.inh_side) as u64;
+                for (d, n) in [
+                    (a.draws_to_exc.take(), n_exc),
+                    (a.draws_to_inh.take(), n_inh),
+                ] {
+                    if let Some(d) = d {
+                        assert_eq!(d as u64, super::draws(a.p_conn, n), "{what}");
+                    }
+                }
+                let r = &mut c.network.random;
+                let (recorded, stated) = match net {
+                    Net::Anisotropic => (
+                        a.scaled_weights.take(),
+                        (a.weight_exc_mant, a.weight_inh_mant),
+                    ),
+                    Net::Random => (
+                        r.scaled_weights.take(),
+                        (r.weight_exc_mant, r.weight_inh_mant),
+                    ),
+                };
+                if let Some(w) = recorded {
+                    let ideal = (w.ideal_exc, w.ideal_inh);
+                    assert_eq!(ideal, (stated.0 as f64, stated.1 as f64), "{what}");
+                    assert_eq!(w.max_rounding_error, 0.0, "{what}");
+                }
+                assert_eq!(c, base, "{what}");
+            }
         }
     }
 

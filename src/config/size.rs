@@ -377,12 +377,12 @@ mod rule_tests {
     }
 
     /// The test above goes through `applies()`, which skips the stated side; this one calls the
-    /// resize itself at s = 1, so a rule that rewrote something at the paper's side would show:
-    /// in the config (beyond the records a resize keeps, which must then be exact) and in the
-    /// networks both generators draw from it.
+    /// resize itself at s = 1, so a rule that rewrote something at the paper's side would show.
+    /// Beyond the records a resize keeps nothing may move, and the records must be exact: the
+    /// scaled weights the stated mantissas, the fixed draws the authors' int(p · N), which draws
+    /// the same network as no fixed draws (`network::draws_tests`).
     #[test]
     fn resizing_to_the_stated_side_is_the_identity_whatever_the_rule() {
-        use crate::config::Generator;
         for rule in ["full_model", "fixed_in_degree"] {
             let base = config(&[("rule = \"full_model\"", &format!("rule = \"{rule}\""))]).unwrap();
             for net in Net::ALL {
@@ -392,15 +392,6 @@ mod rule_tests {
                 let what = format!("{rule}, {} network", net.as_str());
                 c.resize(net, s0, window0)
                     .unwrap_or_else(|e| panic!("{what}: {e}"));
-                for generator in [Generator::Pelenet, Generator::Native] {
-                    let drawn = |cfg: &Config| {
-                        crate::network::generate(net, generator, &cfg.network, 3).unwrap()
-                    };
-                    assert!(
-                        drawn(&c) == drawn(&base),
-                        "{what}, {generator:?}: another network"
-                    );
-                }
                 // The records: the weights a resize scaled (the stated mantissas, exactly) and
                 // the draws it fixed (the authors' int(p · N) at the stated side).
                 let a = &mut c.network.anisotropic;

@@ -79,3 +79,30 @@ fn numpy_seed(seed: u64) -> Result<u32> {
         )
     })
 }
+
+#[cfg(test)]
+mod draws_tests {
+    use super::*;
+    use std::path::Path;
+
+    /// A resize to the stated side records `draws_to_exc/inh = int(p · N)` (the identity test in
+    /// `config::size`); stated, those draws must draw exactly the network the paper's config
+    /// (no fixed draws) does, with either generator.
+    #[test]
+    fn stating_the_authors_draws_draws_the_same_network() {
+        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/pipeline.toml"));
+        let paper = crate::config::load(path).unwrap().config.network;
+        let a = &paper.anisotropic;
+        assert_eq!((a.draws_to_exc, a.draws_to_inh), (None, None));
+        let mut stated = paper.clone();
+        let n_exc = f64::from(a.exc_side * a.exc_side);
+        let n_inh = f64::from(a.inh_side * a.inh_side);
+        stated.anisotropic.draws_to_exc = Some((a.p_conn * n_exc) as u32);
+        stated.anisotropic.draws_to_inh = Some((a.p_conn * n_inh) as u32);
+        for generator in [Generator::Pelenet, Generator::Native] {
+            let drawn =
+                |cfg: &NetworkSection| generate(Net::Anisotropic, generator, cfg, 3).unwrap();
+            assert!(drawn(&stated) == drawn(&paper), "{generator:?}");
+        }
+    }
+}

@@ -8,7 +8,21 @@ fn second_run_recomputes_nothing_and_status_is_fresh() {
     let ws = Workspace::new(&[]);
     let first = run_ok(&ws, &["all"]);
     assert!(!computed(&first).is_empty());
+    // The committed outputs beside it, as in the repository: a warm run then keeps every sweep's
+    // committed lines and says so (the longest lines a warm run prints).
+    for file in ["NUMBERS.csv", "SWEEPS.md", "FINDINGS.md"] {
+        std::fs::copy(repo_root().join(file), ws.path().join(file)).unwrap();
+    }
     let second = run_ok(&ws, &["all"]);
+    let printed = format!("{}{}", stdout(&second), stderr(&second));
+    assert!(printed.contains("kept the committed lines of"), "{printed}");
+    for line in printed.lines() {
+        assert!(
+            line.chars().count() <= 100,
+            "a warm run's line is wider than 100 columns ({}): {line}",
+            line.chars().count()
+        );
+    }
     assert_eq!(
         computed(&second),
         Vec::<String>::new(),

@@ -22,7 +22,8 @@ pub struct Activity {
 }
 
 impl Activity {
-    /// Whether the run counts as silent under the floor.
+    /// Whether the run counts as silent under the floor (an undefined rate, NaN, counts as silent).
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // the negation is what makes NaN silent
     pub fn is_silent(&self, floor: f64) -> bool {
         !(self.spikes_per_neuron_trial >= floor)
     }

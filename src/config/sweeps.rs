@@ -448,7 +448,7 @@ fn build_sweep(
         .or_else(|| {
             configs
                 .iter()
-                .position(|c| c.as_ref().is_some_and(|c| same_networks(c)))
+                .position(|c| c.as_ref().is_some_and(&same_networks))
         });
     Ok(Sweep {
         name: name.to_string(),

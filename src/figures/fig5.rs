@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::config::Net;
 use crate::figures::raster::draw_density_raster;
-use crate::figures::style::{ANISO, FONT, LABEL_PX, RANDOM, TICK_PX, TITLE_PX};
+use crate::figures::style::{colour, FONT, LABEL_PX, TICK_PX, TITLE_PX};
 use crate::figures::{finite_range, plot_err, Figure};
 use crate::table::Table;
 
@@ -25,13 +25,6 @@ pub struct NetSpikes {
     pub rates: Table,
     pub summary: Table,
     pub pca: Table,
-}
-
-fn colour(net: Net) -> RGBColor {
-    match net {
-        Net::Anisotropic => ANISO,
-        Net::Random => RANDOM,
-    }
 }
 
 fn title(net: Net) -> &'static str {

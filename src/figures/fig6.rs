@@ -7,7 +7,7 @@ use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::style::{self, FONT, LABEL_PX, TICK_PX};
+use super::style::{self, font, LABEL_PX, TICK_PX};
 use super::{plot_err, Figure};
 
 /// One time series of a read-out output on the test trial.
@@ -51,10 +51,6 @@ pub const NET_COLOURS: [RGBColor; 2] = [style::ANISO, style::RANDOM];
 pub fn light(c: RGBColor) -> RGBColor {
     let mix = |v: u8| ((v as u16 + 2 * 255) / 3) as u8;
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
-}
-
-fn font(px: u32) -> TextStyle<'static> {
-    (FONT, px).into_font().color(&BLACK)
 }
 
 fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {

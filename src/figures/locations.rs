@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use crate::analysis::sweep::sig;
 use crate::config::Net;
 use crate::figures::canvas::figure_title;
-use crate::figures::style::{self, FONT, TICK_PX};
+use crate::figures::style::{self, font, TICK_PX};
 use crate::figures::{finite_range, plot_err, Figure};
 
 /// One network's panel.
@@ -30,10 +30,6 @@ pub struct LocationsPanel {
 pub struct LocationsFigure {
     pub title: String,
     pub panels: Vec<LocationsPanel>,
-}
-
-fn font(px: u32) -> TextStyle<'static> {
-    (FONT, px).into_font().color(&BLACK)
 }
 
 impl Figure for LocationsFigure {

@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::analysis::sweep::sig;
 use crate::config::Net;
 use crate::figures::canvas::figure_title;
-use crate::figures::style::{self, FONT, TICK_PX};
+use crate::figures::style::{self, font, TICK_PX};
 use crate::figures::{finite_range, plot_err, Figure};
 
 /// One set's curve: (K, mean, CI low, CI high) and (K, mean of the locations alone).
@@ -34,10 +34,6 @@ pub struct ReadoutFigure {
     /// Panels per row (one per network).
     pub columns: usize,
     pub panels: Vec<ReadoutPanel>,
-}
-
-fn font(px: u32) -> TextStyle<'static> {
-    (FONT, px).into_font().color(&BLACK)
 }
 
 impl Figure for ReadoutFigure {

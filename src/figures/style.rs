@@ -3,7 +3,9 @@
 use std::sync::OnceLock;
 
 use anyhow::{anyhow, Result};
-use plotters::style::{FontStyle, RGBColor};
+use plotters::style::{FontStyle, IntoFont, RGBColor, TextStyle, BLACK};
+
+use crate::config::Net;
 
 static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
@@ -20,6 +22,19 @@ pub const TARGET: RGBColor = RGBColor(40, 40, 40);
 pub const GREY: RGBColor = RGBColor(150, 150, 150);
 pub const GREEN: RGBColor = RGBColor(0, 158, 115);
 pub const RED: RGBColor = RGBColor(213, 94, 0);
+
+/// A network's colour in every figure.
+pub fn colour(net: Net) -> RGBColor {
+    match net {
+        Net::Anisotropic => ANISO,
+        Net::Random => RANDOM,
+    }
+}
+
+/// Black text of `px` pixels in the bundled font.
+pub fn font(px: u32) -> TextStyle<'static> {
+    (FONT, px).into_font().color(&BLACK)
+}
 
 /// Registers the bundled DejaVu Sans for all styles (idempotent).
 pub fn register_fonts() -> Result<()> {

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use crate::analysis::sweep::{median_range, metric, series, sig, MetricKind, SummaryRow, METRICS};
 use crate::config::{Net, Sweep};
 use crate::figures::canvas::figure_title;
-use crate::figures::style::{self, FONT, TICK_PX};
+use crate::figures::style::{colour, font, TICK_PX};
 use crate::figures::{finite_range, plot_err, Figure};
 
 pub struct SweepFigure {
@@ -31,10 +31,6 @@ struct Panel {
     label: String,
     /// Per network: per point its band, the seeds' values, and whether every seed is silent.
     series: Vec<(Net, Vec<Band>, Vec<Vec<f64>>, Vec<bool>)>,
-}
-
-fn font(px: u32) -> TextStyle<'static> {
-    (FONT, px).into_font().color(&BLACK)
 }
 
 impl SweepFigure {
@@ -196,13 +192,6 @@ fn distinct(values: &[toml::Value]) -> bool {
         .iter()
         .enumerate()
         .all(|(i, v)| values[..i].iter().all(|w| w != v))
-}
-
-fn colour(net: Net) -> RGBColor {
-    match net {
-        Net::Anisotropic => style::ANISO,
-        Net::Random => style::RANDOM,
-    }
 }
 
 impl Figure for SweepFigure {

@@ -15,6 +15,11 @@ use rayon::prelude::*;
 /// Rows per parallel work item of the column checks and the counting pass.
 const CHUNK: usize = 1 << 16;
 
+/// The bits a packed key needs for values up to `max_value` (0 for 0).
+pub(crate) fn bits_for(max_value: u64) -> u32 {
+    u64::BITS - max_value.leading_zeros()
+}
+
 /// Whether every id is below `n` (a vectorised maximum per chunk, chunks in parallel).
 pub(crate) fn all_below(ids: &[u32], n: usize) -> bool {
     ids.par_chunks(CHUNK)

@@ -17,8 +17,8 @@ use std::sync::Arc;
 use crate::simd::for_each_set_flag;
 
 use super::csr::{
-    all_below, count_by_source, group_by_source, offsets_if_in_source_order, prefetch_range,
-    sort_by_bits, source_pieces, split_by_pieces, RadixKey,
+    all_below, bits_for, count_by_source, group_by_source, offsets_if_in_source_order,
+    prefetch_range, sort_by_bits, source_pieces, split_by_pieces, RadixKey,
 };
 
 /// Decays are counted in 1/4096; a decay of 4096 clears the variable every step.
@@ -367,7 +367,7 @@ impl SynapseStore {
             Some(offsets) => (offsets, true),
             None => (count_by_source(n, m, &source, || (), |_, _, _| {}).0, false),
         };
-        let target_bits = bits_for(n_neurons.saturating_sub(1));
+        let target_bits = bits_for(u64::from(n_neurons.saturating_sub(1)));
         let (row_start, targets, weights) =
             if !force_wide_keys && target_bits + WEIGHT_KEY_BITS <= u32::BITS {
                 merge_rows::<u32, _>(n, m, &raw_start, in_order, target_bits, &edge)
@@ -397,10 +397,6 @@ impl SynapseStore {
         let range = self.row_start[s]..self.row_start[s + 1];
         (&self.targets[range.clone()], &self.weights[range])
     }
-}
-
-fn bits_for(max_value: u32) -> u32 {
-    u32::BITS - max_value.leading_zeros()
 }
 
 /// Bits for a weight mantissa in a sort key (−256..=255 offset by 256).

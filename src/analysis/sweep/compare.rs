@@ -162,6 +162,7 @@ impl Comparison {
         self.p.is_finite()
     }
 
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN smallest p cannot decide either
     pub fn verdict(&self) -> Verdict {
         if !self.tested() {
             Verdict::NoData

@@ -4,8 +4,8 @@ use anyhow::{ensure, Context, Result};
 use rayon::prelude::*;
 
 use crate::sim::csr::{
-    all_below, all_finite, all_same_bits, count_by_source, group_by_source, in_source_order,
-    sort_by_bits, source_pieces, split_by_pieces, RadixKey,
+    all_below, all_finite, all_same_bits, bits_for, count_by_source, group_by_source,
+    in_source_order, sort_by_bits, source_pieces, split_by_pieces, RadixKey,
 };
 
 use super::params::TimeGrid;
@@ -236,10 +236,6 @@ struct KeyLayout {
     pos_bits: u32,
     target_bits: u32,
     group_bits: u32,
-}
-
-fn bits_for(max_value: u64) -> u32 {
-    u64::BITS - max_value.leading_zeros()
 }
 
 /// A packed sort key: the narrowest of u32, u64, u128 the fields fit in (a narrower key sorts

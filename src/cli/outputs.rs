@@ -22,30 +22,13 @@ use crate::pipeline::runner::Pipeline;
 use crate::pipeline::StageId;
 use crate::review::numbers_file::{parse, to_csv, NumberLine};
 use crate::stages::kind;
-use crate::stages::sweep::{findings_from_json, FINDINGS};
+use crate::stages::sweep::{findings_from_json, COMPARISON_COLUMNS, FINDINGS};
 use crate::table::{read_parquet, Table};
 use crate::text::wrap;
 
-/// The fields of a sweep's per-point summary on every row of the numbers file.
-const SWEEP_FIELDS: [&str; 7] = [
-    "n",
-    "mean",
-    "sd",
-    "ci95_low",
-    "ci95_high",
-    "silent_seeds",
-    "interpolating_seeds",
-];
-/// The numeric fields of each comparison family (`F_p`, `F_q`, …).
-const COMPARISON_FIELDS: [&str; 6] = [
-    "p",
-    "q",
-    "min_p",
-    "effect",
-    "effect_ci95_low",
-    "effect_ci95_high",
-];
-const ENSEMBLE_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
+/// The spread over seeds that every summary table carries (the ensemble's, a sweep's per point, a
+/// locations study's); each table adds its own fields after it.
+const SPREAD_FIELDS: [&str; 5] = ["n", "mean", "sd", "ci95_low", "ci95_high"];
 
 fn read(dir: &Path, file: &str) -> Result<Table> {
     Ok(read_parquet(&dir.join(file))?.0)
@@ -118,7 +101,7 @@ fn paper_lines(p: &Pipeline) -> Result<Option<Vec<NumberLine>>> {
                 t.strs("network")?,
                 t.strs("convention")?,
             );
-            for field in ENSEMBLE_FIELDS {
+            for field in SPREAD_FIELDS {
                 for (i, v) in f64s(&t, field)?.into_iter().enumerate() {
                     out.push(NumberLine {
                         instance: id.to_string(),
@@ -180,9 +163,9 @@ fn summary_fields(always: &[&str], families: &[&str]) -> Vec<(String, bool)> {
         .iter()
         .map(|f| (f.to_string(), true))
         .chain(families.iter().flat_map(|f| {
-            COMPARISON_FIELDS
+            COMPARISON_COLUMNS
                 .iter()
-                .map(move |c| (format!("{f}_{c}"), false))
+                .map(move |(c, _)| (format!("{f}_{c}"), false))
         }))
         .collect()
 }
@@ -223,22 +206,27 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
     let points = t.u32s("point")?;
     let (network, metric, convention) =
         (t.strs("network")?, t.strs("metric")?, t.strs("convention")?);
-    let mut out = table_lines(&t, id, &summary_fields(&SWEEP_FIELDS, &FAMILIES), |i| {
-        (
-            point_label(sweep, points[i] as usize),
-            metric[i].clone(),
-            network[i].clone(),
-            convention[i].clone(),
-        )
-    })?;
+    let mut out = table_lines(
+        &t,
+        id,
+        &summary_fields(
+            &[&SPREAD_FIELDS[..], &["silent_seeds", "interpolating_seeds"]].concat(),
+            &FAMILIES,
+        ),
+        |i| {
+            (
+                point_label(sweep, points[i] as usize),
+                metric[i].clone(),
+                network[i].clone(),
+                convention[i].clone(),
+            )
+        },
+    )?;
     // A locations study's numbers over seeds (not per point).
     if dir.join("locations_summary.parquet").exists() {
         let t = read(dir, "locations_summary.parquet")?;
         let (network, statistic) = (t.strs("network")?, t.strs("statistic")?);
-        let fields = summary_fields(
-            &["n", "mean", "sd", "ci95_low", "ci95_high"],
-            &["vs_zero", "vs_random"],
-        );
+        let fields = summary_fields(&SPREAD_FIELDS, &["vs_zero", "vs_random"]);
         out.extend(table_lines(&t, id, &fields, |i| {
             (
                 String::new(),
@@ -254,15 +242,7 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
         let (network, set, readout) = (t.strs("network")?, t.strs("set")?, t.strs("readout")?);
         let k = t.u32s("locations_k")?;
         let fields = summary_fields(
-            &[
-                "n",
-                "mean",
-                "sd",
-                "ci95_low",
-                "ci95_high",
-                "silent_seeds",
-                "alone_mean",
-            ],
+            &[&SPREAD_FIELDS[..], &["silent_seeds", "alone_mean"]].concat(),
             &["vs_alone", "far_vs_adjacent"],
         );
         out.extend(table_lines(&t, id, &fields, |i| {

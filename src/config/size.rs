@@ -76,7 +76,7 @@ pub fn choose_exponent(
 }
 
 /// numpy-legacy `int(p · N)`: the authors' draws per source.
-fn draws(p: f64, n: u64) -> u64 {
+pub(crate) fn draws(p: f64, n: u64) -> u64 {
     (p * n as f64) as u64
 }
 

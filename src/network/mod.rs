@@ -95,10 +95,12 @@ mod draws_tests {
         let a = &paper.anisotropic;
         assert_eq!((a.draws_to_exc, a.draws_to_inh), (None, None));
         let mut stated = paper.clone();
-        let n_exc = f64::from(a.exc_side * a.exc_side);
-        let n_inh = f64::from(a.inh_side * a.inh_side);
-        stated.anisotropic.draws_to_exc = Some((a.p_conn * n_exc) as u32);
-        stated.anisotropic.draws_to_inh = Some((a.p_conn * n_inh) as u32);
+        let draws = |side: u32| {
+            let n = u64::from(side * side);
+            Some(u32::try_from(crate::config::size::draws(a.p_conn, n)).unwrap())
+        };
+        stated.anisotropic.draws_to_exc = draws(a.exc_side);
+        stated.anisotropic.draws_to_inh = draws(a.inh_side);
         for generator in [Generator::Pelenet, Generator::Native] {
             let drawn =
                 |cfg: &NetworkSection| generate(Net::Anisotropic, generator, cfg, 3).unwrap();

@@ -367,13 +367,19 @@ impl SweepStage {
     }
 }
 
-/// `t` with the seven columns of one comparison family (`F_test`, `F_p`, `F_q`, `F_min_p`,
-/// `F_effect`, `F_effect_ci95_low`, `F_effect_ci95_high`), `cs` per row (`None`: the family does
-/// not apply there: an empty test and NaN).
+/// The numeric columns of a comparison family after its `F_test`: each column's suffix and value.
+pub(crate) const COMPARISON_COLUMNS: [(&str, fn(&Comparison) -> f64); 6] = [
+    ("p", |c| c.p),
+    ("q", |c| c.q),
+    ("min_p", |c| c.min_p),
+    ("effect", |c| c.effect),
+    ("effect_ci95_low", |c| c.ci95.0),
+    ("effect_ci95_high", |c| c.ci95.1),
+];
+
+/// `t` with the seven columns of one comparison family (`F_test`, then [`COMPARISON_COLUMNS`]),
+/// `cs` per row (`None`: the family does not apply there: an empty test and NaN).
 fn with_comparisons(mut t: Table, family: &str, cs: &[Option<&Comparison>]) -> Table {
-    let c = |g: &dyn Fn(&Comparison) -> f64| {
-        Column::F64(cs.iter().map(|c| c.map_or(f64::NAN, g)).collect())
-    };
     t = t.with(
         &format!("{family}_test"),
         Column::Str(
@@ -382,12 +388,11 @@ fn with_comparisons(mut t: Table, family: &str, cs: &[Option<&Comparison>]) -> T
                 .collect(),
         ),
     );
-    t.with(&format!("{family}_p"), c(&|c| c.p))
-        .with(&format!("{family}_q"), c(&|c| c.q))
-        .with(&format!("{family}_min_p"), c(&|c| c.min_p))
-        .with(&format!("{family}_effect"), c(&|c| c.effect))
-        .with(&format!("{family}_effect_ci95_low"), c(&|c| c.ci95.0))
-        .with(&format!("{family}_effect_ci95_high"), c(&|c| c.ci95.1))
+    for (suffix, value) in COMPARISON_COLUMNS {
+        let column = cs.iter().map(|c| c.map_or(f64::NAN, value)).collect();
+        t = t.with(&format!("{family}_{suffix}"), Column::F64(column));
+    }
+    t
 }
 
 /// What identifies a row of the long and the summary table (`seed` is `None` in the summary).

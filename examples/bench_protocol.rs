@@ -146,6 +146,7 @@ fn main() {
         edges: Edges::Triples(&edges),
         n_neurons: 4500,
         n_exc: 3600,
+        inh_weight_exp: None,
     };
     println!(
         "network: 4500 neurons + 72 pool, {} reservoir synapses (built in {:.2} s)",

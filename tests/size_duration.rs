@@ -114,3 +114,39 @@ fn bad_sizes_and_lengths_are_named_before_any_stage() {
         "nothing was computed: {err}"
     );
 }
+
+/// A size for one run needs no sweep edits: at side 480 the shipped pooling sweeps' points do not
+/// fit (no mantissa for their pool weights), which only `aniso sweep pooling` reports; every other
+/// command names them in one warning and goes on. Unknown keys stay errors for every command.
+#[test]
+fn a_sweep_that_does_not_fit_the_size_stops_only_itself() {
+    let ws = Workspace::new(&[
+        ("side = 0 ", "side = 480 "),
+        ("rule = \"full_model\"", "rule = \"fixed_in_degree\""),
+    ]);
+    let out = ws.aniso(&["status"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("warning: sweep `pooling` is left out: its points do not fit this config"),
+        "{err}"
+    );
+    let out = ws.aniso(&["sweep", "pooling"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("sweep `pooling` cannot run on this config") && err.contains("point 2"),
+        "{err}"
+    );
+    assert!(!ws.cache().exists(), "nothing was computed: {err}");
+    let out = ws.aniso(&["status", "--sweep", "pooling"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    // A wrong type in a sweep's axis is still an error for every command.
+    let ws = Workspace::new(&[(
+        "\"network.anisotropic.shift_grid_units\" = [0, 1, 2, 3]",
+        "\"network.anisotropic.shift_grid_units\" = [0, \"one\"]",
+    )]);
+    let out = ws.aniso(&["status"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("sweeps.anisotropy"), "{}", stderr(&out));
+}

@@ -132,7 +132,23 @@ pub fn main_with(cli: Cli) -> Result<()> {
         }
         return Ok(());
     }
+    crate::network::in_degree::install();
     let loaded = config::load(&cli.config)?;
+    // The sweep a command runs or shows reports its own problems; the others are named once.
+    let own_sweep = match &cli.command {
+        Command::Sweep(args) => Some(args.name.as_str()),
+        Command::Status { sweep, .. } => sweep.as_deref(),
+        _ => None,
+    };
+    if let Some(name) = own_sweep {
+        loaded.sweep(name)?;
+    }
+    if !cli.quiet {
+        for name in loaded.skipped_sweeps(own_sweep) {
+            eprintln!("warning: sweep `{name}` is left out: its points do not fit this config");
+            eprintln!("         (`aniso sweep {name}` says why)");
+        }
+    }
     match cli.command {
         Command::All => {
             let p = Pipeline::new(&loaded, graph::build(&loaded)?, cli.quiet);

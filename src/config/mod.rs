@@ -105,8 +105,32 @@ impl Loaded {
         self.resolve(&self.config.paths.figures_dir)
     }
 
-    /// The sweep called `name`, or an error listing the defined ones.
+    /// The sweep called `name`, or an error listing the defined ones, or what of its points does
+    /// not fit this config.
     pub fn sweep(&self, name: &str) -> anyhow::Result<&Sweep> {
+        let sweep = self.defined_sweep(name)?;
+        if !sweep.invalid.is_empty() {
+            anyhow::bail!(
+                "{}: sweep `{name}` cannot run on this config:\n{}",
+                self.path.display(),
+                sweep.invalid.join("\n")
+            );
+        }
+        Ok(sweep)
+    }
+
+    /// The sweeps whose points do not fit this config (left out of every command but the
+    /// sweep's own, which reports why), but `except`.
+    pub fn skipped_sweeps(&self, except: Option<&str>) -> Vec<&str> {
+        self.source
+            .sweeps
+            .iter()
+            .filter(|s| !s.invalid.is_empty() && Some(s.name.as_str()) != except)
+            .map(|s| s.name.as_str())
+            .collect()
+    }
+
+    fn defined_sweep(&self, name: &str) -> anyhow::Result<&Sweep> {
         self.source
             .sweeps
             .iter()

@@ -130,9 +130,44 @@ pub struct AnisotropicNetwork {
     pub draws_to_exc: Option<u32>,
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
     pub draws_to_inh: Option<u32>,
+    /// Mantissas per population pair (EE, EI, IE, II) when a size rule sets them apart
+    /// (`size.weights = "per_target"`); `None`: `weight_exc_mant` from E, `weight_inh_mant` from I.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub block_weight_mants: Option<[i32; 4]>,
+    /// Repeated draws of a pair are one synapse of the summed weight (`size.duplicates = "sum"`).
+    #[serde(skip_deserializing, skip_serializing_if = "is_false", default)]
+    pub sum_duplicates: bool,
     /// What the size rule did to the weights (`None` at the sides the file states).
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
     pub scaled_weights: Option<ScaledWeights>,
+}
+
+impl AnisotropicNetwork {
+    /// The mantissa of each population pair (EE, EI, IE, II).
+    pub fn block_mants(&self) -> [i32; 4] {
+        self.block_weight_mants.unwrap_or([
+            self.weight_exc_mant,
+            self.weight_exc_mant,
+            self.weight_inh_mant,
+            self.weight_inh_mant,
+        ])
+    }
+}
+
+impl RandomNetwork {
+    /// The mantissa of each population pair (EE, EI, IE, II).
+    pub fn block_mants(&self) -> [i32; 4] {
+        self.block_weight_mants.unwrap_or([
+            self.weight_exc_mant,
+            self.weight_exc_mant,
+            self.weight_inh_mant,
+            self.weight_inh_mant,
+        ])
+    }
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -143,6 +178,9 @@ pub struct RandomNetwork {
     pub p_conn: f64,
     pub weight_exc_mant: i32,
     pub weight_inh_mant: i32,
+    /// As [`AnisotropicNetwork::block_weight_mants`].
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub block_weight_mants: Option<[i32; 4]>,
     #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
     pub scaled_weights: Option<ScaledWeights>,
 }
@@ -156,6 +194,10 @@ pub struct ScaledWeights {
     pub ideal_inh: f64,
     pub ideal_pool: f64,
     pub max_rounding_error: f64,
+    /// The ideal mantissas per population pair (EE, EI, IE, II) under `size.weights =
+    /// "per_target"`.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub ideal_blocks: Option<[f64; 4]>,
 }
 
 /// `[size]`: network size as one axis (docs/model.md, "Network size").
@@ -166,13 +208,85 @@ pub struct SizeSection {
     pub side: u32,
     pub rule: SizeRule,
     pub perlin: PerlinScaling,
+    pub weights: SizeWeights,
+    pub duplicates: Duplicates,
+    pub input: InputScaling,
 }
 
 impl SizeSection {
-    /// Whether the size rule changes anything (a side other than the one the file states).
+    /// Whether the size rule changes anything: a side other than the one the file states, or
+    /// repeated draws kept as synapses (`duplicates = "sum"`, which changes the network at
+    /// every side).
     pub fn applies(&self, stated_side: u32) -> bool {
-        self.side != 0 && self.side != stated_side
+        (self.side != 0 && self.side != stated_side) || self.duplicates == Duplicates::Sum
     }
+
+    /// The side a network stated at `stated_side` is built at.
+    pub fn side_of(&self, stated_side: u32) -> u32 {
+        if self.side == 0 {
+            stated_side
+        } else {
+            self.side
+        }
+    }
+}
+
+/// How the recurrent weights follow the side (docs/model.md, "Network size").
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SizeWeights {
+    /// Weight × draws per source as at the stated side (the rule's own factor).
+    PerDraw,
+    /// Each population pair's weight × its mean synapses per target (distinct sources under
+    /// `duplicates = "collapse"`) as in the paper's network: the summed input per target kept.
+    PerTarget,
+}
+
+impl SizeWeights {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SizeWeights::PerDraw => "per_draw",
+            SizeWeights::PerTarget => "per_target",
+        }
+    }
+}
+
+impl Duplicates {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Duplicates::Collapse => "collapse",
+            Duplicates::Sum => "sum",
+        }
+    }
+}
+
+impl InputScaling {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            InputScaling::Fixed => "fixed",
+            InputScaling::Scaled => "scaled",
+        }
+    }
+}
+
+/// What repeated draws of one (source, target) pair become.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Duplicates {
+    /// One binary connection (the authors' 0/1 mask).
+    Collapse,
+    /// Every draw a synapse (NEST's `allow_multapses`, Spreizer et al.'s script): their weights add.
+    Sum,
+}
+
+/// Whether the input patch follows the side.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum InputScaling {
+    /// The stated patch (5 × 5) at every side.
+    Fixed,
+    /// Patch side × s, each stated patch neuron an s × s block (omitted together).
+    Scaled,
 }
 
 /// How a network follows its side S.
@@ -215,6 +329,10 @@ pub struct LoihiNeuron {
     pub bias_mant: i64,
     pub bias_exp: u32,
     pub weight_exp: i32,
+    /// The I neurons' weight exponent when a size rule needs one of their own (`None`:
+    /// `weight_exp`). Set only by the size rule.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub inh_weight_exp: Option<i32>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -245,6 +363,10 @@ pub struct ProtocolSection {
     pub input_weight_mant: i32,
     pub patch_size: u32,
     pub omitted_per_trial: u32,
+    /// With `size.input = "scaled"` at s > 1: each stated patch neuron is an s × s block of the
+    /// patch, and a trial omits whole blocks (`None`: single neurons). Set only by the size rule.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub omitted_block_side: Option<u32>,
     pub anisotropic: PatchPosition,
     pub random: PatchPosition,
 }
@@ -369,6 +491,11 @@ pub struct NestSection {
     pub sim_time_ms: f64,
     pub weight_exc_pA: f64,
     pub weight_inh_pA: f64,
+    /// J per population pair (EE, EI, IE, II) when a size rule sets them apart (`size.weights =
+    /// "per_target"`); `None`: `weight_exc_pA` from E, `weight_inh_pA` from I. Set only by the
+    /// size rule.
+    #[serde(skip_deserializing, skip_serializing_if = "Option::is_none", default)]
+    pub block_weights_pA: Option<[f64; 4]>,
     pub input_spikes: u32,
     pub input_sdev_ms: f64,
     pub input_time_ms: f64,

@@ -27,7 +27,10 @@
 //! input generators by the inverse power of two, so the input patch's drive stays exactly the
 //! paper's.
 
-use super::{Config, KeyLocator, Net, PerlinScaling, ScaledWeights, SizeRule};
+use super::{
+    AnisotropicNetwork, Config, Duplicates, Generator, InputScaling, KeyLocator, Net,
+    PerlinScaling, ScaledWeights, SizeRule, SizeWeights,
+};
 
 /// The largest relative error allowed between a scaled weight and its integer mantissa.
 pub const MAX_ROUNDING_ERROR: f64 = 0.02;
@@ -75,6 +78,19 @@ pub fn choose_exponent(
     None
 }
 
+/// The mean synapses per target of each population pair (EE, EI, IE, II) of an anisotropic
+/// network drawn by the authors' generator, repeats summed (`true`) or collapsed.
+pub type InDegreeEstimate = fn(&AnisotropicNetwork, bool) -> [f64; 4];
+
+static IN_DEGREE: std::sync::OnceLock<InDegreeEstimate> = std::sync::OnceLock::new();
+
+/// Provides the estimate `size.weights = "per_target"` scales the anisotropic network's weights
+/// by. It is the generator's (`network::in_degree::install`, which the `aniso` command calls):
+/// the config layer sits below the science and cannot call it itself.
+pub fn provide_in_degree_estimate(f: InDegreeEstimate) {
+    let _ = IN_DEGREE.set(f);
+}
+
 /// numpy-legacy `int(p · N)`: the authors' draws per source.
 pub(crate) fn draws(p: f64, n: u64) -> u64 {
     (p * n as f64) as u64
@@ -85,20 +101,38 @@ impl Config {
     /// what the side cannot hold.
     pub(super) fn apply_size(&mut self, loc: &KeyLocator) -> Vec<String> {
         let mut problems = Vec::new();
-        let side = self.size.side;
         let at = |key: &str| loc.describe(key);
-        let mut fail = |msg: String| problems.push(format!("  {}: {msg}", at("size.side")));
+        let drive_rules = self.size.weights == SizeWeights::PerTarget
+            || self.size.duplicates == Duplicates::Sum;
+        if drive_rules && self.network.generator == Generator::Native {
+            problems.push(format!(
+                "  {}: `{}` with `size.duplicates = \"{}\"` needs the pelenet generator (the native generator has no repeated draws and no weights per population pair)",
+                at("size.weights"),
+                self.size.weights.as_str(),
+                self.size.duplicates.as_str()
+            ));
+            return problems;
+        }
         // Shared by both networks: read before either is rewritten.
-        let window0 = self.pooling.window_grid_units;
+        let stated = Stated {
+            window: self.pooling.window_grid_units,
+            patch_size: self.protocol.patch_size,
+        };
         for net in Net::ALL {
             let s0 = self.exc_side(net);
-            if !self.size.applies(s0) {
+            let side = self.size.side_of(s0);
+            // Summed repeats change only the anisotropic network (the random one has none).
+            if !self.size.applies(s0) || (net == Net::Random && side == s0) {
                 continue;
             }
-            if let Err(msg) = self.resize(net, side, window0) {
-                fail(format!(
-                    "{side} (rule `{}`, {} network, stated at side {s0}): {msg}",
+            if let Err(msg) = self.resize(net, side, stated) {
+                problems.push(format!(
+                    "  {}: {side} (rule `{}`, weights `{}`, duplicates `{}`, input `{}`, {} network, stated at side {s0}): {msg}",
+                    at("size.side"),
                     self.size.rule.as_str(),
+                    self.size.weights.as_str(),
+                    self.size.duplicates.as_str(),
+                    self.size.input.as_str(),
                     net.as_str()
                 ));
             }
@@ -107,10 +141,11 @@ impl Config {
     }
 
     /// One network at side `side`; `Err` says what does not fit.
-    fn resize(&mut self, net: Net, side: u32, w0: u32) -> Result<(), String> {
+    fn resize(&mut self, net: Net, side: u32, stated: Stated) -> Result<(), String> {
         let rule = self.size.rule;
         let s0 = self.exc_side(net);
         let s = side as f64 / s0 as f64;
+        let w0 = stated.window;
         // The pool keeps its number of neurons: the windows grow with the side.
         let window = w0 as f64 * s;
         if window.fract() != 0.0 || window < 1.0 || !s0.is_multiple_of(w0.max(1)) {
@@ -151,14 +186,27 @@ impl Config {
             return Err(format!("{} neurons do not fit the u32 ids", n_exc + n_inh));
         }
 
-        // The input patch: same size, its corner at the same relative position.
-        let ps = self.protocol.patch_size as f64;
+        // The input patch: the stated one, or (scaled) each stated neuron an s × s block; its
+        // corner at the same relative position.
+        let p0 = stated.patch_size;
+        let block = match self.size.input {
+            InputScaling::Scaled if side != s0 => {
+                if !side.is_multiple_of(s0) {
+                    return Err(format!(
+                        "the scaled input makes each of the {p0} × {p0} patch neurons an s × s block, so s = {side} / {s0} must be a whole number ≥ 1"
+                    ));
+                }
+                side / s0
+            }
+            _ => 1,
+        };
+        let patch_size = p0 * block;
+        let ps = patch_size as f64;
         let place = |x0: u32| -> Result<u32, String> {
             let x = (x0 as f64 * s).round_ties_even();
             if x + ps > side as f64 {
                 return Err(format!(
-                    "the {0} × {0} input patch does not fit on the {side} × {side} grid",
-                    self.protocol.patch_size
+                    "the {patch_size} × {patch_size} input patch does not fit on the {side} × {side} grid"
                 ));
             }
             Ok(x as u32)
@@ -166,76 +214,14 @@ impl Config {
         let pos = self.protocol.patch(net).clone();
         let (row, col) = (place(pos.patch_row)?, place(pos.patch_col)?);
 
-        // Weight factors.
-        let (factor, stated) = match (net, rule) {
-            (Net::Anisotropic, SizeRule::FullModel) => {
-                let p = self.network.anisotropic.p_conn;
-                let (d0, d) = (draws(p, n_exc0), draws(p, n_exc));
-                if d == 0 {
-                    return Err(format!(
-                        "int(p_conn · N_E) = int({p} · {n_exc}) = 0 draws per source"
-                    ));
-                }
-                let a = &self.network.anisotropic;
-                (d0 as f64 / d as f64, (a.weight_exc_mant, a.weight_inh_mant))
-            }
-            (Net::Random, SizeRule::FullModel) => {
-                let r = &self.network.random;
-                (
-                    (n_exc0 + n_inh0) as f64 / (n_exc + n_inh) as f64,
-                    (r.weight_exc_mant, r.weight_inh_mant),
-                )
-            }
-            (Net::Anisotropic, SizeRule::FixedInDegree) => {
-                let a = &self.network.anisotropic;
-                (1.0, (a.weight_exc_mant, a.weight_inh_mant))
-            }
-            (Net::Random, SizeRule::FixedInDegree) => {
-                let r = &self.network.random;
-                (1.0, (r.weight_exc_mant, r.weight_inh_mant))
-            }
-        };
-        let wexp0 = self.loihi.get(net).weight_exp;
-        let ideal = [stated.0 as f64 * factor, stated.1 as f64 * factor];
-        let gens0 = self.protocol.gens_per_neuron;
-        let input_mant = self.protocol.input_weight_mant.max(1) as f64;
-        // A reservoir exponent e (relative to the stated one) needs gens0 · 2^-e generators, whose
-        // summed mantissas must fit a compartment's 16-bit input sum.
-        let gens_at = |e: i32| -> Option<u32> {
-            let g = gens0 as f64 * 2f64.powi(-e);
-            (g.fract() == 0.0 && g >= 1.0 && g * input_mant <= i16::MAX as f64).then_some(g as u32)
-        };
-        let (e_res, mants, err_res) = choose_exponent(&ideal, |e| {
-            gens_at(e).is_some() && (EXP_MIN..=EXP_MAX).contains(&(wexp0 + e))
-        })
-        .ok_or_else(|| {
-            format!(
-                "the recurrent weights {:.4} (E) and {:.4} (I) have no Loihi mantissas within {} % at a weight exponent where the input patch keeps its drive (gens_per_neuron · 2^-exp generators, their summed mantissas within the 16-bit input sum)",
-                ideal[0],
-                ideal[1],
-                MAX_ROUNDING_ERROR * 100.0
-            )
-        })?;
-        let pool0 = self.pooling.weight(net);
-        let ideal_pool = pool0 as f64 / (s * s);
-        let (e_pool, pool_mant, err_pool) =
-            choose_exponent(&[ideal_pool], |e| (EXP_MIN..=EXP_MAX).contains(&(wexp0 + e))).ok_or_else(|| {
-                format!(
-                    "the pool weight {ideal_pool:.4} has no Loihi mantissa within {} % at any weight exponent",
-                    MAX_ROUNDING_ERROR * 100.0
-                )
-            })?;
-
-        // Write the effective values.
-        let scaled = ScaledWeights {
-            ideal_exc: ideal[0],
-            ideal_inh: ideal[1],
-            ideal_pool,
-            max_rounding_error: err_res.max(err_pool),
-        };
+        // The network's structure at the new side, before its weights.
+        let sum = self.size.duplicates == Duplicates::Sum && net == Net::Anisotropic;
+        let stated_aniso = self.network.anisotropic.clone();
+        let mut aniso = stated_aniso.clone();
+        let mut p_random = self.network.random.p_conn;
         match net {
             Net::Anisotropic => {
-                let a = &mut self.network.anisotropic;
+                let a = &mut aniso;
                 if rule == SizeRule::FixedInDegree {
                     a.draws_to_exc = Some(draws(a.p_conn, n_exc0) as u32);
                     a.draws_to_inh = Some(draws(a.p_conn, n_inh0) as u32);
@@ -252,33 +238,174 @@ impl Config {
                 }
                 a.exc_side = side;
                 a.inh_side = inh;
-                a.weight_exc_mant = mants[0];
-                a.weight_inh_mant = mants[1];
-                a.scaled_weights = Some(scaled);
-                if rule == SizeRule::FullModel {
-                    self.nest.weight_exc_pA *= factor;
-                    self.nest.weight_inh_pA *= factor;
+                a.sum_duplicates = sum;
+            }
+            Net::Random => {
+                if rule == SizeRule::FixedInDegree {
+                    let (n0, n) = ((n_exc0 + n_inh0) as f64, (n_exc + n_inh) as f64);
+                    p_random *= (n0 - 1.0) / (n - 1.0);
                 }
-                let g = self.nest.group_grid_units as f64 * s;
+            }
+        }
+
+        // Weight factors per population pair (EE, EI, IE, II).
+        let stated_mants = match net {
+            Net::Anisotropic => (stated_aniso.weight_exc_mant, stated_aniso.weight_inh_mant),
+            Net::Random => {
+                let r = &self.network.random;
+                (r.weight_exc_mant, r.weight_inh_mant)
+            }
+        };
+        let factors: [f64; 4] = match (self.size.weights, net) {
+            // At the stated side with collapsed repeats the network is the paper's (whatever
+            // the rule: `network::draws_tests`), so its synapses per target are the paper's.
+            (SizeWeights::PerTarget, Net::Anisotropic) if side == s0 && !sum => [1.0; 4],
+            (SizeWeights::PerTarget, Net::Anisotropic) => {
+                let estimate = IN_DEGREE.get().ok_or(
+                    "`size.weights = \"per_target\"` needs the generator's in-degree estimate, which this program did not provide (call `aniso::network::in_degree::install()` before loading a config; the `aniso` command does)",
+                )?;
+                // The paper's network (stated side, collapsed repeats) against this one.
+                let (paper, here) = (estimate(&stated_aniso, false), estimate(&aniso, sum));
+                std::array::from_fn(|b| paper[b] / here[b])
+            }
+            (SizeWeights::PerTarget, Net::Random) => {
+                // Bernoulli(p) per pair without autapses: the expected in-degree per pair.
+                let p0 = self.network.random.p_conn;
+                let degrees = |p: f64, ne: u64, ni: u64| {
+                    let (ne, ni) = (ne as f64, ni as f64);
+                    [p * (ne - 1.0), p * ne, p * ni, p * (ni - 1.0)]
+                };
+                let paper = degrees(p0, n_exc0, n_inh0);
+                let here = degrees(p_random, n_exc, n_inh);
+                std::array::from_fn(|b| paper[b] / here[b])
+            }
+            (SizeWeights::PerDraw, Net::Anisotropic) => match rule {
+                SizeRule::FixedInDegree => [1.0; 4],
+                SizeRule::FullModel => {
+                    let p = stated_aniso.p_conn;
+                    let (de0, de) = (draws(p, n_exc0), draws(p, n_exc));
+                    let (di0, di) = (draws(p, n_inh0), draws(p, n_inh));
+                    if de == 0 || di == 0 {
+                        return Err(format!(
+                            "int(p_conn · N) = int({p} · {}) = 0 draws per source",
+                            if de == 0 { n_exc } else { n_inh }
+                        ));
+                    }
+                    let (fe, fi) = (de0 as f64 / de as f64, di0 as f64 / di as f64);
+                    if sum {
+                        // Every draw a synapse: each pair's weight × its own draws is the stated.
+                        [fe, fi, fe, fi]
+                    } else {
+                        // Collapsed (the sweeps before the drive rules): the E draws' factor for
+                        // every pair.
+                        [fe; 4]
+                    }
+                }
+            },
+            (SizeWeights::PerDraw, Net::Random) => match rule {
+                SizeRule::FixedInDegree => [1.0; 4],
+                SizeRule::FullModel => [(n_exc0 + n_inh0) as f64 / (n_exc + n_inh) as f64; 4],
+            },
+        };
+        let sign = [stated_mants.0, stated_mants.0, stated_mants.1, stated_mants.1];
+        let ideal: [f64; 4] = std::array::from_fn(|b| sign[b] as f64 * factors[b]);
+        let per_pair = factors.iter().any(|&f| f != factors[0]);
+        let wexp0 = self.loihi.get(net).weight_exp;
+        let gens0 = self.protocol.gens_per_neuron;
+        let input_mant = self.protocol.input_weight_mant.max(1) as f64;
+        // A reservoir exponent e (relative to the stated one) needs gens0 · 2^-e generators, whose
+        // summed mantissas must fit a compartment's 16-bit input sum.
+        let gens_at = |e: i32| -> Option<u32> {
+            let g = gens0 as f64 * 2f64.powi(-e);
+            (g.fract() == 0.0 && g >= 1.0 && g * input_mant <= i16::MAX as f64).then_some(g as u32)
+        };
+        let on_chip = |e: i32| (EXP_MIN..=EXP_MAX).contains(&(wexp0 + e));
+        let with_input = |e: i32| gens_at(e).is_some() && on_chip(e);
+        // One exponent for the reservoir if one holds every pair; else the I neurons (which get
+        // no input from the patch) take the exponent of their own inputs (EI, II).
+        let split = || -> Option<(i32, Option<i32>, Vec<i32>, f64)> {
+            let (e_e, m_e, err_e) = choose_exponent(&[ideal[0], ideal[2]], with_input)?;
+            let (e_i, m_i, err_i) = choose_exponent(&[ideal[1], ideal[3]], on_chip)?;
+            Some((e_e, Some(e_i), vec![m_e[0], m_i[0], m_e[1], m_i[1]], err_e.max(err_i)))
+        };
+        let (e_res, e_inh, mants, err_res) = choose_exponent(&ideal, with_input)
+            .map(|(e, m, err)| (e, None, m, err))
+            .or_else(split)
+            .ok_or_else(|| {
+            format!(
+                "the recurrent weights {} have no Loihi mantissas within {} % at a weight exponent where the input patch keeps its drive (gens_per_neuron · 2^-exp generators, their summed mantissas within the 16-bit input sum), not even with an exponent of the I neurons' own",
+                if per_pair {
+                    format!(
+                        "{:.4} (EE), {:.4} (EI), {:.4} (IE) and {:.4} (II)",
+                        ideal[0], ideal[1], ideal[2], ideal[3]
+                    )
+                } else {
+                    format!("{:.4} (E) and {:.4} (I)", ideal[0], ideal[2])
+                },
+                MAX_ROUNDING_ERROR * 100.0
+            )
+        })?;
+        let pool0 = self.pooling.weight(net);
+        let ideal_pool = pool0 as f64 / (s * s);
+        let (e_pool, pool_mant, err_pool) =
+            choose_exponent(&[ideal_pool], |e| (EXP_MIN..=EXP_MAX).contains(&(wexp0 + e))).ok_or_else(|| {
+                format!(
+                    "the pool weight {ideal_pool:.4} has no Loihi mantissa within {} % at any weight exponent",
+                    MAX_ROUNDING_ERROR * 100.0
+                )
+            })?;
+
+        // Write the effective values.
+        let scaled = ScaledWeights {
+            ideal_exc: ideal[0],
+            ideal_inh: ideal[2],
+            ideal_pool,
+            max_rounding_error: err_res.max(err_pool),
+            ideal_blocks: per_pair.then_some(ideal),
+        };
+        let blocks = (mants[0] != mants[1] || mants[2] != mants[3])
+            .then(|| [mants[0], mants[1], mants[2], mants[3]]);
+        match net {
+            Net::Anisotropic => {
+                aniso.weight_exc_mant = mants[0];
+                aniso.weight_inh_mant = mants[2];
+                aniso.block_weight_mants = blocks;
+                aniso.scaled_weights = Some(scaled);
+                self.network.anisotropic = aniso;
+                // NEST's J follows the same factors (today's rules: the full model's factor).
+                let n = &mut self.nest;
+                if per_pair {
+                    n.block_weights_pA = Some([
+                        n.weight_exc_pA * factors[0],
+                        n.weight_exc_pA * factors[1],
+                        n.weight_inh_pA * factors[2],
+                        n.weight_inh_pA * factors[3],
+                    ]);
+                }
+                n.weight_exc_pA *= factors[0];
+                n.weight_inh_pA *= factors[2];
+                let g = n.group_grid_units as f64 * s;
                 if g.fract() != 0.0 {
-                    return Err(format!("the NEST comparison's groups of {} grid units do not scale to a whole number", self.nest.group_grid_units));
+                    return Err(format!("the NEST comparison's groups of {} grid units do not scale to a whole number", n.group_grid_units));
                 }
-                self.nest.group_grid_units = g as u32;
+                n.group_grid_units = g as u32;
             }
             Net::Random => {
                 let r = &mut self.network.random;
-                if rule == SizeRule::FixedInDegree {
-                    let (n0, n) = ((n_exc0 + n_inh0) as f64, (n_exc + n_inh) as f64);
-                    r.p_conn *= (n0 - 1.0) / (n - 1.0);
-                }
+                r.p_conn = p_random;
                 r.exc_side = side;
                 r.inh_side = inh;
                 r.weight_exc_mant = mants[0];
-                r.weight_inh_mant = mants[1];
+                r.weight_inh_mant = mants[2];
+                r.block_weight_mants = blocks;
                 r.scaled_weights = Some(scaled);
             }
         }
-        self.loihi.get_mut(net).weight_exp = wexp0 + e_res;
+        let loihi = self.loihi.get_mut(net);
+        loihi.weight_exp = wexp0 + e_res;
+        loihi.inh_weight_exp = e_inh.filter(|&e| e != e_res).map(|e| wexp0 + e);
+        self.protocol.patch_size = patch_size;
+        self.protocol.omitted_block_side = (block > 1).then_some(block);
         let patch = self.protocol.patch_mut(net);
         patch.patch_row = row;
         patch.patch_col = col;
@@ -293,6 +420,13 @@ impl Config {
         self.pooling.window_grid_units = window;
         Ok(())
     }
+}
+
+/// What both networks' resizes read as the file states it.
+#[derive(Clone, Copy)]
+struct Stated {
+    window: u32,
+    patch_size: u32,
 }
 
 #[cfg(test)]
@@ -383,14 +517,28 @@ mod rule_tests {
     /// the same network as no fixed draws (`network::draws_tests`).
     #[test]
     fn resizing_to_the_stated_side_is_the_identity_whatever_the_rule() {
-        for rule in ["full_model", "fixed_in_degree"] {
-            let base = config(&[("rule = \"full_model\"", &format!("rule = \"{rule}\""))]).unwrap();
+        // Summed repeats change the network at every side by design; every other choice must not.
+        let rules = ["full_model", "fixed_in_degree"].into_iter().flat_map(|r| {
+            ["per_draw", "per_target"]
+                .into_iter()
+                .flat_map(move |w| ["fixed", "scaled"].map(|i| (r, w, i)))
+        });
+        for (rule, weights, input) in rules {
+            let base = config(&[
+                ("rule = \"full_model\"", &format!("rule = \"{rule}\"")),
+                ("weights = \"per_draw\"", &format!("weights = \"{weights}\"")),
+                ("input = \"fixed\"", &format!("input = \"{input}\"")),
+            ])
+            .unwrap();
             for net in Net::ALL {
                 let mut c = base.clone();
                 let s0 = c.exc_side(net);
-                let window0 = c.pooling.window_grid_units;
-                let what = format!("{rule}, {} network", net.as_str());
-                c.resize(net, s0, window0)
+                let stated = super::Stated {
+                    window: c.pooling.window_grid_units,
+                    patch_size: c.protocol.patch_size,
+                };
+                let what = format!("{rule}, {weights}, {input}, {} network", net.as_str());
+                c.resize(net, s0, stated)
                     .unwrap_or_else(|e| panic!("{what}: {e}"));
                 // The records: the weights a resize scaled (the stated mantissas, exactly) and
                 // the draws it fixed (the authors' int(p · N) at the stated side).
@@ -607,6 +755,62 @@ mod rule_tests {
             e.contains("recurrent weights 0.1875 (E) and -0.7500 (I)"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_scaled_input_makes_each_patch_neuron_a_block() {
+        let c = config(&[
+            ("side = 0 ", "side = 120 "),
+            ("input = \"fixed\"", "input = \"scaled\""),
+        ])
+        .unwrap();
+        let p = &c.protocol;
+        assert_eq!((p.patch_size, p.omitted_block_side, p.omitted_per_trial), (10, Some(2), 1));
+        assert_eq!((p.anisotropic.patch_row, p.anisotropic.patch_col), (48, 88));
+        // Half a neuron per stated neuron does not exist.
+        let e = config(&[
+            ("side = 0 ", "side = 30 "),
+            ("input = \"fixed\"", "input = \"scaled\""),
+        ])
+        .unwrap_err();
+        assert!(e.contains("s = 30 / 60 must be a whole number"), "{e}");
+    }
+
+    #[test]
+    fn summed_repeats_change_only_the_anisotropic_network_at_the_stated_side() {
+        let base = config(&[]).unwrap();
+        let c = config(&[("duplicates = \"collapse\"", "duplicates = \"sum\"")]).unwrap();
+        let a = &c.network.anisotropic;
+        assert!(a.sum_duplicates);
+        // Weight × draws as stated: the stated mantissas, no rounding.
+        assert_eq!((a.weight_exc_mant, a.weight_inh_mant, a.block_weight_mants), (12, -48, None));
+        assert_eq!(a.scaled_weights.as_ref().unwrap().max_rounding_error, 0.0);
+        assert_eq!(c.network.random, base.network.random);
+        assert_eq!(c.protocol, base.protocol);
+        // The native generator has no repeats to sum.
+        let e = config(&[
+            ("duplicates = \"collapse\"", "duplicates = \"sum\""),
+            ("generator = \"pelenet\"              #", "generator = \"native\" #"),
+        ])
+        .unwrap_err();
+        assert!(e.contains("needs the pelenet generator"), "{e}");
+    }
+
+    #[test]
+    fn summed_repeats_give_each_pair_the_factor_of_its_own_draws() {
+        // Side 30: 45 draws onto E (180 · 45/45 = ×4), 11 onto I (45/11 = ×4.09).
+        let c = config(&[
+            ("side = 0 ", "side = 30 "),
+            ("duplicates = \"collapse\"", "duplicates = \"sum\""),
+        ])
+        .unwrap();
+        let a = &c.network.anisotropic;
+        assert_eq!(a.block_weight_mants, Some([48, 49, -192, -196]));
+        let w = a.scaled_weights.as_ref().unwrap();
+        assert_eq!(w.ideal_blocks.unwrap()[1], 12.0 * 45.0 / 11.0);
+        // NEST's J follows each pair.
+        let j = c.nest.block_weights_pA.unwrap();
+        assert_eq!((j[0], j[1]), (160.0, 40.0 * 45.0 / 11.0));
     }
 
     #[test]

@@ -130,6 +130,10 @@ pub struct Sweep {
     pub points: Vec<SweepPoint>,
     /// The point whose values equal the base config's (what "against the default" compares with).
     pub default_point: Option<usize>,
+    /// What does not fit this base config in its points' values (e.g. a pool window at another
+    /// base size): empty for a sweep that can run. Such a sweep is left out of the graph; running
+    /// it reports these.
+    pub invalid: Vec<String>,
 }
 
 impl Sweep {
@@ -222,22 +226,44 @@ pub fn apply_overrides(
     overrides: &[(String, toml::Value)],
     loc: &KeyLocator,
 ) -> Result<Config, Vec<String>> {
+    apply_overrides_by_kind(doc, overrides, loc).map_err(|e| match e {
+        OverrideError::Structure(p) | OverrideError::Values(p) => p,
+    })
+}
+
+/// Why a variant is invalid: a key or type that cannot be (an error for every command), or values
+/// that do not fit this base config (a sweep's point at another base size: an error only when the
+/// sweep runs).
+pub enum OverrideError {
+    Structure(Vec<String>),
+    Values(Vec<String>),
+}
+
+fn apply_overrides_by_kind(
+    doc: &toml::Table,
+    overrides: &[(String, toml::Value)],
+    loc: &KeyLocator,
+) -> Result<Config, OverrideError> {
     let mut doc = doc.clone();
     for (k, v) in overrides {
-        set_dotted(&mut doc, k, v.clone()).map_err(|e| vec![e])?;
+        set_dotted(&mut doc, k, v.clone()).map_err(|e| OverrideError::Structure(vec![e]))?;
     }
     let derived = super::derived_keys(&doc, loc);
     if !derived.is_empty() {
-        return Err(derived.iter().map(|p| p.trim().to_string()).collect());
+        return Err(OverrideError::Structure(
+            derived.iter().map(|p| p.trim().to_string()).collect(),
+        ));
     }
-    let mut config: Config = toml::Value::Table(doc)
-        .try_into()
-        .map_err(|e: toml::de::Error| vec![e.message().trim().to_string()])?;
+    let mut config: Config = toml::Value::Table(doc).try_into().map_err(|e: toml::de::Error| {
+        OverrideError::Structure(vec![e.message().trim().to_string()])
+    })?;
     let problems = config.finish(loc);
     if problems.is_empty() {
         Ok(config)
     } else {
-        Err(problems.iter().map(|p| p.trim().to_string()).collect())
+        Err(OverrideError::Values(
+            problems.iter().map(|p| p.trim().to_string()).collect(),
+        ))
     }
 }
 
@@ -388,6 +414,7 @@ fn build_sweep(
     }
     let points = points(&axes, def.zip);
     let mut problems = Vec::new();
+    let mut invalid = Vec::new();
     let mut configs: Vec<Option<Config>> = Vec::with_capacity(points.len());
     for (i, a) in points.iter().enumerate() {
         if let Some(b) = points[..i].iter().find(|b| {
@@ -404,13 +431,19 @@ fn build_sweep(
                 a.label()
             ));
         }
-        match apply_overrides(doc, &a.values, loc) {
+        let line = loc.describe(&axis_key(&a.values[0].0));
+        match apply_overrides_by_kind(doc, &a.values, loc) {
             Ok(c) => configs.push(Some(c)),
-            Err(errs) => {
+            Err(OverrideError::Structure(errs)) => {
                 configs.push(None);
-                let line = loc.describe(&axis_key(&a.values[0].0));
                 for e in errs {
                     problems.push(format!("  {line}: point {} ({}): {e}", a.index, a.label()));
+                }
+            }
+            Err(OverrideError::Values(errs)) => {
+                configs.push(None);
+                for e in errs {
+                    invalid.push(format!("  {line}: point {} ({}): {e}", a.index, a.label()));
                 }
             }
         }
@@ -418,8 +451,28 @@ fn build_sweep(
     if !problems.is_empty() {
         return Err(problems);
     }
+    if !invalid.is_empty() {
+        // Its points do not fit this base config: checked again when the sweep runs.
+        return Ok(Sweep {
+            name: name.to_string(),
+            def: def.clone(),
+            axes,
+            points,
+            default_point: None,
+            invalid,
+        });
+    }
     if def.study == Some(Study::Locations) {
-        location_layouts(name, def, &points, doc, loc)?;
+        if let Err(p) = location_layouts(name, def, &points, doc, loc) {
+            return Ok(Sweep {
+                name: name.to_string(),
+                def: def.clone(),
+                axes,
+                points,
+                default_point: None,
+                invalid: p,
+            });
+        }
     } else if !def.readout_locations.is_empty() {
         return Err(vec![format!(
             "  {}: a read-out over several input locations needs `study = \"locations\"`",
@@ -456,6 +509,7 @@ fn build_sweep(
         axes,
         points,
         default_point,
+        invalid: Vec::new(),
     })
 }
 
@@ -700,6 +754,7 @@ mod tests {
             points: points(&axes, false),
             axes,
             default_point: None,
+            invalid: Vec::new(),
         };
         let two = sweep(vec![
             ("size.side".into(), vec![v(30), v(60)]),

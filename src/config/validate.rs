@@ -178,20 +178,24 @@ impl Config {
             32,
             "side of the input patch",
         );
-        let n_patch = p.patch_size * p.patch_size;
+        // With a scaled input (`size.input = "scaled"`) a trial omits whole blocks of
+        // block × block neurons, one per stated patch neuron.
+        let block = p.omitted_block_side.unwrap_or(1).max(1);
+        let n_patch = (p.patch_size / block).pow(2);
+        let unit = if block > 1 { "patch blocks" } else { "patch neurons" };
         c.range(
             "protocol.omitted_per_trial",
             p.omitted_per_trial,
             0,
             n_patch.saturating_sub(1),
-            "patch neurons left out",
+            &format!("{unit} left out"),
         );
         let combos = n_choose_k(n_patch as u64, p.omitted_per_trial as u64);
         c.require(
             p.trials >= 1 && (p.trials as u64) <= combos,
             "protocol.trials",
             format!(
-                "{} must be in 1..={combos} (distinct ways to omit {} of {n_patch} patch neurons)",
+                "{} must be in 1..={combos} (distinct ways to omit {} of {n_patch} {unit})",
                 p.trials, p.omitted_per_trial
             ),
         );

@@ -342,6 +342,8 @@ mod tests {
             weight_inh_mant: -48,
             draws_to_exc: None,
             draws_to_inh: None,
+            block_weight_mants: None,
+            sum_duplicates: false,
             scaled_weights: None,
         };
         for generator in [Generator::Pelenet, Generator::Native] {

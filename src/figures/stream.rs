@@ -12,7 +12,7 @@ use anyhow::{ensure, Result};
 use crate::config::{Config, Net};
 use crate::network::Network;
 use crate::sim::protocol::{run_protocol, ProtocolParams};
-use crate::sim::setup::{compartment, protocol_params, reservoir_of};
+use crate::sim::setup::{compartment, protocol_params, reservoir_with};
 
 /// The E activity of the stream run, binned.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,7 +42,7 @@ pub fn run_stream(cfg: &Config, network: &Network) -> Result<StreamRun> {
     let mut neuron = compartment(cfg.loihi.get(Net::Anisotropic));
     neuron.decay_u_4096 = f.stream_decay_u_4096 as u16;
     neuron.decay_v_4096 = f.stream_decay_v_4096 as u16;
-    let reservoir = reservoir_of(network);
+    let reservoir = reservoir_with(network, cfg.loihi.anisotropic.inh_weight_exp);
     // The stream figure shows the reservoir only; the pool does not project back, so leaving it out
     // does not change the E spikes.
     let out = run_protocol(&reservoir, &neuron, None, &stream_protocol(cfg))?;

@@ -7,8 +7,12 @@
 //! * [`spectral`] — the spectral radius of W/255, a check value
 //! * [`landscape`] — the native periodic Perlin field and its direction mapping
 //! * [`degrees`] — per-block degree statistics
+//! * [`drive`] — each population pair's input per target neuron (the `drive` stage)
+//! * [`in_degree`] — the mean synapses per target of the authors' draws, estimated (`size.weights`)
 
 pub mod degrees;
+pub mod drive;
+pub mod in_degree;
 pub mod landscape;
 pub mod mt19937;
 pub mod native;
@@ -37,25 +41,19 @@ pub fn generate(
     cfg: &NetworkSection,
     seed: u64,
 ) -> Result<Network> {
+    let (a, r) = (&cfg.anisotropic, &cfg.random);
+    if generator == Generator::Native
+        && (a.sum_duplicates || a.block_weight_mants.is_some() || r.block_weight_mants.is_some())
+    {
+        anyhow::bail!(
+            "the native generator has no summed repeats or weights per population pair (size.duplicates = \"sum\", size.weights = \"per_target\"); use the pelenet generator"
+        );
+    }
     match (generator, net) {
         (Generator::Native, Net::Anisotropic) => Ok(native::anisotropic(&cfg.anisotropic, seed)),
         (Generator::Native, Net::Random) => Ok(native::random(&cfg.random, seed)),
         (Generator::Pelenet, Net::Anisotropic) => {
-            let a = &cfg.anisotropic;
-            pelenet::generate_anisotropic(&pelenet::PelenetAnisoParams {
-                seed: numpy_seed(seed)?,
-                exc_side: a.exc_side as usize,
-                inh_side: a.inh_side as usize,
-                p_conn: a.p_conn,
-                draws_to_exc: a.draws_to_exc.map(|d| d as usize),
-                draws_to_inh: a.draws_to_inh.map(|d| d as usize),
-                sigma_exc_grid_units: a.sigma_exc_grid_units,
-                sigma_inh_grid_units: a.sigma_inh_grid_units,
-                shift: a.shift_grid_units as i64,
-                perlin_size: a.perlin_cells_per_side as f64,
-                weight_exc_mant: a.weight_exc_mant as i16,
-                weight_inh_mant: a.weight_inh_mant as i16,
-            })
+            pelenet::generate_anisotropic(&pelenet_anisotropic(&cfg.anisotropic, numpy_seed(seed)?))
         }
         (Generator::Pelenet, Net::Random) => {
             let r = &cfg.random;
@@ -66,8 +64,32 @@ pub fn generate(
                 p_conn: r.p_conn,
                 weight_exc_mant: r.weight_exc_mant as i16,
                 weight_inh_mant: r.weight_inh_mant as i16,
+                block_weight_mants: r.block_weight_mants.map(|m| m.map(|x| x as i16)),
             })
         }
+    }
+}
+
+/// The authors' generator's parameters for the `[network.anisotropic]` values `a`.
+pub fn pelenet_anisotropic(
+    a: &crate::config::AnisotropicNetwork,
+    seed: u32,
+) -> pelenet::PelenetAnisoParams {
+    pelenet::PelenetAnisoParams {
+        seed,
+        exc_side: a.exc_side as usize,
+        inh_side: a.inh_side as usize,
+        p_conn: a.p_conn,
+        draws_to_exc: a.draws_to_exc.map(|d| d as usize),
+        draws_to_inh: a.draws_to_inh.map(|d| d as usize),
+        sigma_exc_grid_units: a.sigma_exc_grid_units,
+        sigma_inh_grid_units: a.sigma_inh_grid_units,
+        shift: a.shift_grid_units as i64,
+        perlin_size: a.perlin_cells_per_side as f64,
+        weight_exc_mant: a.weight_exc_mant as i16,
+        weight_inh_mant: a.weight_inh_mant as i16,
+        block_weight_mants: a.block_weight_mants.map(|m| m.map(|x| x as i16)),
+        sum_duplicates: a.sum_duplicates,
     }
 }
 

@@ -42,6 +42,24 @@ pub struct PelenetAnisoParams {
     pub weight_exc_mant: i16,
     /// Mantissa of every synapse from an I source (negative: inhibitory).
     pub weight_inh_mant: i16,
+    /// Mantissas per population pair (EE, EI, IE, II) instead of the two above (a size rule,
+    /// `crate::config::size`); `None` for the authors' network.
+    pub block_weight_mants: Option<[i16; 4]>,
+    /// Repeated draws of a (source, target) pair become one synapse of weight mantissa × draws
+    /// (NEST's multapses, summed) instead of one of the mantissa (the authors' 0/1 mask).
+    pub sum_duplicates: bool,
+}
+
+impl PelenetAnisoParams {
+    /// The mantissa of each population pair (EE, EI, IE, II).
+    pub fn block_mants(&self) -> [i16; 4] {
+        self.block_weight_mants.unwrap_or([
+            self.weight_exc_mant,
+            self.weight_exc_mant,
+            self.weight_inh_mant,
+            self.weight_inh_mant,
+        ])
+    }
 }
 
 impl PelenetAnisoParams {
@@ -60,6 +78,8 @@ impl PelenetAnisoParams {
             perlin_size: 4.0,
             weight_exc_mant: 12,
             weight_inh_mant: -48,
+            block_weight_mants: None,
+            sum_duplicates: false,
         }
     }
 }
@@ -74,6 +94,8 @@ pub struct PelenetRandomParams {
     pub p_conn: f64,
     pub weight_exc_mant: i16,
     pub weight_inh_mant: i16,
+    /// As [`PelenetAnisoParams::block_weight_mants`].
+    pub block_weight_mants: Option<[i16; 4]>,
 }
 
 impl PelenetRandomParams {
@@ -86,6 +108,7 @@ impl PelenetRandomParams {
             p_conn: 0.035,
             weight_exc_mant: 12,
             weight_inh_mant: -48,
+            block_weight_mants: None,
         }
     }
 }
@@ -297,22 +320,38 @@ pub(crate) fn draws_per_source(p_conn: f64, n_target: usize) -> usize {
     (p_conn * n_target as f64) as usize
 }
 
-/// Sorts and deduplicates the targets of one source (the 0/1 mask collapses repeats) and appends
-/// them as edges with global target ids `offset + t`.
-fn push_unique(
+/// Sorts the targets of one source and appends them as edges with global target ids `offset + t`:
+/// repeats collapse into one synapse of `mant` (the authors' 0/1 mask), or with `sum` into one
+/// synapse of `mant` × repeats, which adds exactly what the repeated synapses would (the
+/// simulators sum a target's input before they scale it).
+fn push_targets(
     edges: &mut SynapsesBuilder,
     source: usize,
-    targets: &mut Vec<i64>,
+    targets: &mut [i64],
     offset: usize,
     mant: i16,
+    sum: bool,
 ) -> Result<()> {
     targets.sort_unstable();
-    targets.dedup();
-    for &t in targets.iter() {
+    let mut i = 0;
+    while i < targets.len() {
+        let t = targets[i];
+        let repeats = targets[i..].iter().take_while(|&&x| x == t).count();
+        i += repeats;
+        let weight = if sum {
+            i16::try_from(mant as i64 * repeats as i64).map_err(|_| {
+                anyhow::anyhow!(
+                    "source {source}: {repeats} draws of target {} × mantissa {mant} exceed the 16-bit weight of a summed synapse",
+                    offset as i64 + t
+                )
+            })?
+        } else {
+            mant
+        };
         edges.push(Edge {
             source: source as u32,
             target: (offset as i64 + t) as u32,
-            weight_mantissa: mant,
+            weight_mantissa: weight,
         })?;
     }
     Ok(())
@@ -370,18 +409,13 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
     let mut edges = SynapsesBuilder::new();
     let n = n_exc + n_inh;
     // For source s: its two projections and the mantissa of its synapses.
+    let [m_ee, m_ei, m_ie, m_ii] = p.block_mants();
     let plan = |s: usize| -> [(&Projection, usize, usize, i16); 2] {
         if s < n_exc {
-            [
-                (&ee, s, 0, p.weight_exc_mant),
-                (&ei, s, n_exc, p.weight_exc_mant),
-            ]
+            [(&ee, s, 0, m_ee), (&ei, s, n_exc, m_ei)]
         } else {
             let i = s - n_exc;
-            [
-                (&ie, i, 0, p.weight_inh_mant),
-                (&ii, i, n_exc, p.weight_inh_mant),
-            ]
+            [(&ie, i, 0, m_ie), (&ii, i, n_exc, m_ii)]
         }
     };
     let draw_batch =
@@ -432,9 +466,10 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
         );
         for (k, mut pair) in rows.into_iter().enumerate() {
             let s = start + k;
-            let [(_, _, off0, mant), (_, _, off1, _)] = plan(s);
-            push_unique(&mut edges, s, &mut pair[0], off0, mant)?;
-            push_unique(&mut edges, s, &mut pair[1], off1, mant)?;
+            let [(_, _, off0, mant0), (_, _, off1, mant1)] = plan(s);
+            let sum = p.sum_duplicates;
+            push_targets(&mut edges, s, &mut pair[0], off0, mant0, sum)?;
+            push_targets(&mut edges, s, &mut pair[1], off1, mant1, sum)?;
         }
         raws = next_raws;
         start = next;
@@ -515,16 +550,26 @@ pub fn generate_random(p: &PelenetRandomParams) -> Result<Network> {
         }
     }
     drop((row_sources, row_start, fill));
-    let weights = (0..n)
-        .flat_map(|s| {
-            let w = if s < p.n_exc {
-                p.weight_exc_mant
-            } else {
-                p.weight_inh_mant
-            };
-            std::iter::repeat_n(w, (offsets[s + 1] - offsets[s]) as usize)
-        })
-        .collect();
+    let weights = match p.block_weight_mants {
+        None => (0..n)
+            .flat_map(|s| {
+                let w = if s < p.n_exc {
+                    p.weight_exc_mant
+                } else {
+                    p.weight_inh_mant
+                };
+                std::iter::repeat_n(w, (offsets[s + 1] - offsets[s]) as usize)
+            })
+            .collect(),
+        Some([ee, ei, ie, ii]) => (0..n)
+            .flat_map(|s| {
+                let (to_e, to_i) = if s < p.n_exc { (ee, ei) } else { (ie, ii) };
+                let row = &targets[offsets[s] as usize..offsets[s + 1] as usize];
+                row.iter()
+                    .map(move |&t| if (t as usize) < p.n_exc { to_e } else { to_i })
+            })
+            .collect(),
+    };
     Ok(Network::new(
         p.n_exc,
         p.n_inh,

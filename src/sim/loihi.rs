@@ -283,13 +283,9 @@ impl SynapseStore {
                 ensure!(t < n_neurons, "synapse of source {s}: target {t} is not a neuron id (expected 0..{n_neurons})");
             }
         }
-        let (lo, hi) = weights
-            .iter()
-            .fold((0i16, 0i16), |(lo, hi), &w| (lo.min(w), hi.max(w)));
-        ensure!(
-            lo >= WEIGHT_MANT_MIN && hi <= WEIGHT_MANT_MAX,
-            "a weight mantissa is outside {WEIGHT_MANT_MIN}..={WEIGHT_MANT_MAX} ({lo}..={hi})"
-        );
+        // Any i16 weight: a row's entry may be merged synapses (repeated draws summed, a size
+        // rule), as `from_edges` merges duplicates; their sum is exact either way, because a
+        // compartment sums its input mantissas before it scales them.
         if weights.contains(&0) {
             let mut write = 0;
             let mut start = 0;

@@ -51,8 +51,11 @@ pub struct ProtocolParams {
     pub patch_col: u32,
     /// Side of the input patch, in E neurons.
     pub patch_size: u32,
-    /// Patch neurons left without input in each trial.
+    /// Patch neurons (or blocks) left without input in each trial.
     pub omitted_per_trial: u32,
+    /// Side of the blocks a trial omits (1: single neurons). A scaled input (a size rule) makes
+    /// each stated patch neuron a block of `omitted_block_side`² neurons, omitted together.
+    pub omitted_block_side: u32,
 }
 
 impl ProtocolParams {
@@ -71,6 +74,7 @@ impl ProtocolParams {
             patch_col: 44,
             patch_size: 5,
             omitted_per_trial: 1,
+            omitted_block_side: 1,
         }
     }
 
@@ -163,10 +167,26 @@ pub fn patch_neurons(protocol: &ProtocolParams, grid_side: u32) -> Result<Vec<u3
 /// combination of `omitted_per_trial` patch positions.
 pub fn omitted_neurons(protocol: &ProtocolParams, grid_side: u32) -> Result<Vec<Vec<u32>>> {
     let patch = patch_neurons(protocol, grid_side)?;
-    let (n, m) = (patch.len(), protocol.omitted_per_trial as usize);
+    let b = protocol.omitted_block_side as usize;
+    let side = protocol.patch_size as usize;
+    ensure!(
+        b >= 1 && side.is_multiple_of(b),
+        "protocol: omitted blocks of side {b} do not tile the {side} × {side} patch"
+    );
+    // Position i of the (side / b)² blocks, row-major, is the b × b block at block row i / (side
+    // / b), block column i % (side / b): with b = 1, patch neuron i.
+    let per_row = side / b;
+    let block_of = |i: usize| -> Vec<u32> {
+        let (r0, c0) = ((i / per_row) * b, (i % per_row) * b);
+        (r0..r0 + b)
+            .flat_map(|r| (c0..c0 + b).map(move |c| (r, c)))
+            .map(|(r, c)| patch[r * side + c])
+            .collect()
+    };
+    let (n, m) = (per_row * per_row, protocol.omitted_per_trial as usize);
     ensure!(
         m <= n,
-        "protocol: omitted_per_trial {m} exceeds the {n} patch neurons"
+        "protocol: omitted_per_trial {m} exceeds the {n} patch positions"
     );
     let mut combination: Vec<usize> = (0..m).collect();
     let mut trials = Vec::with_capacity(protocol.trials as usize);
@@ -181,7 +201,7 @@ pub fn omitted_neurons(protocol: &ProtocolParams, grid_side: u32) -> Result<Vec<
                 combination[j] = combination[j - 1] + 1;
             }
         }
-        trials.push(combination.iter().map(|&i| patch[i]).collect());
+        trials.push(combination.iter().flat_map(|&i| block_of(i)).collect());
     }
     Ok(trials)
 }
@@ -193,6 +213,10 @@ pub struct Reservoir<'a> {
     pub edges: Edges<'a>,
     pub n_neurons: u32,
     pub n_exc: u32,
+    /// The weight exponent of the non-E neurons when a size rule gives them one of their own
+    /// (their inputs' mantissas need a finer unit than the E neurons', whose input patch bounds
+    /// theirs); `None`: the neuron's.
+    pub inh_weight_exp: Option<i8>,
 }
 
 /// A reservoir's synapses: a list of triples (small networks, tests), or rows by source already
@@ -406,17 +430,32 @@ impl TrialPlan {
         };
         // Pool compartments with a weight exponent of their own (a size rule) are a second
         // prototype; the reservoir and the pool are contiguous runs, stepped by the uniform kernel.
-        let params = match pool.and_then(|p| p.weight_exp) {
-            Some(e) if e != neuron.weight_exp => {
-                let pool_neuron = CompartmentParams {
-                    weight_exp: e,
-                    ..*neuron
-                };
-                let mut index = vec![0u16; n_total as usize];
-                index[reservoir.n_neurons as usize..].fill(1);
-                NeuronParams::indexed(vec![*neuron, pool_neuron], index)?
+        // So are I neurons with an exponent of their own.
+        let with_exp = |e: i8| CompartmentParams {
+            weight_exp: e,
+            ..*neuron
+        };
+        let pool_exp = pool
+            .and_then(|p| p.weight_exp)
+            .filter(|&e| e != neuron.weight_exp);
+        let inh_exp = reservoir
+            .inh_weight_exp
+            .filter(|&e| e != neuron.weight_exp);
+        let params = if pool_exp.is_none() && inh_exp.is_none() {
+            NeuronParams::uniform(*neuron)
+        } else {
+            let mut prototypes = vec![*neuron];
+            let mut index = vec![0u16; n_total as usize];
+            for (exp, range) in [
+                (inh_exp, reservoir.n_exc as usize..reservoir.n_neurons as usize),
+                (pool_exp, reservoir.n_neurons as usize..n_total as usize),
+            ] {
+                if let Some(e) = exp {
+                    prototypes.push(with_exp(e));
+                    index[range].fill(prototypes.len() as u16 - 1);
+                }
             }
-            _ => NeuronParams::uniform(*neuron),
+            NeuronParams::indexed(prototypes, index)?
         };
         let net = Arc::new(LoihiNetwork::new(store, &params)?);
         let patch = patch_neurons(protocol, side)?;

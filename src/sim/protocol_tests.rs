@@ -61,6 +61,7 @@ fn self_sustaining() -> (
             edges: Edges::Triples(&[]),
             n_neurons: 125,
             n_exc: 100,
+            inh_weight_exp: None,
         },
         params,
         protocol,
@@ -195,6 +196,7 @@ fn isolated_trial(
         edges: Edges::Triples(&[]),
         n_neurons: 3600,
         n_exc: 3600,
+        inh_weight_exp: None,
     };
     let plan = TrialPlan::new(&reservoir, &neuron, None, protocol).unwrap();
     let mut sim = LoihiSim::new(plan.net.clone());
@@ -288,6 +290,27 @@ fn trial_k_omits_patch_neuron_k_in_row_major_order() {
     assert_eq!(omitted[23], vec![expected[0], expected[24]]);
     assert_eq!(omitted[24], vec![expected[1], expected[2]]);
     assert_eq!(omitted[25], vec![expected[1], expected[3]]);
+    // A scaled patch (10 × 10 on a larger grid) omits the 2 × 2 block of stated neuron k.
+    let blocks = ProtocolParams {
+        patch_size: 10,
+        omitted_block_side: 2,
+        ..protocol
+    };
+    let omitted = omitted_neurons(&blocks, 120).unwrap();
+    let (r0, c0) = (protocol.patch_row, protocol.patch_col);
+    for (k, o) in omitted.iter().enumerate() {
+        let (r, c) = (r0 + 2 * (k as u32 / 5), c0 + 2 * (k as u32 % 5));
+        let block = vec![120 * r + c, 120 * r + c + 1, 120 * (r + 1) + c, 120 * (r + 1) + c + 1];
+        assert_eq!(o, &block, "trial {k}");
+    }
+    assert!(omitted_neurons(
+        &ProtocolParams {
+            omitted_block_side: 3,
+            ..blocks
+        },
+        120
+    )
+    .is_err());
     let too_many = ProtocolParams {
         trials: 26,
         ..protocol
@@ -306,6 +329,7 @@ fn output_is_identical_for_one_and_two_threads() {
         edges: Edges::Triples(&edges),
         n_neurons: 1125,
         n_exc: 900,
+        inh_weight_exp: None,
     };
     let params = CompartmentParams {
         vth_mant: 300,
@@ -366,6 +390,7 @@ fn invalid_setups_are_rejected() {
         edges: Edges::Triples(&[]),
         n_neurons: 3600,
         n_exc: 3600,
+        inh_weight_exp: None,
     };
     let p = CompartmentParams::paper_aniso();
     let err = |protocol: ProtocolParams| {
@@ -409,6 +434,7 @@ fn invalid_setups_are_rejected() {
         edges: Edges::Triples(&[]),
         n_neurons: 3600,
         n_exc: 3500,
+        inh_weight_exp: None,
     };
     assert!(run_protocol(&not_square, &p, None, &paper)
         .unwrap_err()

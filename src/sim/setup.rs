@@ -38,6 +38,7 @@ pub fn protocol_params(cfg: &Config, net: Net) -> ProtocolParams {
         patch_col: pos.patch_col,
         patch_size: p.patch_size,
         omitted_per_trial: p.omitted_per_trial,
+        omitted_block_side: p.omitted_block_side.unwrap_or(1),
     }
 }
 
@@ -60,6 +61,11 @@ pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
 
 /// A network as the Loihi simulator takes it: its rows by source, borrowed (no copy).
 pub fn reservoir_of(network: &Network) -> Reservoir<'_> {
+    reservoir_with(network, None)
+}
+
+/// [`reservoir_of`] with the I neurons' own weight exponent, if a size rule gives them one.
+pub fn reservoir_with(network: &Network, inh_weight_exp: Option<i32>) -> Reservoir<'_> {
     let s = network.synapses();
     Reservoir {
         edges: Edges::Rows {
@@ -69,14 +75,16 @@ pub fn reservoir_of(network: &Network) -> Reservoir<'_> {
         },
         n_neurons: network.n_neurons() as u32,
         n_exc: network.n_exc as u32,
+        inh_weight_exp: inh_weight_exp.map(|e| e as i8),
     }
 }
 
 /// Runs the protocol of `cfg` on `network` (what the `spikes` stage does, also used by benchmarks).
 pub fn simulate_protocol(cfg: &Config, net: Net, network: &Network) -> Result<ProtocolOutput> {
+    let loihi = cfg.loihi.get(net);
     run_protocol(
-        &reservoir_of(network),
-        &compartment(cfg.loihi.get(net)),
+        &reservoir_with(network, loihi.inh_weight_exp),
+        &compartment(loihi),
         Some(&pool_params(cfg, net)),
         &protocol_params(cfg, net),
     )

@@ -69,7 +69,7 @@ impl Stage for FiguresStaticStage {
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let c = &cfg.config;
         let (f, p) = (&c.figures, &c.protocol);
-        Ok(json!({
+        let mut slice = json!({
             "figures_dir": c.paths.figures_dir,
             "figures": {
                 "width_px": f.width_px, "height_px": f.height_px,
@@ -87,7 +87,12 @@ impl Stage for FiguresStaticStage {
             },
             "pooling": { "window_grid_units": c.pooling.window_grid_units, "weight_mant": { "anisotropic": c.pooling.anisotropic.weight_mant, "random": c.pooling.random.weight_mant } },
             "readout": { "bin_steps": c.readout.bin_steps, "n_bins": c.readout.n_bins },
-        }))
+        });
+        // Only a scaled input (a size rule) omits blocks, so other keys stay what they were.
+        if let Some(b) = p.omitted_block_side {
+            slice["protocol"]["omitted_block_side"] = json!(b);
+        }
+        Ok(slice)
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = connectivity();

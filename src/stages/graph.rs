@@ -12,6 +12,7 @@ use std::ops::{Deref, DerefMut};
 use anyhow::Result;
 
 use super::connectivity::ConnectivityStage;
+use super::drive::{DriveInputs, DriveStage};
 use super::ensemble::EnsembleStage;
 use super::figures_static::FiguresStaticStage;
 use super::kind;
@@ -78,7 +79,7 @@ impl Builder {
             VariantName::BASE,
             &Net::ALL,
             &[ChainStage::Stability, ChainStage::Readout],
-        );
+        )?;
         g.add(Box::new(StabilitySummaryStage {
             variant: VariantName::BASE,
         }));
@@ -87,10 +88,13 @@ impl Builder {
         g.add(Box::new(FiguresStaticStage));
         g.add(Box::new(TimingsStage));
         // The report shows every number but the wall-clock ones (TIMINGS.md has those).
+        // And the drive of both networks (NUMBERS.csv's, not a row of REPORT.md).
         let sources: Vec<StageId> = g
             .stages
             .keys()
-            .filter(|id| REPORTING.contains(&id.kind) && id.kind != kind::TIMINGS)
+            .filter(|id| {
+                (REPORTING.contains(&id.kind) && id.kind != kind::TIMINGS) || id.kind == kind::DRIVE
+            })
             .copied()
             .collect();
 
@@ -102,7 +106,7 @@ impl Builder {
                 &format!("seed {seed}"),
                 seed_overrides(generator, seed),
             )?;
-            g.add_chain(v, &Net::ALL, &[ChainStage::Stability, ChainStage::Readout]);
+            g.add_chain(v, &Net::ALL, &[ChainStage::Stability, ChainStage::Readout])?;
             g.add(Box::new(StabilitySummaryStage { variant: v }));
             members.extend(
                 g.stages
@@ -118,7 +122,8 @@ impl Builder {
         g.add(Box::new(ReportStage { sources, ensemble }));
         g.all = g.stages.keys().copied().collect();
 
-        for sweep in &cfg.source.sweeps {
+        // A sweep whose points do not fit this config is left out (`Loaded::skipped_sweeps`).
+        for sweep in cfg.source.sweeps.iter().filter(|s| s.invalid.is_empty()) {
             let plan = g.add_sweep(cfg, sweep)?;
             g.sweeps.push(plan);
         }
@@ -142,8 +147,14 @@ impl Builder {
         Ok(v)
     }
 
-    /// connectivity → spikes → the requested analyses, for each network, in one variant.
-    fn add_chain(&mut self, v: VariantName, nets: &[Net], upto: &[ChainStage]) -> Vec<StageId> {
+    /// connectivity (and its drive) → spikes → the requested analyses, for each network, in
+    /// one variant.
+    fn add_chain(
+        &mut self,
+        v: VariantName,
+        nets: &[Net],
+        upto: &[ChainStage],
+    ) -> Result<Vec<StageId>> {
         let mut targets = Vec::new();
         let needs_trajectories = upto.contains(&ChainStage::Readout);
         if needs_trajectories {
@@ -151,6 +162,12 @@ impl Builder {
         }
         for &net in nets {
             self.add(Box::new(ConnectivityStage { net, variant: v }));
+            let reference = self.drive_reference(v, net)?;
+            self.add(Box::new(DriveStage {
+                net,
+                variant: v,
+                reference,
+            }));
             if upto.iter().any(|s| *s != ChainStage::Connectivity) {
                 self.add(Box::new(SpikesStage { net, variant: v }));
             }
@@ -164,7 +181,38 @@ impl Builder {
                 targets.push(StageId::for_net(kind::of_chain(s), net).in_variant(v));
             }
         }
-        targets
+        Ok(targets)
+    }
+
+    /// What the drive of `net` in variant `v` is compared with: the same variant with `[size]`
+    /// as the paper's (the stated side, repeats collapsed, weights per draw, the input fixed);
+    /// `None` when no size rule rewrote the network.
+    fn drive_reference(&mut self, v: VariantName, net: Net) -> Result<Option<DriveInputs>> {
+        let loaded = &self.configs[&v];
+        let c = &loaded.config;
+        let resized = match net {
+            Net::Anisotropic => c.network.anisotropic.scaled_weights.is_some(),
+            Net::Random => c.network.random.scaled_weights.is_some(),
+        };
+        if !resized {
+            return Ok(None);
+        }
+        let mut overrides: Vec<(String, toml::Value)> = loaded
+            .overrides
+            .iter()
+            .filter(|(k, _)| !k.starts_with("size."))
+            .cloned()
+            .collect();
+        for (k, value) in [
+            ("size.side", toml::Value::Integer(0)),
+            ("size.weights", toml::Value::String("per_draw".into())),
+            ("size.duplicates", toml::Value::String("collapse".into())),
+            ("size.input", toml::Value::String("fixed".into())),
+        ] {
+            overrides.push((k.to_string(), value));
+        }
+        let paper = loaded.variant(overrides)?;
+        Ok(Some(DriveInputs::of(&paper.config, net)))
     }
 
     fn add_sweep(&mut self, cfg: &Loaded, sweep: &Sweep) -> Result<SweepPlan> {
@@ -176,7 +224,7 @@ impl Builder {
                 overrides.extend(seed_overrides(sweep.def.generator, seed));
                 let name = format!("{} p{} seed {seed}", sweep.name, point.index);
                 let v = self.variant(cfg, &name, overrides)?;
-                let targets = self.add_chain(v, &sweep.def.networks, &sweep.def.stages);
+                let targets = self.add_chain(v, &sweep.def.networks, &sweep.def.stages)?;
                 members.extend(
                     targets
                         .iter()

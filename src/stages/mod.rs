@@ -7,6 +7,7 @@
 //! know: docs/architecture.md.
 //!
 //! * [`connectivity`] — draws one reservoir (`neurons`, `edges`, `degrees`)
+//! * [`drive`] — each population pair's input per target neuron, against the stated side's
 //! * [`spikes`] — the 25-trial protocol with the pooling layer on one reservoir
 //! * [`trajectories`] — the seven target trajectories, binned
 //! * [`stability`] — the trial-to-trial measures of one network
@@ -21,6 +22,7 @@
 //! * [`kind`] — the stage kinds, their order and directory names
 
 pub mod connectivity;
+pub mod drive;
 pub mod ensemble;
 pub mod figures_static;
 pub mod graph;
@@ -46,26 +48,29 @@ pub mod kind {
     use crate::pipeline::StageKind;
 
     pub const CONNECTIVITY: StageKind = StageKind::new(0, "connectivity");
-    pub const SPIKES: StageKind = StageKind::new(1, "spikes");
-    pub const STABILITY: StageKind = StageKind::new(2, "stability");
+    /// Each pair's input per target neuron, recounted from the edges (docs/model.md §12).
+    pub const DRIVE: StageKind = StageKind::new(1, "drive");
+    pub const SPIKES: StageKind = StageKind::new(2, "spikes");
+    pub const STABILITY: StageKind = StageKind::new(3, "stability");
     /// Between-network stability tests and Figs. 5, S2 (both networks).
-    pub const STABILITY_SUMMARY: StageKind = StageKind::new(3, "stability_summary");
-    pub const TRAJECTORIES: StageKind = StageKind::new(4, "trajectories");
-    pub const READOUT: StageKind = StageKind::new(5, "readout");
+    pub const STABILITY_SUMMARY: StageKind = StageKind::new(4, "stability_summary");
+    pub const TRAJECTORIES: StageKind = StageKind::new(5, "trajectories");
+    pub const READOUT: StageKind = StageKind::new(6, "readout");
     /// Read-out figures 6, S1 and cross-network read-out tests (both networks).
-    pub const READOUT_SUMMARY: StageKind = StageKind::new(6, "readout_summary");
-    pub const NEST_COMPARISON: StageKind = StageKind::new(7, "nest_comparison");
-    pub const FIGURES_STATIC: StageKind = StageKind::new(8, "figures_static");
+    pub const READOUT_SUMMARY: StageKind = StageKind::new(7, "readout_summary");
+    pub const NEST_COMPARISON: StageKind = StageKind::new(8, "nest_comparison");
+    pub const FIGURES_STATIC: StageKind = StageKind::new(9, "figures_static");
     /// Wall-clock time per trial (the one non-reproducible artifact).
-    pub const TIMINGS: StageKind = StageKind::new(9, "timings");
+    pub const TIMINGS: StageKind = StageKind::new(10, "timings");
     /// Numbers of every ensemble seed's run, and their summary.
-    pub const ENSEMBLE: StageKind = StageKind::new(10, "ensemble");
-    pub const REPORT: StageKind = StageKind::new(11, "report");
+    pub const ENSEMBLE: StageKind = StageKind::new(11, "ensemble");
+    pub const REPORT: StageKind = StageKind::new(12, "report");
     /// One sweep's table, summary, figure and SWEEPS.md section (one instance per sweep).
-    pub const SWEEP: StageKind = StageKind::family(12, "sweep");
+    pub const SWEEP: StageKind = StageKind::family(13, "sweep");
 
-    pub const ALL: [StageKind; 13] = [
+    pub const ALL: [StageKind; 14] = [
         CONNECTIVITY,
+        DRIVE,
         SPIKES,
         STABILITY,
         STABILITY_SUMMARY,

@@ -68,7 +68,7 @@ impl Stage for SpikesStage {
         if let Some(e) = pool_params(c, self.net).weight_exp {
             pooling["weight_exp"] = json!(e);
         }
-        Ok(json!({
+        let mut slice = json!({
             "loihi": c.loihi.get(self.net),
             "protocol": {
                 "trials": p.trials, "reset_steps": p.reset_steps, "input_step": p.input_step,
@@ -78,7 +78,12 @@ impl Stage for SpikesStage {
                 "patch": p.patch(self.net),
             },
             "pooling": pooling,
-        }))
+        });
+        // Only a scaled input (a size rule) omits blocks, so other keys stay what they were.
+        if let Some(b) = p.omitted_block_side {
+            slice["protocol"]["omitted_block_side"] = json!(b);
+        }
+        Ok(slice)
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {
         let conn = self.connectivity();

@@ -28,7 +28,7 @@ use crate::pipeline::{Ctx, Stage, StageId};
 use crate::report::paper::{PaperValues, SHIPPED};
 use crate::report::render::timings_markdown;
 use crate::sim::protocol::PreparedProtocol;
-use crate::sim::setup::{compartment, pool_params, protocol_params, reservoir_of};
+use crate::sim::setup::{compartment, pool_params, protocol_params, reservoir_with};
 use crate::table::{Column, Table};
 
 const REPEATS: u16 = 3;
@@ -77,7 +77,7 @@ impl Stage for TimingsStage {
         for net in Net::ALL {
             let conn = StageId::for_net(kind::CONNECTIVITY, net);
             let network = read_network(ctx, &conn)?;
-            let reservoir = reservoir_of(&network);
+            let reservoir = reservoir_with(&network, cfg.loihi.get(net).inh_weight_exp);
             let mut prepared = PreparedProtocol::new(
                 &reservoir,
                 &compartment(cfg.loihi.get(net)),

@@ -31,7 +31,7 @@ use crate::sim::nest::{
     PulsePacket, RunSpec,
 };
 use crate::sim::protocol::{patch_neurons, run_protocol, ProtocolParams};
-use crate::sim::setup::{compartment, reservoir_of};
+use crate::sim::setup::{compartment, reservoir_with};
 
 /// The two variations of Fig. 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -153,6 +153,7 @@ pub fn loihi_protocol(cfg: &Config, plan: &RunPlan) -> ProtocolParams {
         patch_col: plan.patch_col,
         patch_size: p.patch_size,
         omitted_per_trial: 0,
+        omitted_block_side: 1,
     }
 }
 
@@ -180,20 +181,34 @@ pub fn pulse_packet(cfg: &Config) -> PulsePacket {
     )
 }
 
-/// NEST edges of `network`: the weight follows the source population.
+/// NEST edges of `network` (the anisotropic reservoir): the weight is its population pair's J
+/// (the source population's, unless a size rule sets the pairs apart) times the synapse's
+/// mantissa over the pair's, which is 1 but for repeated draws summed into one synapse.
 pub fn nest_edges(cfg: &Config, network: &Network) -> Vec<Edge> {
     let n = &cfg.nest;
+    let a = &cfg.network.anisotropic;
+    let j = n.block_weights_pA.unwrap_or([
+        n.weight_exc_pA,
+        n.weight_exc_pA,
+        n.weight_inh_pA,
+        n.weight_inh_pA,
+    ]);
+    let m = a.block_mants();
     network
         .edges()
-        .map(|e| Edge {
-            source: e.source,
-            target: e.target,
-            weight_pa: if network.is_exc(e.source) {
-                n.weight_exc_pA
+        .map(|e| {
+            let b = network.block_of(e) as usize;
+            let weight_pa = if e.weight_mantissa as i32 == m[b] {
+                j[b]
             } else {
-                n.weight_inh_pA
-            },
-            delay_ms: n.delay_ms,
+                j[b] * e.weight_mantissa as f64 / m[b] as f64
+            };
+            Edge {
+                source: e.source,
+                target: e.target,
+                weight_pa,
+                delay_ms: n.delay_ms,
+            }
         })
         .collect()
 }
@@ -239,7 +254,7 @@ pub fn simulate_run_with(
     let steps = cfg.nest.loihi_steps as usize;
 
     let protocol = loihi_protocol(cfg, plan);
-    let reservoir = reservoir_of(network);
+    let reservoir = reservoir_with(network, cfg.loihi.anisotropic.inh_weight_exp);
     let out = run_protocol(
         &reservoir,
         &compartment(&cfg.loihi.anisotropic),

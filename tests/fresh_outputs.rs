@@ -138,7 +138,9 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
         }
     }
 
-    // Sweeps: by the key each committed section records.
+    // Sweeps: by the key each committed section records. The size rules' estimate is the
+    // generator's, provided as the `aniso` command provides it.
+    aniso::network::in_degree::install();
     let loaded = aniso::config::load(&root.join("pipeline.toml")).unwrap();
     let graph = aniso::stages::graph::build(&loaded).unwrap();
     let sections = parse_sweeps_markdown(&read(&root, "SWEEPS.md"));

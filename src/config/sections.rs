@@ -142,27 +142,23 @@ pub struct AnisotropicNetwork {
     pub scaled_weights: Option<ScaledWeights>,
 }
 
+/// The mantissa of each population pair (EE, EI, IE, II): the pairs' own, or E's from E and I's
+/// from I.
+pub fn pair_mantissas<T: Copy>(exc: T, inh: T, pairs: Option<[T; 4]>) -> [T; 4] {
+    pairs.unwrap_or([exc, exc, inh, inh])
+}
+
 impl AnisotropicNetwork {
     /// The mantissa of each population pair (EE, EI, IE, II).
     pub fn block_mants(&self) -> [i32; 4] {
-        self.block_weight_mants.unwrap_or([
-            self.weight_exc_mant,
-            self.weight_exc_mant,
-            self.weight_inh_mant,
-            self.weight_inh_mant,
-        ])
+        pair_mantissas(self.weight_exc_mant, self.weight_inh_mant, self.block_weight_mants)
     }
 }
 
 impl RandomNetwork {
     /// The mantissa of each population pair (EE, EI, IE, II).
     pub fn block_mants(&self) -> [i32; 4] {
-        self.block_weight_mants.unwrap_or([
-            self.weight_exc_mant,
-            self.weight_exc_mant,
-            self.weight_inh_mant,
-            self.weight_inh_mant,
-        ])
+        pair_mantissas(self.weight_exc_mant, self.weight_inh_mant, self.block_weight_mants)
     }
 }
 

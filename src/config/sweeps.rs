@@ -451,27 +451,23 @@ fn build_sweep(
     if !problems.is_empty() {
         return Err(problems);
     }
-    if !invalid.is_empty() {
-        // Its points do not fit this base config: checked again when the sweep runs.
-        return Ok(Sweep {
+    // Points that do not fit this base config: the sweep is kept, to say so when it runs.
+    let unfit = |axes, points, invalid| {
+        Ok(Sweep {
             name: name.to_string(),
             def: def.clone(),
             axes,
             points,
             default_point: None,
             invalid,
-        });
+        })
+    };
+    if !invalid.is_empty() {
+        return unfit(axes, points, invalid);
     }
     if def.study == Some(Study::Locations) {
         if let Err(p) = location_layouts(name, def, &points, doc, loc) {
-            return Ok(Sweep {
-                name: name.to_string(),
-                def: def.clone(),
-                axes,
-                points,
-                default_point: None,
-                invalid: p,
-            });
+            return unfit(axes, points, p);
         }
     } else if !def.readout_locations.is_empty() {
         return Err(vec![format!(

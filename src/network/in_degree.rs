@@ -17,8 +17,8 @@ use std::sync::{Mutex, OnceLock};
 use rayon::prelude::*;
 
 use super::pelenet::{
-    landscape_index, move_table, shift_targets, targets_from_draws, Grid, PelenetAnisoParams,
-    Projection, TargetDrawer,
+    landscape_index, move_table, projections, shift_targets, targets_from_draws,
+    PelenetAnisoParams, TargetDrawer,
 };
 
 /// Gives the config's size rule this estimate (`crate::config::size::provide_in_degree_estimate`):
@@ -53,36 +53,16 @@ pub fn mean_synapses_per_target(p: &PelenetAnisoParams, sum_duplicates: bool) ->
 }
 
 fn estimate(p: &PelenetAnisoParams, sum_duplicates: bool) -> [f64; 4] {
-    let e_grid = Grid {
-        rows: p.exc_side,
-        cols: p.exc_side,
-    };
-    let i_grid = Grid {
-        rows: p.inh_side,
-        cols: p.inh_side,
-    };
     let (n_exc, n_inh) = (p.exc_side * p.exc_side, p.inh_side * p.inh_side);
-    let ncon_e = p
-        .draws_to_exc
-        .unwrap_or_else(|| super::pelenet::draws_per_source(p.p_conn, n_exc));
-    let ncon_i = p
-        .draws_to_inh
-        .unwrap_or_else(|| super::pelenet::draws_per_source(p.p_conn, n_inh));
     let landscape = landscape_index(p);
     let moves = move_table(p.exc_side);
-    let proj = |src: Grid, tgt: Grid, ncon, sigma| Projection {
-        src,
-        tgt,
-        ncon,
-        sigma,
-    };
-    let (sig_e, sig_i) = (p.sigma_exc_grid_units, p.sigma_inh_grid_units);
+    let [ee, ei, ie, ii] = projections(p);
     // (projection, E→E shift, autapses possible, sources, targets)
     let pairs = [
-        (proj(e_grid, e_grid, ncon_e, sig_e), true, true, n_exc, n_exc),
-        (proj(e_grid, i_grid, ncon_i, sig_i), false, false, n_exc, n_inh),
-        (proj(i_grid, e_grid, ncon_e, sig_e), false, false, n_inh, n_exc),
-        (proj(i_grid, i_grid, ncon_i, sig_i), false, true, n_inh, n_inh),
+        (ee, true, true, n_exc, n_exc),
+        (ei, false, false, n_exc, n_inh),
+        (ie, false, false, n_inh, n_exc),
+        (ii, false, true, n_inh, n_inh),
     ];
     pairs.map(|(pr, shifted, autapses, n_src, n_tgt)| {
         let k = SAMPLE.min(n_src);

@@ -53,12 +53,11 @@ pub struct PelenetAnisoParams {
 impl PelenetAnisoParams {
     /// The mantissa of each population pair (EE, EI, IE, II).
     pub fn block_mants(&self) -> [i16; 4] {
-        self.block_weight_mants.unwrap_or([
-            self.weight_exc_mant,
+        crate::config::pair_mantissas(
             self.weight_exc_mant,
             self.weight_inh_mant,
-            self.weight_inh_mant,
-        ])
+            self.block_weight_mants,
+        )
     }
 }
 
@@ -357,10 +356,9 @@ fn push_targets(
     Ok(())
 }
 
-/// The anisotropic (Perlin-landscape) reservoir of docs/model.md §1, in the original RNG order:
-/// for every E source E→E then E→I, then for every I source I→E then I→I.
-pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
-    validate_aniso(p)?;
+/// The four calls of `lcrn_gauss_targets` per source, EE, EI, IE, II: grids, draws per source
+/// (int(p · N_target) or the size rule's) and σ in target-grid units.
+pub(crate) fn projections(p: &PelenetAnisoParams) -> [Projection; 4] {
     let e_grid = Grid {
         rows: p.exc_side,
         cols: p.exc_side,
@@ -369,15 +367,33 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
         rows: p.inh_side,
         cols: p.inh_side,
     };
-    let n_exc = p.exc_side * p.exc_side;
-    let n_inh = p.inh_side * p.inh_side;
     let ncon_e = p
         .draws_to_exc
-        .unwrap_or_else(|| draws_per_source(p.p_conn, n_exc));
+        .unwrap_or_else(|| draws_per_source(p.p_conn, p.exc_side * p.exc_side));
     let ncon_i = p
         .draws_to_inh
-        .unwrap_or_else(|| draws_per_source(p.p_conn, n_inh));
+        .unwrap_or_else(|| draws_per_source(p.p_conn, p.inh_side * p.inh_side));
+    let to_e = |src| Projection {
+        src,
+        tgt: e_grid,
+        ncon: ncon_e,
+        sigma: p.sigma_exc_grid_units,
+    };
+    let to_i = |src| Projection {
+        src,
+        tgt: i_grid,
+        ncon: ncon_i,
+        sigma: p.sigma_inh_grid_units,
+    };
+    [to_e(e_grid), to_i(e_grid), to_e(i_grid), to_i(i_grid)]
+}
 
+/// The anisotropic (Perlin-landscape) reservoir of docs/model.md §1, in the original RNG order:
+/// for every E source E→E then E→I, then for every I source I→E then I→I.
+pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
+    validate_aniso(p)?;
+    let n_exc = p.exc_side * p.exc_side;
+    let n_inh = p.inh_side * p.inh_side;
     let landscape = landscape_index(p);
     let moves = move_table(p.exc_side);
     let direction: Vec<Option<u8>> = landscape
@@ -385,20 +401,7 @@ pub fn generate_anisotropic(p: &PelenetAnisoParams) -> Result<Network> {
         .map(|&l| if l == 0 { None } else { Some(l % 8) })
         .collect();
 
-    let (sig_e, sig_i) = (p.sigma_exc_grid_units, p.sigma_inh_grid_units);
-    let to_e = |src| Projection {
-        src,
-        tgt: e_grid,
-        ncon: ncon_e,
-        sigma: sig_e,
-    };
-    let to_i = |src| Projection {
-        src,
-        tgt: i_grid,
-        ncon: ncon_i,
-        sigma: sig_i,
-    };
-    let (ee, ei, ie, ii) = (to_e(e_grid), to_i(e_grid), to_e(i_grid), to_i(i_grid));
+    let [ee, ei, ie, ii] = projections(p);
 
     // The RNG stream is sequential, the arithmetic of each source's draws is not: sources are
     // drawn in order a batch at a time, and each batch's targets are computed in parallel while

@@ -187,12 +187,7 @@ pub fn pulse_packet(cfg: &Config) -> PulsePacket {
 pub fn nest_edges(cfg: &Config, network: &Network) -> Vec<Edge> {
     let n = &cfg.nest;
     let a = &cfg.network.anisotropic;
-    let j = n.block_weights_pA.unwrap_or([
-        n.weight_exc_pA,
-        n.weight_exc_pA,
-        n.weight_inh_pA,
-        n.weight_inh_pA,
-    ]);
+    let j = crate::config::pair_mantissas(n.weight_exc_pA, n.weight_inh_pA, n.block_weights_pA);
     let m = a.block_mants();
     network
         .edges()

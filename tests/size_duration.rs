@@ -148,5 +148,9 @@ fn a_sweep_that_does_not_fit_the_size_stops_only_itself() {
     )]);
     let out = ws.aniso(&["status"]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(stderr(&out).contains("sweeps.anisotropy"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("sweeps.anisotropy"),
+        "{}",
+        stderr(&out)
+    );
 }

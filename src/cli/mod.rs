@@ -140,9 +140,6 @@ pub fn main_with(cli: Cli) -> Result<()> {
         Command::Status { sweep, .. } => sweep.as_deref(),
         _ => None,
     };
-    if let Some(name) = own_sweep {
-        loaded.sweep(name)?;
-    }
     if !cli.quiet {
         for name in loaded.skipped_sweeps(own_sweep) {
             eprintln!("warning: sweep `{name}` is left out: its points do not fit this config");

@@ -151,14 +151,22 @@ pub fn pair_mantissas<T: Copy>(exc: T, inh: T, pairs: Option<[T; 4]>) -> [T; 4] 
 impl AnisotropicNetwork {
     /// The mantissa of each population pair (EE, EI, IE, II).
     pub fn block_mants(&self) -> [i32; 4] {
-        pair_mantissas(self.weight_exc_mant, self.weight_inh_mant, self.block_weight_mants)
+        pair_mantissas(
+            self.weight_exc_mant,
+            self.weight_inh_mant,
+            self.block_weight_mants,
+        )
     }
 }
 
 impl RandomNetwork {
     /// The mantissa of each population pair (EE, EI, IE, II).
     pub fn block_mants(&self) -> [i32; 4] {
-        pair_mantissas(self.weight_exc_mant, self.weight_inh_mant, self.block_weight_mants)
+        pair_mantissas(
+            self.weight_exc_mant,
+            self.weight_inh_mant,
+            self.block_weight_mants,
+        )
     }
 }
 

@@ -91,6 +91,13 @@ pub fn provide_in_degree_estimate(f: InDegreeEstimate) {
     let _ = IN_DEGREE.set(f);
 }
 
+/// The random network's expected in-degree per population pair (EE, EI, IE, II): Bernoulli(p)
+/// per (target, source) pair, no autapses.
+pub fn random_in_degrees(p: f64, n_exc: u64, n_inh: u64) -> [f64; 4] {
+    let (ne, ni) = (n_exc as f64, n_inh as f64);
+    [p * (ne - 1.0), p * ne, p * ni, p * (ni - 1.0)]
+}
+
 /// numpy-legacy `int(p · N)`: the authors' draws per source.
 pub(crate) fn draws(p: f64, n: u64) -> u64 {
     (p * n as f64) as u64
@@ -102,8 +109,8 @@ impl Config {
     pub(super) fn apply_size(&mut self, loc: &KeyLocator) -> Vec<String> {
         let mut problems = Vec::new();
         let at = |key: &str| loc.describe(key);
-        let drive_rules = self.size.weights == SizeWeights::PerTarget
-            || self.size.duplicates == Duplicates::Sum;
+        let drive_rules =
+            self.size.weights == SizeWeights::PerTarget || self.size.duplicates == Duplicates::Sum;
         if drive_rules && self.network.generator == Generator::Native {
             problems.push(format!(
                 "  {}: `{}` with `size.duplicates = \"{}\"` needs the pelenet generator (the native generator has no repeated draws and no weights per population pair)",
@@ -269,14 +276,8 @@ impl Config {
                 std::array::from_fn(|b| paper[b] / here[b])
             }
             (SizeWeights::PerTarget, Net::Random) => {
-                // Bernoulli(p) per pair without autapses: the expected in-degree per pair.
-                let p0 = self.network.random.p_conn;
-                let degrees = |p: f64, ne: u64, ni: u64| {
-                    let (ne, ni) = (ne as f64, ni as f64);
-                    [p * (ne - 1.0), p * ne, p * ni, p * (ni - 1.0)]
-                };
-                let paper = degrees(p0, n_exc0, n_inh0);
-                let here = degrees(p_random, n_exc, n_inh);
+                let paper = random_in_degrees(self.network.random.p_conn, n_exc0, n_inh0);
+                let here = random_in_degrees(p_random, n_exc, n_inh);
                 std::array::from_fn(|b| paper[b] / here[b])
             }
             (SizeWeights::PerDraw, Net::Anisotropic) => match rule {
@@ -307,7 +308,7 @@ impl Config {
                 SizeRule::FullModel => [(n_exc0 + n_inh0) as f64 / (n_exc + n_inh) as f64; 4],
             },
         };
-        let sign = [stated_mants.0, stated_mants.0, stated_mants.1, stated_mants.1];
+        let sign = super::pair_mantissas(stated_mants.0, stated_mants.1, None);
         let ideal: [f64; 4] = std::array::from_fn(|b| sign[b] as f64 * factors[b]);
         let per_pair = factors.iter().any(|&f| f != factors[0]);
         let wexp0 = self.loihi.get(net).weight_exp;
@@ -326,7 +327,12 @@ impl Config {
         let split = || -> Option<(i32, Option<i32>, Vec<i32>, f64)> {
             let (e_e, m_e, err_e) = choose_exponent(&[ideal[0], ideal[2]], with_input)?;
             let (e_i, m_i, err_i) = choose_exponent(&[ideal[1], ideal[3]], on_chip)?;
-            Some((e_e, Some(e_i), vec![m_e[0], m_i[0], m_e[1], m_i[1]], err_e.max(err_i)))
+            Some((
+                e_e,
+                Some(e_i),
+                vec![m_e[0], m_i[0], m_e[1], m_i[1]],
+                err_e.max(err_i),
+            ))
         };
         let (e_res, e_inh, mants, err_res) = choose_exponent(&ideal, with_input)
             .map(|(e, m, err)| (e, None, m, err))
@@ -375,12 +381,8 @@ impl Config {
                 // NEST's J follows the same factors (today's rules: the full model's factor).
                 let n = &mut self.nest;
                 if per_pair {
-                    n.block_weights_pA = Some([
-                        n.weight_exc_pA * factors[0],
-                        n.weight_exc_pA * factors[1],
-                        n.weight_inh_pA * factors[2],
-                        n.weight_inh_pA * factors[3],
-                    ]);
+                    let j = super::pair_mantissas(n.weight_exc_pA, n.weight_inh_pA, None);
+                    n.block_weights_pA = Some(std::array::from_fn(|b| j[b] * factors[b]));
                 }
                 n.weight_exc_pA *= factors[0];
                 n.weight_inh_pA *= factors[2];
@@ -526,7 +528,10 @@ mod rule_tests {
         for (rule, weights, input) in rules {
             let base = config(&[
                 ("rule = \"full_model\"", &format!("rule = \"{rule}\"")),
-                ("weights = \"per_draw\"", &format!("weights = \"{weights}\"")),
+                (
+                    "weights = \"per_draw\"",
+                    &format!("weights = \"{weights}\""),
+                ),
                 ("input = \"fixed\"", &format!("input = \"{input}\"")),
             ])
             .unwrap();
@@ -765,7 +770,10 @@ mod rule_tests {
         ])
         .unwrap();
         let p = &c.protocol;
-        assert_eq!((p.patch_size, p.omitted_block_side, p.omitted_per_trial), (10, Some(2), 1));
+        assert_eq!(
+            (p.patch_size, p.omitted_block_side, p.omitted_per_trial),
+            (10, Some(2), 1)
+        );
         assert_eq!((p.anisotropic.patch_row, p.anisotropic.patch_col), (48, 88));
         // Half a neuron per stated neuron does not exist.
         let e = config(&[
@@ -783,14 +791,20 @@ mod rule_tests {
         let a = &c.network.anisotropic;
         assert!(a.sum_duplicates);
         // Weight × draws as stated: the stated mantissas, no rounding.
-        assert_eq!((a.weight_exc_mant, a.weight_inh_mant, a.block_weight_mants), (12, -48, None));
+        assert_eq!(
+            (a.weight_exc_mant, a.weight_inh_mant, a.block_weight_mants),
+            (12, -48, None)
+        );
         assert_eq!(a.scaled_weights.as_ref().unwrap().max_rounding_error, 0.0);
         assert_eq!(c.network.random, base.network.random);
         assert_eq!(c.protocol, base.protocol);
         // The native generator has no repeats to sum.
         let e = config(&[
             ("duplicates = \"collapse\"", "duplicates = \"sum\""),
-            ("generator = \"pelenet\"              #", "generator = \"native\" #"),
+            (
+                "generator = \"pelenet\"              #",
+                "generator = \"native\" #",
+            ),
         ])
         .unwrap_err();
         assert!(e.contains("needs the pelenet generator"), "{e}");

@@ -254,9 +254,11 @@ fn apply_overrides_by_kind(
             derived.iter().map(|p| p.trim().to_string()).collect(),
         ));
     }
-    let mut config: Config = toml::Value::Table(doc).try_into().map_err(|e: toml::de::Error| {
-        OverrideError::Structure(vec![e.message().trim().to_string()])
-    })?;
+    let mut config: Config = toml::Value::Table(doc)
+        .try_into()
+        .map_err(|e: toml::de::Error| {
+            OverrideError::Structure(vec![e.message().trim().to_string()])
+        })?;
     let problems = config.finish(loc);
     if problems.is_empty() {
         Ok(config)

@@ -182,7 +182,11 @@ impl Config {
         // block × block neurons, one per stated patch neuron.
         let block = p.omitted_block_side.unwrap_or(1).max(1);
         let n_patch = (p.patch_size / block).pow(2);
-        let unit = if block > 1 { "patch blocks" } else { "patch neurons" };
+        let unit = if block > 1 {
+            "patch blocks"
+        } else {
+            "patch neurons"
+        };
         c.range(
             "protocol.omitted_per_trial",
             p.omitted_per_trial,

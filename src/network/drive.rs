@@ -66,7 +66,9 @@ pub fn recurrent_drive(
                 mean_draws: draws_per_target[b],
                 mean_distinct_targets: per(rows[b] as f64),
                 mean_synapses: per(synapses[b] as f64),
-                mean_summed_weight_per_target: per(mantissas[b] as f64 * 2f64.powi(6 + weight_exps[b])),
+                mean_summed_weight_per_target: per(
+                    mantissas[b] as f64 * 2f64.powi(6 + weight_exps[b])
+                ),
             }
         })
         .collect())
@@ -74,7 +76,12 @@ pub fn recurrent_drive(
 
 /// The input patch's drive: `patch_neurons` targets, each with `generators` generators of
 /// mantissa `weight_mant` (one synapse each) at the network's weight exponent.
-pub fn input_drive(patch_neurons: u64, generators: u32, weight_mant: i32, weight_exp: i32) -> PairDrive {
+pub fn input_drive(
+    patch_neurons: u64,
+    generators: u32,
+    weight_mant: i32,
+    weight_exp: i32,
+) -> PairDrive {
     let g = generators as f64;
     PairDrive {
         pair: "input_E",

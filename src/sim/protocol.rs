@@ -438,16 +438,17 @@ impl TrialPlan {
         let pool_exp = pool
             .and_then(|p| p.weight_exp)
             .filter(|&e| e != neuron.weight_exp);
-        let inh_exp = reservoir
-            .inh_weight_exp
-            .filter(|&e| e != neuron.weight_exp);
+        let inh_exp = reservoir.inh_weight_exp.filter(|&e| e != neuron.weight_exp);
         let params = if pool_exp.is_none() && inh_exp.is_none() {
             NeuronParams::uniform(*neuron)
         } else {
             let mut prototypes = vec![*neuron];
             let mut index = vec![0u16; n_total as usize];
             for (exp, range) in [
-                (inh_exp, reservoir.n_exc as usize..reservoir.n_neurons as usize),
+                (
+                    inh_exp,
+                    reservoir.n_exc as usize..reservoir.n_neurons as usize,
+                ),
                 (pool_exp, reservoir.n_neurons as usize..n_total as usize),
             ] {
                 if let Some(e) = exp {

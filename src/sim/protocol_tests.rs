@@ -300,7 +300,12 @@ fn trial_k_omits_patch_neuron_k_in_row_major_order() {
     let (r0, c0) = (protocol.patch_row, protocol.patch_col);
     for (k, o) in omitted.iter().enumerate() {
         let (r, c) = (r0 + 2 * (k as u32 / 5), c0 + 2 * (k as u32 % 5));
-        let block = vec![120 * r + c, 120 * r + c + 1, 120 * (r + 1) + c, 120 * (r + 1) + c + 1];
+        let block = vec![
+            120 * r + c,
+            120 * r + c + 1,
+            120 * (r + 1) + c,
+            120 * (r + 1) + c + 1,
+        ];
         assert_eq!(o, &block, "trial {k}");
     }
     assert!(omitted_neurons(

@@ -59,12 +59,8 @@ pub fn pool_params(cfg: &Config, net: Net) -> PoolParams {
     }
 }
 
-/// A network as the Loihi simulator takes it: its rows by source, borrowed (no copy).
-pub fn reservoir_of(network: &Network) -> Reservoir<'_> {
-    reservoir_with(network, None)
-}
-
-/// [`reservoir_of`] with the I neurons' own weight exponent, if a size rule gives them one.
+/// A network as the Loihi simulator takes it: its rows by source, borrowed (no copy), with the I
+/// neurons' own weight exponent if a size rule gives them one.
 pub fn reservoir_with(network: &Network, inh_weight_exp: Option<i32>) -> Reservoir<'_> {
     let s = network.synapses();
     Reservoir {

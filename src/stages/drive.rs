@@ -19,6 +19,7 @@ use serde_json::json;
 
 use super::connectivity::read_network;
 use super::kind;
+use crate::config::size::{draws, random_in_degrees};
 use crate::config::{Config, Generator, Net, NetworkSection};
 use crate::network::drive::{input_drive, recurrent_drive, PairDrive};
 use crate::network::{generate, Network};
@@ -57,19 +58,21 @@ impl DriveInputs {
             Net::Anisotropic => {
                 let a = &self.network.anisotropic;
                 let (ne, ni) = ((a.exc_side as f64).powi(2), (a.inh_side as f64).powi(2));
-                let per_source = |n: f64| (a.p_conn * n) as u64 as f64;
+                let per_source = |n: f64| draws(a.p_conn, n as u64) as f64;
                 let de = a.draws_to_exc.map_or(per_source(ne), f64::from);
                 let di = a.draws_to_inh.map_or(per_source(ni), f64::from);
                 (a.block_mants(), [de, ne * di / ni, ni * de / ne, di])
             }
             Net::Random => {
                 let r = &self.network.random;
-                let (ne, ni) = ((r.exc_side as f64).powi(2), (r.inh_side as f64).powi(2));
-                let p = r.p_conn;
-                (r.block_mants(), [p * (ne - 1.0), p * ne, p * ni, p * (ni - 1.0)])
+                let (ne, ni) = ((r.exc_side as u64).pow(2), (r.inh_side as u64).pow(2));
+                (r.block_mants(), random_in_degrees(r.p_conn, ne, ni))
             }
         };
-        let (e, i) = (self.weight_exp, self.inh_weight_exp.unwrap_or(self.weight_exp));
+        let (e, i) = (
+            self.weight_exp,
+            self.inh_weight_exp.unwrap_or(self.weight_exp),
+        );
         let mut rows = recurrent_drive(network, mants, draws, [e, i, e, i])?;
         rows.push(input_drive(
             (self.patch_size as u64).pow(2),
@@ -141,7 +144,10 @@ impl Stage for DriveStage {
                 ("mean_draws", r.mean_draws),
                 ("mean_distinct_targets", r.mean_distinct_targets),
                 ("mean_synapses", r.mean_synapses),
-                ("mean_summed_weight_per_target", r.mean_summed_weight_per_target),
+                (
+                    "mean_summed_weight_per_target",
+                    r.mean_summed_weight_per_target,
+                ),
                 ("relative_to_side_60", *rel),
             ] {
                 numbers.push(&format!("drive_{}_{column}", r.pair), Some(self.net), "", v);
@@ -154,7 +160,12 @@ impl Stage for DriveStage {
     }
 }
 
-fn reference_rows(r: &DriveInputs, net: Net, generator: Generator, seed: u64) -> Result<Vec<PairDrive>> {
+fn reference_rows(
+    r: &DriveInputs,
+    net: Net,
+    generator: Generator,
+    seed: u64,
+) -> Result<Vec<PairDrive>> {
     let network = generate(net, generator, &r.network, seed)
         .context("the reference network at the stated side")?;
     r.rows(net, &network)
@@ -167,7 +178,10 @@ fn drive_table(rows: &[PairDrive], relative: &[f64]) -> Table {
             "pair",
             Column::Str(rows.iter().map(|r| r.pair.to_string()).collect()),
         )
-        .with("targets", Column::U64(rows.iter().map(|r| r.targets).collect()))
+        .with(
+            "targets",
+            Column::U64(rows.iter().map(|r| r.targets).collect()),
+        )
         .with("mean_draws", col(|r| r.mean_draws))
         .with("mean_distinct_targets", col(|r| r.mean_distinct_targets))
         .with("mean_synapses", col(|r| r.mean_synapses))
@@ -208,8 +222,14 @@ mod tests {
     fn rule(side: u32, weights: &str, duplicates: &str) -> Config {
         config(&[
             ("side = 0 ", &format!("side = {side} ")),
-            ("weights = \"per_draw\"", &format!("weights = \"{weights}\"")),
-            ("duplicates = \"collapse\"", &format!("duplicates = \"{duplicates}\"")),
+            (
+                "weights = \"per_draw\"",
+                &format!("weights = \"{weights}\""),
+            ),
+            (
+                "duplicates = \"collapse\"",
+                &format!("duplicates = \"{duplicates}\""),
+            ),
         ])
     }
 
@@ -240,7 +260,9 @@ mod tests {
                     // between networks: the rule keeps the expected input, so check that.
                     let expected = |d: &[PairDrive]| -> Vec<f64> {
                         d.iter()
-                            .map(|r| r.mean_summed_weight_per_target / r.mean_synapses * r.mean_draws)
+                            .map(|r| {
+                                r.mean_summed_weight_per_target / r.mean_synapses * r.mean_draws
+                            })
                             .collect()
                     };
                     let (here, there) = (expected(&drive_of(&c, net)), expected(&paper));
@@ -277,9 +299,14 @@ mod tests {
         // The I neurons need an exponent of their own (E→I 1.2167 has no mantissa within 2 % at
         // 2^-3, the finest the E neurons' input patch allows).
         assert_eq!(
-            (c.loihi.anisotropic.weight_exp, c.loihi.anisotropic.inh_weight_exp),
+            (
+                c.loihi.anisotropic.weight_exp,
+                c.loihi.anisotropic.inh_weight_exp
+            ),
             (-3, Some(-5))
         );
+        // EE 13 and IE −52 at 2^-3, EI 39 and II −156 at 2^-5 (docs/model.md §12.3).
+        assert_eq!(c.network.anisotropic.block_mants(), [13, 39, -52, -156]);
         assert_within_2_percent(&c, &paper, Net::Anisotropic, "per_target at 240");
         let at_60 = drive_of(&rule(0, "per_draw", "sum"), Net::Anisotropic);
         let c = rule(240, "per_draw", "sum");

@@ -160,13 +160,13 @@ impl Builder {
         if needs_trajectories {
             self.add(Box::new(TrajectoriesStage { variant: v }));
         }
+        let mut references = self.drive_references(v)?;
         for &net in nets {
             self.add(Box::new(ConnectivityStage { net, variant: v }));
-            let reference = self.drive_reference(v, net)?;
             self.add(Box::new(DriveStage {
                 net,
                 variant: v,
-                reference,
+                reference: references[net as usize].take(),
             }));
             if upto.iter().any(|s| *s != ChainStage::Connectivity) {
                 self.add(Box::new(SpikesStage { net, variant: v }));
@@ -184,18 +184,18 @@ impl Builder {
         Ok(targets)
     }
 
-    /// What the drive of `net` in variant `v` is compared with: the same variant with `[size]`
-    /// as the paper's (the stated side, repeats collapsed, weights per draw, the input fixed);
-    /// `None` when no size rule rewrote the network.
-    fn drive_reference(&mut self, v: VariantName, net: Net) -> Result<Option<DriveInputs>> {
+    /// What the drive of `v`'s networks is compared with: the same variant with `[size]` as the
+    /// paper's (the stated side, repeats collapsed, weights per draw, the input fixed), for each
+    /// network a size rule rewrote; `None` for the others (each is its own reference).
+    fn drive_references(&self, v: VariantName) -> Result<[Option<DriveInputs>; 2]> {
         let loaded = &self.configs[&v];
         let c = &loaded.config;
-        let resized = match net {
-            Net::Anisotropic => c.network.anisotropic.scaled_weights.is_some(),
-            Net::Random => c.network.random.scaled_weights.is_some(),
-        };
-        if !resized {
-            return Ok(None);
+        let resized = [
+            c.network.anisotropic.scaled_weights.is_some(),
+            c.network.random.scaled_weights.is_some(),
+        ];
+        if !resized.contains(&true) {
+            return Ok([None, None]);
         }
         let mut overrides: Vec<(String, toml::Value)> = loaded
             .overrides
@@ -212,7 +212,7 @@ impl Builder {
             overrides.push((k.to_string(), value));
         }
         let paper = loaded.variant(overrides)?;
-        Ok(Some(DriveInputs::of(&paper.config, net)))
+        Ok(Net::ALL.map(|net| resized[net as usize].then(|| DriveInputs::of(&paper.config, net))))
     }
 
     fn add_sweep(&mut self, cfg: &Loaded, sweep: &Sweep) -> Result<SweepPlan> {

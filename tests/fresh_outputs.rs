@@ -221,6 +221,20 @@ fn committed_report_numbers_and_figures_are_what_the_code_produces() {
         )),
         _ => {}
     }
+    // docs/model.md's drive table: what the committed NUMBERS.csv says.
+    let model = read(&root, "docs/model.md");
+    let table = aniso::cli::outputs::model_drive_table(&loaded, &committed_sweeps);
+    match aniso::review::drive_table::with_drive_table(&model, &table) {
+        None => problems.push(
+            "docs/model.md has no drive table between <!-- drive-table:start --> and <!-- drive-table:end -->".into(),
+        ),
+        Some(fresh) if fresh != model => problems.extend(first_difference(
+            "docs/model.md (its drive table, quoted from NUMBERS.csv; `aniso sweep NAME` rewrites it)",
+            &model,
+            &fresh,
+        )),
+        _ => {}
+    }
     let with_lines: BTreeSet<String> = committed_sweeps
         .iter()
         .map(|l| l.instance.clone())

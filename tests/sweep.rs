@@ -73,14 +73,14 @@ fn a_local_sweep_shares_stages_and_its_shards_add_up_to_it() {
     // The random network does not read the anisotropic shift: one chain per seed serves both
     // points, so each random stage line stands for two instances.
     for seed in [1000, 1001] {
-        for stage in ["connectivity", "spikes", "stability", "readout"] {
+        for stage in ["connectivity", "drive", "spikes", "stability", "readout"] {
             let line = format!("{stage}[random, tiny p0 seed {seed}] (+1)");
             assert!(done.contains(&line), "{line} not in {done:?}");
         }
     }
     assert_eq!(
         done.iter().filter(|l| l.contains("[random")).count(),
-        8,
+        10,
         "{done:?}"
     );
     assert!(done.contains(&"sweep[tiny]".to_string()));
@@ -107,6 +107,70 @@ fn a_local_sweep_shares_stages_and_its_shards_add_up_to_it() {
     chains.dedup();
     assert_eq!(chains.len(), 8);
     assert!(long.has("network.anisotropic.shift_grid_units"));
+
+    // Every chain carries its drive, whatever the sweep's `stages`: the 25 numbers of one of
+    // its network's drive.parquet files, exactly, and the weights' rounding error (0: no rule
+    // rewrote the stated mantissas).
+    let columns = [
+        "mean_draws",
+        "mean_distinct_targets",
+        "mean_synapses",
+        "mean_summed_weight_per_target",
+        "relative_to_side_60",
+    ];
+    let (metric, value) = (long.strs("metric").unwrap(), long.f64s("value").unwrap());
+    for net in ["anisotropic", "random"] {
+        let mut artifacts = Vec::new();
+        for dir in std::fs::read_dir(local.cache().join(format!("drive-{net}"))).unwrap() {
+            let file = dir.unwrap().path().join("drive.parquet");
+            let Ok((t, _)) = aniso::table::read_parquet(&file) else {
+                continue;
+            };
+            let pairs = t.strs("pair").unwrap();
+            let mut v = BTreeMap::new();
+            for c in columns {
+                for (p, x) in pairs.iter().zip(t.f64s(c).unwrap()) {
+                    v.insert(format!("drive_{p}_{c}"), x.to_bits());
+                }
+            }
+            artifacts.push(v);
+        }
+        let mut seen = Vec::new();
+        for chain in chains.iter().filter(|c| c.2 == net) {
+            let mut v = BTreeMap::new();
+            let mut rounding = None;
+            for i in 0..long.n_rows() {
+                let here = (
+                    long.u32s("point").unwrap()[i],
+                    long.ints("seed").unwrap()[i] as u64,
+                    long.strs("network").unwrap()[i].clone(),
+                );
+                if &here != chain {
+                    continue;
+                }
+                if metric[i].starts_with("drive_") {
+                    v.insert(metric[i].clone(), value[i].to_bits());
+                } else if metric[i] == "weight_rounding_error_max" {
+                    rounding = Some(value[i]);
+                }
+            }
+            assert_eq!(v.len(), 25, "{chain:?}: {v:?}");
+            assert_eq!(rounding, Some(0.0), "{chain:?}");
+            assert!(
+                artifacts.contains(&v),
+                "{chain:?}: no drive.parquet has its drive"
+            );
+            seen.push(v);
+        }
+        seen.sort();
+        seen.dedup();
+        // The anisotropic network differs by shift and seed, the random one by seed only.
+        assert_eq!(
+            seen.len(),
+            if net == "anisotropic" { 4 } else { 2 },
+            "{net}"
+        );
+    }
 
     // Shards into a second cache, then the collect step: it computes only the sweep stage, and
     // the cache equals the local run's byte for byte.
@@ -140,13 +204,15 @@ fn the_default_point_reuses_the_ensembles_artifacts() {
     run_ok(&ws, &["run", "ensemble"]);
     let out = run_ok(&ws, &["sweep", "tiny"]);
     let done = computed(&out);
-    // Only the shift-0 anisotropic chains and the sweep stage are new.
+    // Only the shift-0 anisotropic chains, every chain's drive (the ensemble does not read it;
+    // the random network's serves both shifts) and the sweep stage are new.
     assert!(
-        done.iter()
-            .all(|l| l.contains("[anisotropic, tiny p0 seed") || l == "sweep[tiny]"),
+        done.iter().all(|l| l.contains("[anisotropic, tiny p0 seed")
+            || l.starts_with("drive[")
+            || l == "sweep[tiny]"),
         "{done:?}"
     );
-    assert_eq!(done.len(), 2 * 4 + 1, "{done:?}");
+    assert_eq!(done.len(), 2 * 4 + 2 * 3 + 1, "{done:?}");
 }
 
 #[test]

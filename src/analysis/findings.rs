@@ -14,7 +14,7 @@ use std::fmt::Write;
 
 use serde::{Deserialize, Serialize};
 
-use super::sweep::{sentence, series, SummaryRow, SILENT};
+use super::sweep::{sentence, series, silent_drive_sentence, SummaryRow, SILENT};
 use crate::config::{Net, Study, Sweep};
 
 /// The paper's open questions (and a place for any other sweep), in FINDINGS.md's order.
@@ -215,6 +215,8 @@ pub fn sweep_findings(sweep: &Sweep, summary: &[SummaryRow], studies: &Studies) 
                         let rows = series(summary, SILENT, net);
                         if rows.iter().any(|r| r.silent_seeds > 0) {
                             bullets.extend(sentence(sweep, SILENT, net, &rows, summary));
+                            // and the drive it is silent at (a size rule's question).
+                            bullets.extend(silent_drive_sentence(sweep, summary, net));
                         }
                     }
                 }

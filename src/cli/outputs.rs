@@ -13,13 +13,14 @@ use std::path::Path;
 use anyhow::{Context, Result};
 
 use crate::analysis::findings::{findings_markdown, parse_findings_markdown, readme_summary};
-use crate::analysis::sweep::{parse_sweeps_markdown, rules, sweeps_markdown, FAMILIES};
+use crate::analysis::sweep::{parse_sweeps_markdown, rules, sweeps_markdown, MetricKind, FAMILIES};
 use crate::config::sweeps::show;
 use crate::config::{Loaded, Sweep};
 use crate::numbers::{Numbers, FILE as NUMBERS};
 use crate::pipeline::cache::write_atomic;
 use crate::pipeline::runner::Pipeline;
 use crate::pipeline::StageId;
+use crate::review::drive_table::{drive_table, with_drive_table};
 use crate::review::numbers_file::{parse, to_csv, NumberLine};
 use crate::stages::kind;
 use crate::stages::sweep::{findings_from_json, COMPARISON_COLUMNS, FINDINGS};
@@ -222,6 +223,11 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
             )
         },
     )?;
+    // The drive describes the rule and is never tested: its mean and SD over seeds suffice.
+    out.retain(|l| {
+        let (name, field) = l.statistic.split_once(':').unwrap_or((&l.statistic, ""));
+        !is_drive(name) || field == "mean" || field == "sd"
+    });
     // A locations study's numbers over seeds (not per point).
     if dir.join("locations_summary.parquet").exists() {
         let t = read(dir, "locations_summary.parquet")?;
@@ -255,6 +261,10 @@ fn sweep_lines(sweep: &Sweep, id: &StageId, dir: &Path) -> Result<Vec<NumberLine
         })?);
     }
     Ok(out)
+}
+
+fn is_drive(metric_name: &str) -> bool {
+    crate::analysis::sweep::metric(metric_name).is_some_and(|m| m.kind == MetricKind::Drive)
 }
 
 /// The point index of a sweep line (`p12: …` → 12), so that points sort in their order.
@@ -348,7 +358,51 @@ pub fn write_numbers_file(p: &Pipeline, loaded: &Loaded) -> Result<()> {
             p.progress.line(&line);
         }
     }
+    write_model_drive_table(p, loaded, &lines)
+}
+
+/// `paths.model_path`'s drive table, quoted from the numbers just written (if it has the markers).
+fn write_model_drive_table(p: &Pipeline, loaded: &Loaded, lines: &[NumberLine]) -> Result<()> {
+    let path = loaded.resolve(&loaded.config.paths.model_path);
+    let Ok(old) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let table = model_drive_table(loaded, lines);
+    if let Some(new) = with_drive_table(&old, &table) {
+        if new != old {
+            write_atomic(&path, new.as_bytes())
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            p.progress
+                .line(&format!("wrote the drive table of {}", path.display()));
+        }
+    }
     Ok(())
+}
+
+/// The drive table of `paths.model_path` from `lines`: the config's sweeps in their order, a
+/// key a sweep does not set at the base config's value.
+pub fn model_drive_table(loaded: &Loaded, lines: &[NumberLine]) -> String {
+    let c = &loaded.config;
+    let defaults: BTreeMap<&str, String> = [
+        ("size.rule", c.size.rule.as_str().to_string()),
+        ("size.perlin", c.size.perlin.as_str().to_string()),
+        ("size.weights", c.size.weights.as_str().to_string()),
+        ("size.duplicates", c.size.duplicates.as_str().to_string()),
+        ("size.input", c.size.input.as_str().to_string()),
+        (
+            "network.anisotropic.shift_grid_units",
+            c.network.anisotropic.shift_grid_units.to_string(),
+        ),
+    ]
+    .into_iter()
+    .collect();
+    let sweeps: Vec<String> = loaded
+        .source
+        .sweeps
+        .iter()
+        .map(|s| s.name.clone())
+        .collect();
+    drive_table(lines, &sweeps, &defaults)
 }
 
 /// SWEEPS.md: the section of every defined sweep whose artifact is current, the existing section

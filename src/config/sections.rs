@@ -66,6 +66,10 @@ pub struct Paths {
     /// The README whose findings summary block (between `<!-- findings:start -->` and
     /// `<!-- findings:end -->`) is rewritten with FINDINGS.md; left alone without the markers.
     pub readme_path: String,
+    /// The model document whose drive table (between `<!-- drive-table:start -->` and
+    /// `<!-- drive-table:end -->`) is rewritten from NUMBERS.csv's size sweeps; left alone
+    /// without the markers.
+    pub model_path: String,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -320,6 +324,15 @@ pub enum PerlinScaling {
     CellsPerSide,
     /// Perlin cells keep their size in grid units (κ ∝ S).
     CellSize,
+}
+
+impl PerlinScaling {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PerlinScaling::CellsPerSide => "cells_per_side",
+            PerlinScaling::CellSize => "cell_size",
+        }
+    }
 }
 
 /// Loihi compartment parameters (NxSDK conventions, docs/loihi.md §2).

@@ -171,11 +171,13 @@ impl Config {
 
     fn check_protocol(&self, c: &mut Checker) {
         let p = &self.protocol;
+        // 64 leaves room for a scaled input up to side 480 (a 40 × 40 patch); whether the patch
+        // fits the grid is checked per network below.
         c.range(
             "protocol.patch_size",
             p.patch_size,
             1,
-            32,
+            64,
             "side of the input patch",
         );
         // With a scaled input (`size.input = "scaled"`) a trial omits whole blocks of

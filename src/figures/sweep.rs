@@ -107,9 +107,27 @@ impl SweepFigure {
             .filter(|(_, values)| values.len() == 1 && sweep.axes.len() > 1)
             .map(|(k, values)| format!("{k} = {}", crate::config::sweeps::show(&values[0])))
             .collect();
+        // The drive of the E neurons, where a size rule changes it (silent points keep theirs):
+        // the drive at which a network stops igniting, beside its silence.
+        let varies = |name: &str| {
+            let means = || {
+                summary
+                    .iter()
+                    .filter(move |r| r.metric == name)
+                    .map(|r| r.stats.mean)
+            };
+            let (lo, hi) = means().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+            hi - lo > 1e-6 * hi.abs()
+        };
         let names = METRICS
             .iter()
-            .filter(|m| m.kind != MetricKind::Flag)
+            .filter(|m| match m.kind {
+                MetricKind::Flag => false,
+                MetricKind::Drive => PLOTTED_DRIVE.contains(&m.name) && varies(m.name),
+                _ => true,
+            })
             .filter(|m| summary.iter().any(|r| r.metric == m.name))
             .map(|m| m.name);
         let panels = names
@@ -185,6 +203,13 @@ impl SweepFigure {
         }
     }
 }
+
+/// The drive metrics a sweep's figure shows (where they vary): the E neurons' recurrent and
+/// input drive relative to side 60.
+const PLOTTED_DRIVE: [&str; 2] = [
+    "drive_EE_relative_to_side_60",
+    "drive_input_E_relative_to_side_60",
+];
 
 /// Whether no value of an axis repeats.
 fn distinct(values: &[toml::Value]) -> bool {
@@ -375,5 +400,16 @@ impl SweepFigure {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_plotted_drive_metrics_exist() {
+        for name in super::PLOTTED_DRIVE {
+            let m = crate::analysis::sweep::metric(name).unwrap_or_else(|| panic!("{name}"));
+            assert_eq!(m.kind, super::MetricKind::Drive);
+        }
     }
 }

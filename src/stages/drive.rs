@@ -53,6 +53,18 @@ impl DriveInputs {
         }
     }
 
+    /// What the stage key hashes: these inputs with only `net`'s own network parameters (the
+    /// random network's drive does not depend on the anisotropic keys, nor the reverse).
+    fn slice(&self, net: Net) -> Result<serde_json::Value> {
+        let mut v = serde_json::to_value(self)?;
+        let n = &self.network;
+        v["network"] = match net {
+            Net::Anisotropic => serde_json::to_value(&n.anisotropic)?,
+            Net::Random => serde_json::to_value(&n.random)?,
+        };
+        Ok(v)
+    }
+
     fn rows(&self, net: Net, network: &Network) -> Result<Vec<PairDrive>> {
         let (mants, draws) = match net {
             Net::Anisotropic => {
@@ -105,7 +117,8 @@ impl Stage for DriveStage {
         0.3
     }
     fn version(&self) -> u32 {
-        1
+        // 2: the key hashes only the network's own parameters.
+        2
     }
     fn inputs(&self) -> Vec<StageId> {
         vec![self.connectivity()]
@@ -115,8 +128,8 @@ impl Stage for DriveStage {
         Ok(json!({
             "generator": c.network.generator,
             "seed": c.seeds.network(self.net),
-            "drive": DriveInputs::of(c, self.net),
-            "reference": self.reference,
+            "drive": DriveInputs::of(c, self.net).slice(self.net)?,
+            "reference": self.reference.as_ref().map(|r| r.slice(self.net)).transpose()?,
         }))
     }
     fn run(&self, ctx: &mut Ctx) -> Result<()> {

@@ -224,7 +224,15 @@ impl Builder {
                 overrides.extend(seed_overrides(sweep.def.generator, seed));
                 let name = format!("{} p{} seed {seed}", sweep.name, point.index);
                 let v = self.variant(cfg, &name, overrides)?;
-                let targets = self.add_chain(v, &sweep.def.networks, &sweep.def.stages)?;
+                let mut targets = self.add_chain(v, &sweep.def.networks, &sweep.def.stages)?;
+                // The drive of every chain is the sweep's too, so a shard computes it.
+                targets.extend(
+                    sweep
+                        .def
+                        .networks
+                        .iter()
+                        .map(|&net| StageId::for_net(kind::DRIVE, net).in_variant(v)),
+                );
                 members.extend(
                     targets
                         .iter()
@@ -242,6 +250,20 @@ impl Builder {
                 });
             }
         }
+        // Every chain's drive, and its connectivity's numbers (the weights' rounding error).
+        let drives: Vec<SweepMember> = units
+            .iter()
+            .flat_map(|u| {
+                let v = VariantName::new(&format!("{} p{} seed {}", sweep.name, u.point, u.seed));
+                sweep.def.networks.iter().flat_map(move |&net| {
+                    [kind::DRIVE, kind::CONNECTIVITY].map(|k| SweepMember {
+                        point: u.point,
+                        seed: u.seed,
+                        id: StageId::for_net(k, net).in_variant(v),
+                    })
+                })
+            })
+            .collect();
         // Every chain's spikes, when the chains run that far: the silence rule reads them, and so
         // does a locations study.
         let has_spikes = sweep
@@ -319,6 +341,7 @@ impl Builder {
         let stage = SweepStage {
             sweep: sweep.clone(),
             members,
+            drives,
             spikes,
             shapes,
             layouts,

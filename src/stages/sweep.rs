@@ -25,8 +25,8 @@ use crate::analysis::activity::activity;
 use crate::analysis::findings::{sweep_findings, Block, Studies};
 use crate::analysis::sweep::compare::Comparison;
 use crate::analysis::sweep::{
-    activity_values, interpolation_values, metric_values, section, summarise_points, MetricRow,
-    SummaryRow, FAMILIES, SILENT,
+    activity_values, drive_values, interpolation_values, metric_values, section, summarise_points,
+    MetricRow, SummaryRow, FAMILIES, SILENT,
 };
 use crate::config::{ChainStage, Loaded, LocationLayout, Net, Sweep};
 use crate::figures::sweep::SweepFigure;
@@ -62,6 +62,9 @@ pub struct ChainShape {
 pub struct SweepStage {
     pub sweep: Sweep,
     pub members: Vec<SweepMember>,
+    /// The `drive` and `connectivity` stage of every (point, seed, network), whatever the
+    /// chains' `stages`: the drive metrics of every point.
+    pub drives: Vec<SweepMember>,
     /// The spikes stage of every (point, seed, network) when the chains run that far (for the
     /// silence rule, and the locations study); empty otherwise.
     pub spikes: Vec<SweepMember>,
@@ -93,15 +96,19 @@ impl Stage for SweepStage {
         // paired and unpaired tests with q-values, the silence rule, interpolating read-outs,
         // the stability measures without the input patch, FINDINGS.md's part; 7: the default point
         // of a size sweep (side 60), the seeds of every claim, identical samples outside the family;
-        // 8: "1 point" in a sentence.
-        8
+        // 8: "1 point" in a sentence; 9: the drive of every chain (drive metrics, never tested).
+        9
     }
     fn inputs(&self) -> Vec<StageId> {
+        // A sweep whose `stages` hold the connectivity has it among the members too.
+        let mut seen = std::collections::BTreeSet::new();
         self.members
             .iter()
+            .chain(&self.drives)
             .chain(&self.spikes)
             .map(|m| m.id)
             .chain(self.readout.as_ref().map(|r| r.trajectories))
+            .filter(|id| seen.insert(*id))
             .collect()
     }
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
@@ -184,6 +191,11 @@ impl Stage for SweepStage {
                 let fits = lstsq_fits(&fits).with_context(|| format!("{}: fits.parquet", m.id))?;
                 rows.extend(interpolation_values(&fits.as_fits(), m.point, m.seed, net));
             }
+        }
+        for m in &self.drives {
+            let net = m.id.net.context("internal: a drive without a network")?;
+            let numbers = Numbers::from_table(&ctx.read(&m.id, NUMBERS)?)?;
+            rows.extend(drive_values(&numbers, m.point, m.seed, net));
         }
         let floor = ctx.config().stats.silent_below_spikes_per_neuron_trial;
         let trials = ctx.config().protocol.trials as usize;

@@ -36,8 +36,13 @@ def is_flag(metric):
     return metric.startswith("interpolating_")
 
 
+def is_drive(metric):
+    """The drive of a size rule (drive.parquet, the weights' rounding): described, never tested."""
+    return metric.startswith("drive_") or metric == "weight_rounding_error_max"
+
+
 def is_measure(metric):
-    return not (metric in ACTIVITY or metric in NETWORK or is_flag(metric))
+    return not (metric in ACTIVITY or metric in NETWORK or is_flag(metric) or is_drive(metric))
 
 
 def close(a, b):
@@ -129,7 +134,7 @@ def sweep_comparisons(d):
         comps.append(p_ident[:2])
 
     for (point, net, m, conv), vals in sorted(values.items()):
-        if is_flag(m):
+        if is_flag(m) or is_drive(m):
             continue
         def pairs_with(other):
             o = values.get(other)

@@ -4,8 +4,9 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
+use super::drive::drive_section;
 use super::sentences::{median_range, sentence, sig, SHOWN_CONVENTION};
-use super::summary::{metric, MetricKind, SummaryRow, METRICS, SILENT};
+use super::summary::{metric, Metric, MetricKind, SummaryRow, METRICS, SILENT};
 use crate::config::{Net, Seeds, Sweep};
 
 fn cell(r: &SummaryRow, pvalue_like: bool) -> String {
@@ -115,7 +116,9 @@ pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow]) -> String {
     let _ = writeln!(out, "| metric | network | {} |", header.join(" | "));
     let _ = writeln!(out, "|---|---|{}", "---|".repeat(header.len()));
     let mut sentences = Vec::new();
-    for m in METRICS.iter().filter(|m| m.kind != MetricKind::Flag) {
+    // The drive metrics have a table of their own (below).
+    let shown = |m: &&Metric| !matches!(m.kind, MetricKind::Flag | MetricKind::Drive);
+    for m in METRICS.iter().filter(shown) {
         for net in Net::ALL {
             let rows = series(summary, m.name, net);
             if rows.is_empty() {
@@ -147,6 +150,7 @@ pub fn section(sweep: &Sweep, seeds: &Seeds, summary: &[SummaryRow]) -> String {
     for s in sentences {
         let _ = writeln!(out, "- {s}");
     }
+    out.push_str(&drive_section(sweep, summary));
     out
 }
 

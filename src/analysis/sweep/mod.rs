@@ -5,16 +5,19 @@
 //! collects the chains and writes them.
 
 pub mod compare;
+mod drive;
 mod markdown;
 mod sentences;
 mod summary;
 
+pub use drive::{drive_section, silent_drive_sentence};
 pub use markdown::{parse_sweeps_markdown, section, series, sweeps_markdown};
 pub use sentences::{
     cannot_decide, median_range, rules, sentence, sig, sig_distinct, test_note, SHOWN_CONVENTION,
 };
 pub use summary::summarise_points;
 pub use summary::{
-    activity_values, interpolation_flag, interpolation_values, metric, metric_values, LstsqFit,
-    Metric, MetricKind, MetricRow, SummaryRow, FAMILIES, METRICS, SILENT,
+    activity_values, drive_values, interpolation_flag, interpolation_values, metric, metric_values,
+    LstsqFit, Metric, MetricKind, MetricRow, SummaryRow, DRIVE_PAIRS, FAMILIES, METRICS, SILENT,
+    WEIGHT_ROUNDING,
 };

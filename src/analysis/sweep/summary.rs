@@ -22,6 +22,10 @@ pub enum MetricKind {
     Measure,
     /// A diagnostic per seed (a read-out that interpolates), summarised but never tested.
     Flag,
+    /// The drive a size rule gives each neuron (`drive.parquet`, and the rounding of the rule's
+    /// weights): it describes the rule, not a hypothesis, so it is summarised, defined whether the
+    /// chain fires or not, and never tested (the q-values of a sweep stay those of its measures).
+    Drive,
 }
 
 /// A metric of the sweep: its name, the stage that reports it and the statistic there.
@@ -56,14 +60,100 @@ const fn m(
     }
 }
 
-use MetricKind::{Activity, Flag, Measure, Network};
+use MetricKind::{Activity, Drive, Flag, Measure, Network};
 
 /// The metric that marks a (point, seed, network) silent (1) or active (0).
 pub const SILENT: &str = "silent";
 
-/// Every metric a sweep reports, in display order. The stability metrics are those of the E
+/// The drive metrics of one population pair (the columns of `drive.parquet`, whose stage writes
+/// them as `drive_<pair>_<column>`).
+macro_rules! drive_metrics {
+    ($pair:literal, $what:literal) => {
+        [
+            m(
+                concat!("drive_", $pair, "_mean_draws"),
+                ChainStage::Connectivity,
+                concat!("drive_", $pair, "_mean_draws"),
+                concat!($what, ": draws per target"),
+                false,
+                Drive,
+            ),
+            m(
+                concat!("drive_", $pair, "_mean_distinct_targets"),
+                ChainStage::Connectivity,
+                concat!("drive_", $pair, "_mean_distinct_targets"),
+                concat!($what, ": distinct targets per source"),
+                false,
+                Drive,
+            ),
+            m(
+                concat!("drive_", $pair, "_mean_synapses"),
+                ChainStage::Connectivity,
+                concat!("drive_", $pair, "_mean_synapses"),
+                concat!($what, ": synapses per target"),
+                false,
+                Drive,
+            ),
+            m(
+                concat!("drive_", $pair, "_mean_summed_weight_per_target"),
+                ChainStage::Connectivity,
+                concat!("drive_", $pair, "_mean_summed_weight_per_target"),
+                concat!($what, ": summed weight per target"),
+                false,
+                Drive,
+            ),
+            m(
+                concat!("drive_", $pair, "_relative_to_side_60"),
+                ChainStage::Connectivity,
+                concat!("drive_", $pair, "_relative_to_side_60"),
+                concat!($what, ": summed weight per target / side 60's"),
+                false,
+                Drive,
+            ),
+        ]
+    };
+}
+
+/// The population pairs of `drive.parquet`, as named in its metrics and as the tables show them.
+pub const DRIVE_PAIRS: [(&str, &str); 5] = [
+    ("EE", "E→E"),
+    ("EI", "E→I"),
+    ("IE", "I→E"),
+    ("II", "I→I"),
+    ("input_E", "input→E"),
+];
+
+/// The largest rounding error of a size rule's integer weights (the connectivity stage's
+/// number; 0 where no rule rewrote the stated mantissas).
+pub const WEIGHT_ROUNDING: &str = "weight_rounding_error_max";
+
+const DRIVE_METRICS: [[Metric; 5]; 5] = [
+    drive_metrics!("EE", "E→E"),
+    drive_metrics!("EI", "E→I"),
+    drive_metrics!("IE", "I→E"),
+    drive_metrics!("II", "I→I"),
+    drive_metrics!("input_E", "input→E"),
+];
+
+/// Every metric a sweep reports: [`CORE_METRICS`], the drive of every pair, the weights'
+/// rounding error.
+pub static METRICS: std::sync::LazyLock<Vec<Metric>> = std::sync::LazyLock::new(|| {
+    let mut v: Vec<Metric> = CORE_METRICS.into_iter().collect();
+    v.extend(DRIVE_METRICS.into_iter().flatten());
+    v.push(m(
+        WEIGHT_ROUNDING,
+        ChainStage::Connectivity,
+        WEIGHT_ROUNDING,
+        "largest rounding error of the rule's weights",
+        false,
+        Drive,
+    ));
+    v
+});
+
+/// The metrics of the chain stages, in display order. The stability metrics are those of the E
 /// neurons outside the input patch (`numbers_without_input.parquet`).
-pub const METRICS: [Metric; 21] = [
+const CORE_METRICS: [Metric; 21] = [
     m(
         SILENT,
         ChainStage::Spikes,
@@ -293,6 +383,38 @@ pub fn metric_values(
                 value: r.value,
             });
         }
+    }
+    out
+}
+
+/// The drive metrics ([`MetricKind::Drive`]) among the numbers of a chain's `drive` or
+/// `connectivity` stage, for `network`; a connectivity without a rounding error (no size rule
+/// rewrote the stated mantissas, which are exact) gets 0, so every chain has every drive metric.
+pub fn drive_values(numbers: &Numbers, point: usize, seed: u64, network: Net) -> Vec<MetricRow> {
+    let mut out = Vec::new();
+    for m in METRICS.iter().filter(|m| m.kind == Drive) {
+        let value = numbers
+            .rows
+            .iter()
+            .find(|r| r.statistic == m.statistic && Net::parse(&r.network) == Some(network))
+            .map(|r| r.value);
+        let value = match value {
+            Some(v) => v,
+            None if m.name == WEIGHT_ROUNDING
+                && numbers.rows.iter().any(|r| r.statistic == "synapses") =>
+            {
+                0.0
+            }
+            None => continue,
+        };
+        out.push(MetricRow {
+            point,
+            seed,
+            network,
+            metric: m.name,
+            convention: String::new(),
+            value,
+        });
     }
     out
 }
@@ -552,7 +674,7 @@ pub fn summarise_points(rows: &[MetricRow], default_point: Option<usize>) -> Vec
     );
     for i in 0..out.len() {
         let r = &out[i];
-        if metric(r.metric).is_some_and(|m| m.kind == Flag) {
+        if metric(r.metric).is_some_and(|m| matches!(m.kind, Flag | Drive)) {
             continue;
         }
         let (point, net, name, conv) = (r.point, r.network, r.metric, r.convention.as_str());
@@ -809,5 +931,103 @@ mod tests {
         assert!(fit("reservoir", 4709, 9055).interpolates());
         // The paper's shape: fewer firing columns than rows.
         assert!(!fit("reservoir", 2762, 2763).interpolates());
+    }
+
+    #[test]
+    fn the_drive_is_summarised_but_never_tested_and_leaves_the_q_values_alone() {
+        let mut rows = Vec::new();
+        for seed in 0..6u64 {
+            for (point, shift) in [(0, 0.0), (1, 0.05)] {
+                let noise = seed as f64 * 1e-3;
+                rows.push(row(
+                    point,
+                    seed,
+                    Net::Anisotropic,
+                    "pca_nmse",
+                    1.0 + shift + noise,
+                ));
+                rows.push(row(point, seed, Net::Random, "pca_nmse", 2.0 + noise));
+            }
+        }
+        let without = summarise_points(&rows, Some(0));
+        // The drive differs between points and networks in every seed: a test would find it.
+        for seed in 0..6u64 {
+            for point in [0, 1] {
+                for (net, base) in [(Net::Anisotropic, 1.0), (Net::Random, 3.0)] {
+                    let v = base + point as f64 + seed as f64 * 1e-3;
+                    rows.push(row(point, seed, net, "drive_EE_relative_to_side_60", v));
+                    rows.push(row(point, seed, net, WEIGHT_ROUNDING, 0.0));
+                }
+            }
+        }
+        let with = summarise_points(&rows, Some(0));
+        let drive = find(&with, 1, Net::Anisotropic, "drive_EE_relative_to_side_60");
+        assert_eq!(drive.stats.n, 6);
+        assert!((drive.stats.mean - (2.0 + 2.5e-3)).abs() < 1e-12);
+        for r in with
+            .iter()
+            .filter(|r| metric(r.metric).unwrap().kind == Drive)
+        {
+            assert!(
+                r.vs_default.is_none() && r.vs_random.is_none() && r.trend.is_none(),
+                "{} is tested",
+                r.metric
+            );
+        }
+        // The other metrics' comparisons, q-values included, are those without the drive.
+        for r in &without {
+            let w = find(&with, r.point, r.network, r.metric);
+            for family in FAMILIES {
+                assert_eq!(
+                    r.family(family).map(|c| (c.p, c.q)),
+                    w.family(family).map(|c| (c.p, c.q)),
+                    "{} {family}",
+                    r.metric
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_drive_column_of_every_pair_is_a_metric_read_from_the_drive_numbers() {
+        let mut numbers = Numbers::new();
+        for (pair, _) in DRIVE_PAIRS {
+            for column in [
+                "mean_draws",
+                "mean_distinct_targets",
+                "mean_synapses",
+                "mean_summed_weight_per_target",
+                "relative_to_side_60",
+            ] {
+                numbers.push(
+                    &format!("drive_{pair}_{column}"),
+                    Some(Net::Random),
+                    "",
+                    2.0,
+                );
+                assert_eq!(
+                    metric(&format!("drive_{pair}_{column}")).map(|m| m.kind),
+                    Some(Drive)
+                );
+            }
+        }
+        let v = drive_values(&numbers, 1, 9, Net::Random);
+        assert_eq!(v.len(), 25);
+        assert!(v
+            .iter()
+            .all(|r| r.value == 2.0 && r.point == 1 && r.seed == 9));
+        // Not this network's numbers: nothing.
+        assert!(drive_values(&numbers, 1, 9, Net::Anisotropic).is_empty());
+        // A connectivity without a rule's rounding error reports the stated mantissas' (0).
+        let mut connectivity = Numbers::new();
+        connectivity.push("synapses", Some(Net::Random), "", 100.0);
+        let v = drive_values(&connectivity, 0, 0, Net::Random);
+        assert_eq!(
+            (v.len(), v[0].metric, v[0].value),
+            (1, WEIGHT_ROUNDING, 0.0)
+        );
+        connectivity.push(WEIGHT_ROUNDING, Some(Net::Random), "", 0.0125);
+        let v = drive_values(&connectivity, 0, 0, Net::Random);
+        assert_eq!((v.len(), v[0].value), (1, 0.0125));
     }
 }

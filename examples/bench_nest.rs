@@ -12,20 +12,11 @@ use std::time::Instant;
 use aniso::sim::nest::{simulate, Edge, IafPscAlphaParams, NestNetwork, NestOutput, RunSpec};
 use anyhow::{bail, Result};
 
+#[path = "bench_support/clock.rs"]
+mod clock;
 #[path = "bench_support/networks.rs"]
 mod networks;
 use networks::{RandomNetwork, N};
-
-/// CPU time consumed so far by all threads of this process, in seconds (Linux schedstat; None
-/// elsewhere). The machine is shared, so CPU time is reported next to wall time.
-fn process_cpu_s() -> Option<f64> {
-    let mut ns = 0u64;
-    for task in std::fs::read_dir("/proc/self/task").ok()? {
-        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
-        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
-    }
-    Some(ns as f64 * 1e-9)
-}
 
 fn main() -> Result<()> {
     let mut i_e_pa = 380.0;
@@ -93,12 +84,10 @@ fn main() -> Result<()> {
         let mut times = Vec::new();
         let mut cpu = Vec::new();
         for _ in 0..reps {
-            let (t, c) = (Instant::now(), process_cpu_s());
+            let (t, c0) = (Instant::now(), clock::cpu_seconds());
             let out = pool.install(|| simulate(&net, &spec))?;
             times.push(t.elapsed().as_secs_f64());
-            if let (Some(c0), Some(c1)) = (c, process_cpu_s()) {
-                cpu.push(c1 - c0);
-            }
+            cpu.push(clock::cpu_seconds() - c0);
             match &reference {
                 None => reference = Some(out),
                 Some(r) => {

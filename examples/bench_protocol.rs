@@ -9,6 +9,9 @@
 //! smoothly varying direction (a stand-in for the Perlin landscape), which is what keeps activity
 //! travelling instead of dying out. Weights +12 / −48, the Table S1 neuron, the 72-neuron pool.
 
+#[path = "bench_support/clock.rs"]
+mod clock;
+
 use aniso::sim::loihi::CompartmentParams;
 use aniso::sim::pooling::PoolParams;
 use aniso::sim::protocol::{run_protocol, Edges, ProtocolOutput, ProtocolParams, Reservoir};
@@ -95,29 +98,13 @@ fn build_network(seed: u64) -> Vec<(u32, u32, i16)> {
     edges.into_iter().collect()
 }
 
-/// CPU time (user + system) of the whole process in seconds, from /proc/self/stat (Linux, 100 Hz
-/// ticks): on a shared machine it shows how much of the wall time was our own work.
-fn process_cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let rest = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
-    let fields: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(f64::NAN)
-    };
-    (ticks(11) + ticks(12)) / 100.0
-}
-
 /// Wall and CPU seconds of one full protocol run on `threads` threads.
 fn run(threads: usize, reservoir: &Reservoir) -> (ProtocolOutput, f64, f64) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .expect("thread pool");
-    let (start, cpu_start) = (Instant::now(), process_cpu_seconds());
+    let (start, cpu_start) = (Instant::now(), clock::cpu_seconds());
     let out = pool
         .install(|| {
             run_protocol(
@@ -131,7 +118,7 @@ fn run(threads: usize, reservoir: &Reservoir) -> (ProtocolOutput, f64, f64) {
     (
         out,
         start.elapsed().as_secs_f64(),
-        process_cpu_seconds() - cpu_start,
+        clock::cpu_seconds() - cpu_start,
     )
 }
 

@@ -42,9 +42,55 @@ pub fn summarise(values: &[f64]) -> Summary {
     }
 }
 
+/// Median, minimum and maximum of the finite values (NaN when there are none).
+pub fn median_range(values: &[f64]) -> (f64, f64, f64) {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let med = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    };
+    (med, v[0], v[n - 1])
+}
+
+/// The mean of the finite values, summed left to right (NaN when there are none).
+pub fn mean_finite(v: &[f64]) -> f64 {
+    let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if f.is_empty() {
+        f64::NAN
+    } else {
+        f.iter().sum::<f64>() / f.len() as f64
+    }
+}
+
+/// The mean and the population SD (ddof 0, numpy's `np.std` default), summed left to right.
+pub fn mean_population_sd(x: &[f64]) -> (f64, f64) {
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let sd = (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt();
+    (m, sd)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn medians_ranges_and_means_of_the_finite_values() {
+        assert_eq!(median_range(&[3.0, f64::NAN, 1.0, 2.0]), (2.0, 1.0, 3.0));
+        assert_eq!(median_range(&[4.0, 1.0, 2.0, 3.0]), (2.5, 1.0, 4.0));
+        assert!(median_range(&[f64::NAN]).0.is_nan());
+        assert_eq!(mean_finite(&[1.0, f64::INFINITY, 2.0]), 1.5);
+        assert!(mean_finite(&[]).is_nan());
+        // np.mean([1, 2, 3, 4]) = 2.5, np.std(...) = 1.118033988749895.
+        let (m, sd) = mean_population_sd(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        assert!((sd - 1.118033988749895).abs() < 1e-15);
+    }
 
     #[test]
     fn summary_of_known_values() {

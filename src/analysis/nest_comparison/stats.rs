@@ -29,6 +29,7 @@ use crate::config::Config;
 use crate::numbers::Numbers;
 use crate::sim::nest::{min_firing_weight_pa, packet_response, PacketRealisation, PulsePacket};
 use crate::stats::ks::{ks_2samp, ks_2samp_legacy, KsMethod};
+use crate::stats::summary::mean_population_sd;
 use crate::stats::Alternative;
 
 /// The paper's stated input (docs/nest.md §5): 500 spikes of 1 pA per input neuron.
@@ -132,8 +133,9 @@ pub fn summarise(
                     simulator_label(simulator, binning)
                 )
             };
-            numbers.push(&name("rate_mean"), None, "", mean(&rates));
-            numbers.push(&name("rate_sd"), None, "", sd(&rates));
+            let (m, sd) = mean_population_sd(&rates);
+            numbers.push(&name("rate_mean"), None, "", m);
+            numbers.push(&name("rate_sd"), None, "", sd);
             numbers.push(
                 &name("rate_min"),
                 None,
@@ -146,8 +148,9 @@ pub fn summarise(
                 "",
                 rates.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             );
-            numbers.push(&name("fano_mean"), None, "", mean(&fanos));
-            numbers.push(&name("fano_sd"), None, "", sd(&fanos));
+            let (m, sd) = mean_population_sd(&fanos);
+            numbers.push(&name("fano_mean"), None, "", m);
+            numbers.push(&name("fano_sd"), None, "", sd);
             numbers.push(
                 &name("runs_active"),
                 None,
@@ -300,14 +303,4 @@ fn input_numbers(cfg: &Config, numbers: &mut Numbers) -> Result<()> {
     );
     numbers.push("nest_input_weight_pA", None, "", n.input_weight_pA);
     Ok(())
-}
-
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
-}
-
-/// Population SD (ddof 0), numpy's `np.std` default, which the authors' notebook used.
-fn sd(x: &[f64]) -> f64 {
-    let m = mean(x);
-    (x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64).sqrt()
 }

@@ -7,6 +7,7 @@ use std::fmt::Write;
 use super::compare::{Comparison, Verdict, LEVEL};
 use super::summary::{metric, reservoir_counterpart, SummaryRow, SILENT};
 use crate::config::{Net, Sweep};
+pub use crate::stats::summary::median_range;
 
 /// Three significant digits (scientific outside 1e-3 ..= 1e5).
 pub fn sig(v: f64) -> String {
@@ -23,22 +24,6 @@ pub fn sig(v: f64) -> String {
         let digits = (3 - 1 - a.log10().floor() as i32).max(0) as usize;
         format!("{v:.digits$}")
     }
-}
-
-/// Median, minimum and maximum of the finite values (NaN when there are none).
-pub fn median_range(values: &[f64]) -> (f64, f64, f64) {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN, f64::NAN);
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    let med = if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    };
-    (med, v[0], v[n - 1])
 }
 
 /// The rules by which every sentence of a sweep section is made (printed at the top of

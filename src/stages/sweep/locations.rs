@@ -13,6 +13,7 @@
 
 use std::fmt::Write;
 
+use crate::stats::summary::mean_finite;
 use anyhow::{Context, Result};
 
 use super::{with_comparisons, ChainShape, SweepMember};
@@ -485,13 +486,4 @@ pub(super) fn member(
         .iter()
         .find(|m| m.id.net == Some(net) && m.seed == seed && m.point == point)
         .with_context(|| format!("internal: no spikes of point {point}, seed {seed}"))
-}
-
-fn mean_finite(v: &[f64]) -> f64 {
-    let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
-    if f.is_empty() {
-        f64::NAN
-    } else {
-        f.iter().sum::<f64>() / f.len() as f64
-    }
 }

@@ -226,15 +226,13 @@ impl Builder {
                 let v = self.variant(cfg, &name, overrides)?;
                 let mut targets = self.add_chain(v, &sweep.def.networks, &sweep.def.stages)?;
                 // The drive of every chain is the sweep's too, so a shard computes it.
-                if sweep.def.study.is_none() {
-                    targets.extend(
-                        sweep
-                            .def
-                            .networks
-                            .iter()
-                            .map(|&net| StageId::for_net(kind::DRIVE, net).in_variant(v)),
-                    );
-                }
+                targets.extend(
+                    sweep
+                        .def
+                        .networks
+                        .iter()
+                        .map(|&net| StageId::for_net(kind::DRIVE, net).in_variant(v)),
+                );
                 members.extend(
                     targets
                         .iter()
@@ -252,11 +250,9 @@ impl Builder {
                 });
             }
         }
-        // Every chain's drive, and its connectivity's numbers (the weights' rounding error); a
-        // locations study has none (`SweepStage::version`).
+        // Every chain's drive, and its connectivity's numbers (the weights' rounding error).
         let drives: Vec<SweepMember> = units
             .iter()
-            .filter(|_| sweep.def.study.is_none())
             .flat_map(|u| {
                 let v = VariantName::new(&format!("{} p{} seed {}", sweep.name, u.point, u.seed));
                 sweep.def.networks.iter().flat_map(move |&net| {

@@ -97,14 +97,7 @@ impl Stage for SweepStage {
         // the stability measures without the input patch, FINDINGS.md's part; 7: the default point
         // of a size sweep (side 60), the seeds of every claim, identical samples outside the family;
         // 8: "1 point" in a sentence; 9: the drive of every chain (drive metrics, never tested).
-        // A locations study reads no drive (its points move the input, not the network: its
-        // networks are its seeds' at the base config's size, whose drive the size sweeps give),
-        // so it writes what version 8 wrote.
-        if self.sweep.def.study.is_some() {
-            8
-        } else {
-            9
-        }
+        9
     }
     fn inputs(&self) -> Vec<StageId> {
         // A sweep whose `stages` hold the connectivity has it among the members too.

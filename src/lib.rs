@@ -2,7 +2,7 @@
 //!
 //! One config file (`pipeline.toml`) drives a staged, content-addressed pipeline that rebuilds
 //! every figure and statistic of Michaelis, Lehr & Tetzlaff (2020). The crate has three layers
-//! (docs/architecture.md is the map; `tests/layering.rs` keeps them apart):
+//! (docs/architecture.md is the map; `tests/testsuite/layering.rs` keeps them apart):
 //!
 //! **The science** — pure functions on plain data; no stage, no cache, no artifact path:
 //!

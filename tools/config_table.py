@@ -1,7 +1,7 @@
 """Regenerates the configuration table in docs/config.md from the comments in pipeline.toml.
 
 Run from the repository root after editing pipeline.toml: python3 tools/config_table.py
-(tests/config_doc.rs fails when the table and pipeline.toml disagree)."""
+(tests/testsuite/config_doc.rs fails when the table and pipeline.toml disagree)."""
 import re
 table=''; rows=[]; comments={}
 lines=open('pipeline.toml').read().splitlines()

@@ -14,7 +14,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 pub use load::{from_columns, load_trajectory, LoadOptions};
-pub use synth::{synthesize_all, synthesize_stretched, write_synthetic_csvs};
+pub use synth::{
+    synthesize_all, synthesize_continued, synthesize_extended, synthesize_stretched,
+    write_synthetic_csvs,
+};
 
 /// Samples per trajectory = bins of the read-out (docs/model.md §6.1).
 pub const N_SAMPLES: usize = 200;
@@ -143,11 +146,16 @@ pub fn load_options(cfg: &crate::config::Loaded) -> LoadOptions {
 }
 
 /// Every file of `readout.trajectories`, resolved against the config's directory, or the
-/// synthetic stand-ins stretched to the movement's bins.
+/// synthetic stand-ins extended to the movement's bins as `readout.trajectories_extend` says.
 pub fn load_configured(cfg: &crate::config::Loaded) -> anyhow::Result<Vec<Trajectory>> {
     let r = &cfg.config.readout;
     let Some(paths) = r.trajectories.files() else {
-        return Ok(synthesize_stretched(r.n_bins as usize, bin_rate_hz(cfg)));
+        return Ok(synthesize_extended(
+            r.n_bins as usize,
+            bin_rate_hz(cfg),
+            r.trajectories_extend,
+            cfg.config.seeds.trajectories_continue,
+        ));
     };
     let opts = load_options(cfg);
     paths

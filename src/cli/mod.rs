@@ -4,6 +4,8 @@
 //! * [`outputs`] — NUMBERS.csv and SWEEPS.md, assembled from the current artifacts
 //! * [`diff`] — `aniso diff`: the numbers and figures two revisions disagree on
 //! * [`simulate`] — `aniso simulate`: either simulator on a network the user brings as Parquet
+//! * [`trajectories`] — `aniso trajectories`: the synthetic stand-ins as files, and the figure of
+//!   a longer movement's targets
 //!
 //! The CLI builds the stage graph of the config ([`crate::stages::graph::build`]) and hands it to
 //! the engine ([`Pipeline`]).
@@ -17,6 +19,7 @@ pub mod diff;
 pub mod outputs;
 pub mod simulate;
 pub mod sweep;
+pub mod trajectories;
 
 use crate::config;
 use crate::pipeline::runner::{closing_line, Pipeline};
@@ -87,11 +90,19 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Target trajectories: `synth` writes the seven synthetic stand-ins.
+    /// Target trajectories: `synth` writes the seven synthetic stand-ins, `plot` draws a longer
+    /// movement's targets stretched and continued.
     Trajectories {
         #[command(subcommand)]
         action: TrajectoriesCommand,
     },
+}
+
+/// `--extend` of `aniso trajectories synth`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum ExtendArg {
+    Stretch,
+    Continue,
 }
 
 #[derive(Subcommand, Debug)]
@@ -101,10 +112,28 @@ pub enum TrajectoriesCommand {
         /// Output directory.
         #[arg(long, default_value = "data/trajectories")]
         out: PathBuf,
-        /// Movement length: the same via-points, their times stretched (default: the table's 2 s,
-        /// the committed files).
+        /// Movement length (default: the table's 2 s, the committed files).
         #[arg(long)]
         seconds: Option<f64>,
+        /// Beyond 2 s: `stretch` the same via-points over the movement (slower), or `continue`
+        /// with more via-points at the 2-s targets' pace (`readout.trajectories_extend`).
+        #[arg(long, value_enum, default_value = "stretch")]
+        extend: ExtendArg,
+        /// Seed of the via-points `continue` draws (pipeline.toml's `seeds.trajectories_continue`).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Draw the seven targets of a longer movement, stretched and continued, side by side.
+    Plot {
+        /// Movement length.
+        #[arg(long, default_value_t = 8.0)]
+        seconds: f64,
+        /// Seed of the via-points `continue` draws (pipeline.toml's `seeds.trajectories_continue`).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The PNG to write (an SVG beside it).
+        #[arg(long, default_value = "figures/targets_continued.png")]
+        out: PathBuf,
     },
 }
 
@@ -122,13 +151,34 @@ pub fn main_with(cli: Cli) -> Result<()> {
         return simulate::run(args);
     }
     if let Command::Trajectories {
-        action: TrajectoriesCommand::Synth { out, seconds },
+        action:
+            TrajectoriesCommand::Synth {
+                out,
+                seconds,
+                extend,
+                seed,
+            },
     } = &cli.command
     {
-        for p in crate::analysis::trajectories::write_synthetic_csvs(out, *seconds)? {
+        let extend = match extend {
+            ExtendArg::Stretch => config::TrajectoryExtension::Stretch,
+            ExtendArg::Continue => config::TrajectoryExtension::Continue,
+        };
+        for p in crate::analysis::trajectories::write_synthetic_csvs(out, *seconds, extend, *seed)?
+        {
             if !cli.quiet {
                 println!("wrote {}", p.display());
             }
+        }
+        return Ok(());
+    }
+    if let Command::Trajectories {
+        action: TrajectoriesCommand::Plot { seconds, seed, out },
+    } = &cli.command
+    {
+        trajectories::plot_extended_targets(*seconds, *seed, out)?;
+        if !cli.quiet {
+            println!("wrote {}", out.display());
         }
         return Ok(());
     }

@@ -5,7 +5,7 @@
 //! are current is written afresh; a part that is not (a sweep not run on this machine, the paper
 //! run before `aniso all`) keeps what the existing file holds for it, so that running one command
 //! never erases the committed results of another. Each SWEEPS.md section records the key of the
-//! artifact it was made from; `tests/fresh_outputs.rs` fails when that key is no longer current.
+//! artifact it was made from; `tests/testsuite/fresh_outputs.rs` fails when that key is no longer current.
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -79,6 +79,8 @@ pub struct Seeds {
     pub network_random: u64,
     pub nest_comparison: u64,
     pub ensemble_first: u64,
+    /// Seeds the knots that `readout.trajectories_extend = "continue"` appends.
+    pub trajectories_continue: u64,
 }
 
 impl Seeds {
@@ -551,6 +553,27 @@ impl Trajectories {
     }
 }
 
+/// How a synthetic stand-in reaches a movement longer than the knot table's 2 s.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryExtension {
+    /// The same knots, their times stretched: the same path, slower.
+    Stretch,
+    /// The table's 2 s, then more knots at the table's pace (drawn with
+    /// `seeds.trajectories_continue`): the same speed and via-point density, a longer path.
+    Continue,
+}
+
+impl TrajectoryExtension {
+    /// The spelling in `pipeline.toml`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TrajectoryExtension::Stretch => "stretch",
+            TrajectoryExtension::Continue => "continue",
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ReservoirFit {
@@ -567,6 +590,8 @@ pub struct ReadoutSection {
     #[serde(skip_deserializing, default)]
     pub n_bins: u32,
     pub trajectories: Trajectories,
+    /// How the synthetic stand-ins reach a movement longer than their table's 2 s.
+    pub trajectories_extend: TrajectoryExtension,
     pub sample_rate_hz: f64,
     pub test_trial: u32,
     pub generalisation_train_trials: u32,

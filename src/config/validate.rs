@@ -3,7 +3,9 @@
 
 use std::fmt::Display;
 
-use super::{Config, Generator, KeyLocator, LoihiNeuron, NestEngine, Net, Trajectories};
+use super::{
+    Config, Generator, KeyLocator, LoihiNeuron, NestEngine, Net, Trajectories, TrajectoryExtension,
+};
 
 struct Checker<'a> {
     loc: &'a KeyLocator,
@@ -431,6 +433,12 @@ impl Config {
                 ),
             ),
         }
+        c.require(
+            r.trajectories_extend == TrajectoryExtension::Stretch
+                || r.trajectories.files().is_none(),
+            "readout.trajectories_extend",
+            "\"continue\" draws more knots for the synthetic stand-ins, but readout.trajectories lists files, which give the whole movement; set readout.trajectories = \"synthetic\" or readout.trajectories_extend = \"stretch\"",
+        );
         c.positive(
             "readout.sample_rate_hz",
             r.sample_rate_hz,

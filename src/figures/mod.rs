@@ -21,6 +21,7 @@ pub mod raster;
 pub mod stream;
 pub mod style;
 pub mod sweep;
+pub mod targets;
 
 use std::path::Path;
 

@@ -12,7 +12,7 @@ use crate::config::{Config, Net};
 use crate::numbers::Numbers;
 
 /// The verdict-count table sits between these markers; README.md carries a copy that
-/// `tests/report.rs` compares with a freshly generated report.
+/// `tests/testsuite/report.rs` compares with a freshly generated report.
 pub const COUNTS_START: &str = "<!-- verdict-counts:start -->";
 pub const COUNTS_END: &str = "<!-- verdict-counts:end -->";
 

@@ -3,8 +3,8 @@
 //!
 //! The files are outside the cache, so the config slice carries each file's blake3: editing a
 //! trajectory file invalidates the stage (and every read-out) just like editing a parameter. The
-//! synthetic stand-ins are a function of the compiled-in knot table (its blake3 is in the slice)
-//! and the number of bins.
+//! synthetic stand-ins are a function of the compiled-in knot table (its blake3 is in the slice),
+//! the number of bins and, for a continued movement, `readout.trajectories_extend` and its seed.
 //!
 //! `targets.parquet`: `trajectory: u32` (index in `readout.trajectories`), `name: str` (file stem),
 //! `sample: u32` (0..n_bins), `t_s: f64`, `x_m`, `y_m`, `z_m: f64`.
@@ -15,7 +15,7 @@ use serde_json::json;
 use super::kind;
 use crate::analysis::trajectories::synth::VIA_POINTS_TOML;
 use crate::analysis::trajectories::{load_configured, Trajectory};
-use crate::config::Loaded;
+use crate::config::{Loaded, TrajectoryExtension};
 use crate::pipeline::manifest::hash_file;
 use crate::pipeline::{Ctx, Stage, StageId, VariantName};
 use crate::table::{Column, Table};
@@ -37,12 +37,18 @@ impl Stage for TrajectoriesStage {
     fn config_slice(&self, cfg: &Loaded) -> Result<serde_json::Value> {
         let r = &cfg.config.readout;
         let Some(paths) = r.trajectories.files() else {
-            return Ok(json!({
-                "synthetic": {
-                    "via_points_blake3": blake3::hash(VIA_POINTS_TOML.as_bytes()).to_hex().to_string(),
-                },
-                "n_bins": r.n_bins, "bin_steps": r.bin_steps,
-            }));
+            let mut synthetic = json!({
+                "via_points_blake3": blake3::hash(VIA_POINTS_TOML.as_bytes()).to_hex().to_string(),
+            });
+            // Only a continued movement names its extension and seed: the stretched stand-ins
+            // keep the keys they had before the key existed.
+            if r.trajectories_extend == TrajectoryExtension::Continue {
+                synthetic["extend"] = json!(r.trajectories_extend.as_str());
+                synthetic["seed"] = json!(cfg.config.seeds.trajectories_continue);
+            }
+            return Ok(
+                json!({ "synthetic": synthetic, "n_bins": r.n_bins, "bin_steps": r.bin_steps }),
+            );
         };
         let files = paths
             .iter()

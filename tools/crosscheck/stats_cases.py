@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Random statistics cases with live scipy / statsmodels expected values, in the schema of
-tests/vectors/stats/cases.json, for `aniso stats-cases` to recompute (tests/crosscheck_stats.rs).
+tests/vectors/stats/cases.json, for `aniso stats-cases` to recompute (tests/testsuite/crosscheck_stats.rs).
 
     $(tools/venv.sh stats) tools/crosscheck/stats_cases.py --seed 1 --per-family 200 --out cases.json
 

@@ -29,6 +29,7 @@ use anyhow::{bail, Context};
 use serde::Deserialize;
 
 use super::{write_csv, Trajectory};
+use crate::config::TrajectoryExtension;
 
 /// The built-in knot table (`data/trajectories/via_points.toml`).
 pub const VIA_POINTS_TOML: &str = include_str!(concat!(
@@ -264,6 +265,112 @@ pub fn synthesize_stretched(n_samples: usize, rate_hz: f64) -> Vec<Trajectory> {
         .collect()
 }
 
+/// The seven stand-ins as movements of `n_samples` samples at `rate_hz` *of the same
+/// complexity*: the table's 2 s unchanged, then each axis goes on through more knots at the
+/// table's own pace (`readout.trajectories_extend = "continue"`), so that a longer movement has
+/// more via-points at the 2-s targets' density and speed, not the same via-points slower.
+///
+/// How the knots are drawn, per trajectory and axis, from `rng::stream(seed,
+/// "trajectories/continue", 3 · index + axis)`: the axis's segments in the table (consecutive
+/// knots: duration in steps, distance in metres) are its repertoire. From its last knot (or from
+/// the table's last sample, where the axis rests there), each new segment is one of them drawn
+/// uniformly, with the same duration and distance, so the same speed; its direction is drawn up
+/// or down with equal odds, except where that would leave the picture's box (`plot_range_m`),
+/// which reflects it (and, where both directions would, it goes towards the box's centre and
+/// stops at its edge). An axis with one knot stays where it is. Up to the table's length this is
+/// exactly [`synthesize_all`] (at the table's rate), whatever the seed.
+pub fn synthesize_continued(n_samples: usize, rate_hz: f64, seed: u64) -> Vec<Trajectory> {
+    let table = builtin_via_points().expect("built-in via-point table is invalid");
+    // Sample i sits at table step i · (table rate / rate), as in [`synthesize_stretched`] with no
+    // stretch.
+    let per_sample = table.sample_rate_hz / rate_hz;
+    let end_step = (n_samples.max(1) - 1) as f64 * per_sample;
+    let table_last = table.n_samples as i64 - 1;
+    table
+        .trajectories
+        .iter()
+        .map(|spec| {
+            let knots: Vec<Vec<Knot>> = (0..3)
+                .map(|d| {
+                    let mut rng = crate::rng::stream(
+                        seed,
+                        "trajectories/continue",
+                        3 * spec.index as u64 + d as u64,
+                    );
+                    let box_m = spec.plot_range_m.axis(d);
+                    continued_knots(spec.knots(d), box_m, table_last, end_step, &mut rng)
+                })
+                .collect();
+            let t_s = (0..n_samples).map(|i| i as f64 / rate_hz).collect();
+            let axis = |d: usize| -> Vec<f64> {
+                (0..n_samples)
+                    .map(|i| axis_position_m(&knots[d], i as f64 * per_sample))
+                    .collect()
+            };
+            Trajectory {
+                name: spec.name.clone(),
+                t_s,
+                xyz_m: [axis(0), axis(1), axis(2)],
+            }
+        })
+        .collect()
+}
+
+/// One axis's knots followed by drawn segments until `end_step` is reached (see
+/// [`synthesize_continued`]).
+pub fn continued_knots(
+    knots: &[Knot],
+    box_m: [f64; 2],
+    table_last_step: i64,
+    end_step: f64,
+    rng: &mut rand::rngs::ChaCha8Rng,
+) -> Vec<Knot> {
+    use rand::RngExt;
+    let segments: Vec<(i64, f64)> = knots
+        .windows(2)
+        .map(|w| (w[1].step - w[0].step, (w[1].value_m - w[0].value_m).abs()))
+        .collect();
+    let mut out = knots.to_vec();
+    let Some(&last) = knots.last() else {
+        return out;
+    };
+    if segments.is_empty() {
+        return out;
+    }
+    // An axis at rest before the table's end starts its next segment at the end, so that the
+    // table's samples are untouched.
+    let (mut step, mut value) = (last.step.max(table_last_step), last.value_m);
+    if step > last.step {
+        out.push(Knot {
+            step,
+            value_m: value,
+        });
+    }
+    let [lo, hi] = box_m;
+    while (step as f64) < end_step {
+        let (duration, distance) = segments[rng.random_range(0..segments.len())];
+        let up_fits = value + distance <= hi;
+        let down_fits = value - distance >= lo;
+        let up = match (up_fits, down_fits) {
+            (true, true) => rng.random_bool(0.5),
+            (true, false) => true,
+            (false, true) => false,
+            (false, false) => value < 0.5 * (lo + hi),
+        };
+        value = if up {
+            (value + distance).min(hi.max(value))
+        } else {
+            (value - distance).max(lo.min(value))
+        };
+        step += duration;
+        out.push(Knot {
+            step,
+            value_m: value,
+        });
+    }
+    out
+}
+
 /// The built-in table's sampling rate and length (100 Hz, 200 samples: 2 s).
 pub fn builtin_rate_and_samples() -> (f64, usize) {
     let table = builtin_via_points().expect("built-in via-point table is invalid");
@@ -275,9 +382,28 @@ pub fn csv_file_name(index: usize, name: &str) -> String {
     format!("{index}_{name}.csv")
 }
 
-/// Writes the seven stand-ins, as movements of `seconds` (`None`: the table's 2 s), to
-/// `dir/<index>_<name>.csv` (the `aniso trajectories synth` action) and returns the paths written.
-pub fn write_synthetic_csvs(dir: &Path, seconds: Option<f64>) -> anyhow::Result<Vec<PathBuf>> {
+/// The stand-ins as movements of `n_samples` at `rate_hz`, stretched or continued.
+pub fn synthesize_extended(
+    n_samples: usize,
+    rate_hz: f64,
+    extend: TrajectoryExtension,
+    seed: u64,
+) -> Vec<Trajectory> {
+    match extend {
+        TrajectoryExtension::Stretch => synthesize_stretched(n_samples, rate_hz),
+        TrajectoryExtension::Continue => synthesize_continued(n_samples, rate_hz, seed),
+    }
+}
+
+/// Writes the seven stand-ins, as movements of `seconds` (`None`: the table's 2 s) reached as
+/// `extend` says (with `seed` for `continue`), to `dir/<index>_<name>.csv` (the `aniso
+/// trajectories synth` action) and returns the paths written.
+pub fn write_synthetic_csvs(
+    dir: &Path,
+    seconds: Option<f64>,
+    extend: TrajectoryExtension,
+    seed: u64,
+) -> anyhow::Result<Vec<PathBuf>> {
     let trajs = match seconds {
         None => synthesize_all(),
         Some(s) => {
@@ -286,7 +412,7 @@ pub fn write_synthetic_csvs(dir: &Path, seconds: Option<f64>) -> anyhow::Result<
             if !(s.is_finite() && s > 0.0 && s <= 100.0) || (n - n.round()).abs() > 1e-9 * n {
                 bail!("--seconds {s}: expected a duration in (0, 100] s that is a whole number of {rate}-Hz samples");
             }
-            synthesize_stretched(n.round() as usize, rate)
+            synthesize_extended(n.round() as usize, rate, extend, seed)
         }
     };
     let mut paths = Vec::new();

@@ -206,7 +206,7 @@ fn committed_csvs_match_the_generator() {
 #[test]
 fn write_synthetic_csvs_names_files_by_index_and_name() {
     let dir = tempfile::tempdir().unwrap();
-    let paths = write_synthetic_csvs(dir.path(), None).unwrap();
+    let paths = write_synthetic_csvs(dir.path(), None, TrajectoryExtension::Stretch, 1).unwrap();
     let names: Vec<String> = paths
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
@@ -294,11 +294,122 @@ fn a_longer_movement_passes_the_same_knots_at_the_stretched_times() {
     }
     // A movement of 8 s written as files has 800 rows per file.
     let dir = tempfile::tempdir().unwrap();
-    let paths = write_synthetic_csvs(dir.path(), Some(8.0)).unwrap();
+    let paths =
+        write_synthetic_csvs(dir.path(), Some(8.0), TrajectoryExtension::Stretch, 1).unwrap();
     let text = std::fs::read_to_string(&paths[0]).unwrap();
     assert_eq!(text.lines().count(), 801);
-    let e = write_synthetic_csvs(dir.path(), Some(0.005))
+    let e = write_synthetic_csvs(dir.path(), Some(0.005), TrajectoryExtension::Stretch, 1)
         .unwrap_err()
         .to_string();
     assert!(e.contains("--seconds 0.005"), "{e}");
+}
+
+#[test]
+fn a_continued_movement_keeps_the_first_two_seconds_and_the_pace() {
+    let two = synthesize_all();
+    // The table's own length: exactly the 2-s stand-ins, whatever the seed.
+    for seed in [1, 2, 99] {
+        assert_eq!(synthesize_continued(200, 100.0, seed), two);
+    }
+    let eight = synthesize_continued(800, 100.0, 1);
+    assert_eq!(eight, synthesize_continued(800, 100.0, 1), "seeded");
+    assert_ne!(
+        eight,
+        synthesize_continued(800, 100.0, 2),
+        "another seed, other knots"
+    );
+    assert_ne!(eight, synthesize_stretched(800, 100.0));
+    let table = table();
+    for ((spec, a), b) in table.trajectories.iter().zip(&two).zip(&eight) {
+        assert_eq!(b.len(), 800);
+        for d in 0..3 {
+            // The first 2 s bit for bit.
+            for j in 0..200 {
+                assert_eq!(
+                    b.xyz_m[d][j].to_bits(),
+                    a.xyz_m[d][j].to_bits(),
+                    "{} {d}",
+                    a.name
+                );
+            }
+            // Inside the picture's box (reflected at its edges), or between it and the table's
+            // last knot where that lies beyond the table's end outside the box (put_on_top's x).
+            let last = spec.knots(d).last().unwrap().value_m;
+            let [lo, hi] = spec.plot_range_m.axis(d);
+            let (lo, hi) = (lo.min(last), hi.max(last));
+            let tail = &b.xyz_m[d][200..];
+            assert!(
+                tail.iter().all(|&v| v >= lo - 1e-12 && v <= hi + 1e-12),
+                "{} {d}",
+                a.name
+            );
+            // No faster than the axis's fastest segment in the table: a minimum-jerk segment
+            // of distance D over T steps peaks at 15/8 · D / T per step.
+            let knots = spec.knots(d);
+            let peak = knots
+                .windows(2)
+                .map(|w| {
+                    1.875 * (w[1].value_m - w[0].value_m).abs() / (w[1].step - w[0].step) as f64
+                })
+                .fold(0.0, f64::max);
+            let fastest = b.xyz_m[d][199..]
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                fastest <= peak + 1e-12,
+                "{} {d}: {fastest} > {peak}",
+                a.name
+            );
+            if knots.len() == 1 {
+                assert!(
+                    tail.iter().all(|&v| v == knots[0].value_m),
+                    "a held axis stays"
+                );
+            }
+        }
+    }
+    // More knots, not slower ones: over 8 s the targets move about four times as far as in 2 s
+    // (summed over the seven targets and three axes; stretching keeps the same distance).
+    let travelled = |ts: &[Trajectory]| -> f64 {
+        ts.iter()
+            .flat_map(|t| t.xyz_m.iter())
+            .map(|x| x.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>())
+            .sum()
+    };
+    let (t2, t8, s8) = (
+        travelled(&two),
+        travelled(&eight),
+        travelled(&synthesize_stretched(800, 100.0)),
+    );
+    // (The stretched 8 s reach table step 799 / 4 = 199.75, the 2-s samples step 199: a
+    // quarter step more of the same path.)
+    assert!(
+        (s8 - t2).abs() < 1e-3 * t2,
+        "stretching keeps the path: {s8} vs {t2}"
+    );
+    // Four times the time, four times the way (4.05 × with seed 1, as docs/model.md §12.4 says).
+    assert!(
+        t8 > 4.0 * t2 && t8 < 4.1 * t2,
+        "continuing lengthens it: {t8} vs {t2}"
+    );
+}
+
+#[test]
+fn the_continued_stand_ins_are_written_as_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let paths =
+        write_synthetic_csvs(dir.path(), Some(4.0), TrajectoryExtension::Continue, 1).unwrap();
+    assert_eq!(paths.len(), 7);
+    let opts = LoadOptions {
+        n_samples: 400,
+        ..LoadOptions::default()
+    };
+    let read = load_trajectory(&paths[5], &opts).unwrap();
+    let want = &synthesize_continued(400, 100.0, 1)[5];
+    for d in 0..3 {
+        for (a, b) in read.xyz_m[d].iter().zip(&want.xyz_m[d]) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+    }
 }

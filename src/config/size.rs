@@ -32,6 +32,16 @@ use super::{
     PerlinScaling, ScaledWeights, SizeRule, SizeWeights,
 };
 
+/// The population pairs whose drive a size rule keeps or changes, as `drive.parquet`, its metrics
+/// (`drive_<pair>_<column>`) and the tables name them, and as the tables show them.
+pub const DRIVE_PAIRS: [(&str, &str); 5] = [
+    ("EE", "E→E"),
+    ("EI", "E→I"),
+    ("IE", "I→E"),
+    ("II", "I→I"),
+    ("input_E", "input→E"),
+];
+
 /// The largest relative error allowed between a scaled weight and its integer mantissa.
 pub const MAX_ROUNDING_ERROR: f64 = 0.02;
 const MANT_MIN: i32 = -256;

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 
 use super::numbers_file::NumberLine;
+use crate::config::size::DRIVE_PAIRS;
 
 pub const START: &str = "<!-- drive-table:start -->";
 pub const END: &str = "<!-- drive-table:end -->";
@@ -19,15 +20,6 @@ pub const RULE_KEYS: [(&str, &str); 6] = [
     ("size.duplicates", "repeats"),
     ("size.input", "input"),
     ("network.anisotropic.shift_grid_units", "shift"),
-];
-
-/// The pairs of `drive.parquet`, in column order.
-const PAIRS: [(&str, &str); 5] = [
-    ("EE", "E→E"),
-    ("EI", "E→I"),
-    ("IE", "I→E"),
-    ("II", "I→I"),
-    ("input_E", "input→E"),
 ];
 
 /// `size.side=60; size.rule=full_model` → {size.side: 60, size.rule: full_model}.
@@ -58,7 +50,7 @@ pub fn drive_table(
             let Some(side) = values.get("size.side").and_then(|s| s.parse::<u32>().ok()) else {
                 continue;
             };
-            let Some(pair) = PAIRS
+            let Some(pair) = DRIVE_PAIRS
                 .iter()
                 .map(|(p, _)| *p)
                 .find(|p| l.statistic == format!("drive_{p}_relative_to_side_60:mean"))
@@ -95,7 +87,7 @@ pub fn drive_table(
     rows.sort_by_key(|((r, side, net), _)| (first.iter().position(|x| x == r), *side, net.clone()));
     let mut out = String::new();
     let heads: Vec<&str> = RULE_KEYS.iter().map(|(_, h)| *h).collect();
-    let pairs: Vec<&str> = PAIRS.iter().map(|(_, h)| *h).collect();
+    let pairs: Vec<&str> = DRIVE_PAIRS.iter().map(|(_, h)| *h).collect();
     let _ = writeln!(
         out,
         "| {} | side | network | {} | sweep |",
@@ -104,7 +96,7 @@ pub fn drive_table(
     );
     let _ = writeln!(out, "|{}", "---|".repeat(heads.len() + pairs.len() + 3));
     for ((rule, side, net), (sweep, v)) in &rows {
-        let cells: Vec<String> = PAIRS
+        let cells: Vec<String> = DRIVE_PAIRS
             .iter()
             .map(|(p, _)| v.get(p).map_or("".into(), |x| format!("{x:.3}")))
             .collect();

@@ -26,7 +26,7 @@ use crate::analysis::findings::{sweep_findings, Block, Studies};
 use crate::analysis::sweep::compare::Comparison;
 use crate::analysis::sweep::{
     activity_values, drive_values, interpolation_values, metric_values, section, summarise_points,
-    MetricRow, SummaryRow, FAMILIES, SILENT,
+    DriveSource, MetricRow, SummaryRow, FAMILIES, SILENT,
 };
 use crate::config::{ChainStage, Loaded, LocationLayout, Net, Sweep};
 use crate::figures::sweep::SweepFigure;
@@ -195,7 +195,12 @@ impl Stage for SweepStage {
         for m in &self.drives {
             let net = m.id.net.context("internal: a drive without a network")?;
             let numbers = Numbers::from_table(&ctx.read(&m.id, NUMBERS)?)?;
-            rows.extend(drive_values(&numbers, m.point, m.seed, net));
+            let source = if m.id.kind == kind::CONNECTIVITY {
+                DriveSource::Connectivity
+            } else {
+                DriveSource::Drive
+            };
+            rows.extend(drive_values(&numbers, source, m.point, m.seed, net));
         }
         let floor = ctx.config().stats.silent_below_spikes_per_neuron_trial;
         let trials = ctx.config().protocol.trials as usize;

@@ -5,7 +5,8 @@
 use std::fmt::Write;
 
 use super::sentences::sig;
-use super::summary::{SummaryRow, DRIVE_PAIRS, SILENT, WEIGHT_ROUNDING};
+use super::summary::{drive_metric as metric, SummaryRow, SILENT, WEIGHT_ROUNDING};
+use crate::config::size::DRIVE_PAIRS;
 use crate::config::{Net, Sweep};
 
 /// The mean over seeds of one metric of one network at one point (NaN where the sweep has none).
@@ -14,10 +15,6 @@ fn mean(summary: &[SummaryRow], point: usize, net: Net, metric: &str) -> f64 {
         .iter()
         .find(|r| r.point == point && r.network == net && r.metric == metric)
         .map_or(f64::NAN, |r| r.stats.mean)
-}
-
-fn metric(pair: &str, column: &str) -> String {
-    format!("drive_{pair}_{column}")
 }
 
 /// `×0.461`: a drive relative to side 60's.

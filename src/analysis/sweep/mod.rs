@@ -18,6 +18,6 @@ pub use sentences::{
 pub use summary::summarise_points;
 pub use summary::{
     activity_values, drive_values, interpolation_flag, interpolation_values, metric, metric_values,
-    LstsqFit, Metric, MetricKind, MetricRow, SummaryRow, DRIVE_PAIRS, FAMILIES, METRICS, SILENT,
+    DriveSource, LstsqFit, Metric, MetricKind, MetricRow, SummaryRow, FAMILIES, METRICS, SILENT,
     WEIGHT_ROUNDING,
 };

@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 
 use super::compare::{assign_q, Comparison};
+use crate::config::size::DRIVE_PAIRS;
 use crate::config::{ChainStage, Net};
 use crate::numbers::Numbers;
 use crate::stats::summary::{summarise, Summary};
@@ -65,81 +66,40 @@ use MetricKind::{Activity, Drive, Flag, Measure, Network};
 /// The metric that marks a (point, seed, network) silent (1) or active (0).
 pub const SILENT: &str = "silent";
 
-/// The drive metrics of one population pair (the columns of `drive.parquet`, whose stage writes
-/// them as `drive_<pair>_<column>`).
-macro_rules! drive_metrics {
-    ($pair:literal, $what:literal) => {
-        [
-            m(
-                concat!("drive_", $pair, "_mean_draws"),
-                ChainStage::Connectivity,
-                concat!("drive_", $pair, "_mean_draws"),
-                concat!($what, ": draws per target"),
-                false,
-                Drive,
-            ),
-            m(
-                concat!("drive_", $pair, "_mean_distinct_targets"),
-                ChainStage::Connectivity,
-                concat!("drive_", $pair, "_mean_distinct_targets"),
-                concat!($what, ": distinct targets per source"),
-                false,
-                Drive,
-            ),
-            m(
-                concat!("drive_", $pair, "_mean_synapses"),
-                ChainStage::Connectivity,
-                concat!("drive_", $pair, "_mean_synapses"),
-                concat!($what, ": synapses per target"),
-                false,
-                Drive,
-            ),
-            m(
-                concat!("drive_", $pair, "_mean_summed_weight_per_target"),
-                ChainStage::Connectivity,
-                concat!("drive_", $pair, "_mean_summed_weight_per_target"),
-                concat!($what, ": summed weight per target"),
-                false,
-                Drive,
-            ),
-            m(
-                concat!("drive_", $pair, "_relative_to_side_60"),
-                ChainStage::Connectivity,
-                concat!("drive_", $pair, "_relative_to_side_60"),
-                concat!($what, ": summed weight per target / side 60's"),
-                false,
-                Drive,
-            ),
-        ]
-    };
-}
-
-/// The population pairs of `drive.parquet`, as named in its metrics and as the tables show them.
-pub const DRIVE_PAIRS: [(&str, &str); 5] = [
-    ("EE", "E→E"),
-    ("EI", "E→I"),
-    ("IE", "I→E"),
-    ("II", "I→I"),
-    ("input_E", "input→E"),
+/// The columns of `drive.parquet` a sweep reports for every population pair (its stage writes
+/// them as `drive_<pair>_<column>`), and what the figure's axis says of each.
+pub const DRIVE_COLUMNS: [(&str, &str); 5] = [
+    ("mean_draws", "draws per target"),
+    ("mean_distinct_targets", "distinct targets per source"),
+    ("mean_synapses", "synapses per target"),
+    ("mean_summed_weight_per_target", "summed weight per target"),
+    (
+        "relative_to_side_60",
+        "summed weight per target / side 60's",
+    ),
 ];
+
+/// `drive_<pair>_<column>`: the name of a drive metric (and of its statistic).
+pub fn drive_metric(pair: &str, column: &str) -> String {
+    format!("drive_{pair}_{column}")
+}
 
 /// The largest rounding error of a size rule's integer weights (the connectivity stage's
 /// number; 0 where no rule rewrote the stated mantissas).
 pub const WEIGHT_ROUNDING: &str = "weight_rounding_error_max";
 
-const DRIVE_METRICS: [[Metric; 5]; 5] = [
-    drive_metrics!("EE", "E→E"),
-    drive_metrics!("EI", "E→I"),
-    drive_metrics!("IE", "I→E"),
-    drive_metrics!("II", "I→I"),
-    drive_metrics!("input_E", "input→E"),
-];
-
 /// Every metric a sweep reports: [`CORE_METRICS`], the drive of every pair, the weights'
 /// rounding error.
 pub static METRICS: std::sync::LazyLock<Vec<Metric>> = std::sync::LazyLock::new(|| {
     let mut v: Vec<Metric> = CORE_METRICS.into_iter().collect();
-    v.extend(DRIVE_METRICS.into_iter().flatten());
+    // Every pair × column (built once: the names live as long as the program).
+    for (pair, shown) in DRIVE_PAIRS {
+        for (column, what) in DRIVE_COLUMNS {
+            let name: &'static str = drive_metric(pair, column).leak();
+            let label: &'static str = format!("{shown}: {what}").leak();
+            v.push(m(name, ChainStage::Connectivity, name, label, false, Drive));
+        }
+    }
     v.push(m(
         WEIGHT_ROUNDING,
         ChainStage::Connectivity,
@@ -387,10 +347,26 @@ pub fn metric_values(
     out
 }
 
+/// Which chain stage's numbers [`drive_values`] reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DriveSource {
+    /// The `drive` stage: the `drive_<pair>_<column>` numbers.
+    Drive,
+    /// The `connectivity` stage: the weights' rounding error, which it reports only where a size
+    /// rule rewrote the stated mantissas (they are exact otherwise: 0).
+    Connectivity,
+}
+
 /// The drive metrics ([`MetricKind::Drive`]) among the numbers of a chain's `drive` or
-/// `connectivity` stage, for `network`; a connectivity without a rounding error (no size rule
-/// rewrote the stated mantissas, which are exact) gets 0, so every chain has every drive metric.
-pub fn drive_values(numbers: &Numbers, point: usize, seed: u64, network: Net) -> Vec<MetricRow> {
+/// `connectivity` stage, for `network`; a connectivity without a rounding error gets 0, so every
+/// chain has every drive metric.
+pub fn drive_values(
+    numbers: &Numbers,
+    source: DriveSource,
+    point: usize,
+    seed: u64,
+    network: Net,
+) -> Vec<MetricRow> {
     let mut out = Vec::new();
     for m in METRICS.iter().filter(|m| m.kind == Drive) {
         let value = numbers
@@ -400,11 +376,7 @@ pub fn drive_values(numbers: &Numbers, point: usize, seed: u64, network: Net) ->
             .map(|r| r.value);
         let value = match value {
             Some(v) => v,
-            None if m.name == WEIGHT_ROUNDING
-                && numbers.rows.iter().any(|r| r.statistic == "synapses") =>
-            {
-                0.0
-            }
+            None if m.name == WEIGHT_ROUNDING && source == DriveSource::Connectivity => 0.0,
             None => continue,
         };
         out.push(MetricRow {
@@ -1011,23 +983,25 @@ mod tests {
                 );
             }
         }
-        let v = drive_values(&numbers, 1, 9, Net::Random);
+        let v = drive_values(&numbers, DriveSource::Drive, 1, 9, Net::Random);
         assert_eq!(v.len(), 25);
         assert!(v
             .iter()
             .all(|r| r.value == 2.0 && r.point == 1 && r.seed == 9));
         // Not this network's numbers: nothing.
-        assert!(drive_values(&numbers, 1, 9, Net::Anisotropic).is_empty());
+        assert!(drive_values(&numbers, DriveSource::Drive, 1, 9, Net::Anisotropic).is_empty());
         // A connectivity without a rule's rounding error reports the stated mantissas' (0).
         let mut connectivity = Numbers::new();
         connectivity.push("synapses", Some(Net::Random), "", 100.0);
-        let v = drive_values(&connectivity, 0, 0, Net::Random);
+        let v = drive_values(&connectivity, DriveSource::Connectivity, 0, 0, Net::Random);
         assert_eq!(
             (v.len(), v[0].metric, v[0].value),
             (1, WEIGHT_ROUNDING, 0.0)
         );
+        // The drive stage's numbers never stand in for it.
+        assert!(drive_values(&connectivity, DriveSource::Drive, 0, 0, Net::Random).is_empty());
         connectivity.push(WEIGHT_ROUNDING, Some(Net::Random), "", 0.0125);
-        let v = drive_values(&connectivity, 0, 0, Net::Random);
+        let v = drive_values(&connectivity, DriveSource::Connectivity, 0, 0, Net::Random);
         assert_eq!((v.len(), v[0].value), (1, 0.0125));
     }
 }

@@ -3,9 +3,11 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 
-use crate::analysis::trajectories::synth::{builtin_rate_and_samples, synthesize_extended};
+use crate::analysis::trajectories::synth::{
+    builtin_rate_and_samples, movement_samples, synthesize_extended,
+};
 use crate::config::TrajectoryExtension;
 use crate::figures::render;
 use crate::figures::targets::{TargetPair, TargetsFigure};
@@ -14,14 +16,8 @@ use crate::pipeline::cache::write_atomic;
 /// Draws the seven targets of a `seconds`-long movement, stretched and continued (with `seed`),
 /// to `png` and the SVG beside it.
 pub fn plot_extended_targets(seconds: f64, seed: u64, png: &Path) -> Result<()> {
-    let (rate, table_samples) = builtin_rate_and_samples();
-    let n = seconds * rate;
-    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 100.0)
-        || (n - n.round()).abs() > 1e-9 * n
-    {
-        bail!("--seconds {seconds}: expected a duration in (0, 100] s that is a whole number of {rate}-Hz samples");
-    }
-    let n = n.round() as usize;
+    let (n, rate) = movement_samples(seconds)?;
+    let (_, table_samples) = builtin_rate_and_samples();
     let stretched = synthesize_extended(n, rate, TrajectoryExtension::Stretch, seed);
     let continued = synthesize_extended(n, rate, TrajectoryExtension::Continue, seed);
     let targets = stretched

@@ -14,12 +14,11 @@ use std::time::{Duration, Instant};
 fn reference() -> &'static (Workspace, std::process::Output) {
     static REF: OnceLock<(Workspace, std::process::Output)> = OnceLock::new();
     REF.get_or_init(|| {
-        // Statics are never dropped: keep the workspace under the target dir (not /tmp), and
-        // remove the previous run's.
-        let parent = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("sweep-reference");
-        std::fs::remove_dir_all(&parent).ok();
-        std::fs::create_dir_all(&parent).unwrap();
-        let ws = Workspace::small_in(tempfile::tempdir_in(&parent).unwrap(), &[]);
+        let dir = tempfile::Builder::new()
+            .prefix("sweep-reference-")
+            .tempdir_in(shared_runs_dir())
+            .unwrap();
+        let ws = Workspace::small_in(dir, &[]);
         let out = run_ok(&ws, &["sweep", "tiny"]);
         (ws, out)
     })

@@ -205,14 +205,27 @@ pub fn builtin_via_points() -> anyhow::Result<ViaPointTable> {
 
 /// Samples one trajectory at steps `0..n_samples`, `t_s = i / sample_rate_hz`.
 pub fn synthesize(spec: &TrajectorySpec, n_samples: usize, sample_rate_hz: f64) -> Trajectory {
-    let t_s = (0..n_samples).map(|i| i as f64 / sample_rate_hz).collect();
+    let knots = [0, 1, 2].map(|d| spec.knots(d));
+    sample_knots(&spec.name, knots, n_samples, sample_rate_hz, 1.0)
+}
+
+/// A trajectory named `name` sampled from each axis's knots: sample i at `t_s = i / rate_hz`
+/// and table step `i · step_per_sample` (1.0 gives exactly the integer step i).
+fn sample_knots(
+    name: &str,
+    knots: [&[Knot]; 3],
+    n_samples: usize,
+    rate_hz: f64,
+    step_per_sample: f64,
+) -> Trajectory {
+    let t_s = (0..n_samples).map(|i| i as f64 / rate_hz).collect();
     let axis = |d: usize| {
         (0..n_samples)
-            .map(|i| axis_position_m(spec.knots(d), i as f64))
+            .map(|i| axis_position_m(knots[d], i as f64 * step_per_sample))
             .collect()
     };
     Trajectory {
-        name: spec.name.clone(),
+        name: name.to_string(),
         t_s,
         xyz_m: [axis(0), axis(1), axis(2)],
     }
@@ -250,17 +263,8 @@ pub fn synthesize_stretched(n_samples: usize, rate_hz: f64) -> Vec<Trajectory> {
         .trajectories
         .iter()
         .map(|spec| {
-            let t_s = (0..n_samples).map(|i| i as f64 / rate_hz).collect();
-            let axis = |d: usize| {
-                (0..n_samples)
-                    .map(|i| axis_position_m(spec.knots(d), i as f64 * per_sample))
-                    .collect()
-            };
-            Trajectory {
-                name: spec.name.clone(),
-                t_s,
-                xyz_m: [axis(0), axis(1), axis(2)],
-            }
+            let knots = [0, 1, 2].map(|d| spec.knots(d));
+            sample_knots(&spec.name, knots, n_samples, rate_hz, per_sample)
         })
         .collect()
 }
@@ -290,28 +294,17 @@ pub fn synthesize_continued(n_samples: usize, rate_hz: f64, seed: u64) -> Vec<Tr
         .trajectories
         .iter()
         .map(|spec| {
-            let knots: Vec<Vec<Knot>> = (0..3)
-                .map(|d| {
-                    let mut rng = crate::rng::stream(
-                        seed,
-                        "trajectories/continue",
-                        3 * spec.index as u64 + d as u64,
-                    );
-                    let box_m = spec.plot_range_m.axis(d);
-                    continued_knots(spec.knots(d), box_m, table_last, end_step, &mut rng)
-                })
-                .collect();
-            let t_s = (0..n_samples).map(|i| i as f64 / rate_hz).collect();
-            let axis = |d: usize| -> Vec<f64> {
-                (0..n_samples)
-                    .map(|i| axis_position_m(&knots[d], i as f64 * per_sample))
-                    .collect()
-            };
-            Trajectory {
-                name: spec.name.clone(),
-                t_s,
-                xyz_m: [axis(0), axis(1), axis(2)],
-            }
+            let knots = [0, 1, 2].map(|d| {
+                let mut rng = crate::rng::stream(
+                    seed,
+                    "trajectories/continue",
+                    3 * spec.index as u64 + d as u64,
+                );
+                let box_m = spec.plot_range_m.axis(d);
+                continued_knots(spec.knots(d), box_m, table_last, end_step, &mut rng)
+            });
+            let knots = [0, 1, 2].map(|d| knots[d].as_slice());
+            sample_knots(&spec.name, knots, n_samples, rate_hz, per_sample)
         })
         .collect()
 }
@@ -377,6 +370,19 @@ pub fn builtin_rate_and_samples() -> (f64, usize) {
     (table.sample_rate_hz, table.n_samples)
 }
 
+/// The samples of a movement of `seconds` at the built-in table's rate, and the rate: the
+/// `--seconds` of `aniso trajectories`, which must be a whole number of samples in (0, 100] s.
+pub fn movement_samples(seconds: f64) -> anyhow::Result<(usize, f64)> {
+    let (rate, _) = builtin_rate_and_samples();
+    let n = seconds * rate;
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 100.0)
+        || (n - n.round()).abs() > 1e-9 * n
+    {
+        bail!("--seconds {seconds}: expected a duration in (0, 100] s that is a whole number of {rate}-Hz samples");
+    }
+    Ok((n.round() as usize, rate))
+}
+
 /// File name of trajectory `index`: `<index>_<name>.csv`.
 pub fn csv_file_name(index: usize, name: &str) -> String {
     format!("{index}_{name}.csv")
@@ -407,12 +413,8 @@ pub fn write_synthetic_csvs(
     let trajs = match seconds {
         None => synthesize_all(),
         Some(s) => {
-            let (rate, _) = builtin_rate_and_samples();
-            let n = s * rate;
-            if !(s.is_finite() && s > 0.0 && s <= 100.0) || (n - n.round()).abs() > 1e-9 * n {
-                bail!("--seconds {s}: expected a duration in (0, 100] s that is a whole number of {rate}-Hz samples");
-            }
-            synthesize_extended(n.round() as usize, rate, extend, seed)
+            let (n, rate) = movement_samples(s)?;
+            synthesize_extended(n, rate, extend, seed)
         }
     };
     let mut paths = Vec::new();

@@ -269,13 +269,10 @@ pub fn paper_run_one_thread() -> &'static ColdRun {
 
 impl ColdRun {
     fn make(name: &str, args: &[&str]) -> ColdRun {
-        // Statics are never dropped: the runs live under the target dir, one directory per test
-        // process, and a process removes those of processes that have ended.
-        let parent = shared_runs_dir();
         let ws = Workspace::with_ensemble_in(
             tempfile::Builder::new()
                 .prefix(&format!("{name}-"))
-                .tempdir_in(&parent)
+                .tempdir_in(shared_runs_dir())
                 .expect("shared run dir"),
             0,
             &[],
@@ -295,8 +292,9 @@ impl ColdRun {
     }
 }
 
-/// `$CARGO_TARGET_TMPDIR/shared-runs/<pid>`, made empty of other ended processes' runs.
-fn shared_runs_dir() -> PathBuf {
+/// Where a workspace that lives as long as the test process goes (statics are never dropped):
+/// `$CARGO_TARGET_TMPDIR/shared-runs/<pid>`; the first call removes those of ended processes.
+pub fn shared_runs_dir() -> PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("shared-runs");
